@@ -1,0 +1,16 @@
+<launch>
+  <!-- The Livox frame integrator, loaded into an existing nodelet manager. -->
+  <arg name="manager" doc="Name of the nodelet manager to load into (in this namespace)"/>
+  <arg name="input_type" default="custom" doc="custom (livox_ros_driver/CustomMsg) or pointcloud2"/>
+  <arg name="sensor" default="avia" doc="Lattice preset: avia, horizon, mid40, mid70, mid360, hap"/>
+  <arg name="integration_time" default="0.1" doc="Frame length in seconds (0.01 - 10)"/>
+  <arg name="input" default="livox/lidar" doc="Driver topic to integrate"/>
+
+  <node pkg="nodelet" type="nodelet" name="frame_integrator" args="load livox_surveillance/FrameIntegrator $(arg manager)"
+        output="screen">
+    <remap from="livox/lidar" to="$(arg input)"/>
+    <param name="input_type" value="$(arg input_type)"/>
+    <param name="sensor" value="$(arg sensor)"/>
+    <param name="integration_time" value="$(arg integration_time)"/>
+  </node>
+</launch>

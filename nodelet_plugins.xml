@@ -1,0 +1,6 @@
+<library path="lib/liblivox_surveillance_nodelets">
+  <class name="livox_surveillance/FrameIntegrator" type="livox_surveillance::FrameIntegratorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Cuts a Livox point stream into frames by each point's own time and projects them into a spherical range image.</description>
+  </class>
+</library>

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Installs what livox_surveillance needs (Debian bookworm packages), makes the catkin workspace
+# beside the sources and builds it in Release. Idempotent; quiet when everything is present.
+#   scripts/setup.sh [--tests]     --tests also builds the test binaries
+set -euo pipefail
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # ROS's Python tools need Debian's python3
+export DEBIAN_FRONTEND=noninteractive
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+WS=${LIVOX_WS:-$ROOT/ws}
+BUILD_TESTS=0
+[ "${1:-}" = "--tests" ] && BUILD_TESTS=1
+
+PACKAGES=(
+  build-essential cmake catkin ros-base-dev pluginlib-dev libnodeletlib-dev libnodelet-dev
+  libnodelet-topic-tools-dev libtopic-tools-dev libpcl-dev libpcl-ros-dev libpcl-conversions-dev
+  libpcl-msgs-dev libopencv-dev libcv-bridge-dev libceres-dev libflann-dev libeigen3-dev
+  libyaml-cpp-dev libgtest-dev libtf2-ros-dev libtf2-eigen-dev libtf2-sensor-msgs-dev
+  libtf2-geometry-msgs-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  libdiagnostic-updater-dev libvisualization-msgs-dev libstd-srvs-dev librosbag-dev python3-rosbag
+  librostest-dev python3-rostest python3-roslaunch python3-rostopic python3-rosmsg python3-rosnode
+  python3-rosservice python3-rosparam rospack-tools rosbash python3-sensor-msgs python3-geometry-msgs
+  python3-std-msgs python3-std-srvs python3-visualization-msgs python3-tf2-msgs
+  python3-diagnostic-msgs python3-numpy python3-yaml librviz-dev rviz xvfb xauth imagemagick
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/livox_surveillance_apt.log 2>&1 || {
+    echo "setup: apt-get install failed; see /tmp/livox_surveillance_apt.log" >&2
+    tail -20 /tmp/livox_surveillance_apt.log >&2
+    exit 1
+  }
+fi
+
+mkdir -p "$WS/src"
+if [ ! -e "$WS/src/livox_surveillance" ]; then
+  ln -s "$ROOT" "$WS/src/livox_surveillance"
+fi
+
+cd "$WS"
+JOBS=$(nproc)
+# Test targets are outside 'all' and built only when asked: they are much of the compile time.
+catkin_make -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+  -DCATKIN_ENABLE_TESTING=1 -j"$JOBS" >"$WS/build.log" 2>&1 || {
+  echo "setup: build failed; the end of $WS/build.log:" >&2
+  grep -E "error|Error" "$WS/build.log" | head -40 >&2
+  tail -30 "$WS/build.log" >&2
+  exit 1
+}
+if [ $BUILD_TESTS -eq 1 ]; then
+  catkin_make tests -j"$JOBS" >>"$WS/build.log" 2>&1 || {
+    echo "setup: building the tests failed; the end of $WS/build.log:" >&2
+    grep -E "error|Error" "$WS/build.log" | head -40 >&2
+    tail -30 "$WS/build.log" >&2
+    exit 1
+  }
+fi
+echo "setup: built $WS (source $WS/devel/setup.bash to use it)"

@@ -1,0 +1,220 @@
+// Frame integration by per-point time: window bookkeeping, late points and time jumps.
+#include "livox_surveillance/frame_integrator.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace livox_surveillance
+{
+namespace
+{
+int64_t floorDiv(int64_t a, int64_t b)
+{
+  int64_t q = a / b;
+  if ((a % b != 0) && ((a < 0) != (b < 0)))
+    --q;
+  return q;
+}
+}  // namespace
+
+PointTimeSpec detectTimeField(const PointLayout& layout, const std::string& requested, int64_t stamp_ns,
+                              const uint8_t* first_point, std::string* error)
+{
+  PointTimeSpec spec;
+  spec.base_ns = stamp_ns;
+  const bool automatic = requested.empty() || requested == "auto";
+  const std::vector<std::string> candidates =
+      automatic ? std::vector<std::string>{"offset_time", "t", "time", kFrameTimeField, "timestamp"}
+                : std::vector<std::string>{requested};
+  for (const std::string& name : candidates)
+  {
+    const int i = layout.find(name);
+    if (i < 0)
+      continue;
+    const PointField& f = layout.fields[i];
+    spec.offset = f.offset;
+    if (f.datatype == kUint32)
+      spec.kind = PointTimeSpec::kUint32Ns;
+    else if (f.datatype == kFloat32)
+      spec.kind = PointTimeSpec::kFloat32Sec;
+    else if (f.datatype == kFloat64 && name == "timestamp")
+    {
+      const double v = first_point ? readAt<double>(first_point, f.offset) : 0.0;
+      spec.kind = v > 1e12 ? PointTimeSpec::kFloat64AbsNs : PointTimeSpec::kFloat64AbsSec;
+    }
+    else if (f.datatype == kFloat64)
+      spec.kind = PointTimeSpec::kFloat64Sec;
+    else
+    {
+      if (error)
+        *error = "time field '" + name + "' has datatype " + fieldTypeName(f.datatype) +
+                 ", expected UINT32 (ns) or FLOAT32/FLOAT64 (s)";
+      spec.kind = PointTimeSpec::kStamp;
+      if (!automatic)
+        return spec;
+      continue;
+    }
+    return spec;
+  }
+  if (!automatic && error)
+    *error = "requested time field '" + requested + "' is not in the cloud";
+  spec.kind = PointTimeSpec::kStamp;
+  return spec;
+}
+
+std::string IntegratorConfig::validate() const
+{
+  std::ostringstream err;
+  if (!std::isfinite(window) || window < 0.01 || window > 10.0)
+    err << "integration_time must be in [0.01, 10] s, got " << window;
+  else if (!std::isfinite(late_tolerance) || late_tolerance < 0.0 || late_tolerance > window)
+    err << "late_tolerance must be in [0, integration_time] s, got " << late_tolerance;
+  else if (!std::isfinite(reset_jump) || reset_jump <= late_tolerance)
+    err << "reset_jump must be larger than late_tolerance (" << late_tolerance << " s), got " << reset_jump;
+  return err.str();
+}
+
+FrameIntegrator::FrameIntegrator(const IntegratorConfig& config) : config_(config)
+{
+  const std::string err = config.validate();
+  if (!err.empty())
+    throw std::invalid_argument(err);
+  window_ns_ = static_cast<int64_t>(std::llround(config.window * 1e9));
+  setTolerances(config.late_tolerance, config.reset_jump);
+}
+
+void FrameIntegrator::setTolerances(double late_tolerance, double reset_jump)
+{
+  IntegratorConfig c = config_;
+  c.late_tolerance = late_tolerance;
+  c.reset_jump = reset_jump;
+  const std::string err = c.validate();
+  if (!err.empty())
+    throw std::invalid_argument(err);
+  config_ = c;
+  tolerance_ns_ = static_cast<int64_t>(std::llround(late_tolerance * 1e9));
+  reset_ns_ = static_cast<int64_t>(std::llround(reset_jump * 1e9));
+}
+
+PointLayout FrameIntegrator::frameLayout(const PointLayout& input)
+{
+  PointLayout out = input;
+  const int i = out.find(kFrameTimeField);
+  if (i < 0)
+    out.append(kFrameTimeField, kFloat32);
+  else if (out.fields[i].datatype != kFloat32 || out.fields[i].count != 1)
+    throw std::invalid_argument(std::string("input field '") + kFrameTimeField + "' has datatype " +
+                                fieldTypeName(out.fields[i].datatype) + ", expected FLOAT32");
+  return out;
+}
+
+void FrameIntegrator::openWindow(int64_t t, const PointLayout& input)
+{
+  if (!open_ || input != input_layout_)
+  {
+    input_layout_ = input;
+    frame_.cloud.layout = frameLayout(input);
+    frame_time_offset_ = frame_.cloud.layout.fields[frame_.cloud.layout.find(kFrameTimeField)].offset;
+  }
+  frame_.stamp_ns = floorDiv(t, window_ns_) * window_ns_;
+  frame_.window_ns = window_ns_;
+  frame_.cloud.data.clear();
+  open_ = true;
+}
+
+void FrameIntegrator::emit(std::vector<Frame>* out)
+{
+  if (!open_ || frame_.cloud.data.empty())
+    return;
+  frame_.sequence = next_sequence_++;
+  stats_.points_out += frame_.cloud.size();
+  ++stats_.frames_out;
+  Frame done;
+  done.stamp_ns = frame_.stamp_ns;
+  done.window_ns = frame_.window_ns;
+  done.sequence = frame_.sequence;
+  done.cloud.layout = frame_.cloud.layout;
+  const size_t reserve = frame_.cloud.data.capacity();
+  done.cloud.data.swap(frame_.cloud.data);
+  frame_.cloud.data.reserve(reserve);  // the next frame will be about as large
+  out->push_back(std::move(done));
+}
+
+void FrameIntegrator::flush(std::vector<Frame>* out)
+{
+  emit(out);
+  open_ = false;
+}
+
+PacketReport FrameIntegrator::addPoints(const PointLayout& layout, const uint8_t* data, size_t n,
+                                        const PointTimeSpec& time, std::vector<Frame>* out)
+{
+  PacketReport report;
+  if (n == 0)
+    return report;
+  if (open_ && layout != input_layout_)
+  {
+    // One frame has one layout: a driver that changes its fields closes the frame early.
+    ++stats_.layout_changes;
+    flush(out);
+  }
+  const PointLayout frame_layout = open_ ? frame_.cloud.layout : frameLayout(layout);  // throws on a bad field
+  const XyzOffsets xyz = xyzOffsets(layout);
+  const uint32_t in_step = layout.point_step;
+  const uint32_t out_step = frame_layout.point_step;
+  stats_.points_in += n;
+
+  for (size_t i = 0; i < n; ++i)
+  {
+    const uint8_t* p = data + i * in_step;
+    const float x = readAt<float>(p, xyz.x), y = readAt<float>(p, xyz.y), z = readAt<float>(p, xyz.z);
+    if ((x == 0.f && y == 0.f && z == 0.f) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+    {
+      ++report.invalid;
+      continue;
+    }
+    int64_t t = time.timeOf(p);
+    if (!open_)
+      openWindow(t, layout);
+    else if (t >= frame_.stamp_ns + window_ns_)
+    {
+      emit(out);
+      openWindow(t, layout);
+    }
+    else if (t < frame_.stamp_ns)
+    {
+      const int64_t lag = frame_.stamp_ns - t;
+      if (lag > reset_ns_)
+      {
+        // A bag looping or a driver restarting: keep what we have, start over at the new time.
+        report.reset = true;
+        report.jump_ns = std::max(report.jump_ns, lag);
+        ++stats_.resets;
+        emit(out);
+        openWindow(t, layout);
+      }
+      else if (lag > tolerance_ns_)
+      {
+        ++report.late;
+        continue;
+      }
+      else
+      {
+        ++report.merged_late;
+        t = frame_.stamp_ns;
+      }
+    }
+    std::vector<uint8_t>& buf = frame_.cloud.data;
+    const size_t at = buf.size();
+    buf.resize(at + out_step);
+    std::memcpy(buf.data() + at, p, in_step);
+    writeAt<float>(buf.data() + at, frame_time_offset_, static_cast<float>((t - frame_.stamp_ns) * 1e-9));
+  }
+  stats_.dropped_invalid += report.invalid;
+  stats_.dropped_late += report.late;
+  stats_.merged_late += report.merged_late;
+  return report;
+}
+
+}  // namespace livox_surveillance

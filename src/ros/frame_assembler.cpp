@@ -1,0 +1,111 @@
+// The shared driver-message -> frame path (nodelet and offline tools).
+#include "livox_surveillance/ros/frame_assembler.h"
+
+#include <sstream>
+#include <stdexcept>
+
+#include "livox_surveillance/ros/conversions.h"
+
+namespace livox_surveillance
+{
+
+std::string AssemblerOptions::validate() const
+{
+  const std::string err = integrator.validate();
+  if (!err.empty())
+    return err;
+  if (max_points_per_message < 1 || max_points_per_message > 100000000)
+    return "max_points_per_message must be in [1, 100000000], got " + std::to_string(max_points_per_message);
+  return {};
+}
+
+FrameAssembler::FrameAssembler(const AssemblerOptions& options)
+  : options_(options), integrator_(options.integrator)
+{
+  const std::string err = options.validate();
+  if (!err.empty())
+    throw std::invalid_argument(err);
+}
+
+void FrameAssembler::toMessages(std::vector<Frame>& frames, std::vector<sensor_msgs::PointCloud2Ptr>* out)
+{
+  for (Frame& f : frames)
+  {
+    std_msgs::Header h;
+    h.stamp = fromNs(f.stamp_ns);
+    h.frame_id = frame_id_;
+    h.seq = static_cast<uint32_t>(f.sequence);
+    out->push_back(toCloudMsg(std::move(f.cloud), h));
+  }
+  frames.clear();
+}
+
+FrameAssembler::Result FrameAssembler::add(const CustomMsg& msg)
+{
+  Result r;
+  if (msg.points.size() > options_.max_points_per_message)
+  {
+    ++rejected_;
+    r.error = "CustomMsg has " + std::to_string(msg.points.size()) + " points, more than max_points_per_message (" +
+              std::to_string(options_.max_points_per_message) + ")";
+    return r;
+  }
+  frame_id_ = options_.frame_id.empty() ? msg.header.frame_id : options_.frame_id;
+  PointTimeSpec time;
+  packCustomMsg(msg, &scratch_, &time);
+  r.report = integrator_.addPoints(customFrameLayout(), scratch_.data(), msg.points.size(), time, &done_);
+  toMessages(done_, &r.frames);
+  return r;
+}
+
+FrameAssembler::Result FrameAssembler::add(const sensor_msgs::PointCloud2& msg)
+{
+  Result r;
+  const CloudShape shape = shapeOf(msg);
+  std::string err = validateCloud(shape);
+  const uint64_t n = static_cast<uint64_t>(msg.width) * msg.height;
+  if (err.empty() && n > options_.max_points_per_message)
+    err = "cloud has " + std::to_string(n) + " points, more than max_points_per_message (" +
+          std::to_string(options_.max_points_per_message) + ")";
+  if (err.empty() && n == 0)
+    err = "cloud is empty (width x height = 0)";
+  const uint8_t* data = nullptr;
+  PointTimeSpec time;
+  if (err.empty())
+  {
+    data = packedPoints(msg, &scratch_);
+    time = detectTimeField(shape.layout, options_.time_field, toNs(msg.header.stamp), data, &err);
+    if (!err.empty() && (options_.time_field.empty() || options_.time_field == "auto"))
+      err.clear();  // auto: a non-time field of a familiar name just means "use the stamp"
+  }
+  if (err.empty())
+  {
+    try
+    {
+      frame_id_ = options_.frame_id.empty() ? msg.header.frame_id : options_.frame_id;
+      r.report = integrator_.addPoints(shape.layout, data, n, time, &done_);
+    }
+    catch (const std::invalid_argument& e)
+    {
+      err = e.what();
+    }
+  }
+  if (!err.empty())
+  {
+    ++rejected_;
+    r.error = err;
+    return r;
+  }
+  toMessages(done_, &r.frames);
+  return r;
+}
+
+std::vector<sensor_msgs::PointCloud2Ptr> FrameAssembler::flush()
+{
+  std::vector<sensor_msgs::PointCloud2Ptr> out;
+  integrator_.flush(&done_);
+  toMessages(done_, &out);
+  return out;
+}
+
+}  // namespace livox_surveillance
