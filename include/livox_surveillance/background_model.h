@@ -1,0 +1,144 @@
+// Per-pixel Mixture-of-Gaussians background model over range on a spherical lattice, with persistence.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "livox_surveillance/spherical_projection.h"
+
+namespace livox_surveillance
+{
+
+/// Tunables of the MoG model (all run-time reconfigurable; the lattice is fixed at construction).
+struct BackgroundModelConfig
+{
+  double background_ratio = 0.89;    ///< T_bg: background = smallest weight-sorted prefix whose sum exceeds this
+  double absorb_time = 10.0;         ///< s: a stopped object in front of a compact surface becomes background after this
+  double match_sigmas = 2.5;         ///< a range matches a component within this many sigmas
+  double initial_sigma = 0.3;        ///< m, sigma of a new component
+  double min_sigma = 0.03;           ///< m, sigma floor at range 0 ...
+  double min_sigma_per_metre = 0.003;///< ... growing with range (the sensor's noise grows with range)
+  double compact_factor = 3.0;       ///< top sigma below compact_factor * sigma_floor(mu): compact, sole background
+  double evidence_threshold = 0.05;  ///< 1/m: f_bg below this is foreground
+  int neighbourhood = 1;             ///< closest-match search radius in pixels (0 = own pixel only)
+  double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
+  double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
+
+  /// @brief Empty when usable, else a message naming the bad value.
+  std::string validate() const;
+  /// @brief Learning rate per second derived from absorb_time: a compact surface seen behind a
+  /// stopped object keeps exp(-rate * t) of its weight, so the object overtakes it at absorb_time.
+  double ratePerSecond() const;
+};
+
+/// What BackgroundModel::advanceClock() did with a frame time.
+struct ClockReport
+{
+  bool backward = false;   ///< the time went back (bag loop, driver restart)
+  bool gap = false;        ///< the time went forward by more than max_time_step
+  double jump = 0.0;       ///< s, the raw step that was replaced
+};
+
+/// Stauffer-Grimson MoG over range, 5 components per pixel, stored as structure of arrays
+/// (weights, means, sigmas, match counts; the 5 values of a pixel adjacent so one pixel is one
+/// cache line or two). Only pixels hit by a frame are touched: nothing passes over the whole
+/// lattice per frame.
+///
+/// Learning is in time, not in hits: each update uses rate a = 1 - exp(-dt / (tau * n)) where dt
+/// is the time since the pixel was last hit and n the number of points in the pixel this frame,
+/// so a pixel at the centre of the NRCS rosette (hit 17x more often than one at the edge) forgets
+/// at the same speed per second, and absorb_time means seconds everywhere.
+class BackgroundModel
+{
+public:
+  static constexpr int kComponents = 5;
+  static constexpr uint32_t kFileVersion = 1;
+
+  /// @throws std::invalid_argument for an invalid lattice or configuration.
+  BackgroundModel(const LatticeSpec& lattice, const BackgroundModelConfig& config);
+
+  /// @brief Replaces the tunables. @throws std::invalid_argument when invalid (the old ones stay).
+  void setConfig(const BackgroundModelConfig& config);
+  const BackgroundModelConfig& config() const { return config_; }
+  const LatticeSpec& lattice() const { return lattice_; }
+  int width() const { return lattice_.width; }
+  int height() const { return lattice_.height; }
+  int pixelCount() const { return lattice_.width * lattice_.height; }
+
+  /// @brief Forgets everything (all pixels unseen, clock 0).
+  void reset();
+
+  /// @brief Advances the model clock to a frame at @p time_s. Forward steps above max_time_step and
+  /// backward steps are replaced by the last normal step, so a looping bag or a paused driver
+  /// neither freezes nor flushes the model.
+  ClockReport advanceClock(double time_s);
+  double clock() const { return clock_; }
+
+  /// @brief Background evidence f_bg(d) = sum over background components of w_i N(d; mu_i, sigma_i)
+  /// at pixel @p p (1/m). Components behind the background (mean farther than the top one) with
+  /// at least recover_weight also count: a lidar cannot see through a solid object, so seeing the
+  /// remembered surface behind means the object that covered it has gone.
+  float evidence(int p, float d) const;
+
+  /// @brief The largest evidence() over the (2r+1)^2 neighbourhood, own pixel first (edges of
+  /// swaying leaves fall into neighbouring pixels from frame to frame).
+  float neighbourhoodEvidence(int p, float d) const;
+
+  /// @brief Stauffer-Grimson update of pixel @p p with the @p n ranges that fell into it this frame.
+  void update(int p, const float* ranges, int n);
+
+  /// @brief Mean of the strongest component, NaN for an unseen pixel.
+  float backgroundRange(int p) const { return weight_[idx(p, 0)] > 0.f ? mean_[idx(p, 0)] : kNaN; }
+  /// @brief The dense background range image (CV_32FC1, m, NaN where unseen). Full pass: for display.
+  void backgroundImage(cv::Mat* out) const;
+
+  /// @brief Fraction of the lattice that has been seen at least once (kept incrementally).
+  double coverage() const { return static_cast<double>(seen_pixels_) / pixelCount(); }
+  /// @brief Bytes of model state per lattice pixel.
+  static size_t bytesPerPixel();
+
+  /// Read access for tests and tools (component k of pixel p, sorted by weight, k = 0 strongest).
+  float weight(int p, int k) const { return weight_[idx(p, k)]; }
+  float mean(int p, int k) const { return mean_[idx(p, k)]; }
+  float sigma(int p, int k) const { return sigma_[idx(p, k)]; }
+  /// @brief Number of components in the background set of pixel p (0 when unseen).
+  int backgroundCount(int p) const;
+  /// @brief Sigma floor at range d.
+  float sigmaFloor(float d) const
+  {
+    return static_cast<float>(config_.min_sigma + config_.min_sigma_per_metre * d);
+  }
+
+  /// @brief Writes the model to @p path atomically (temporary file in the same folder, fsync, rename).
+  /// @return empty on success, else a message naming the path and the problem.
+  std::string save(const std::string& path) const;
+
+  /// @brief Loads a model written by save(). On any problem (missing, truncated, corrupt, other
+  /// version or lattice) the model is reset and a message returned; a bad existing file is renamed
+  /// to PATH.bad-<unix time> so it is kept for inspection but never loaded again.
+  std::string load(const std::string& path);
+
+  bool operator==(const BackgroundModel& o) const;
+
+private:
+  static constexpr float kNaN = __builtin_nanf("");
+  static size_t idx(int p, int k) { return static_cast<size_t>(p) * kComponents + k; }
+  float componentDensity(size_t i, float d) const;
+
+  LatticeSpec lattice_;
+  BackgroundModelConfig config_;
+  double tau_ = 0.0;              // s, 1 / ratePerSecond()
+  double clock_ = 0.0;            // s, model time (sum of accepted steps)
+  double last_time_ = 0.0;        // s, the last frame time given to advanceClock()
+  double last_step_ = 0.1;        // s, the last accepted step, replaces abnormal ones
+  bool has_time_ = false;
+  uint64_t seen_pixels_ = 0;
+  std::vector<float> weight_, mean_, sigma_;
+  std::vector<uint16_t> matches_;  // per component: number of matches, caps the early learning rate
+  std::vector<double> last_hit_;   // per pixel: model clock of the last update, < 0 when unseen
+};
+
+}  // namespace livox_surveillance

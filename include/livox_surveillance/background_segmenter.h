@@ -1,0 +1,114 @@
+// Per-frame foreground/background labelling: projection, MoG evidence, model update and refinement.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "livox_surveillance/background_model.h"
+#include "livox_surveillance/point_buffer.h"
+#include "livox_surveillance/spatial_filter.h"
+#include "livox_surveillance/spherical_projection.h"
+
+namespace livox_surveillance
+{
+
+/// Name and values of the field the segmenter adds to every point.
+constexpr const char* kLabelField = "label";
+constexpr const char* kEvidenceField = "bg_evidence";
+constexpr uint8_t kBackground = 0;
+constexpr uint8_t kForeground = 1;
+
+struct SegmenterConfig
+{
+  BackgroundModelConfig model;
+  SpatialFilterConfig filter;
+  size_t max_points = 1000000;  ///< larger frames are skipped (the model is not touched)
+  bool learn = true;            ///< false: label only, never update the model
+
+  /// @brief Empty when usable, else a message naming the bad value.
+  std::string validate() const;
+};
+
+struct SegmentationResult
+{
+  enum Status
+  {
+    kOk,       ///< labelled and learned
+    kSkipped,  ///< not labelled (labels all background, model untouched): see message
+  };
+  Status status = kOk;
+  std::string message;          ///< why skipped, or a warning about an accepted frame ("" when clean)
+  std::vector<uint8_t> labels;  ///< per input point: kForeground / kBackground
+  std::vector<float> evidence;  ///< per input point: f_bg (1/m), NaN when the point was not judged
+  size_t foreground = 0;
+  size_t background = 0;
+  size_t invalid = 0;           ///< no-return (0,0,0), NaN or Inf: labelled background, not judged
+  size_t outside = 0;           ///< outside the lattice: labelled background, not judged
+  FilterReport filter;
+  ClockReport clock;
+  double seconds = 0.0;         ///< processing time of this call
+
+  double foregroundRatio() const
+  {
+    const size_t judged = foreground + background - invalid - outside;
+    return judged ? static_cast<double>(foreground) / judged : 0.0;
+  }
+};
+
+/// The whole per-frame algorithm, used by the nodelet, process_bag, evaluate and the benchmark.
+/// Each frame is first labelled against the model as it was before the frame, then the model
+/// learns the frame (only the hit pixels), then the labels are refined spatially.
+class BackgroundSegmenter
+{
+public:
+  /// @throws std::invalid_argument for an invalid lattice or configuration.
+  BackgroundSegmenter(const LatticeSpec& lattice, const SegmenterConfig& config);
+
+  /// @brief Labels the @p n points packed in @p data (a layout accepted by validateCloud()).
+  /// A frame of another frame id than the first one, or of more than max_points points, is
+  /// skipped; an empty frame gives an empty result; a backward time jump is reported and the
+  /// model clock continues (BackgroundModel::advanceClock()).
+  SegmentationResult segment(const PointLayout& layout, const uint8_t* data, size_t n, int64_t stamp_ns,
+                             const std::string& frame_id);
+  /// @brief Convenience overload for a core buffer.
+  SegmentationResult segment(const PointBuffer& frame, int64_t stamp_ns, const std::string& frame_id)
+  {
+    return segment(frame.layout, frame.data.data(), frame.size(), stamp_ns, frame_id);
+  }
+
+  /// @brief Changes the tunables. @throws std::invalid_argument when invalid (the old ones stay).
+  void setConfig(const SegmenterConfig& config);
+  const SegmenterConfig& config() const { return config_; }
+
+  /// @brief Forgets the model and the frame id.
+  void reset();
+  BackgroundModel& model() { return model_; }
+  const BackgroundModel& model() const { return model_; }
+  const SphericalProjection& projection() const { return projection_; }
+  const std::string& frameId() const { return frame_id_; }
+
+private:
+  SegmenterConfig config_;
+  SphericalProjection projection_;
+  BackgroundModel model_;
+  SpatialFilter filter_;
+  std::string frame_id_;
+  // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
+  std::vector<int32_t> pixel_of_point_;
+  std::vector<float> range_;
+  std::vector<uint32_t> count_;
+  std::vector<uint32_t> start_;
+  std::vector<int32_t> touched_;
+  std::vector<float> grouped_;
+};
+
+/// @brief The labelled cloud: every point of @p layout/@p data with all its fields, in order, plus
+/// UINT8 kLabelField and FLOAT32 kEvidenceField (appended, or overwritten when already present).
+PointBuffer makeLabeledCloud(const PointLayout& layout, const uint8_t* data, size_t n,
+                             const SegmentationResult& result);
+
+/// @brief The points of a labelled cloud whose label equals @p label, all fields kept, in order.
+PointBuffer selectByLabel(const PointBuffer& labeled, uint8_t label);
+
+}  // namespace livox_surveillance

@@ -1,0 +1,69 @@
+// Spatial refinement of per-point foreground labels for sparse lidar frames.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "livox_surveillance/point_buffer.h"
+
+namespace livox_surveillance
+{
+
+struct SpatialFilterConfig
+{
+  bool enabled = true;
+  int vote_radius = 2;          ///< px, half size of the vote window
+  double vote_depth = 0.4;      ///< m, neighbours vote only when this close in range ...
+  double vote_depth_per_metre = 0.02;  ///< ... plus this per metre of range
+  double vote_ratio = 0.5;      ///< foreground when more than this share of the votes is foreground
+  int min_support = 2;          ///< fewer voting returns than this: the point is isolated -> background
+  bool cluster = true;          ///< PCL Euclidean clustering of the voted foreground
+  double cluster_tolerance = 0.5;  ///< m
+  int min_cluster_size = 4;     ///< smaller foreground clusters become background
+
+  /// @brief Empty when usable, else a message naming the bad value.
+  std::string validate() const;
+};
+
+struct FilterReport
+{
+  size_t removed = 0;  ///< foreground points turned background
+  size_t added = 0;    ///< background points turned foreground
+};
+
+/// Refines labels in two steps chosen for frames that hit only ~6 % of the lattice:
+///
+/// 1. A vote over *valid* pixels: each point takes the majority label of the returns in its
+///    (2r+1)^2 window that lie at a similar range. Empty pixels do not vote. Binary morphology
+///    (cv::erode / cv::dilate) would treat the 94 % empty pixels as background and erase every
+///    object, or, run on a "valid" mask, join returns across depth edges; the range-gated vote is
+///    what morphology does on a dense image, restricted to the measurements that exist. It removes
+///    isolated false foreground and fills background holes inside objects.
+/// 2. PCL Euclidean clustering of the remaining foreground in 3-D with a minimum cluster size,
+///    which removes small groups of false foreground that survived the vote because they are
+///    locally dense in the image but isolated in space.
+///
+/// Per-pixel scratch is cleared only where the frame wrote: no pass over the whole lattice.
+class SpatialFilter
+{
+public:
+  SpatialFilter(int width, int height);
+
+  /// @brief Refines @p labels (1 foreground) of the points whose lattice pixel is @p pixel_of_point
+  /// (-1 = not projected: left as is) and range @p range; @p touched lists each hit pixel once.
+  /// xyz are read from @p data with @p step and @p xyz for the clustering step.
+  FilterReport apply(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                     const std::vector<float>& range, const std::vector<int32_t>& touched, const uint8_t* data,
+                     uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels);
+
+private:
+  int width_, height_;
+  std::vector<uint16_t> fg_, total_;
+  std::vector<float> near_;
+  std::vector<uint8_t> voted_;
+  std::vector<uint32_t> fg_points_;
+};
+
+}  // namespace livox_surveillance

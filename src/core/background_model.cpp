@@ -1,0 +1,471 @@
+// MoG background model: evidence, Stauffer-Grimson updates, model clock and atomic persistence.
+#include "livox_surveillance/background_model.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace livox_surveillance
+{
+namespace
+{
+constexpr float kInvSqrt2Pi = 0.3989422804f;
+constexpr char kMagic[8] = {'L', 'V', 'X', 'M', 'O', 'G', '\0', '\1'};
+
+// FNV-1a over 64-bit words: catches flipped and truncated bytes, fast enough for 30 MB models.
+struct Checksum
+{
+  uint64_t h = 1469598103934665603ull;
+  void add(const void* data, size_t n)
+  {
+    const uint8_t* b = static_cast<const uint8_t*>(data);
+    for (size_t i = 0; i < n; ++i)
+    {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  }
+};
+
+// Fixed-size header of a model file. Plain little-endian PODs: the file is meant for the machine
+// (or its twins) that wrote it, and a byte-order mismatch shows up as a bad magic.
+struct FileHeader
+{
+  char magic[8];
+  uint32_t version;
+  uint32_t components;
+  int32_t width, height;
+  double azimuth_min, azimuth_max, elevation_min, elevation_max;
+  double clock;
+  double last_time;
+  double last_step;
+  uint64_t seen_pixels;
+  uint64_t payload_bytes;
+};
+
+std::string errnoText() { return std::strerror(errno); }
+
+bool writeAll(int fd, const void* data, size_t n)
+{
+  const char* p = static_cast<const char*>(data);
+  while (n > 0)
+  {
+    const ssize_t w = ::write(fd, p, std::min<size_t>(n, 1 << 20));
+    if (w < 0)
+    {
+      if (errno == EINTR)
+        continue;
+      return false;
+    }
+    p += w;
+    n -= static_cast<size_t>(w);
+  }
+  return true;
+}
+}  // namespace
+
+std::string BackgroundModelConfig::validate() const
+{
+  std::ostringstream e;
+  auto bad = [](double v, double lo, double hi) { return !std::isfinite(v) || v < lo || v > hi; };
+  if (bad(background_ratio, 0.01, 0.999))
+    e << "background_ratio must be in [0.01, 0.999], got " << background_ratio;
+  else if (bad(absorb_time, 0.1, 86400.0))
+    e << "absorb_time must be in [0.1, 86400] s, got " << absorb_time;
+  else if (bad(match_sigmas, 0.5, 10.0))
+    e << "match_sigmas must be in [0.5, 10], got " << match_sigmas;
+  else if (bad(min_sigma, 1e-4, 10.0))
+    e << "min_sigma must be in [0.0001, 10] m, got " << min_sigma;
+  else if (bad(min_sigma_per_metre, 0.0, 1.0))
+    e << "min_sigma_per_metre must be in [0, 1], got " << min_sigma_per_metre;
+  else if (bad(initial_sigma, min_sigma, 100.0))
+    e << "initial_sigma must be in [min_sigma, 100] m, got " << initial_sigma;
+  else if (bad(compact_factor, 0.0, 100.0))
+    e << "compact_factor must be in [0, 100], got " << compact_factor;
+  else if (bad(evidence_threshold, 0.0, 1000.0))
+    e << "evidence_threshold must be in [0, 1000] 1/m, got " << evidence_threshold;
+  else if (neighbourhood < 0 || neighbourhood > 5)
+    e << "neighbourhood must be in [0, 5] pixels, got " << neighbourhood;
+  else if (bad(recover_weight, 0.0, 1.0))
+    e << "recover_weight must be in [0, 1], got " << recover_weight;
+  else if (bad(max_time_step, 0.001, 3600.0))
+    e << "max_time_step must be in [0.001, 3600] s, got " << max_time_step;
+  return e.str();
+}
+
+double BackgroundModelConfig::ratePerSecond() const
+{
+  // Object weight 1 - exp(-r t) overtakes the surface's exp(-r t) at r t = ln 2.
+  return std::log(2.0) / absorb_time;
+}
+
+BackgroundModel::BackgroundModel(const LatticeSpec& lattice, const BackgroundModelConfig& config)
+  : lattice_(lattice)
+{
+  const std::string err = validateLattice(lattice);
+  if (!err.empty())
+    throw std::invalid_argument("background model lattice '" + lattice.name + "': " + err);
+  setConfig(config);
+  reset();
+}
+
+void BackgroundModel::setConfig(const BackgroundModelConfig& config)
+{
+  const std::string err = config.validate();
+  if (!err.empty())
+    throw std::invalid_argument(err);
+  config_ = config;
+  tau_ = 1.0 / config_.ratePerSecond();
+}
+
+void BackgroundModel::reset()
+{
+  const size_t n = static_cast<size_t>(pixelCount());
+  weight_.assign(n * kComponents, 0.f);
+  mean_.assign(n * kComponents, 0.f);
+  sigma_.assign(n * kComponents, 0.f);
+  matches_.assign(n * kComponents, 0);
+  last_hit_.assign(n, -1.0);
+  clock_ = 0.0;
+  last_time_ = 0.0;
+  last_step_ = 0.1;
+  has_time_ = false;
+  seen_pixels_ = 0;
+}
+
+size_t BackgroundModel::bytesPerPixel()
+{
+  return kComponents * (3 * sizeof(float) + sizeof(uint16_t)) + sizeof(double);
+}
+
+ClockReport BackgroundModel::advanceClock(double t)
+{
+  ClockReport r;
+  if (!has_time_)
+  {
+    has_time_ = true;
+    last_time_ = t;
+    return r;
+  }
+  double step = t - last_time_;
+  if (step < 0.0 || step > config_.max_time_step)
+  {
+    r.backward = step < 0.0;
+    r.gap = !r.backward;
+    r.jump = step;
+    step = last_step_;
+  }
+  else if (step > 0.0)
+    last_step_ = step;
+  clock_ += step;
+  last_time_ = t;
+  return r;
+}
+
+inline float BackgroundModel::componentDensity(size_t i, float d) const
+{
+  const float s = sigma_[i];
+  const float z = (d - mean_[i]) / s;
+  if (z * z > 50.f)  // beyond 7 sigma the term is below 1e-10 of its peak
+    return 0.f;
+  return weight_[i] * kInvSqrt2Pi / s * std::exp(-0.5f * z * z);
+}
+
+int BackgroundModel::backgroundCount(int p) const
+{
+  const size_t b = idx(p, 0);
+  if (weight_[b] <= 0.f)
+    return 0;
+  if (sigma_[b] < config_.compact_factor * sigmaFloor(mean_[b]))
+    return 1;
+  float acc = 0.f;
+  int k = 0;
+  while (k < kComponents && weight_[b + k] > 0.f && acc <= config_.background_ratio)
+    acc += weight_[b + k++];
+  return k;
+}
+
+float BackgroundModel::evidence(int p, float d) const
+{
+  const size_t b = idx(p, 0);
+  if (weight_[b] <= 0.f)
+    return 0.f;
+  const int nb = backgroundCount(p);
+  float f = 0.f;
+  for (int k = 0; k < nb; ++k)
+    f += componentDensity(b + k, d);
+  // The surface behind: a weaker component farther than the top one (see the header).
+  const float behind = mean_[b] + static_cast<float>(config_.match_sigmas) * sigma_[b];
+  for (int k = nb; k < kComponents; ++k)
+  {
+    const size_t i = b + k;
+    if (weight_[i] < config_.recover_weight)
+      break;  // sorted by weight: the rest are weaker still
+    if (mean_[i] > behind)
+      f += componentDensity(i, d);
+  }
+  return f;
+}
+
+float BackgroundModel::neighbourhoodEvidence(int p, float d) const
+{
+  float best = evidence(p, d);
+  const int r = config_.neighbourhood;
+  if (r == 0 || best >= config_.evidence_threshold)
+    return best;
+  const int w = lattice_.width, h = lattice_.height;
+  const int row = p / w, col = p % w;
+  for (int y = std::max(0, row - r); y <= std::min(h - 1, row + r); ++y)
+    for (int x = std::max(0, col - r); x <= std::min(w - 1, col + r); ++x)
+    {
+      const int q = y * w + x;
+      if (q != p)
+        best = std::max(best, evidence(q, d));
+    }
+  return best;
+}
+
+void BackgroundModel::update(int p, const float* ranges, int n)
+{
+  if (n <= 0)
+    return;
+  const size_t b = idx(p, 0);
+  float* w = &weight_[b];
+  float* mu = &mean_[b];
+  float* sg = &sigma_[b];
+  uint16_t* cnt = &matches_[b];
+  const bool fresh = last_hit_[p] < 0.0;
+  if (fresh)
+    ++seen_pixels_;
+  const double dt = fresh ? 0.0 : std::max(0.0, clock_ - last_hit_[p]);
+  // Equal share of the elapsed time per point: n points in one frame forget as much as one would.
+  const float a_step = fresh ? 0.f : static_cast<float>(1.0 - std::exp(-dt / (tau_ * n)));
+  const float gate = static_cast<float>(config_.match_sigmas);
+  for (int j = 0; j < n; ++j)
+  {
+    const float d = ranges[j];
+    if (!(d > 0.f) || !std::isfinite(d))
+      continue;
+    // A never-seen pixel learns its first frame as a running average (rate 1/(j+1)): there is no
+    // history to weigh against, and a pixel on the rosette's edge may wait seconds for its next hit.
+    const float a = fresh ? 1.f / (j + 1) : a_step;
+    int m = -1;
+    for (int k = 0; k < kComponents && w[k] > 0.f; ++k)
+      if (std::fabs(d - mu[k]) <= gate * sg[k])
+      {
+        m = k;
+        break;
+      }
+    for (int k = 0; k < kComponents; ++k)
+      w[k] *= 1.f - a;
+    if (m >= 0)
+    {
+      w[m] += a;
+      if (cnt[m] < 65535)
+        ++cnt[m];
+      // The 1/count term lets a young component converge as a running mean, later a/w takes over.
+      const float rho = std::min(1.f, std::max(w[m] > 0.f ? a / w[m] : 1.f, 1.f / cnt[m]));
+      const float diff = d - mu[m];
+      mu[m] += rho * diff;
+      const float var = (1.f - rho) * sg[m] * sg[m] + rho * diff * diff;
+      sg[m] = std::max(std::sqrt(var), sigmaFloor(mu[m]));
+    }
+    else
+    {
+      // Replace the weakest component (the last: components are kept sorted by weight).
+      m = kComponents - 1;
+      for (int k = 0; k < kComponents; ++k)
+        if (w[k] <= 0.f)
+        {
+          m = k;
+          break;
+        }
+      w[m] = std::max(a, 1e-4f);
+      mu[m] = d;
+      sg[m] = std::max(static_cast<float>(config_.initial_sigma), sigmaFloor(d));
+      cnt[m] = 1;
+      float sum = 0.f;
+      for (int k = 0; k < kComponents; ++k)
+        sum += w[k];
+      for (int k = 0; k < kComponents; ++k)
+        w[k] /= sum;
+    }
+    // Only component m changed relative to the others: move it up to its place.
+    while (m > 0 && w[m] > w[m - 1])
+    {
+      std::swap(w[m], w[m - 1]);
+      std::swap(mu[m], mu[m - 1]);
+      std::swap(sg[m], sg[m - 1]);
+      std::swap(cnt[m], cnt[m - 1]);
+      --m;
+    }
+    // A replaced slot may now be weaker than those after it (it was an empty slot in the middle
+    // only when the later ones are empty too, so moving down is only needed after replacement).
+    while (m + 1 < kComponents && w[m + 1] > w[m])
+    {
+      std::swap(w[m], w[m + 1]);
+      std::swap(mu[m], mu[m + 1]);
+      std::swap(sg[m], sg[m + 1]);
+      std::swap(cnt[m], cnt[m + 1]);
+      ++m;
+    }
+  }
+  last_hit_[p] = clock_;
+}
+
+void BackgroundModel::backgroundImage(cv::Mat* out) const
+{
+  out->create(lattice_.height, lattice_.width, CV_32FC1);
+  float* img = out->ptr<float>();
+  for (int p = 0; p < pixelCount(); ++p)
+    img[p] = backgroundRange(p);
+}
+
+bool BackgroundModel::operator==(const BackgroundModel& o) const
+{
+  return lattice_ == o.lattice_ && clock_ == o.clock_ && seen_pixels_ == o.seen_pixels_ && weight_ == o.weight_ &&
+         mean_ == o.mean_ && sigma_ == o.sigma_ && matches_ == o.matches_ && last_hit_ == o.last_hit_;
+}
+
+std::string BackgroundModel::save(const std::string& path) const
+{
+  FileHeader h;
+  std::memcpy(h.magic, kMagic, sizeof kMagic);
+  h.version = kFileVersion;
+  h.components = kComponents;
+  h.width = lattice_.width;
+  h.height = lattice_.height;
+  h.azimuth_min = lattice_.azimuth_min;
+  h.azimuth_max = lattice_.azimuth_max;
+  h.elevation_min = lattice_.elevation_min;
+  h.elevation_max = lattice_.elevation_max;
+  h.clock = clock_;
+  h.last_time = last_time_;
+  h.last_step = last_step_;
+  h.seen_pixels = seen_pixels_;
+  h.payload_bytes = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
+                    last_hit_.size() * sizeof(double);
+  Checksum sum;
+  sum.add(&h, sizeof h);
+  sum.add(weight_.data(), weight_.size() * sizeof(float));
+  sum.add(mean_.data(), mean_.size() * sizeof(float));
+  sum.add(sigma_.data(), sigma_.size() * sizeof(float));
+  sum.add(matches_.data(), matches_.size() * sizeof(uint16_t));
+  sum.add(last_hit_.data(), last_hit_.size() * sizeof(double));
+
+  // Write beside the target and rename: a crash at any point leaves either the old file or the
+  // new one, never a half-written model under the real name.
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0)
+    return "cannot create " + tmp + ": " + errnoText();
+  bool ok = writeAll(fd, &h, sizeof h) && writeAll(fd, weight_.data(), weight_.size() * sizeof(float)) &&
+            writeAll(fd, mean_.data(), mean_.size() * sizeof(float)) &&
+            writeAll(fd, sigma_.data(), sigma_.size() * sizeof(float)) &&
+            writeAll(fd, matches_.data(), matches_.size() * sizeof(uint16_t)) &&
+            writeAll(fd, last_hit_.data(), last_hit_.size() * sizeof(double)) && writeAll(fd, &sum.h, sizeof sum.h);
+  const std::string write_err = ok ? "" : errnoText();
+  ok = ok && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok)
+  {
+    ::unlink(tmp.c_str());
+    return "cannot write " + tmp + ": " + (write_err.empty() ? errnoText() : write_err);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0)
+  {
+    const std::string e = errnoText();
+    ::unlink(tmp.c_str());
+    return "cannot rename " + tmp + " to " + path + ": " + e;
+  }
+  return {};
+}
+
+std::string BackgroundModel::load(const std::string& path)
+{
+  reset();
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    return "no background model at " + path + " (" + errnoText() + "): starting a fresh model";
+
+  auto reject = [&](const std::string& why) {
+    in.close();
+    reset();
+    const std::string aside = path + ".bad-" + std::to_string(static_cast<long long>(std::time(nullptr)));
+    std::string kept = "; kept aside as " + aside;
+    if (std::rename(path.c_str(), aside.c_str()) != 0)
+      kept = "; could not move it aside (" + errnoText() + ")";
+    return "background model " + path + " " + why + kept + ": starting a fresh model";
+  };
+
+  FileHeader h;
+  if (!in.read(reinterpret_cast<char*>(&h), sizeof h))
+    return reject("is truncated (shorter than its header)");
+  if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0)
+    return reject("is not a livox_surveillance background model (bad magic)");
+  if (h.version != kFileVersion)
+    return reject("has format version " + std::to_string(h.version) + ", this build reads version " +
+                  std::to_string(kFileVersion));
+  LatticeSpec file_lattice = lattice_;
+  file_lattice.width = h.width;
+  file_lattice.height = h.height;
+  file_lattice.azimuth_min = h.azimuth_min;
+  file_lattice.azimuth_max = h.azimuth_max;
+  file_lattice.elevation_min = h.elevation_min;
+  file_lattice.elevation_max = h.elevation_max;
+  if (h.components != kComponents || file_lattice != lattice_)
+  {
+    std::ostringstream why;
+    constexpr double deg = 180.0 / M_PI;
+    why << "was made for another lattice (" << h.width << " x " << h.height << " px, azimuth ["
+        << h.azimuth_min * deg << ", " << h.azimuth_max * deg << "] deg, elevation [" << h.elevation_min * deg
+        << ", " << h.elevation_max * deg << "] deg, " << h.components << " components) than the configured one ("
+        << lattice_.width << " x " << lattice_.height << " px, azimuth [" << lattice_.azimuth_min * deg << ", "
+        << lattice_.azimuth_max * deg << "] deg, elevation [" << lattice_.elevation_min * deg << ", "
+        << lattice_.elevation_max * deg << "] deg, " << kComponents << " components)";
+    return reject(why.str());
+  }
+  const uint64_t expected = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
+                            last_hit_.size() * sizeof(double);
+  if (h.payload_bytes != expected)
+    return reject("declares " + std::to_string(h.payload_bytes) + " payload bytes, expected " +
+                  std::to_string(expected));
+  uint64_t stored_sum = 0;
+  const bool ok = in.read(reinterpret_cast<char*>(weight_.data()), weight_.size() * sizeof(float)) &&
+                  in.read(reinterpret_cast<char*>(mean_.data()), mean_.size() * sizeof(float)) &&
+                  in.read(reinterpret_cast<char*>(sigma_.data()), sigma_.size() * sizeof(float)) &&
+                  in.read(reinterpret_cast<char*>(matches_.data()), matches_.size() * sizeof(uint16_t)) &&
+                  in.read(reinterpret_cast<char*>(last_hit_.data()), last_hit_.size() * sizeof(double)) &&
+                  in.read(reinterpret_cast<char*>(&stored_sum), sizeof stored_sum);
+  if (!ok)
+    return reject("is truncated (its data ends early)");
+  if (in.peek() != std::char_traits<char>::eof())
+    return reject("has trailing bytes after its checksum");
+  Checksum sum;
+  sum.add(&h, sizeof h);
+  sum.add(weight_.data(), weight_.size() * sizeof(float));
+  sum.add(mean_.data(), mean_.size() * sizeof(float));
+  sum.add(sigma_.data(), sigma_.size() * sizeof(float));
+  sum.add(matches_.data(), matches_.size() * sizeof(uint16_t));
+  sum.add(last_hit_.data(), last_hit_.size() * sizeof(double));
+  if (sum.h != stored_sum)
+    return reject("is corrupt (checksum mismatch)");
+  clock_ = h.clock;
+  last_time_ = h.last_time;
+  last_step_ = h.last_step;
+  has_time_ = false;  // a loaded model continues from its own clock whatever the new stream's times are
+  seen_pixels_ = h.seen_pixels;
+  return {};
+}
+
+}  // namespace livox_surveillance

@@ -1,0 +1,238 @@
+// The per-frame segmentation pipeline and the labelled-cloud helpers.
+#include "livox_surveillance/background_segmenter.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace livox_surveillance
+{
+
+std::string SegmenterConfig::validate() const
+{
+  std::string e = model.validate();
+  if (e.empty())
+    e = filter.validate();
+  if (e.empty() && (max_points < 1 || max_points > 100000000))
+    e = "max_points must be in [1, 100000000], got " + std::to_string(max_points);
+  return e;
+}
+
+BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const SegmenterConfig& config)
+  : config_(config)
+  , projection_(lattice)
+  , model_(lattice, config.model)
+  , filter_(lattice.width, lattice.height)
+  , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
+  , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
+{
+  const std::string e = config.validate();
+  if (!e.empty())
+    throw std::invalid_argument(e);
+}
+
+void BackgroundSegmenter::setConfig(const SegmenterConfig& config)
+{
+  const std::string e = config.validate();
+  if (!e.empty())
+    throw std::invalid_argument(e);
+  model_.setConfig(config.model);
+  config_ = config;
+}
+
+void BackgroundSegmenter::reset()
+{
+  model_.reset();
+  frame_id_.clear();
+}
+
+SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const uint8_t* data, size_t n,
+                                                int64_t stamp_ns, const std::string& frame_id)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  SegmentationResult res;
+  res.labels.assign(n, kBackground);
+  res.evidence.assign(n, std::numeric_limits<float>::quiet_NaN());
+  auto finish = [&]() {
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::move(res);
+  };
+  if (n == 0)
+  {
+    res.message = "empty frame: nothing to label, model unchanged";
+    return finish();
+  }
+  if (n > config_.max_points)
+  {
+    res.status = SegmentationResult::kSkipped;
+    res.background = n;
+    res.message = "frame of " + std::to_string(n) + " points exceeds max_points (" +
+                  std::to_string(config_.max_points) + "): skipped, model unchanged";
+    return finish();
+  }
+  if (frame_id_.empty())
+    frame_id_ = frame_id;
+  else if (frame_id != frame_id_)
+  {
+    res.status = SegmentationResult::kSkipped;
+    res.background = n;
+    res.message = "frame id '" + frame_id + "' differs from the model's '" + frame_id_ +
+                  "' (one model belongs to one sensor): skipped; reset the model to switch sensors";
+    return finish();
+  }
+
+  // Project: pixel and range per point, and the frame's hit pixels with their point counts.
+  const XyzOffsets xyz = xyzOffsets(layout);
+  const uint32_t step = layout.point_step;
+  pixel_of_point_.assign(n, -1);
+  range_.assign(n, 0.f);
+  touched_.clear();
+  const int w = projection_.width();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const uint8_t* pt = data + i * step;
+    const float x = readAt<float>(pt, xyz.x), y = readAt<float>(pt, xyz.y), z = readAt<float>(pt, xyz.z);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0.f && y == 0.f && z == 0.f))
+    {
+      ++res.invalid;
+      continue;
+    }
+    int c, r;
+    if (!projection_.pointToPixel(x, y, z, &c, &r))
+    {
+      ++res.outside;
+      continue;
+    }
+    const int p = r * w + c;
+    pixel_of_point_[i] = p;
+    range_[i] = std::sqrt(x * x + y * y + z * z);
+    if (count_[p]++ == 0)
+      touched_.push_back(p);
+  }
+  const size_t judged = n - res.invalid - res.outside;
+  if (judged == 0)
+  {
+    res.background = n;
+    res.message = "no point of the frame is usable (" + std::to_string(res.invalid) + " no-return/NaN/Inf, " +
+                  std::to_string(res.outside) + " outside the lattice): labelled background, model unchanged";
+    return finish();
+  }
+  if (res.outside > judged)
+  {
+    std::ostringstream m;
+    m << res.outside << " of " << n << " points fall outside the lattice '" << projection_.spec().name
+      << "': the frame probably comes from another sensor or lattice";
+    res.message = m.str();
+  }
+  else if (res.invalid > 0)
+    res.message = std::to_string(res.invalid) + " no-return/NaN/Inf points labelled background without judging";
+
+  // Label against the model as it was before this frame.
+  const float thr = static_cast<float>(config_.model.evidence_threshold);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t p = pixel_of_point_[i];
+    if (p < 0)
+      continue;
+    const float f = model_.neighbourhoodEvidence(p, range_[i]);
+    res.evidence[i] = f;
+    res.labels[i] = f < thr ? kForeground : kBackground;
+  }
+
+  // Learn: group the ranges by pixel (a counting sort over the hit pixels only) and update.
+  if (config_.learn)
+  {
+    res.clock = model_.advanceClock(stamp_ns * 1e-9);
+    uint32_t running = 0;
+    for (int32_t p : touched_)
+    {
+      start_[p] = running;
+      running += count_[p];
+    }
+    grouped_.resize(running);
+    for (size_t i = 0; i < n; ++i)
+    {
+      const int32_t p = pixel_of_point_[i];
+      if (p >= 0)
+        grouped_[start_[p]++] = range_[i];
+    }
+    for (int32_t p : touched_)
+    {
+      const uint32_t cnt = count_[p];
+      model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt));
+    }
+    if (res.clock.backward)
+      res.message += std::string(res.message.empty() ? "" : "; ") + "time jumped back by " +
+                     std::to_string(-res.clock.jump) + " s: model kept, its clock advanced by one frame";
+    else if (res.clock.gap)
+      res.message += std::string(res.message.empty() ? "" : "; ") + "time jumped forward by " +
+                     std::to_string(res.clock.jump) + " s: model clock advanced by one frame";
+  }
+  for (int32_t p : touched_)
+    count_[p] = 0;
+
+  res.filter = filter_.apply(config_.filter, pixel_of_point_, range_, touched_, data, step, xyz, &res.labels);
+  for (uint8_t l : res.labels)
+    res.foreground += l;
+  res.background = n - res.foreground;
+  return finish();
+}
+
+PointBuffer makeLabeledCloud(const PointLayout& layout, const uint8_t* data, size_t n,
+                             const SegmentationResult& result)
+{
+  PointBuffer out;
+  out.layout = layout;
+  int li = out.layout.find(kLabelField);
+  if (li >= 0 && (out.layout.fields[li].datatype != kUint8 || out.layout.fields[li].count != 1))
+    throw std::invalid_argument(std::string("input field '") + kLabelField + "' has datatype " +
+                                fieldTypeName(out.layout.fields[li].datatype) + ", expected UINT8");
+  if (li < 0)
+    out.layout.append(kLabelField, kUint8);
+  int ei = out.layout.find(kEvidenceField);
+  if (ei >= 0 && (out.layout.fields[ei].datatype != kFloat32 || out.layout.fields[ei].count != 1))
+    throw std::invalid_argument(std::string("input field '") + kEvidenceField + "' has datatype " +
+                                fieldTypeName(out.layout.fields[ei].datatype) + ", expected FLOAT32");
+  if (ei < 0)
+    out.layout.append(kEvidenceField, kFloat32);
+  const uint32_t lo = out.layout.fields[out.layout.find(kLabelField)].offset;
+  const uint32_t eo = out.layout.fields[out.layout.find(kEvidenceField)].offset;
+  const uint32_t in_step = layout.point_step, out_step = out.layout.point_step;
+  out.data.assign(n * out_step, 0);
+  for (size_t i = 0; i < n; ++i)
+  {
+    uint8_t* o = out.data.data() + i * out_step;
+    std::memcpy(o, data + i * in_step, in_step);
+    o[lo] = result.labels[i];
+    writeAt<float>(o, eo, result.evidence[i]);
+  }
+  return out;
+}
+
+PointBuffer selectByLabel(const PointBuffer& labeled, uint8_t label)
+{
+  PointBuffer out;
+  out.layout = labeled.layout;
+  const int li = labeled.layout.find(kLabelField);
+  if (li < 0)
+    throw std::invalid_argument(std::string("cloud has no '") + kLabelField + "' field");
+  const uint32_t lo = labeled.layout.fields[li].offset;
+  const uint32_t step = labeled.layout.point_step;
+  const size_t n = labeled.size();
+  size_t count = 0;
+  for (size_t i = 0; i < n; ++i)
+    count += labeled.point(i)[lo] == label;
+  out.data.resize(count * step);
+  uint8_t* o = out.data.data();
+  for (size_t i = 0; i < n; ++i)
+    if (labeled.point(i)[lo] == label)
+    {
+      std::memcpy(o, labeled.point(i), step);
+      o += step;
+    }
+  return out;
+}
+
+}  // namespace livox_surveillance

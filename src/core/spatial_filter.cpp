@@ -1,0 +1,149 @@
+// Range-gated label vote over valid pixels and PCL Euclidean clustering of the foreground.
+#include "livox_surveillance/spatial_filter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+
+namespace livox_surveillance
+{
+
+std::string SpatialFilterConfig::validate() const
+{
+  std::ostringstream e;
+  if (vote_radius < 0 || vote_radius > 10)
+    e << "vote_radius must be in [0, 10] px, got " << vote_radius;
+  else if (!std::isfinite(vote_depth) || vote_depth < 0.0)
+    e << "vote_depth must be >= 0 m, got " << vote_depth;
+  else if (!std::isfinite(vote_depth_per_metre) || vote_depth_per_metre < 0.0 || vote_depth_per_metre > 1.0)
+    e << "vote_depth_per_metre must be in [0, 1], got " << vote_depth_per_metre;
+  else if (!std::isfinite(vote_ratio) || vote_ratio < 0.0 || vote_ratio >= 1.0)
+    e << "vote_ratio must be in [0, 1), got " << vote_ratio;
+  else if (min_support < 1 || min_support > 1000)
+    e << "min_support must be in [1, 1000], got " << min_support;
+  else if (!std::isfinite(cluster_tolerance) || cluster_tolerance <= 0.0 || cluster_tolerance > 100.0)
+    e << "cluster_tolerance must be in (0, 100] m, got " << cluster_tolerance;
+  else if (min_cluster_size < 1 || min_cluster_size > 100000)
+    e << "min_cluster_size must be in [1, 100000], got " << min_cluster_size;
+  return e.str();
+}
+
+SpatialFilter::SpatialFilter(int width, int height)
+  : width_(width)
+  , height_(height)
+  , fg_(static_cast<size_t>(width) * height, 0)
+  , total_(static_cast<size_t>(width) * height, 0)
+  , near_(static_cast<size_t>(width) * height, std::numeric_limits<float>::infinity())
+{
+}
+
+FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                                  const std::vector<float>& range, const std::vector<int32_t>& touched,
+                                  const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                                  std::vector<uint8_t>* labels)
+{
+  FilterReport report;
+  if (!config.enabled)
+    return report;
+  std::vector<uint8_t>& lab = *labels;
+  const size_t n = pixel_of_point.size();
+
+  // Step 1: per-pixel tallies of this frame, then the range-gated vote per point.
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t p = pixel_of_point[i];
+    if (p < 0)
+      continue;
+    ++total_[p];
+    fg_[p] += lab[i];
+    near_[p] = std::min(near_[p], range[i]);
+  }
+  voted_.assign(lab.begin(), lab.end());
+  const int r = config.vote_radius;
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t p = pixel_of_point[i];
+    if (p < 0)
+      continue;
+    const float d = range[i];
+    const float tol = static_cast<float>(config.vote_depth + config.vote_depth_per_metre * d);
+    const int row = p / width_, col = p % width_;
+    int votes = 0, fg_votes = 0;
+    for (int y = std::max(0, row - r); y <= std::min(height_ - 1, row + r); ++y)
+    {
+      const int base = y * width_;
+      for (int x = std::max(0, col - r); x <= std::min(width_ - 1, col + r); ++x)
+      {
+        const int q = base + x;
+        if (total_[q] == 0 || std::fabs(near_[q] - d) > tol)
+          continue;
+        votes += total_[q];
+        fg_votes += fg_[q];
+      }
+    }
+    // The point's own pixel always passes the gate unless a nearer return shares it; count the
+    // point itself so that it is never judged by an empty vote.
+    if (std::fabs(near_[p] - d) > tol)
+    {
+      ++votes;
+      fg_votes += lab[i];
+    }
+    voted_[i] = votes >= config.min_support && fg_votes > config.vote_ratio * votes ? 1 : 0;
+  }
+  for (int32_t p : touched)
+  {
+    fg_[p] = total_[p] = 0;
+    near_[p] = std::numeric_limits<float>::infinity();
+  }
+
+  // Step 2: Euclidean clusters of the voted foreground; small ones are noise.
+  fg_points_.clear();
+  for (size_t i = 0; i < n; ++i)
+    if (voted_[i] && pixel_of_point[i] >= 0)
+      fg_points_.push_back(static_cast<uint32_t>(i));
+  if (config.cluster && !fg_points_.empty())
+  {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    cloud->resize(fg_points_.size());
+    for (size_t j = 0; j < fg_points_.size(); ++j)
+    {
+      const uint8_t* pt = data + static_cast<size_t>(fg_points_[j]) * step;
+      (*cloud)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x), readAt<float>(pt, xyz.y), readAt<float>(pt, xyz.z));
+    }
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(cloud);
+    std::vector<pcl::PointIndices> clusters;
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(config.cluster_tolerance);
+    ec.setMinClusterSize(config.min_cluster_size);
+    ec.setMaxClusterSize(std::numeric_limits<int>::max());
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(cloud);
+    ec.extract(clusters);
+    for (uint32_t i : fg_points_)
+      voted_[i] = 0;
+    for (const pcl::PointIndices& c : clusters)
+      for (int j : c.indices)
+        voted_[fg_points_[j]] = 1;
+  }
+
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (voted_[i] == lab[i])
+      continue;
+    if (voted_[i])
+      ++report.added;
+    else
+      ++report.removed;
+    lab[i] = voted_[i];
+  }
+  return report;
+}
+
+}  // namespace livox_surveillance

@@ -1,0 +1,264 @@
+// Unit tests of the per-pixel MoG model: updates, background set, evidence, clock, adaptivity.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "livox_surveillance/background_model.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+LatticeSpec tiny() { return makeLattice("tiny", 10.0, 10.0, 10, 10); }
+
+float gauss(float d, float mu, float s) { return std::exp(-0.5f * (d - mu) * (d - mu) / (s * s)) / (s * std::sqrt(2.f * M_PI)); }
+
+// Feeds one range per frame at 10 Hz to pixel p for `seconds`, starting at model time `t`.
+double feed(BackgroundModel& m, int p, float d, double t, double seconds, int per_frame = 1)
+{
+  std::vector<float> r(per_frame, d);
+  for (int i = 0; i < static_cast<int>(std::lround(seconds * 10)); ++i)
+  {
+    t += 0.1;
+    m.advanceClock(t);
+    m.update(p, r.data(), per_frame);
+  }
+  return t;
+}
+}  // namespace
+
+TEST(BackgroundModel, FirstHitOfAPixelIsLearnedAtOnce)
+{
+  BackgroundModelConfig c;
+  BackgroundModel m(tiny(), c);
+  EXPECT_EQ(m.evidence(5, 10.f), 0.f);
+  m.advanceClock(0.0);
+  const float r = 10.f;
+  m.update(5, &r, 1);
+  EXPECT_FLOAT_EQ(m.weight(5, 0), 1.f);
+  EXPECT_FLOAT_EQ(m.mean(5, 0), 10.f);
+  EXPECT_FLOAT_EQ(m.sigma(5, 0), static_cast<float>(c.initial_sigma));
+  EXPECT_NEAR(m.evidence(5, 10.f), gauss(10.f, 10.f, 0.3f), 1e-5);
+  EXPECT_DOUBLE_EQ(m.coverage(), 0.01);
+}
+
+TEST(BackgroundModel, FirstFrameOfAPixelIsARunningAverage)
+{
+  BackgroundModel m(tiny(), BackgroundModelConfig());
+  m.advanceClock(0.0);
+  const float r[3] = {10.f, 10.1f, 10.2f};
+  m.update(0, r, 3);
+  EXPECT_FLOAT_EQ(m.weight(0, 0), 1.f);
+  EXPECT_NEAR(m.mean(0, 0), 10.1f, 1e-5);
+}
+
+TEST(BackgroundModel, OnlyTheHitPixelChanges)
+{
+  BackgroundModel a(tiny(), BackgroundModelConfig()), b(tiny(), BackgroundModelConfig());
+  feed(a, 3, 10.f, 0.0, 2.0);
+  feed(b, 3, 10.f, 0.0, 2.0);
+  ASSERT_TRUE(a == b);
+  a.advanceClock(2.1);
+  b.advanceClock(2.1);
+  const float r = 4.f;
+  a.update(7, &r, 1);
+  for (int p = 0; p < a.pixelCount(); ++p)
+    for (int k = 0; k < BackgroundModel::kComponents; ++k)
+      if (p != 7)
+      {
+        EXPECT_EQ(a.weight(p, k), b.weight(p, k));
+        EXPECT_EQ(a.mean(p, k), b.mean(p, k));
+      }
+  EXPECT_NE(a.weight(7, 0), b.weight(7, 0));
+}
+
+TEST(BackgroundModel, ForgettingIsInTimeNotInPoints)
+{
+  // One point or four points in a frame: the unmatched old component keeps exactly exp(-dt/tau).
+  BackgroundModelConfig c;
+  for (int n : {1, 4})
+  {
+    BackgroundModel m(tiny(), c);
+    m.advanceClock(0.0);
+    const float wall = 10.f;
+    m.update(0, &wall, 1);
+    m.advanceClock(0.5);
+    std::vector<float> obj(n, 6.f);
+    m.update(0, obj.data(), n);
+    const double tau = 1.0 / c.ratePerSecond();
+    int wall_k = std::fabs(m.mean(0, 0) - 10.f) < 0.01f ? 0 : 1;
+    EXPECT_NEAR(m.weight(0, wall_k), std::exp(-0.5 / tau), 1e-5) << n << " points";
+  }
+}
+
+TEST(BackgroundModel, WeightsStaySortedAndNormalised)
+{
+  BackgroundModel m(tiny(), BackgroundModelConfig());
+  double t = 0.0;
+  const float ranges[] = {10.f, 4.f, 10.f, 7.f, 2.f, 15.f, 10.f, 4.f, 30.f, 10.f};
+  for (int i = 0; i < 200; ++i)
+  {
+    m.advanceClock(t += 0.1);
+    m.update(0, &ranges[i % 10], 1);
+    float sum = 0.f;
+    for (int k = 0; k < BackgroundModel::kComponents; ++k)
+    {
+      sum += m.weight(0, k);
+      if (k > 0)
+        EXPECT_GE(m.weight(0, k - 1), m.weight(0, k));
+    }
+    EXPECT_NEAR(sum, 1.f, 1e-4);
+  }
+}
+
+TEST(BackgroundModel, SigmaFloorGrowsWithRange)
+{
+  BackgroundModelConfig c;
+  BackgroundModel m(tiny(), c);
+  feed(m, 0, 5.f, 0.0, 60.0);
+  feed(m, 1, 50.f, 0.0, 60.0);
+  // A perfectly constant range shrinks sigma down to the floor, which depends on the range.
+  EXPECT_FLOAT_EQ(m.sigma(0, 0), static_cast<float>(c.min_sigma + c.min_sigma_per_metre * 5.0));
+  EXPECT_FLOAT_EQ(m.sigma(1, 0), static_cast<float>(c.min_sigma + c.min_sigma_per_metre * 50.0));
+}
+
+TEST(BackgroundModel, BackgroundIsTheSmallestPrefixAboveTbgUnlessCompact)
+{
+  BackgroundModelConfig c;
+  c.compact_factor = 0.0;  // never compact: pure T_bg rule
+  BackgroundModel m(tiny(), c);
+  // Alternate 10 m and 20 m, 2:1: weights approach 2/3 and 1/3; 2/3 < 0.89 so both are background.
+  double t = 0.0;
+  for (int i = 0; i < 600; ++i)
+  {
+    m.advanceClock(t += 0.1);
+    const float r = i % 3 == 2 ? 20.f : 10.f;
+    m.update(0, &r, 1);
+  }
+  EXPECT_NEAR(m.weight(0, 0), 2.f / 3.f, 0.05);
+  EXPECT_EQ(m.backgroundCount(0), 2);
+  EXPECT_GT(m.evidence(0, 20.f), c.evidence_threshold);
+  // With the compactness rule the top component (sigma at its floor) is alone in the background
+  // (recover_weight 1 switches off the surface-behind rule, tested on its own below).
+  c.compact_factor = 3.0;
+  c.recover_weight = 1.0;
+  m.setConfig(c);
+  EXPECT_EQ(m.backgroundCount(0), 1);
+  EXPECT_LT(m.evidence(0, 20.f), 1e-6);
+  EXPECT_GT(m.evidence(0, 10.f), c.evidence_threshold);
+}
+
+TEST(BackgroundModel, EvidenceIsTheWeightedDensityOfTheBackgroundSet)
+{
+  BackgroundModelConfig c;
+  c.compact_factor = 0.0;
+  BackgroundModel m(tiny(), c);
+  double t = 0.0;
+  for (int i = 0; i < 300; ++i)
+  {
+    m.advanceClock(t += 0.1);
+    const float r = i % 2 ? 10.f : 12.f;
+    m.update(0, &r, 1);
+  }
+  ASSERT_EQ(m.backgroundCount(0), 2);
+  float expected = 0.f;
+  for (int k = 0; k < 2; ++k)
+    expected += m.weight(0, k) * gauss(11.9f, m.mean(0, k), m.sigma(0, k));
+  EXPECT_GT(expected, 0.1f);
+  EXPECT_NEAR(m.evidence(0, 11.9f), expected, 1e-4 * expected);
+}
+
+TEST(BackgroundModel, ClosestMatchInTheNeighbourhood)
+{
+  BackgroundModelConfig c;
+  BackgroundModel m(tiny(), c);
+  feed(m, 11, 10.f, 0.0, 5.0);
+  feed(m, 12, 20.f, 0.0, 5.0);  // the right neighbour sees the surface behind the edge
+  EXPECT_LT(m.evidence(11, 20.f), 1e-6);
+  EXPECT_GT(m.neighbourhoodEvidence(11, 20.f), c.evidence_threshold);
+  c.neighbourhood = 0;
+  m.setConfig(c);
+  EXPECT_LT(m.neighbourhoodEvidence(11, 20.f), 1e-6);
+}
+
+TEST(BackgroundModel, StoppedObjectIsAbsorbedAfterAbsorbTimeAndTheWallComesBackAtOnce)
+{
+  BackgroundModelConfig c;
+  c.absorb_time = 5.0;
+  BackgroundModel m(tiny(), c);
+  double t = feed(m, 0, 10.f, 0.0, 30.0);
+  // An object stops in front of the wall; find when it turns background.
+  double absorbed_after = -1.0;
+  for (int i = 1; i <= 200 && absorbed_after < 0; ++i)
+  {
+    const bool bg = m.evidence(0, 8.f) >= c.evidence_threshold;
+    if (bg)
+      absorbed_after = (i - 1) * 0.1;
+    t = feed(m, 0, 8.f, t, 0.1);
+  }
+  EXPECT_NEAR(absorbed_after, c.absorb_time, 0.35);
+  t = feed(m, 0, 8.f, t, 3.0);  // it stays a while longer
+  ASSERT_GT(m.mean(0, 1), 9.5f);  // the wall survives as the weaker component
+  // It leaves: the very first return from the wall is background again.
+  EXPECT_GE(m.evidence(0, 10.f), c.evidence_threshold);
+  EXPECT_GE(m.evidence(0, 8.f), c.evidence_threshold);  // and the object's place still is, too
+  EXPECT_LT(m.evidence(0, 6.f), 1e-6);                  // a new object in front is foreground
+}
+
+TEST(BackgroundModel, PassersByAtATypicalDistanceAreNeverLearned)
+{
+  BackgroundModelConfig c;
+  BackgroundModel m(tiny(), c);
+  double t = feed(m, 0, 10.f, 0.0, 20.0);
+  // Every 2 s someone passes at 6 m for 0.3 s, for 2 minutes: a frequent, recurring component.
+  for (int i = 0; i < 60; ++i)
+  {
+    t = feed(m, 0, 6.f, t, 0.3);
+    EXPECT_LT(m.evidence(0, 6.f), c.evidence_threshold) << "pass " << i;
+    t = feed(m, 0, 10.f, t, 1.7);
+  }
+}
+
+TEST(BackgroundModel, ClockReplacesBackwardJumpsAndLongGapsByOneFrame)
+{
+  BackgroundModel m(tiny(), BackgroundModelConfig());
+  EXPECT_FALSE(m.advanceClock(100.0).backward);
+  m.advanceClock(100.1);
+  EXPECT_NEAR(m.clock(), 0.1, 1e-9);
+  ClockReport r = m.advanceClock(40.0);
+  EXPECT_TRUE(r.backward);
+  EXPECT_NEAR(r.jump, -60.1, 1e-9);
+  EXPECT_NEAR(m.clock(), 0.2, 1e-9);
+  r = m.advanceClock(4000.0);
+  EXPECT_TRUE(r.gap);
+  EXPECT_NEAR(m.clock(), 0.3, 1e-9);
+  m.advanceClock(4000.1);
+  EXPECT_NEAR(m.clock(), 0.4, 1e-9);
+}
+
+TEST(BackgroundModel, InvalidConfigurationIsRefusedWithItsName)
+{
+  BackgroundModelConfig c;
+  c.background_ratio = 1.5;
+  try
+  {
+    BackgroundModel m(tiny(), c);
+    FAIL() << "accepted background_ratio 1.5";
+  }
+  catch (const std::invalid_argument& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("background_ratio"), std::string::npos) << e.what();
+  }
+  BackgroundModel m(tiny(), BackgroundModelConfig());
+  c = BackgroundModelConfig();
+  c.neighbourhood = -1;
+  EXPECT_THROW(m.setConfig(c), std::invalid_argument);
+  EXPECT_EQ(m.config().neighbourhood, 1);
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
