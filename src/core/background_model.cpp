@@ -250,6 +250,7 @@ void BackgroundModel::update(int p, const float* ranges, int n)
   const double dt = fresh ? 0.0 : std::max(0.0, clock_ - last_hit_[p]);
   // Equal share of the elapsed time per point: n points in one frame forget as much as one would.
   const float a_step = fresh ? 0.f : static_cast<float>(1.0 - std::exp(-dt / (tau_ * n)));
+  const float a_new = static_cast<float>(1.0 - std::exp(-std::min(dt, last_step_) / (tau_ * n)));
   const float gate = static_cast<float>(config_.match_sigmas);
   for (int j = 0; j < n; ++j)
   {
@@ -290,7 +291,10 @@ void BackgroundModel::update(int p, const float* ranges, int n)
           m = k;
           break;
         }
-      w[m] = std::max(a, 1e-4f);
+      // Credit a new component only with the last frame's time, not with all of dt: the object
+      // may have arrived just now, and crediting it the whole gap since the pixel's last hit (up
+      // to seconds at the rosette's edge) would absorb stopped objects early.
+      w[m] = fresh ? a : std::max(std::min(a, a_new), 1e-4f);
       mu[m] = d;
       sg[m] = std::max(static_cast<float>(config_.initial_sigma), sigmaFloor(d));
       cnt[m] = 1;
