@@ -152,7 +152,9 @@ TEST(BackgroundSegmenter, RealStaticSceneEndsUpBackground)
   ASSERT_TRUE(std::ifstream(path).good()) << "real data missing: " << path;
   const PointBuffer all = loadPcd(path);
   ASSERT_EQ(all.size(), 240887u);
-  BackgroundSegmenter seg(latticePreset("mid40"), SegmenterConfig());
+  // The file's points reach 19.8 deg off axis, past the mid40 preset's nominal 19.2 deg: a
+  // 40 deg lattice at the presets' 8.5 px/deg judges every point.
+  BackgroundSegmenter seg(makeLattice("mid40_measured", 40.0, 40.0, 340, 340), SegmenterConfig());
   const size_t slice = 10000, slices = all.size() / slice;
   size_t fg = 0, judged = 0;
   for (int i = 0; i < 300; ++i)
@@ -170,7 +172,7 @@ TEST(BackgroundSegmenter, RealStaticSceneEndsUpBackground)
   std::cout << "real static scene: " << 100.0 * ratio << " % foreground after warm-up (" << fg << " of " << judged
             << " points), model coverage " << 100.0 * seg.model().coverage() << " %" << std::endl;
   EXPECT_LE(ratio, 0.01);
-  EXPECT_GT(judged, 190u * 9000u);
+  EXPECT_EQ(judged, 200u * slice);
 }
 
 TEST(BackgroundSegmenter, BadInputGetsAMessageAndADefinedBehaviour)

@@ -1,0 +1,200 @@
+// Persistence of the background model: round trip, every kind of bad file, and a kill during a save.
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <glob.h>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "livox_surveillance/background_model.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+std::string tempDir()
+{
+  char tmpl[] = "/tmp/livox_mog_test_XXXXXX";
+  return ::mkdtemp(tmpl);
+}
+
+// A model with some learned pixels whose content depends on `seed`.
+void train(BackgroundModel* m, int seed, int pixels)
+{
+  double t = 0.0;
+  for (int f = 0; f < 30; ++f)
+  {
+    m->advanceClock(t += 0.1);
+    for (int p = 0; p < pixels; ++p)
+    {
+      const float r = 5.f + static_cast<float>((p * 7 + seed * 13 + f % 3) % 40);
+      m->update(p, &r, 1);
+    }
+  }
+}
+
+size_t fileSize(const std::string& path)
+{
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 ? static_cast<size_t>(st.st_size) : 0;
+}
+
+std::vector<std::string> matching(const std::string& pattern)
+{
+  glob_t g;
+  std::vector<std::string> out;
+  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0)
+    for (size_t i = 0; i < g.gl_pathc; ++i)
+      out.push_back(g.gl_pathv[i]);
+  ::globfree(&g);
+  return out;
+}
+
+const LatticeSpec kLattice = makeLattice("t", 30.0, 30.0, 120, 100);
+}  // namespace
+
+TEST(ModelPersistence, RoundTripIsExact)
+{
+  const std::string dir = tempDir(), path = dir + "/model.bin";
+  BackgroundModel a(kLattice, BackgroundModelConfig()), b(kLattice, BackgroundModelConfig());
+  train(&a, 1, 5000);
+  ASSERT_EQ(a.save(path), "");
+  // 96-byte header, the arrays, the 8-byte checksum.
+  EXPECT_EQ(fileSize(path), sizeof(uint64_t) + 96 + a.pixelCount() * BackgroundModel::bytesPerPixel());
+  EXPECT_EQ(b.load(path), "");
+  EXPECT_TRUE(a == b);
+  EXPECT_TRUE(matching(dir + "/*.tmp.*").empty());
+}
+
+TEST(ModelPersistence, MissingFileStartsFresh)
+{
+  BackgroundModel m(kLattice, BackgroundModelConfig());
+  train(&m, 1, 100);
+  const std::string msg = m.load(tempDir() + "/none.bin");
+  EXPECT_NE(msg.find("no background model"), std::string::npos) << msg;
+  EXPECT_EQ(m.coverage(), 0.0);
+}
+
+struct BadFileCase
+{
+  const char* name;
+  const char* expect;
+  void (*damage)(const std::string& path);
+};
+
+class ModelPersistenceBadFile : public testing::TestWithParam<BadFileCase>
+{
+};
+
+TEST_P(ModelPersistenceBadFile, GivesAClearMessageKeepsTheFileAsideAndStartsFresh)
+{
+  const std::string dir = tempDir(), path = dir + "/model.bin";
+  BackgroundModel a(kLattice, BackgroundModelConfig());
+  train(&a, 2, 3000);
+  ASSERT_EQ(a.save(path), "");
+  GetParam().damage(path);
+  BackgroundModel b(kLattice, BackgroundModelConfig());
+  train(&b, 3, 10);
+  const std::string msg = b.load(path);
+  EXPECT_NE(msg.find(GetParam().expect), std::string::npos) << msg;
+  EXPECT_NE(msg.find("starting a fresh model"), std::string::npos) << msg;
+  EXPECT_EQ(b.coverage(), 0.0);
+  EXPECT_EQ(b.clock(), 0.0);
+  EXPECT_FALSE(std::ifstream(path).good()) << "the bad file is still under its name";
+  EXPECT_EQ(matching(path + ".bad-*").size(), 1u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ModelPersistenceBadFile,
+    testing::Values(
+        BadFileCase{"truncated_header", "truncated", [](const std::string& p) { ::truncate(p.c_str(), 50); }},
+        BadFileCase{"truncated_data", "truncated",
+                    [](const std::string& p) { ::truncate(p.c_str(), fileSize(p) - 1000); }},
+        BadFileCase{"flipped_byte", "checksum",
+                    [](const std::string& p) {
+                      std::fstream f(p, std::ios::in | std::ios::out | std::ios::binary);
+                      f.seekp(fileSize(p) / 2);
+                      f.put('\x5a');
+                    }},
+        BadFileCase{"not_a_model", "bad magic",
+                    [](const std::string& p) { std::ofstream(p) << "hello, I am a text file\n" << std::string(500, 'x'); }},
+        BadFileCase{"other_version", "format version 99",
+                    [](const std::string& p) {
+                      std::fstream f(p, std::ios::in | std::ios::out | std::ios::binary);
+                      f.seekp(8);
+                      const uint32_t v = 99;
+                      f.write(reinterpret_cast<const char*>(&v), 4);
+                    }},
+        BadFileCase{"other_lattice", "another lattice",
+                    [](const std::string& p) {
+                      BackgroundModel other(makeLattice("o", 30.0, 30.0, 100, 100), BackgroundModelConfig());
+                      ASSERT_EQ(other.save(p), "");
+                    }},
+        BadFileCase{"trailing_bytes", "trailing",
+                    [](const std::string& p) { std::ofstream(p, std::ios::app | std::ios::binary) << "extra"; }}),
+    [](const testing::TestParamInfo<BadFileCase>& i) { return std::string(i.param.name); });
+
+TEST(ModelPersistence, KillDuringSaveLeavesThePreviousModelIntact)
+{
+  // An Avia-sized model (~31 MB) takes long enough to write that the child can be killed while
+  // its temporary file is half written.
+  const LatticeSpec avia = latticePreset("avia");
+  const std::string dir = tempDir(), path = dir + "/model.bin";
+  BackgroundModel previous(avia, BackgroundModelConfig());
+  train(&previous, 4, 20000);
+  ASSERT_EQ(previous.save(path), "");
+  const size_t full = fileSize(path);
+
+  int killed_mid_write = 0;
+  for (int attempt = 0; attempt < 20 && killed_mid_write < 3; ++attempt)
+  {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0)
+    {
+      BackgroundModel next(avia, BackgroundModelConfig());
+      train(&next, 5 + attempt, 20000);
+      for (;;)
+        next.save(path);  // until killed
+    }
+    // Wait until the child's temporary file exists and is partly written, then kill it.
+    const std::string tmp = path + ".tmp." + std::to_string(child);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    size_t size = 0;
+    while (std::chrono::steady_clock::now() < deadline)
+    {
+      size = fileSize(tmp);
+      if (size > 0 && size < full)
+        break;
+    }
+    ::kill(child, SIGKILL);
+    ::waitpid(child, nullptr, 0);
+    const size_t left = fileSize(tmp);
+    if (left > 0 && left < full)
+      ++killed_mid_write;
+    ::unlink(tmp.c_str());
+    // Whatever the moment of the kill, the file under the real name is a complete model: the
+    // previous one, or (when a save had completed) a complete newer one.
+    BackgroundModel loaded(avia, BackgroundModelConfig());
+    const std::string msg = loaded.load(path);
+    ASSERT_EQ(msg, "") << "attempt " << attempt;
+    EXPECT_EQ(fileSize(path), full);
+    if (loaded == previous)
+      continue;
+    // A completed newer save replaced it: make it the new "previous" for the next round.
+    previous = loaded;
+  }
+  EXPECT_GE(killed_mid_write, 3) << "the child was never caught in the middle of a write";
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
