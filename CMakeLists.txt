@@ -90,7 +90,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(src ${CORE_TESTS})
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_BINARY_DIR} TIMEOUT 600)
-    target_link_libraries(${name} ${PROJECT_NAME}_core)
+    target_link_libraries(${name} ${PROJECT_NAME}_core gtest_main)
   endforeach()
 
   # ROS-layer unit tests (messages, conversions, bags): gtest binaries, no master needed.
@@ -98,7 +98,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(src ${ROS_UNIT_TESTS})
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_BINARY_DIR} TIMEOUT 600)
-    target_link_libraries(${name} ${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
+    target_link_libraries(${name} ${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES} gtest_main)
   endforeach()
 
   # Nodelet behaviour under a real master: each test/rostest/NAME.test runs its gtest node
