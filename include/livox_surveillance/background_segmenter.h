@@ -103,6 +103,18 @@ private:
   std::vector<float> grouped_;
 };
 
+/// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files.
+const std::vector<std::string>& segmenterParamNames();
+/// @brief Sets the tunable @p name (ints and bools from a double; bools: nonzero is true).
+/// @return false for an unknown name. Call SegmenterConfig::validate() afterwards.
+bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double value);
+/// @brief The value of the tunable @p name (bools as 0/1). @throws std::invalid_argument if unknown.
+double segmenterParam(const SegmenterConfig& config, const std::string& name);
+
+/// @brief The dense background model as a cloud (float32 x y z, one point per seen pixel along
+/// the pixel's centre direction at its strongest component's range). Full pass: for display.
+PointBuffer backgroundCloud(const BackgroundModel& model, const SphericalProjection& projection);
+
 /// @brief The labelled cloud: every point of @p layout/@p data with all its fields, in order, plus
 /// UINT8 kLabelField and FLOAT32 kEvidenceField (appended, or overwritten when already present).
 PointBuffer makeLabeledCloud(const PointLayout& layout, const uint8_t* data, size_t n,

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace livox_surveillance
 {
@@ -178,6 +179,106 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
     res.foreground += l;
   res.background = n - res.foreground;
   return finish();
+}
+
+namespace
+{
+// One table of the tunables for the setter, the getter and the name list, so they cannot drift.
+template <typename Config, typename F>
+void forEachParam(Config& c, F f)
+{
+  f("background_ratio", c.model.background_ratio);
+  f("absorb_time", c.model.absorb_time);
+  f("match_sigmas", c.model.match_sigmas);
+  f("initial_sigma", c.model.initial_sigma);
+  f("min_sigma", c.model.min_sigma);
+  f("min_sigma_per_metre", c.model.min_sigma_per_metre);
+  f("compact_factor", c.model.compact_factor);
+  f("evidence_threshold", c.model.evidence_threshold);
+  f("neighbourhood", c.model.neighbourhood);
+  f("recover_weight", c.model.recover_weight);
+  f("max_time_step", c.model.max_time_step);
+  f("filter_enabled", c.filter.enabled);
+  f("vote_radius", c.filter.vote_radius);
+  f("vote_depth", c.filter.vote_depth);
+  f("vote_depth_per_metre", c.filter.vote_depth_per_metre);
+  f("vote_ratio", c.filter.vote_ratio);
+  f("min_support", c.filter.min_support);
+  f("cluster", c.filter.cluster);
+  f("cluster_tolerance", c.filter.cluster_tolerance);
+  f("min_cluster_size", c.filter.min_cluster_size);
+  f("learn", c.learn);
+}
+
+template <typename T>
+void assign(T& dst, double v)
+{
+  dst = static_cast<T>(std::is_same<T, bool>::value ? (v != 0.0) : (std::is_integral<T>::value ? std::llround(v) : v));
+}
+}  // namespace
+
+const std::vector<std::string>& segmenterParamNames()
+{
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    SegmenterConfig c;
+    forEachParam(c, [&](const char* name, auto&) { n.push_back(name); });
+    return n;
+  }();
+  return names;
+}
+
+bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double value)
+{
+  bool found = false;
+  forEachParam(*config, [&](const char* n, auto& field) {
+    if (name == n)
+    {
+      assign(field, value);
+      found = true;
+    }
+  });
+  return found;
+}
+
+double segmenterParam(const SegmenterConfig& config, const std::string& name)
+{
+  double v = 0.0;
+  bool found = false;
+  forEachParam(config, [&](const char* n, const auto& field) {
+    if (name == n)
+    {
+      v = static_cast<double>(field);
+      found = true;
+    }
+  });
+  if (!found)
+    throw std::invalid_argument("unknown segmenter parameter '" + name + "'");
+  return v;
+}
+
+PointBuffer backgroundCloud(const BackgroundModel& model, const SphericalProjection& projection)
+{
+  PointBuffer out;
+  out.layout.append("x", kFloat32);
+  out.layout.append("y", kFloat32);
+  out.layout.append("z", kFloat32);
+  const int w = projection.width(), h = projection.height();
+  out.data.reserve(static_cast<size_t>(model.coverage() * w * h + 1) * out.layout.point_step);
+  std::vector<uint8_t> pt(out.layout.point_step);
+  for (int row = 0; row < h; ++row)
+    for (int col = 0; col < w; ++col)
+    {
+      const float r = model.backgroundRange(row * w + col);
+      if (!std::isfinite(r))
+        continue;
+      const Eigen::Vector3d d = projection.pixelDirection(col, row) * r;
+      writeAt<float>(pt.data(), 0, static_cast<float>(d.x()));
+      writeAt<float>(pt.data(), 4, static_cast<float>(d.y()));
+      writeAt<float>(pt.data(), 8, static_cast<float>(d.z()));
+      out.data.insert(out.data.end(), pt.begin(), pt.end());
+    }
+  return out;
 }
 
 PointBuffer makeLabeledCloud(const PointLayout& layout, const uint8_t* data, size_t n,

@@ -237,6 +237,21 @@ TEST(BackgroundSegmenter, BadInputGetsAMessageAndADefinedBehaviour)
   EXPECT_EQ(r.status, SegmentationResult::kOk);
 }
 
+TEST(BackgroundSegmenter, EveryTunableCanBeSetAndReadByName)
+{
+  SegmenterConfig c;
+  for (const std::string& name : segmenterParamNames())
+  {
+    const double before = segmenterParam(c, name);
+    const bool flag = name == "filter_enabled" || name == "cluster" || name == "learn";
+    ASSERT_TRUE(setSegmenterParam(&c, name, flag ? 1.0 - before : before == 0.0 ? 1.0 : before * 2.0)) << name;
+    EXPECT_NE(segmenterParam(c, name), before) << name;
+  }
+  EXPECT_FALSE(setSegmenterParam(&c, "no_such_thing", 1.0));
+  EXPECT_THROW(segmenterParam(c, "no_such_thing"), std::invalid_argument);
+  EXPECT_EQ(segmenterParamNames().size(), 21u);
+}
+
 int main(int argc, char** argv)
 {
   testing::InitGoogleTest(&argc, argv);
