@@ -19,10 +19,10 @@ find_package(PCL REQUIRED COMPONENTS common kdtree search segmentation registrat
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-add_message_files(FILES CustomPoint.msg CustomMsg.msg)
+add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
-generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg)
+generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg cfg/BackgroundSegmenter.cfg)
 
 catkin_package(
   INCLUDE_DIRS include

@@ -3,4 +3,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Cuts a Livox point stream into frames by each point's own time and projects them into a spherical range image.</description>
   </class>
+  <class name="livox_surveillance/BackgroundSegmenter" type="livox_surveillance::BackgroundSegmenterNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Labels every point of each frame foreground or background against a per-pixel Mixture-of-Gaussians range model, with persistence of the model.</description>
+  </class>
 </library>

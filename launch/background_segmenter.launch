@@ -1,0 +1,20 @@
+<launch>
+  <!-- The MoG background segmenter, loaded into an existing nodelet manager. -->
+  <arg name="manager" doc="Name of the nodelet manager to load into (in this namespace)"/>
+  <arg name="sensor" default="avia" doc="Lattice preset (must match the frame integrator): avia, horizon, mid40, mid70, mid360, hap"/>
+  <arg name="frames" default="frames" doc="Frame topic to segment (PointCloud2 from the frame integrator)"/>
+  <arg name="model_path" default="" doc="File the background model is loaded from at start and saved to (empty: not persisted)"/>
+  <arg name="autosave_interval" default="60.0" doc="Seconds between autosaves of the model (0: only on shutdown and on ~save_model)"/>
+  <arg name="absorb_time" default="10.0" doc="Seconds after which a stopped object becomes background"/>
+  <arg name="evidence_threshold" default="0.05" doc="Background evidence (1/m) below which a point is foreground"/>
+
+  <node pkg="nodelet" type="nodelet" name="background_segmenter"
+        args="load livox_surveillance/BackgroundSegmenter $(arg manager)" output="screen">
+    <remap from="frames" to="$(arg frames)"/>
+    <param name="sensor" value="$(arg sensor)"/>
+    <param name="model_path" value="$(arg model_path)"/>
+    <param name="autosave_interval" value="$(arg autosave_interval)"/>
+    <param name="absorb_time" value="$(arg absorb_time)"/>
+    <param name="evidence_threshold" value="$(arg evidence_threshold)"/>
+  </node>
+</launch>

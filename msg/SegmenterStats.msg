@@ -1,0 +1,14 @@
+# Per-frame statistics of the background segmenter (livox_surveillance/BackgroundSegmenter).
+std_msgs/Header header
+uint32 points              # points in the frame
+uint32 foreground          # labelled 1
+uint32 background          # labelled 0 (includes invalid and outside)
+uint32 invalid             # no-return (0,0,0), NaN or Inf: background, not judged
+uint32 outside             # outside the lattice: background, not judged
+uint32 filter_removed      # foreground turned background by the spatial filter
+uint32 filter_added        # background turned foreground by the spatial filter
+float32 foreground_ratio   # foreground / judged points
+float32 model_coverage     # percent of the lattice seen at least once
+float32 processing_time_ms # segmenter time for this frame (projection, model, refinement)
+bool skipped               # the frame was not labelled (see message)
+string message             # why skipped, or a warning ("" when clean)

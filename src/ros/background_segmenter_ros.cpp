@@ -1,0 +1,252 @@
+// ROS adapter of the MoG background segmenter.
+#include "livox_surveillance/ros/background_segmenter_ros.h"
+
+#include <dynamic_reconfigure/Config.h>
+
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/params.h"
+
+namespace livox_surveillance
+{
+
+void applyReconfigure(const BackgroundSegmenterConfig& from, SegmenterConfig* to)
+{
+  dynamic_reconfigure::Config msg;
+  from.__toMessage__(msg);
+  for (const auto& p : msg.doubles)
+    setSegmenterParam(to, p.name, p.value);
+  for (const auto& p : msg.ints)
+    setSegmenterParam(to, p.name, p.value);
+  for (const auto& p : msg.bools)
+    setSegmenterParam(to, p.name, p.value ? 1.0 : 0.0);
+}
+
+bool segmentFrame(BackgroundSegmenter& segmenter, const sensor_msgs::PointCloud2& frame, bool want_labeled,
+                  bool want_split, SegmentedFrame* out, std::string* error)
+{
+  const CloudShape shape = shapeOf(frame);
+  *error = validateCloud(shape);
+  if (!error->empty())
+    return false;
+  std::vector<uint8_t> scratch;
+  const uint8_t* data = packedPoints(frame, &scratch);
+  const size_t n = static_cast<size_t>(frame.width) * frame.height;
+  out->result = segmenter.segment(shape.layout, data, n, toNs(frame.header.stamp), frame.header.frame_id);
+  const SegmentationResult& r = out->result;
+
+  out->stats.reset(new SegmenterStats);
+  SegmenterStats& s = *out->stats;
+  s.header = frame.header;
+  s.points = static_cast<uint32_t>(n);
+  s.foreground = static_cast<uint32_t>(r.foreground);
+  s.background = static_cast<uint32_t>(r.background);
+  s.invalid = static_cast<uint32_t>(r.invalid);
+  s.outside = static_cast<uint32_t>(r.outside);
+  s.filter_removed = static_cast<uint32_t>(r.filter.removed);
+  s.filter_added = static_cast<uint32_t>(r.filter.added);
+  s.foreground_ratio = static_cast<float>(r.foregroundRatio());
+  s.model_coverage = static_cast<float>(100.0 * segmenter.model().coverage());
+  s.processing_time_ms = static_cast<float>(r.seconds * 1e3);
+  s.skipped = r.status == SegmentationResult::kSkipped;
+  s.message = r.message;
+  if (s.skipped || !(want_labeled || want_split))
+    return true;
+
+  PointBuffer labeled = makeLabeledCloud(shape.layout, data, n, r);
+  if (want_split)
+  {
+    out->foreground = toCloudMsg(selectByLabel(labeled, kForeground), frame.header);
+    out->background = toCloudMsg(selectByLabel(labeled, kBackground), frame.header);
+  }
+  if (want_labeled)
+    out->labeled = toCloudMsg(std::move(labeled), frame.header);
+  return true;
+}
+
+BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+  : nh_(nh), pnh_(pnh), name_(name)
+{
+  const LatticeSpec lattice = loadLattice(pnh_);
+  SegmenterConfig config;
+  int max_points = static_cast<int>(config.max_points);
+  pnh_.param("max_points", max_points, max_points);
+  if (max_points < 1)
+    throw std::invalid_argument("parameter " + pnh_.resolveName("max_points") + ": must be at least 1, got " +
+                                std::to_string(max_points));
+  config.max_points = static_cast<size_t>(max_points);
+  double autosave = 60.0;
+  pnh_.param("autosave_interval", autosave, autosave);
+  if (!std::isfinite(autosave) || autosave < 0.0)
+    throw std::invalid_argument("parameter " + pnh_.resolveName("autosave_interval") +
+                                ": must be >= 0 s (0 disables autosave), got " + std::to_string(autosave));
+  pnh_.param<std::string>("model_path", model_path_, "");
+
+  // Tunables: the reconfigure server reads ~params (cfg defaults otherwise) and calls configCb
+  // once at start, before any frame arrives, which builds the segmenter.
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    segmenter_.reset(new BackgroundSegmenter(lattice, config));
+  }
+  reconfigure_.reset(new dynamic_reconfigure::Server<BackgroundSegmenterConfig>(config_mutex_, pnh_));
+  reconfigure_->setCallback([this](BackgroundSegmenterConfig& c, uint32_t level) { configCb(c, level); });
+
+  if (!model_path_.empty())
+  {
+    const std::string msg = segmenter_->model().load(model_path_);
+    if (msg.empty())
+      ROS_INFO_STREAM_NAMED(name_, name_ << ": loaded background model " << model_path_ << " ("
+                                         << 100.0 * segmenter_->model().coverage() << " % of the lattice seen)");
+    else
+      ROS_WARN_STREAM_NAMED(name_, name_ << ": " << msg);
+  }
+
+  labeled_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("labeled", 5);
+  fg_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("foreground", 5);
+  bg_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("background", 5);
+  image_pub_ = nh_.advertise<sensor_msgs::Image>("background_image", 1);
+  cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("background_cloud", 1, true);
+  stats_pub_ = nh_.advertise<SegmenterStats>("segmenter_stats", 10);
+  save_srv_ = pnh_.advertiseService("save_model", &BackgroundSegmenterRos::saveCb, this);
+  reset_srv_ = pnh_.advertiseService("reset_model", &BackgroundSegmenterRos::resetCb, this);
+  if (!model_path_.empty() && autosave > 0.0)
+    autosave_timer_ = nh_.createWallTimer(ros::WallDuration(autosave), [this](const ros::WallTimerEvent&) {
+      const std::string err = saveModel();
+      if (!err.empty())
+        ROS_ERROR_STREAM_THROTTLE_NAMED(60.0, name_, name_ << ": autosave failed: " << err);
+    });
+  sub_ = nh_.subscribe("frames", 5, &BackgroundSegmenterRos::cloudCb, this, ros::TransportHints().tcpNoDelay());
+  ROS_INFO_STREAM_NAMED(name_, name_ << ": segmenting " << sub_.getTopic() << " on lattice '" << lattice.name << "' "
+                                     << lattice.width << " x " << lattice.height << ", model "
+                                     << (model_path_.empty() ? "not persisted (~model_path empty)" : model_path_));
+}
+
+BackgroundSegmenterRos::~BackgroundSegmenterRos()
+{
+  autosave_timer_.stop();
+  sub_.shutdown();
+  if (!model_path_.empty())
+  {
+    const std::string err = saveModel();
+    if (err.empty())
+      ROS_INFO_STREAM_NAMED(name_, name_ << ": saved background model to " << model_path_ << " on shutdown");
+    else
+      ROS_ERROR_STREAM_NAMED(name_, name_ << ": could not save the background model on shutdown: " << err);
+  }
+}
+
+std::string BackgroundSegmenterRos::saveModel()
+{
+  if (model_path_.empty())
+    return "no ~model_path configured";
+  std::unique_ptr<BackgroundModel> snapshot;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    snapshot.reset(new BackgroundModel(segmenter_->model()));
+  }
+  std::lock_guard<std::mutex> lock(save_mutex_);
+  return snapshot->save(model_path_);
+}
+
+void BackgroundSegmenterRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
+{
+  const bool want_labeled = labeled_pub_.getNumSubscribers() > 0;
+  const bool want_split = fg_pub_.getNumSubscribers() > 0 || bg_pub_.getNumSubscribers() > 0;
+  SegmentedFrame out;
+  std::string error;
+  std::lock_guard<std::mutex> lock(mutex_);
+  bool ok = false;
+  try
+  {
+    ok = segmentFrame(*segmenter_, *msg, want_labeled, want_split, &out, &error);
+  }
+  catch (const std::exception& e)  // e.g. an input 'label' field of another type
+  {
+    error = e.what();
+  }
+  if (!ok)
+  {
+    ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, name_, name_ << ": dropped a malformed frame on " << sub_.getTopic()
+                                                      << ": " << error);
+    return;
+  }
+  const SegmentationResult& r = out.result;
+  if (r.status == SegmentationResult::kSkipped)
+    ROS_WARN_STREAM_THROTTLE_NAMED(1.0, name_, name_ << ": " << r.message);
+  else if (r.clock.backward || r.clock.gap)
+    ROS_WARN_STREAM_NAMED(name_, name_ << ": " << r.message);  // rare by nature: every one is worth a line
+  else if (!r.message.empty())
+    ROS_WARN_STREAM_THROTTLE_NAMED(10.0, name_, name_ << ": " << r.message);
+
+  // Published as shared pointers and never touched again: nodelets in this manager share them.
+  if (out.labeled)
+    labeled_pub_.publish(sensor_msgs::PointCloud2ConstPtr(out.labeled));
+  if (out.foreground)
+    fg_pub_.publish(sensor_msgs::PointCloud2ConstPtr(out.foreground));
+  if (out.background)
+    bg_pub_.publish(sensor_msgs::PointCloud2ConstPtr(out.background));
+  stats_pub_.publish(SegmenterStatsConstPtr(out.stats));
+
+  // The dense model costs a pass over the whole lattice: only while someone looks at it.
+  if (image_pub_.getNumSubscribers() > 0)
+  {
+    cv::Mat img;
+    segmenter_->model().backgroundImage(&img);
+    image_pub_.publish(toImageMsg(img, msg->header));
+  }
+  const ros::WallTime now = ros::WallTime::now();
+  if (cloud_pub_.getNumSubscribers() > 0 && (now - last_cloud_).toSec() >= cloud_period_)
+  {
+    last_cloud_ = now;
+    cloud_pub_.publish(sensor_msgs::PointCloud2ConstPtr(
+        toCloudMsg(backgroundCloud(segmenter_->model(), segmenter_->projection()), msg->header)));
+  }
+}
+
+void BackgroundSegmenterRos::configCb(BackgroundSegmenterConfig& config, uint32_t)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  SegmenterConfig next = segmenter_->config();
+  applyReconfigure(config, &next);
+  try
+  {
+    segmenter_->setConfig(next);
+    cloud_period_ = 1.0 / config.background_cloud_rate;
+  }
+  catch (const std::invalid_argument& e)
+  {
+    // Refuse the whole change and show the values in force (e.g. initial_sigma below min_sigma).
+    ROS_ERROR_STREAM_NAMED(name_, name_ << ": rejected reconfiguration: " << e.what());
+    const SegmenterConfig& in_force = segmenter_->config();
+    dynamic_reconfigure::Config msg;
+    config.__toMessage__(msg);
+    for (auto& p : msg.doubles)
+      p.value = setSegmenterParam(&next, p.name, 0.0) ? segmenterParam(in_force, p.name) : p.value;
+    for (auto& p : msg.ints)
+      p.value = setSegmenterParam(&next, p.name, 0.0) ? static_cast<int>(segmenterParam(in_force, p.name)) : p.value;
+    for (auto& p : msg.bools)
+      p.value = setSegmenterParam(&next, p.name, 0.0) ? segmenterParam(in_force, p.name) != 0.0 : p.value;
+    config.__fromMessage__(msg);
+  }
+}
+
+bool BackgroundSegmenterRos::saveCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+{
+  const std::string err = saveModel();
+  res.success = err.empty();
+  res.message = err.empty() ? "saved to " + model_path_ : err;
+  if (!res.success)
+    ROS_ERROR_STREAM_NAMED(name_, name_ << ": save_model: " << err);
+  return true;
+}
+
+bool BackgroundSegmenterRos::resetCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  segmenter_->reset();
+  res.success = true;
+  res.message = "background model reset: every pixel unseen, next frame id accepted";
+  ROS_INFO_STREAM_NAMED(name_, name_ << ": " << res.message);
+  return true;
+}
+
+}  // namespace livox_surveillance
