@@ -62,6 +62,12 @@ foreach(src ${TOOL_SOURCES})
   target_link_libraries(${tool} ${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
   list(APPEND TOOL_TARGETS ${tool})
 endforeach()
+# The benchmark replays the official Avia table from the real-data folder beside the checkout.
+get_filename_component(TOOL_SOURCE_DIR ${PROJECT_SOURCE_DIR} REALPATH)
+if(TARGET benchmark_segmenter)
+  target_compile_definitions(benchmark_segmenter PRIVATE
+    LIVOX_DATA_DIR_DEFAULT_TOOL="${TOOL_SOURCE_DIR}/../shared/data/livox")
+endif()
 
 install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_ros ${PROJECT_NAME}_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

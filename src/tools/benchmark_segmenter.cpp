@@ -1,0 +1,196 @@
+// benchmark_segmenter: median per-frame time of integrator + segmenter + refinement on Avia frames, beside MOG2.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include <opencv2/core.hpp>
+
+#include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/evaluation.h"
+#include "livox_surveillance/frame_integrator.h"
+#include "livox_surveillance/scan_pattern.h"
+
+using namespace livox_surveillance;
+using Clock = std::chrono::steady_clock;
+
+namespace
+{
+void usage()
+{
+  std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N]\n"
+               "  Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy;\n"
+               "  default DIR ../shared/data/livox) through a ray-cast courtyard (ground, three facades, six\n"
+               "  walking boxes) as Livox packets of N points (default 96), integrates 100 ms frames (~24,000\n"
+               "  points) on the 600 x 660 Avia lattice and segments them. Prints the median per frame of\n"
+               "  integrator + segmenter + refinement, and of projection + OpenCV MOG2 on the same frames,\n"
+               "  single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.\n";
+}
+
+double median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+double percentile(std::vector<double> v, double q)
+{
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+}
+
+struct Walker
+{
+  float x, y, vx, vy;
+};
+
+// Range along a unit direction from a sensor 4 m above the ground: ground, facades at x = 30 and
+// y = +-20, and 0.5 x 0.5 x 1.8 m walkers.
+float castRay(const float d[3], const std::vector<Walker>& walkers)
+{
+  float t = 1e9f;
+  if (d[2] < -1e-6f) t = std::min(t, -4.f / d[2]);
+  if (d[0] > 1e-6f) t = std::min(t, 30.f / d[0]);
+  if (std::fabs(d[1]) > 1e-6f) t = std::min(t, 20.f / std::fabs(d[1]));
+  for (const Walker& w : walkers)
+  {
+    const float lo[3] = {w.x - 0.25f, w.y - 0.25f, -4.f}, hi[3] = {w.x + 0.25f, w.y + 0.25f, -2.2f};
+    float t0 = 0.f, t1 = t;
+    bool hit = true;
+    for (int k = 0; k < 3 && hit; ++k)
+    {
+      if (std::fabs(d[k]) < 1e-9f) { hit = lo[k] <= 0.f && hi[k] >= 0.f; continue; }
+      float a = lo[k] / d[k], b = hi[k] / d[k];
+      if (a > b) std::swap(a, b);
+      t0 = std::max(t0, a);
+      t1 = std::min(t1, b);
+      hit = t0 <= t1;
+    }
+    if (hit && t0 > 0.f) t = t0;
+  }
+  return t;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string dir = LIVOX_DATA_DIR_DEFAULT_TOOL;
+  double seconds = 30.0;
+  int packet = 96;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    if (a == "--data" && i + 1 < argc) dir = argv[++i];
+    else if (a == "--seconds" && i + 1 < argc) seconds = std::stod(argv[++i]);
+    else if (a == "--packet" && i + 1 < argc) packet = std::stoi(argv[++i]);
+    else { usage(); return a == "-h" || a == "--help" ? 0 : 2; }
+  }
+  try
+  {
+    cv::setNumThreads(1);
+    const ScanPattern pattern = loadScanPatternNpy(
+        {dir + "/scan_patterns/avia_part1of2.npy", dir + "/scan_patterns/avia_part2of2.npy"}, 240000.0);
+    const LatticeSpec lattice = latticePreset("avia");
+    const SphericalProjection proj(lattice);
+    FrameIntegrator integrator(IntegratorConfig{});
+    BackgroundSegmenter segmenter(lattice, SegmenterConfig());
+    Mog2Baseline mog2(lattice.width, lattice.height);
+
+    PointLayout layout;
+    layout.append("x", kFloat32);
+    layout.append("y", kFloat32);
+    layout.append("z", kFloat32);
+    layout.append("intensity", kFloat32);
+    layout.append("offset_time", kUint32);
+    std::vector<uint8_t> buf(static_cast<size_t>(packet) * layout.point_step);
+    std::mt19937 rng(3);
+    std::normal_distribution<float> noise(0.f, 0.02f);
+    std::vector<Walker> walkers;
+    for (int k = 0; k < 6; ++k)
+      walkers.push_back(Walker{8.f + 3.f * k, -6.f + 2.f * k, (k % 2 ? 0.6f : -0.5f), (k % 3 ? 1.2f : -1.0f)});
+
+    const int64_t t0_ns = 1700000000LL * 1000000000LL;
+    const size_t total = static_cast<size_t>(seconds * pattern.point_rate);
+    std::vector<Frame> frames;
+    std::vector<double> ours_ms, mog2_ms, points;
+    double integrator_acc = 0.0;
+    RangeImage range;
+    std::vector<float> ranges;
+    for (size_t start = 0; start < total; start += packet)
+    {
+      const int64_t base = t0_ns + static_cast<int64_t>(start * 1e9 / pattern.point_rate);
+      const double tsec = start / pattern.point_rate;
+      for (Walker& w : walkers)
+      {
+        // Walk back and forth in a 20 m x 16 m yard.
+        const float px = 8.f + std::fabs(std::fmod(static_cast<float>(tsec * w.vx + 100.f), 40.f) - 20.f);
+        const float py = -8.f + std::fabs(std::fmod(static_cast<float>(tsec * w.vy + 100.f), 32.f) - 16.f);
+        w.x = px, w.y = py;
+      }
+      const int n = static_cast<int>(std::min<size_t>(packet, total - start));
+      for (int i = 0; i < n; ++i)
+      {
+        const size_t row = (start + i) % pattern.size();
+        const float az = pattern.azimuth[row], el = pattern.elevation[row];
+        const float d[3] = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+        const float r = castRay(d, walkers) + noise(rng);
+        uint8_t* p = buf.data() + static_cast<size_t>(i) * layout.point_step;
+        writeAt<float>(p, 0, d[0] * r);
+        writeAt<float>(p, 4, d[1] * r);
+        writeAt<float>(p, 8, d[2] * r);
+        writeAt<float>(p, 12, 10.f);
+        writeAt<uint32_t>(p, 16, static_cast<uint32_t>(i * 1e9 / pattern.point_rate));
+      }
+      PointTimeSpec time;
+      time.kind = PointTimeSpec::kUint32Ns;
+      time.offset = 16;
+      time.base_ns = base;
+      const auto a = Clock::now();
+      integrator.addPoints(layout, buf.data(), n, time, &frames);
+      integrator_acc += std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+      for (Frame& f : frames)
+      {
+        const auto b = Clock::now();
+        const SegmentationResult res = segmenter.segment(f.cloud, f.stamp_ns, "avia");
+        const double seg_ms = std::chrono::duration<double, std::milli>(Clock::now() - b).count();
+        ours_ms.push_back(integrator_acc + seg_ms);
+        integrator_acc = 0.0;
+        points.push_back(static_cast<double>(f.cloud.size()));
+        const auto c = Clock::now();
+        projectCloud(proj, f.cloud, &range);
+        ranges.resize(f.cloud.size());
+        for (size_t i = 0; i < f.cloud.size(); ++i)
+        {
+          const uint8_t* p = f.cloud.point(i);
+          const float x = readAt<float>(p, 0), y = readAt<float>(p, 4), z = readAt<float>(p, 8);
+          ranges[i] = std::sqrt(x * x + y * y + z * z);
+        }
+        mog2.apply(range.pixel_of_point, ranges);
+        mog2_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - c).count());
+        (void)res;
+      }
+      frames.clear();
+    }
+    // The first 2 s fill caches and the model; the steady state is what a running system sees.
+    const size_t skip = std::min<size_t>(20, ours_ms.size() / 2);
+    ours_ms.erase(ours_ms.begin(), ours_ms.begin() + skip);
+    mog2_ms.erase(mog2_ms.begin(), mog2_ms.begin() + skip);
+    std::cout << "frames: " << ours_ms.size() << " (after " << skip << " warm-up frames), median "
+              << median(points) << " points per frame, lattice avia " << lattice.width << " x " << lattice.height
+              << "\n";
+    std::cout << "integrator + MoG segmenter + refinement: median " << median(ours_ms) << " ms, 90th percentile "
+              << percentile(ours_ms, 0.9) << " ms per frame\n";
+    std::cout << "projection + OpenCV MOG2 (same frames):  median " << median(mog2_ms) << " ms, 90th percentile "
+              << percentile(mog2_ms, 0.9) << " ms per frame\n";
+    std::cout << "model memory: " << BackgroundModel::bytesPerPixel() << " bytes per pixel ("
+              << BackgroundModel::bytesPerPixel() * proj.pixelCount() / 1048576.0 << " MiB for the lattice); model coverage "
+              << 100.0 * segmenter.model().coverage() << " %\n";
+    return 0;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "benchmark_segmenter: " << e.what() << "\n";
+    return 1;
+  }
+}

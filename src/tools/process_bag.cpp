@@ -1,0 +1,165 @@
+// process_bag: runs frame integration and MoG segmentation over a bag without a ROS master.
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <set>
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <topic_tools/shape_shifter.h>
+
+#include "livox_surveillance/pipeline_params.h"
+#include "livox_surveillance/ros/background_segmenter_ros.h"
+#include "livox_surveillance/ros/bag_input.h"
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/frame_assembler.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+void usage()
+{
+  std::cerr << "usage: process_bag IN.bag OUT.bag [--topic TOPIC] [--params FILE.yaml] [--model FILE]\n"
+               "                   [--no-copy] [--quiet]\n"
+               "  Integrates the lidar topic of IN.bag into frames and segments them with the MoG\n"
+               "  background model, as the FrameIntegrator and BackgroundSegmenter nodelets would, and\n"
+               "  writes frames, labeled, foreground, background and segmenter_stats to OUT.bag.\n"
+               "  --topic   lidar topic (livox_ros_driver[2]/CustomMsg or PointCloud2; default: the only one)\n"
+               "  --params  YAML of the nodelets' parameters (sensor, integration_time, absorb_time, ...)\n"
+               "  --model   background model file to start from (kept unchanged) \n"
+               "  --no-copy do not copy the other topics of IN.bag (ground truth companions) to OUT.bag\n";
+}
+
+void progress(size_t done, size_t total, size_t frames, bool quiet)
+{
+  if (quiet)
+    return;
+  const int width = 40;
+  const double f = total ? static_cast<double>(done) / total : 1.0;
+  const int filled = static_cast<int>(f * width);
+  std::fprintf(stderr, "\r[%s%s] %5.1f %%  %zu frames", std::string(filled, '#').c_str(),
+               std::string(width - filled, ' ').c_str(), 100.0 * f, frames);
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::vector<std::string> pos;
+  std::string topic, params_path, model_path;
+  bool copy = true, quiet = false;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc)
+      {
+        std::cerr << "process_bag: " << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--topic") topic = value();
+    else if (a == "--params") params_path = value();
+    else if (a == "--model") model_path = value();
+    else if (a == "--no-copy") copy = false;
+    else if (a == "--quiet") quiet = true;
+    else if (a == "-h" || a == "--help") { usage(); return 0; }
+    else if (!a.empty() && a[0] == '-') { std::cerr << "process_bag: unknown option " << a << "\n"; usage(); return 2; }
+    else pos.push_back(a);
+  }
+  if (pos.size() != 2)
+  {
+    usage();
+    return 2;
+  }
+  try
+  {
+    ros::Time::init();
+    const PipelineParams params = params_path.empty() ? PipelineParams() : loadPipelineYaml(params_path);
+    AssemblerOptions aopt;
+    aopt.integrator = params.integrator;
+    aopt.time_field = params.time_field;
+    FrameAssembler assembler(aopt);
+    BackgroundSegmenter segmenter(params.lattice, params.segmenter);
+    if (!model_path.empty())
+    {
+      const std::string msg = segmenter.model().load(model_path);
+      if (!msg.empty())
+        std::cerr << "process_bag: " << msg << "\n";
+    }
+    LidarBagReader reader(pos[0], topic);
+    rosbag::Bag out(pos[1], rosbag::bagmode::Write);
+    std::cerr << "process_bag: " << reader.topic() << " (" << reader.datatype() << ", " << reader.size()
+              << " messages) -> " << pos[1] << ", lattice '" << params.lattice.name << "' " << params.lattice.width
+              << " x " << params.lattice.height << "\n";
+
+    size_t done = 0, frames = 0, malformed = 0, skipped = 0;
+    double seg_seconds = 0.0;
+    std::set<std::string> warned;
+    auto handle = [&](const std::vector<sensor_msgs::PointCloud2Ptr>& fs) {
+      for (const sensor_msgs::PointCloud2Ptr& f : fs)
+      {
+        SegmentedFrame sf;
+        std::string err;
+        if (!segmentFrame(segmenter, *f, true, true, &sf, &err))
+        {
+          ++malformed;
+          continue;
+        }
+        seg_seconds += sf.result.seconds;
+        if (!sf.result.message.empty() && warned.insert(sf.result.message.substr(0, 40)).second)
+          std::cerr << "\nprocess_bag: frame " << frames << ": " << sf.result.message << "\n";
+        skipped += sf.result.status == SegmentationResult::kSkipped;
+        const ros::Time t = f->header.stamp;
+        out.write("frames", t, *f);
+        if (sf.labeled) out.write("labeled", t, *sf.labeled);
+        if (sf.foreground) out.write("foreground", t, *sf.foreground);
+        if (sf.background) out.write("background", t, *sf.background);
+        out.write("segmenter_stats", t, *sf.stats);
+        ++frames;
+      }
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    LidarBagReader::Packet pkt;
+    std::string last_error;
+    while (reader.next(&pkt))
+    {
+      FrameAssembler::Result r = pkt.custom ? assembler.add(*pkt.custom) : assembler.add(*pkt.cloud);
+      if (!r.error.empty() && r.error != last_error)
+      {
+        std::cerr << "\nprocess_bag: dropped a malformed message: " << r.error << "\n";
+        last_error = r.error;
+      }
+      if (r.report.reset)
+        std::cerr << "\nprocess_bag: time jumped back by " << r.report.jump_ns * 1e-9 << " s: integrator reset\n";
+      handle(r.frames);
+      if (++done % 50 == 0)
+        progress(done, reader.size(), frames, quiet);
+    }
+    handle(assembler.flush());
+    progress(done, reader.size(), frames, quiet);
+    if (copy)
+    {
+      rosbag::Bag in(pos[0], rosbag::bagmode::Read);
+      rosbag::View view(in);
+      for (const rosbag::MessageInstance& m : view)
+        if (m.getTopic() != reader.topic())
+          out.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+    }
+    out.close();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cerr << "\nprocess_bag: " << frames << " frames (" << skipped << " skipped, " << malformed
+              << " malformed) in " << wall << " s; segmenter " << (frames ? 1e3 * seg_seconds / frames : 0.0)
+              << " ms/frame; model coverage " << 100.0 * segmenter.model().coverage() << " %\n";
+    return 0;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "\nprocess_bag: " << e.what() << "\n";
+    return 1;
+  }
+}
