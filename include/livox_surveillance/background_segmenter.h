@@ -94,6 +94,7 @@ private:
   BackgroundModel model_;
   SpatialFilter filter_;
   std::string frame_id_;
+  float az_min_, az_max_, el_min_, el_max_, az_scale_, el_scale_;  // the lattice in float, for projection
   // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
   std::vector<int32_t> pixel_of_point_;
   std::vector<float> range_;

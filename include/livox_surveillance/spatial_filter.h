@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -60,8 +61,14 @@ public:
 
 private:
   int width_, height_;
-  std::vector<uint16_t> fg_, total_;
-  std::vector<float> near_;
+  struct Cell
+  {
+    float near = std::numeric_limits<float>::infinity();  // nearest return in the pixel
+    uint16_t total = 0;                                    // returns in the pixel
+    uint16_t fg = 0;                                       // of which foreground
+    uint8_t near_fg = 0;                                   // a foreground pixel is within the vote window
+  };
+  std::vector<Cell> cells_;
   std::vector<uint8_t> voted_;
   std::vector<uint32_t> fg_points_;
 };

@@ -37,9 +37,7 @@ std::string SpatialFilterConfig::validate() const
 SpatialFilter::SpatialFilter(int width, int height)
   : width_(width)
   , height_(height)
-  , fg_(static_cast<size_t>(width) * height, 0)
-  , total_(static_cast<size_t>(width) * height, 0)
-  , near_(static_cast<size_t>(width) * height, std::numeric_limits<float>::infinity())
+  , cells_(static_cast<size_t>(width) * height)
 {
 }
 
@@ -54,42 +52,60 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
   std::vector<uint8_t>& lab = *labels;
   const size_t n = pixel_of_point.size();
 
-  // Step 1: per-pixel tallies of this frame, then the range-gated vote per point.
+  // Step 1: per-pixel tallies of this frame (one 8-byte cell per pixel, so a window is a few
+  // cache lines), then the range-gated vote. Only points that can change need a vote: foreground
+  // points, and background points within the window of some foreground pixel (marked below);
+  // with ~5 % foreground that skips most of the frame.
   for (size_t i = 0; i < n; ++i)
   {
     const int32_t p = pixel_of_point[i];
     if (p < 0)
       continue;
-    ++total_[p];
-    fg_[p] += lab[i];
-    near_[p] = std::min(near_[p], range[i]);
+    Cell& c = cells_[p];
+    if (c.total == UINT16_MAX)
+      continue;  // a pathological pile-up in one pixel: its share is already decided
+    ++c.total;
+    c.fg += lab[i];
+    c.near = std::min(c.near, range[i]);
   }
-  voted_.assign(lab.begin(), lab.end());
   const int r = config.vote_radius;
+  for (int32_t p : touched)
+    if (cells_[p].fg > 0)
+    {
+      const int row = p / width_, col = p % width_;
+      for (int y = std::max(0, row - r); y <= std::min(height_ - 1, row + r); ++y)
+        for (int x = std::max(0, col - r); x <= std::min(width_ - 1, col + r); ++x)
+        {
+          Cell& c = cells_[y * width_ + x];
+          if (c.total > 0)
+            c.near_fg = 1;
+        }
+    }
+  voted_.assign(lab.begin(), lab.end());
   for (size_t i = 0; i < n; ++i)
   {
     const int32_t p = pixel_of_point[i];
-    if (p < 0)
-      continue;
+    if (p < 0 || !cells_[p].near_fg)
+      continue;  // no foreground in reach: the vote would be unanimous background
     const float d = range[i];
     const float tol = static_cast<float>(config.vote_depth + config.vote_depth_per_metre * d);
     const int row = p / width_, col = p % width_;
     int votes = 0, fg_votes = 0;
     for (int y = std::max(0, row - r); y <= std::min(height_ - 1, row + r); ++y)
     {
-      const int base = y * width_;
+      const Cell* line = &cells_[y * width_];
       for (int x = std::max(0, col - r); x <= std::min(width_ - 1, col + r); ++x)
       {
-        const int q = base + x;
-        if (total_[q] == 0 || std::fabs(near_[q] - d) > tol)
+        const Cell& c = line[x];
+        if (c.total == 0 || std::fabs(c.near - d) > tol)
           continue;
-        votes += total_[q];
-        fg_votes += fg_[q];
+        votes += c.total;
+        fg_votes += c.fg;
       }
     }
     // The point's own pixel always passes the gate unless a nearer return shares it; count the
     // point itself so that it is never judged by an empty vote.
-    if (std::fabs(near_[p] - d) > tol)
+    if (std::fabs(cells_[p].near - d) > tol)
     {
       ++votes;
       fg_votes += lab[i];
@@ -97,10 +113,7 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
     voted_[i] = votes >= config.min_support && fg_votes > config.vote_ratio * votes ? 1 : 0;
   }
   for (int32_t p : touched)
-  {
-    fg_[p] = total_[p] = 0;
-    near_[p] = std::numeric_limits<float>::infinity();
-  }
+    cells_[p] = Cell();
 
   // Step 2: Euclidean clusters of the voted foreground; small ones are noise.
   fg_points_.clear();
