@@ -7,7 +7,9 @@ export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # ROS's Python tools need Debi
 export DEBIAN_FRONTEND=noninteractive
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-WS=${LIVOX_WS:-$ROOT/ws}
+# A hidden folder: roslib prunes dot-folders when it searches the package (rostest, roslaunch
+# $(find)), which would otherwise loop through src/ back into the checkout.
+WS=${LIVOX_WS:-$ROOT/.ws}
 BUILD_TESTS=0
 [ "${1:-}" = "--tests" ] && BUILD_TESTS=1
 

@@ -1,0 +1,41 @@
+#!/usr/bin/python3
+"""Counts gtest/rostest results (JUnit XML) under a folder; prints 'N passed, N failed'.
+
+Exit status 0 only when at least one test ran and none failed. catkin writes a MISSING-*.xml
+failure for a test binary that produced no result (a crash), so those count as failures."""
+import glob
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+
+def main(folder):
+    passed, failed, skipped, failures = 0, 0, 0, []
+    for path in sorted(glob.glob(os.path.join(folder, "**", "*.xml"), recursive=True)):
+        try:
+            root = ET.parse(path).getroot()
+        except ET.ParseError as e:
+            failed += 1
+            failures.append("%s: unreadable result file (%s)" % (path, e))
+            continue
+        cases = root.iter("testcase")
+        for case in cases:
+            name = "%s.%s" % (case.get("classname", "?"), case.get("name", "?"))
+            if case.find("failure") is not None or case.find("error") is not None:
+                failed += 1
+                failures.append("%s (%s)" % (name, os.path.basename(path)))
+            elif case.find("skipped") is not None or case.get("status") == "notrun":
+                skipped += 1
+            else:
+                passed += 1
+    for f in failures:
+        print("FAILED: " + f)
+    line = "%d passed, %d failed" % (passed, failed)
+    if skipped:
+        line += ", %d skipped" % skipped
+    print(line)
+    return 0 if failed == 0 and passed > 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1] if len(sys.argv) > 1 else "."))

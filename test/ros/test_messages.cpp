@@ -1,0 +1,221 @@
+// Tests of the driver-compatible messages, bag input under driver type names, and the shared
+// driver-message -> frame path with malformed input.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <rosbag/bag.h>
+
+#include "../rostest/test_helpers.h"
+#include "livox_surveillance/CustomMsg.h"
+#include "livox_surveillance/CustomPoint.h"
+#include "livox_surveillance/ros/bag_input.h"
+#include "livox_surveillance/ros/frame_assembler.h"
+
+using namespace livox_surveillance;
+using livox_surveillance_test::asForeignType;
+using livox_surveillance_test::makeCloud;
+using livox_surveillance_test::makeCustom;
+
+namespace
+{
+constexpr uint64_t kT0 = 1700000000000000000ULL;  // a window border
+
+AssemblerOptions options()
+{
+  return AssemblerOptions();
+}
+}  // namespace
+
+TEST(Messages, Md5SumsAreTheLivoxDriversOwn)
+{
+  EXPECT_STREQ(ros::message_traits::MD5Sum<CustomMsg>::value(), "e4d6829bdfe657cb6c21a746c86b21a6");
+  EXPECT_STREQ(ros::message_traits::MD5Sum<CustomPoint>::value(), "109a3cc548bb1f96626be89a5008bd6d");
+}
+
+class DriverBag : public ::testing::TestWithParam<std::string>
+{
+};
+
+TEST_P(DriverBag, IsReadBackThroughTheIntegrator)
+{
+  const std::string type = GetParam();
+  char path[] = "/tmp/livox_driver_bag_XXXXXX";
+  close(mkstemp(path));
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    for (int k = 0; k < 30; ++k)  // 30 packets of 10 ms (1000 points, 10 us apart) = 300 ms
+    {
+      const CustomMsg m = makeCustom(kT0 + k * 10000000ULL, 1000, static_cast<float>(k));
+      bag.write("/livox/lidar", m.header.stamp, asForeignType(m, type));
+    }
+  }
+  LidarBagReader reader(path);
+  EXPECT_EQ(reader.topic(), "/livox/lidar");
+  EXPECT_EQ(reader.datatype(), type);
+  EXPECT_TRUE(reader.isCustom());
+  EXPECT_EQ(reader.size(), 30u);
+  FrameAssembler assembler(options());
+  std::vector<sensor_msgs::PointCloud2Ptr> frames;
+  LidarBagReader::Packet packet;
+  while (reader.next(&packet))
+  {
+    ASSERT_TRUE(packet.custom);
+    auto r = assembler.add(*packet.custom);
+    ASSERT_EQ(r.error, "");
+    frames.insert(frames.end(), r.frames.begin(), r.frames.end());
+  }
+  for (auto& f : assembler.flush())
+    frames.push_back(f);
+  ASSERT_EQ(frames.size(), 3u);
+  for (size_t f = 0; f < 3; ++f)
+  {
+    EXPECT_EQ(frames[f]->width, 10000u);
+    EXPECT_EQ(frames[f]->header.stamp.toNSec(), kT0 + f * 100000000ULL);
+    EXPECT_EQ(frames[f]->header.frame_id, "livox_frame");
+    // Livox's own PointCloud2 fields, then frame_time.
+    ASSERT_EQ(frames[f]->fields.size(), 7u);
+    EXPECT_EQ(frames[f]->fields[3].name, "intensity");
+    EXPECT_EQ(frames[f]->fields[6].name, "frame_time");
+  }
+  std::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(TypeNames, DriverBag,
+                         ::testing::Values("livox_ros_driver/CustomMsg", "livox_ros_driver2/CustomMsg",
+                                           "livox_surveillance/CustomMsg"));
+
+TEST(BagInput, RefusesMissingBagsTopicsAndTypes)
+{
+  EXPECT_THROW(LidarBagReader("/nonexistent.bag"), std::runtime_error);
+  char path[] = "/tmp/livox_bad_bag_XXXXXX";
+  close(mkstemp(path));
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    std_msgs::Header h;
+    bag.write("/other", ros::Time(1), h);
+  }
+  try
+  {
+    LidarBagReader r(path);
+    FAIL();
+  }
+  catch (const std::runtime_error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("no livox_ros_driver/CustomMsg"), std::string::npos);
+  }
+  try
+  {
+    LidarBagReader r(path, "/other");
+    FAIL();
+  }
+  catch (const std::runtime_error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("std_msgs/Header"), std::string::npos);
+  }
+  EXPECT_THROW(LidarBagReader(path, "/missing"), std::runtime_error);
+  std::remove(path);
+}
+
+TEST(Assembler, PointCloud2FieldsIncludingUnknownOnesSurvivePointByPoint)
+{
+  FrameAssembler a(options());
+  const sensor_msgs::PointCloud2 in = makeCloud(kT0, 2500);  // 0.25 s at 10 kpts/s
+  auto r = a.add(in);
+  ASSERT_EQ(r.error, "");
+  auto rest = a.flush();
+  r.frames.insert(r.frames.end(), rest.begin(), rest.end());
+  ASSERT_EQ(r.frames.size(), 3u);
+  size_t k = 0;
+  for (const auto& f : r.frames)
+  {
+    ASSERT_EQ(f->fields.size(), in.fields.size() + 1);
+    for (size_t i = 0; i < f->width; ++i, ++k)
+    {
+      // Every input byte of the point is kept, in input order.
+      ASSERT_EQ(std::memcmp(&f->data[i * f->point_step], &in.data[k * in.point_step], in.point_step), 0);
+      ASSERT_EQ(f->data[i * f->point_step + 16], k % 3);
+    }
+  }
+  EXPECT_EQ(k, 2500u);
+}
+
+TEST(Assembler, MalformedCloudsAreRefusedByNameAndTheNextGoodOneWorks)
+{
+  FrameAssembler a(options());
+  struct Case
+  {
+    const char* expect;
+    std::function<void(sensor_msgs::PointCloud2&)> spoil;
+  };
+  const std::vector<Case> cases = {
+      {"missing field 'y'", [](sensor_msgs::PointCloud2& c) { c.fields.erase(c.fields.begin() + 1); }},
+      {"field 'x' must be FLOAT32", [](sensor_msgs::PointCloud2& c) { c.fields[0].datatype = sensor_msgs::PointField::UINT16; }},
+      {"point_step 8 is smaller", [](sensor_msgs::PointCloud2& c) { c.point_step = 8; c.row_step = c.width * 8; c.data.resize(c.row_step); }},
+      {"data has", [](sensor_msgs::PointCloud2& c) { c.data.resize(c.data.size() - 5); }},
+      {"row_step", [](sensor_msgs::PointCloud2& c) { c.row_step = 3; }},
+      {"empty", [](sensor_msgs::PointCloud2& c) { c.width = 0; c.row_step = 0; c.data.clear(); }},
+  };
+  for (const Case& c : cases)
+  {
+    sensor_msgs::PointCloud2 bad = makeCloud(kT0, 3000);
+    c.spoil(bad);
+    const auto r = a.add(bad);
+    EXPECT_NE(r.error.find(c.expect), std::string::npos) << "expected '" << c.expect << "', got '" << r.error << "'";
+    EXPECT_TRUE(r.frames.empty());
+  }
+  EXPECT_EQ(a.rejectedMessages(), cases.size());
+  EXPECT_EQ(a.integrator().stats().points_in, 0u);  // nothing of a refused message was taken
+  const auto r = a.add(makeCloud(kT0, 1500));
+  EXPECT_EQ(r.error, "");
+  EXPECT_EQ(r.frames.size(), 1u);
+}
+
+TEST(Assembler, HugeMessagesAreRefusedWithTheLimit)
+{
+  FrameAssembler a(options());
+  const sensor_msgs::PointCloud2 huge = makeCloud(kT0, 2000000, 1e-7);
+  const auto r = a.add(huge);
+  EXPECT_NE(r.error.find("2000000 points"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("max_points_per_message"), std::string::npos);
+  EXPECT_TRUE(r.frames.empty());
+  AssemblerOptions big;
+  big.max_points_per_message = 3000000;
+  FrameAssembler b(big);
+  const auto ok = b.add(huge);  // raised on purpose: accepted, in 2 frames
+  EXPECT_EQ(ok.error, "");
+  EXPECT_EQ(ok.frames.size() + b.flush().size(), 2u);
+  CustomMsg m = makeCustom(kT0, 10);
+  m.points.resize(1000001);
+  EXPECT_NE(a.add(m).error.find("max_points_per_message"), std::string::npos);
+}
+
+TEST(Assembler, PaddedRowsAreCompacted)
+{
+  sensor_msgs::PointCloud2 c = makeCloud(kT0, 1000);
+  // Same points as 10 rows of 100 with 4 bytes of padding per row.
+  sensor_msgs::PointCloud2 p = c;
+  p.height = 10;
+  p.width = 100;
+  p.row_step = 100 * c.point_step + 4;
+  p.data.assign(p.row_step * 10, 0xAB);
+  for (int r = 0; r < 10; ++r)
+    std::memcpy(&p.data[r * p.row_step], &c.data[r * 100 * c.point_step], 100 * c.point_step);
+  FrameAssembler a(options());
+  auto r = a.add(p);
+  ASSERT_EQ(r.error, "");
+  auto f = a.flush();
+  ASSERT_EQ(f.size(), 1u);
+  ASSERT_EQ(f[0]->width, 1000u);
+  for (size_t i = 0; i < 1000; ++i)
+    ASSERT_EQ(std::memcmp(&f[0]->data[i * f[0]->point_step], &c.data[i * c.point_step], c.point_step), 0);
+}
+
+TEST(Assembler, BadOptionsAreRefused)
+{
+  AssemblerOptions o;
+  o.integrator.window = 0;
+  EXPECT_THROW(FrameAssembler{o}, std::invalid_argument);
+  o = AssemblerOptions();
+  o.max_points_per_message = 0;
+  EXPECT_THROW(FrameAssembler{o}, std::invalid_argument);
+}
