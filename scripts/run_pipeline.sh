@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The main job: sets up everything, runs the whole pipeline headless on the built-in simulated
+# Livox Avia for a fixed time, and prints what it found.
+#   scripts/run_pipeline.sh [SECONDS] [extra pipeline.launch args, e.g. scene:=city_center]
+set -euo pipefail
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+WS=${LIVOX_WS:-$ROOT/.ws}
+SECONDS_TO_RUN=${1:-30}
+shift || true
+
+bash "$ROOT/scripts/setup.sh"
+set +u
+source "$WS/devel/setup.bash"
+set -u
+# A master of our own on a free port, so a user's running ROS system is not disturbed.
+PORT=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI=http://127.0.0.1:$PORT
+export ROS_HOSTNAME=127.0.0.1
+LOG=$WS/pipeline.log
+roslaunch -p "$PORT" livox_surveillance pipeline.launch gui:=false "$@" >"$LOG" 2>&1 &
+LAUNCH_PID=$!
+trap 'kill -INT $LAUNCH_PID 2>/dev/null; wait $LAUNCH_PID 2>/dev/null || true' EXIT
+echo "run_pipeline: pipeline.launch started (log: $LOG); watching for $SECONDS_TO_RUN s"
+status=0
+rosrun livox_surveillance pipeline_monitor _duration:="$SECONDS_TO_RUN" || status=$?
+if [ $status -ne 0 ]; then
+  echo "run_pipeline: the pipeline produced nothing; the end of $LOG:" >&2
+  tail -30 "$LOG" >&2
+fi
+exit $status

@@ -1,0 +1,119 @@
+// Watches a running pipeline for a while and prints what it found: frames, points, coverage, rates.
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/params.h"
+#include "livox_surveillance/spherical_projection.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+/// Accumulates what the pipeline's `frames` topic carries.
+class Monitor
+{
+public:
+  explicit Monitor(const LatticeSpec& lattice) : projection_(lattice), seen_(lattice.width * lattice.height, 0) {}
+
+  void frameCb(const sensor_msgs::PointCloud2ConstPtr& msg)
+  {
+    if (frames_ == 0)
+      first_ = ros::WallTime::now();
+    last_ = ros::WallTime::now();
+    ++frames_;
+    points_ += static_cast<uint64_t>(msg->width) * msg->height;
+    PointBuffer view;
+    view.layout = layoutOf(*msg);
+    const std::string err = validateCloud(shapeOf(*msg));
+    if (!err.empty())
+    {
+      ROS_ERROR_THROTTLE(1.0, "pipeline_monitor: malformed frame: %s", err.c_str());
+      return;
+    }
+    view.data.assign(msg->data.begin(), msg->data.end());
+    projectCloud(projection_, view, &image_);
+    occupancy_sum_ += image_.occupancy();
+    outside_ += image_.outside_fov;
+    for (int32_t p : image_.pixel_of_point)
+      if (p >= 0)
+        seen_[p] = 1;
+  }
+
+  void print(bool final) const
+  {
+    const double span = frames_ > 1 ? (last_ - first_).toSec() : 0.0;
+    size_t covered = 0;
+    for (uint8_t s : seen_)
+      covered += s;
+    std::printf("%s frames %6lu | %7.0f points/frame | %5.2f Hz | %6.0f points/s | frame coverage %5.2f %% | "
+                "accumulated coverage %5.2f %%\n",
+                final ? "TOTAL" : "     ", static_cast<unsigned long>(frames_), frames_ ? double(points_) / frames_ : 0.0,
+                span > 0 ? (frames_ - 1) / span : 0.0, span > 0 ? points_ / span : 0.0,
+                frames_ ? 100.0 * occupancy_sum_ / frames_ : 0.0, 100.0 * covered / seen_.size());
+    if (final)
+      std::printf("lattice %s %d x %d; points outside the field of view: %lu\n", projection_.spec().name.c_str(),
+                  projection_.width(), projection_.height(), static_cast<unsigned long>(outside_));
+    std::fflush(stdout);
+  }
+
+  uint64_t frames() const { return frames_; }
+
+private:
+  SphericalProjection projection_;
+  RangeImage image_;
+  std::vector<uint8_t> seen_;
+  uint64_t frames_ = 0, points_ = 0, outside_ = 0;
+  double occupancy_sum_ = 0;
+  ros::WallTime first_, last_;
+};
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "pipeline_monitor", ros::init_options::AnonymousName);
+  ros::NodeHandle nh, pnh("~");
+  double duration = 20.0;
+  pnh.param("duration", duration, duration);
+  if (!(duration > 0))
+  {
+    std::fprintf(stderr, "pipeline_monitor: ~duration must be positive\n");
+    return 2;
+  }
+  LatticeSpec lattice;
+  try
+  {
+    lattice = loadLattice(pnh);
+  }
+  catch (const std::exception& e)
+  {
+    std::fprintf(stderr, "pipeline_monitor: %s\n", e.what());
+    return 2;
+  }
+  Monitor monitor(lattice);
+  ros::Subscriber sub = nh.subscribe("frames", 20, &Monitor::frameCb, &monitor);
+  std::printf("pipeline_monitor: watching %s for %.0f s\n", sub.getTopic().c_str(), duration);
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(duration);
+  ros::WallTime next_print = ros::WallTime::now() + ros::WallDuration(5.0);
+  while (ros::ok() && ros::WallTime::now() < end)
+  {
+    ros::spinOnce();
+    ros::WallDuration(0.005).sleep();
+    if (ros::WallTime::now() > next_print)
+    {
+      monitor.print(false);
+      next_print += ros::WallDuration(5.0);
+    }
+  }
+  monitor.print(true);
+  if (monitor.frames() == 0)
+  {
+    std::fprintf(stderr, "pipeline_monitor: no frame arrived on %s\n", sub.getTopic().c_str());
+    return 1;
+  }
+  return 0;
+}
