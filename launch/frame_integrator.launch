@@ -1,6 +1,6 @@
 <launch>
   <!-- The Livox frame integrator, loaded into an existing nodelet manager. -->
-  <arg name="manager" doc="Name of the nodelet manager to load into (in this namespace)"/>
+  <arg name="manager" default="livox_manager" doc="Name of the nodelet manager to load into (resolved in this namespace)"/>
   <arg name="input_type" default="custom" doc="custom (livox_ros_driver/CustomMsg) or pointcloud2"/>
   <arg name="sensor" default="avia" doc="Lattice preset: avia, horizon, mid40, mid70, mid360, hap"/>
   <arg name="integration_time" default="0.1" doc="Frame length in seconds (0.01 - 10)"/>
