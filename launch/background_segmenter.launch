@@ -1,6 +1,6 @@
 <launch>
   <!-- The MoG background segmenter, loaded into an existing nodelet manager. -->
-  <arg name="manager" doc="Name of the nodelet manager to load into (in this namespace)"/>
+  <arg name="manager" default="livox_manager" doc="Name of the nodelet manager to load into (resolved in this namespace)"/>
   <arg name="sensor" default="avia" doc="Lattice preset (must match the frame integrator): avia, horizon, mid40, mid70, mid360, hap"/>
   <arg name="frames" default="frames" doc="Frame topic to segment (PointCloud2 from the frame integrator)"/>
   <arg name="model_path" default="" doc="File the background model is loaded from at start and saved to (empty: not persisted)"/>
