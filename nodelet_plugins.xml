@@ -3,4 +3,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Cuts a Livox point stream into frames by each point's own time and projects them into a spherical range image.</description>
   </class>
+  <class name="livox_surveillance/LivoxSimulator" type="livox_surveillance::LivoxSimulatorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Simulated Livox sensor (NRCS rosette or official pattern table) in a YAML scene: publishes livox/lidar as the driver does, with ground truth.</description>
+  </class>
 </library>

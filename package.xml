@@ -31,6 +31,9 @@
   <depend>pcl_conversions</depend>
   <depend>cv_bridge</depend>
   <depend>visualization_msgs</depend>
+  <depend>roslib</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>tf2_msgs</depend>
   <depend>eigen</depend>
   <depend>libpcl-all-dev</depend>
   <depend>libopencv-dev</depend>

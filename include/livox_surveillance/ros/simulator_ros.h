@@ -1,0 +1,48 @@
+// ROS side of the Livox simulator: parameters, the paced publishing thread, topics, /clock and TF.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <ros/ros.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include "livox_surveillance/ros/simulator_messages.h"
+
+namespace livox_surveillance
+{
+
+/// Publishes what livox_ros_driver publishes (`livox/lidar`, CustomMsg by default or PointCloud2
+/// with ~format:=pointcloud2) in packets at ~publish_freq, in real time or ~speed times faster,
+/// plus the ground truth: `livox/ground_truth` (aligned with each CustomMsg), the latched
+/// `livox/background_range_image`, `livox/ground_truth_objects`, the static TF, and `/clock`
+/// when ~publish_clock is true.
+class SimulatorRos
+{
+public:
+  /// @throws std::invalid_argument or SceneError naming the bad parameter or scene line.
+  SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name);
+  ~SimulatorRos();
+
+  /// @brief Reads and validates the parameters (documented in launch/simulator.launch).
+  static SimulationSpec loadSpec(const ros::NodeHandle& pnh);
+
+private:
+  void run();
+
+  ros::NodeHandle nh_, pnh_;
+  std::string name_;
+  SimulationSpec spec_;
+  std::unique_ptr<Simulator> sim_;
+  double speed_ = 1.0;
+  double duration_ = 0.0;
+  bool publish_clock_ = false;
+  ros::Publisher lidar_pub_, truth_pub_, image_pub_, objects_pub_, clock_pub_;
+  tf2_ros::StaticTransformBroadcaster tf_broadcaster_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace livox_surveillance

@@ -1,0 +1,55 @@
+<launch>
+  <!-- The whole pipeline in one nodelet manager. With no arguments: the simulated sensor
+       (courtyard) -> frame integrator. bag:=FILE plays a recording instead, sim:=false waits
+       for a live livox_ros_driver, gui:=true opens rviz. Further stages (segmenter, ...) are
+       included below the integrator, into the same manager. -->
+  <arg name="ns" default="livox_surveillance" doc="Namespace of all nodes and topics (several sensors can run side by side)"/>
+  <arg name="manager" default="livox_manager" doc="Name of the nodelet manager"/>
+  <arg name="sim" default="true" doc="Run the built-in simulator (ignored when bag is given)"/>
+  <arg name="bag" default="" doc="Play this bag (rosbag play --clock, /use_sim_time) instead of the simulator"/>
+  <arg name="bag_rate" default="1.0" doc="Playback rate of the bag"/>
+  <arg name="driver_topic" default="/livox/lidar" doc="Topic of the live driver or of the bag's points"/>
+  <arg name="gui" default="false" doc="Open rviz with rviz/pipeline.rviz"/>
+  <arg name="scene" default="courtyard" doc="Simulator scene: courtyard, city_center or a .yaml path"/>
+  <arg name="seed" default="1" doc="Simulator random seed"/>
+  <arg name="speed" default="1.0" doc="Simulator speed-up over real time"/>
+  <arg name="format" default="custom" doc="Points as custom (livox_ros_driver/CustomMsg) or pointcloud2, for simulator and integrator"/>
+  <arg name="sensor" default="avia" doc="Lattice preset of the integrator: avia, horizon, mid40, mid70, mid360, hap"/>
+  <arg name="integration_time" default="0.1" doc="Frame length in seconds"/>
+
+  <arg name="play" value="$(eval bag != '')"/>
+  <arg name="simulate" value="$(eval sim and bag == '')"/>
+  <param name="/use_sim_time" value="true" if="$(arg play)"/>
+
+  <group ns="$(arg ns)">
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+
+    <!-- Source of points: the simulator, a bag, or a live driver. -->
+    <include file="$(find livox_surveillance)/launch/simulator.launch" if="$(arg simulate)">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="scene" value="$(arg scene)"/>
+      <arg name="seed" value="$(arg seed)"/>
+      <arg name="speed" value="$(arg speed)"/>
+      <arg name="format" value="$(arg format)"/>
+    </include>
+    <node pkg="rosbag" type="play" name="bag_player" args="--clock --quiet --rate $(arg bag_rate) $(arg bag)"
+          if="$(arg play)" required="true">
+      <!-- Recorded driver topics are absolute; bring them into this namespace. -->
+      <remap from="/livox/lidar" to="livox/lidar"/>
+      <remap from="/livox/ground_truth" to="livox/ground_truth"/>
+      <remap from="/livox/ground_truth_objects" to="livox/ground_truth_objects"/>
+      <remap from="/livox/background_range_image" to="livox/background_range_image"/>
+    </node>
+
+    <!-- Stage 1: frames and range images. -->
+    <include file="$(find livox_surveillance)/launch/frame_integrator.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="input_type" value="$(arg format)"/>
+      <arg name="sensor" value="$(arg sensor)"/>
+      <arg name="integration_time" value="$(arg integration_time)"/>
+      <arg name="input" value="$(eval 'livox/lidar' if (simulate or play) else driver_topic)"/>
+    </include>
+
+    <node pkg="rviz" type="rviz" name="rviz" args="-d $(find livox_surveillance)/rviz/pipeline.rviz" if="$(arg gui)"/>
+  </group>
+</launch>

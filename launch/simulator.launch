@@ -1,0 +1,27 @@
+<launch>
+  <!-- The simulated Livox sensor, loaded into an existing nodelet manager. Publishes what
+       livox_ros_driver publishes (livox/lidar) plus ground truth; see docs/simulator.md. -->
+  <arg name="manager" doc="Name of the nodelet manager to load into (in this namespace)"/>
+  <arg name="scene" default="courtyard" doc="Shipped scene (courtyard, city_center) or path to a scene .yaml"/>
+  <arg name="format" default="custom" doc="custom (livox_ros_driver/CustomMsg + livox/ground_truth) or pointcloud2 (with gt_label, gt_instance fields)"/>
+  <arg name="seed" default="1" doc="Random seed: the same seed gives the same points"/>
+  <arg name="publish_freq" default="10.0" doc="Packets per second, as the driver's publish_freq (Hz)"/>
+  <arg name="speed" default="1.0" doc="Speed-up over real time (0.01 - 1000)"/>
+  <arg name="publish_clock" default="false" doc="Publish /clock from scene time (set /use_sim_time true for the other nodes)"/>
+  <arg name="duration" default="0.0" doc="Stop publishing after this many seconds of scene time (0: never)"/>
+  <arg name="scan_pattern" default="" doc="Official pattern table (.npy or .csv); empty: the built-in Avia rosette"/>
+  <arg name="frame_id" default="livox_frame" doc="Sensor frame of the published points (the driver's livox_frame)"/>
+
+  <node pkg="nodelet" type="nodelet" name="livox_simulator" args="load livox_surveillance/LivoxSimulator $(arg manager)"
+        output="screen">
+    <param name="scene" value="$(arg scene)"/>
+    <param name="format" value="$(arg format)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="publish_freq" value="$(arg publish_freq)"/>
+    <param name="speed" value="$(arg speed)"/>
+    <param name="publish_clock" value="$(arg publish_clock)"/>
+    <param name="duration" value="$(arg duration)"/>
+    <param name="scan_pattern" value="$(arg scan_pattern)"/>
+    <param name="frame_id" value="$(arg frame_id)"/>
+  </node>
+</launch>

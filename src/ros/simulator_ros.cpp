@@ -1,0 +1,179 @@
+// ROS adapter of the simulator: a thread that paces packets on the wall clock and publishes them.
+#include "livox_surveillance/ros/simulator_ros.h"
+
+#include <cmath>
+
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/Image.h>
+
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/params.h"
+
+namespace livox_surveillance
+{
+namespace
+{
+std::string where(const ros::NodeHandle& pnh, const std::string& name)
+{
+  return "parameter " + pnh.resolveName(name) + ": ";
+}
+}  // namespace
+
+SimulationSpec SimulatorRos::loadSpec(const ros::NodeHandle& pnh)
+{
+  SimulationSpec s;
+  pnh.param<std::string>("scene", s.scene, s.scene);
+  int seed = 1;
+  pnh.param("seed", seed, seed);
+  if (seed < 0)
+    throw std::invalid_argument(where(pnh, "seed") + "must not be negative, got " + std::to_string(seed));
+  s.options.seed = static_cast<uint64_t>(seed);
+  pnh.param<std::string>("format", s.format, s.format);
+  pnh.param("publish_freq", s.publish_freq, s.publish_freq);
+  pnh.param<std::string>("frame_id", s.frame_id, s.frame_id);
+  pnh.param<std::string>("world_frame", s.world_frame, s.world_frame);
+  pnh.param("range_noise", s.options.range_noise, s.options.range_noise);
+  pnh.param("angular_jitter", s.options.angular_jitter, s.options.angular_jitter);
+  pnh.param("dropout", s.options.dropout, s.options.dropout);
+  // One file as a string, or the parts of a table as a list.
+  XmlRpc::XmlRpcValue pattern;
+  if (pnh.getParam("scan_pattern", pattern))
+  {
+    if (pattern.getType() == XmlRpc::XmlRpcValue::TypeString)
+    {
+      if (!static_cast<std::string>(pattern).empty())
+        s.scan_pattern.push_back(static_cast<std::string>(pattern));
+    }
+    else if (pattern.getType() == XmlRpc::XmlRpcValue::TypeArray)
+    {
+      for (int i = 0; i < pattern.size(); ++i)
+      {
+        if (pattern[i].getType() != XmlRpc::XmlRpcValue::TypeString)
+          throw std::invalid_argument(where(pnh, "scan_pattern") + "list entries must be file names");
+        s.scan_pattern.push_back(static_cast<std::string>(pattern[i]));
+      }
+    }
+    else
+      throw std::invalid_argument(where(pnh, "scan_pattern") + "must be a file name or a list of .npy parts");
+  }
+  const std::string err = s.validate();
+  if (!err.empty())
+    throw std::invalid_argument("parameters of " + pnh.getNamespace() + ": " + err);
+  return s;
+}
+
+SimulatorRos::SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+  : nh_(nh), pnh_(pnh), name_(name), spec_(loadSpec(pnh))
+{
+  pnh_.param("speed", speed_, speed_);
+  if (!std::isfinite(speed_) || speed_ < 0.01 || speed_ > 1000.0)
+    throw std::invalid_argument(where(pnh_, "speed") + "must be in [0.01, 1000], got " + std::to_string(speed_));
+  pnh_.param("duration", duration_, duration_);
+  if (!std::isfinite(duration_) || duration_ < 0.0)
+    throw std::invalid_argument(where(pnh_, "duration") + "must be >= 0 s (0: run until shut down), got " +
+                                std::to_string(duration_));
+  pnh_.param("publish_clock", publish_clock_, publish_clock_);
+  double start_time = 0.0;
+  pnh_.param("start_time", start_time, start_time);
+  if (!std::isfinite(start_time) || start_time < 0.0)
+    throw std::invalid_argument(where(pnh_, "start_time") + "must be >= 0 s since the epoch (0: now)");
+  sim_ = makeSimulator(spec_);
+  // The background image's lattice is the integrator's: ~sensor and overrides, else the scene's sensor.
+  const LatticeSpec lattice = pnh_.hasParam("sensor") ? loadLattice(pnh_) : latticePreset(sim_->scene().sensor);
+
+  // When we drive /clock, scene time 0 is start_time (or the wall clock now) and ros::Time is
+  // ours; otherwise stamps follow this process's clock, real or simulated.
+  if (start_time > 0.0)
+    spec_.start_ns = static_cast<int64_t>(std::llround(start_time * 1e9));
+  else
+    spec_.start_ns = publish_clock_ ? static_cast<int64_t>(ros::WallTime::now().toNSec()) : toNs(ros::Time::now());
+
+  if (spec_.format == "custom")
+  {
+    lidar_pub_ = nh_.advertise<CustomMsg>("livox/lidar", 20);
+    truth_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("livox/ground_truth", 20);
+  }
+  else
+    lidar_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("livox/lidar", 20);
+  objects_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("livox/ground_truth_objects", 5);
+  image_pub_ = nh_.advertise<sensor_msgs::Image>("livox/background_range_image", 1, true);
+  if (publish_clock_)
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+
+  std_msgs::Header header;
+  header.stamp = fromNs(spec_.start_ns);
+  header.frame_id = spec_.frame_id;
+  image_pub_.publish(toImageMsg(sim_->backgroundImage(lattice), header));
+  tf_broadcaster_.sendTransform(sensorTransform(*sim_, spec_.start_ns, spec_.world_frame, spec_.frame_id));
+
+  ROS_INFO_NAMED(name_, "%s: simulating scene '%s' (%s, %zu objects, %d dynamic), %s on %s at %.1f Hz, %.2fx real time%s",
+                 name_.c_str(), sim_->scene().name.c_str(), sim_->scene().source.c_str(), sim_->scene().objects.size(),
+                 sim_->scene().dynamicCount(), spec_.format.c_str(), lidar_pub_.getTopic().c_str(), spec_.publish_freq,
+                 speed_, publish_clock_ ? ", publishing /clock" : "");
+  thread_ = std::thread([this] { run(); });
+}
+
+SimulatorRos::~SimulatorRos()
+{
+  stop_ = true;
+  if (thread_.joinable())
+    thread_.join();
+}
+
+void SimulatorRos::run()
+{
+  const PacketSchedule schedule(*sim_, spec_.publish_freq, spec_.start_ns);
+  const ros::WallTime wall0 = ros::WallTime::now();
+  const int64_t end_ns = duration_ > 0.0 ? static_cast<int64_t>(std::llround(duration_ * 1e9)) : INT64_MAX;
+  // /clock advances in 10 ms steps of scene time (as rosbag play does), packets at publish_freq.
+  const int64_t clock_step_ns = 10000000;
+  int64_t next_clock_ns = 0;
+  std::vector<SimPoint> points;
+  for (uint64_t k = 0; !stop_ && ros::ok() && schedule.endNs(k) <= end_ns; ++k)
+  {
+    const int64_t ready_ns = schedule.endNs(k);  // a packet goes out once its last point is fired
+    // Tick the clock up to the packet, sleeping on the wall clock scaled by the speed-up.
+    while (!stop_ && ros::ok())
+    {
+      const int64_t next_ns = publish_clock_ ? std::min(next_clock_ns, ready_ns) : ready_ns;
+      const ros::WallTime due = wall0 + ros::WallDuration(next_ns * 1e-9 / speed_);
+      const ros::WallTime now = ros::WallTime::now();
+      if (due > now)
+        (due - now).sleep();
+      if (publish_clock_ && next_clock_ns <= ready_ns)
+      {
+        rosgraph_msgs::ClockPtr c(new rosgraph_msgs::Clock);
+        c->clock = fromNs(spec_.start_ns + next_clock_ns);
+        clock_pub_.publish(c);
+        next_clock_ns += clock_step_ns;
+        continue;
+      }
+      break;
+    }
+    if (stop_ || !ros::ok())
+      break;
+    const uint64_t first = schedule.firstPoint(k);
+    sim_->simulate(first, schedule.pointCount(k), &points);
+    if (spec_.format == "custom")
+    {
+      CustomMsgPtr msg = toCustomMsg(points, *sim_, first, spec_.start_ns, spec_.frame_id);
+      // Ground truth is built only for listeners: most runs are the live pipeline.
+      if (truth_pub_.getNumSubscribers() > 0)
+        truth_pub_.publish(toGroundTruthMsg(points, msg->header));
+      lidar_pub_.publish(msg);
+    }
+    else
+      lidar_pub_.publish(toLidarCloudMsg(points, *sim_, first, spec_.start_ns, spec_.frame_id));
+    if (objects_pub_.getNumSubscribers() > 0)
+      objects_pub_.publish(toObjectMarkers(*sim_, sim_->pointTimeNs(first) * 1e-9, schedule.stampNs(first),
+                                           spec_.world_frame));
+    const double lag = (ros::WallTime::now() - wall0).toSec() - ready_ns * 1e-9 / speed_;
+    if (lag > 0.5)
+      ROS_WARN_THROTTLE_NAMED(5.0, name_, "%s: %.2f s behind schedule at %.2fx real time; lower ~speed", name_.c_str(),
+                              lag, speed_);
+  }
+  if (duration_ > 0.0 && !stop_)
+    ROS_INFO_NAMED(name_, "%s: simulated the requested %.1f s", name_.c_str(), duration_);
+}
+
+}  // namespace livox_surveillance

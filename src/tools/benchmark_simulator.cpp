@@ -1,0 +1,86 @@
+// benchmark_simulator: measures the simulator's speed (points/s on one core) and its real-time factor.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "livox_surveillance/ros/simulator_messages.h"
+
+using namespace livox_surveillance;
+
+int main(int argc, char** argv)
+{
+  SimulationSpec spec;
+  double seconds = 10.0;
+  int runs = 5;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "-h" || a == "--help")
+    {
+      std::cout << "usage: benchmark_simulator [--scene NAME|FILE] [--seconds S] [--runs N] [--scan-pattern FILE]...\n"
+                   "Simulates S seconds of scene time N times on one thread (ray casting, noise and ground\n"
+                   "truth, as simulate_bag and the nodelet run it) and prints points/s and the real-time\n"
+                   "factor (simulated seconds per wall second); the median run is the result.\n";
+      return 0;
+    }
+    else if (a == "--scene" && has_value)
+      spec.scene = argv[++i];
+    else if (a == "--seconds" && has_value)
+      seconds = std::atof(argv[++i]);
+    else if (a == "--runs" && has_value)
+      runs = std::atoi(argv[++i]);
+    else if (a == "--scan-pattern" && has_value)
+      spec.scan_pattern.push_back(argv[++i]);
+    else
+    {
+      std::cerr << "benchmark_simulator: bad argument '" << a << "' (see --help)\n";
+      return 2;
+    }
+  }
+  if (!(seconds > 0.0) || runs < 1)
+  {
+    std::cerr << "benchmark_simulator: --seconds must be positive and --runs at least 1\n";
+    return 2;
+  }
+  std::unique_ptr<Simulator> sim;
+  try
+  {
+    sim = makeSimulator(spec);
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "benchmark_simulator: " << e.what() << "\n";
+    return 1;
+  }
+  const double rate = sim->scan().pointRate();
+  const uint64_t n = static_cast<uint64_t>(seconds * rate);
+  const size_t packet = static_cast<size_t>(rate / 10);  // as the driver's 10 Hz packets
+  std::vector<SimPoint> points;
+  std::vector<double> pps;
+  uint64_t returns = 0;
+  for (int r = 0; r < runs; ++r)
+  {
+    // Each run simulates a different stretch of the scene, so that the walkers are elsewhere.
+    const uint64_t first = static_cast<uint64_t>(r) * n;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (uint64_t i = 0; i < n; i += packet)
+    {
+      sim->simulate(first + i, static_cast<size_t>(std::min<uint64_t>(packet, n - i)), &points);
+      returns += points.empty() ? 0 : points[0].object >= 0;  // keeps the work observable
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    pps.push_back(n / wall);
+    std::printf("run %d: %.1f s of scene %s in %.3f s: %.0f points/s, %.2fx real time\n", r + 1, seconds,
+                sim->scene().name.c_str(), wall, n / wall, n / wall / rate);
+  }
+  std::sort(pps.begin(), pps.end());
+  const double median = pps[pps.size() / 2];
+  std::printf("median of %d runs: %.0f points/s on one thread, %.2fx real time at %.0f points/s (%s)\n", runs,
+              median, median / rate, rate, sim->scan().isTable() ? "pattern table" : "built-in Avia rosette");
+  return returns == static_cast<uint64_t>(-1) ? 1 : 0;
+}
