@@ -1,0 +1,124 @@
+// rostest of the LivoxSimulator nodelet: live topics, ground-truth alignment, latched image, TF, /clock, bad scenes.
+#include <deque>
+#include <mutex>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "livox_surveillance/CustomMsg.h"
+
+namespace
+{
+template <typename M>
+struct Collector
+{
+  std::mutex mutex;
+  std::deque<typename M::ConstPtr> messages;
+  void cb(const typename M::ConstPtr& m)
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    messages.push_back(m);
+  }
+  size_t size()
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    return messages.size();
+  }
+};
+
+bool waitFor(const std::function<bool()>& done, double seconds)
+{
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::ok() && ros::WallTime::now() < end)
+  {
+    if (done())
+      return true;
+    ros::WallDuration(0.05).sleep();
+  }
+  return done();
+}
+}  // namespace
+
+TEST(LivoxSimulator, PublishesDriverPacketsWithAlignedGroundTruth)
+{
+  ros::NodeHandle nh("sim");
+  Collector<livox_surveillance::CustomMsg> lidar;
+  Collector<sensor_msgs::PointCloud2> truth;
+  ros::Subscriber s1 = nh.subscribe("livox/lidar", 100, &Collector<livox_surveillance::CustomMsg>::cb, &lidar);
+  ros::Subscriber s2 = nh.subscribe("livox/ground_truth", 100, &Collector<sensor_msgs::PointCloud2>::cb, &truth);
+  ASSERT_TRUE(waitFor([&] { return lidar.size() >= 30 && truth.size() >= 30; }, 60.0))
+      << lidar.size() << " lidar packets, " << truth.size() << " ground-truth messages";
+  std::lock_guard<std::mutex> l1(lidar.mutex), l2(truth.mutex);
+  // Pair by stamp: the ground truth of each packet has the packet's stamp and its point count.
+  size_t paired = 0;
+  for (const auto& m : lidar.messages)
+  {
+    ASSERT_EQ(m->point_num, 24000u);
+    ASSERT_EQ(m->header.frame_id, "livox_frame");
+    EXPECT_EQ(m->header.stamp.toNSec(), m->timebase);
+    for (size_t i = 1; i < m->points.size(); ++i)
+      ASSERT_GT(m->points[i].offset_time, m->points[i - 1].offset_time);
+    for (const auto& g : truth.messages)
+      if (g->header.stamp == m->header.stamp)
+      {
+        ASSERT_EQ(g->width, m->point_num);
+        ++paired;
+      }
+  }
+  EXPECT_GE(paired, 25u);
+  // Consecutive packets are 100 ms apart in scene time.
+  for (size_t i = 1; i < lidar.messages.size(); ++i)
+  {
+    const double dt = (lidar.messages[i]->header.stamp - lidar.messages[i - 1]->header.stamp).toSec();
+    EXPECT_NEAR(dt, 0.1, 1e-6) << "packet " << i;
+  }
+}
+
+TEST(LivoxSimulator, LatchedBackgroundImageAndStaticTf)
+{
+  ros::NodeHandle nh("sim");
+  Collector<sensor_msgs::Image> image;
+  ros::Subscriber s = nh.subscribe("livox/background_range_image", 1, &Collector<sensor_msgs::Image>::cb, &image);
+  ASSERT_TRUE(waitFor([&] { return image.size() >= 1; }, 30.0));
+  EXPECT_EQ(image.messages.front()->encoding, "32FC1");
+  EXPECT_EQ(image.messages.front()->width, 600u);
+  EXPECT_EQ(image.messages.front()->height, 660u);
+  tf2_ros::Buffer buffer;
+  tf2_ros::TransformListener listener(buffer);
+  std::string error;
+  EXPECT_TRUE(waitFor([&] { return buffer.canTransform("world", "livox_frame", ros::Time(0), &error); }, 20.0))
+      << error;
+}
+
+TEST(LivoxSimulator, DrivesTheClockFasterThanRealTime)
+{
+  ASSERT_TRUE(waitFor([] { return !ros::Time::now().isZero(); }, 30.0)) << "no /clock";
+  const ros::Time t0 = ros::Time::now();
+  const ros::WallTime w0 = ros::WallTime::now();
+  ros::WallDuration(3.0).sleep();
+  const double rate = (ros::Time::now() - t0).toSec() / (ros::WallTime::now() - w0).toSec();
+  EXPECT_NEAR(rate, 4.0, 0.6) << "speed:=4 must run the scene at 4x";
+}
+
+TEST(LivoxSimulator, BadSceneStartsNothing)
+{
+  ros::NodeHandle nh("bad");
+  Collector<livox_surveillance::CustomMsg> lidar;
+  ros::Subscriber s = nh.subscribe("livox/lidar", 10, &Collector<livox_surveillance::CustomMsg>::cb, &lidar);
+  ros::WallDuration(5.0).sleep();
+  EXPECT_EQ(s.getNumPublishers(), 0u) << "a simulator with a missing scene must not advertise";
+  EXPECT_EQ(lidar.size(), 0u);
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "simulator_nodelet_test");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
