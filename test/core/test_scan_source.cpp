@@ -9,10 +9,10 @@
 
 #include "livox_surveillance/scan_pattern.h"
 #include "livox_surveillance/spherical_projection.h"
-#include "test_data_dir.h"
+#include "test_data.h"
 
 using namespace livox_surveillance;
-using livox_surveillance_test::requireDataFile;
+using livox_surveillance_test::dataFile;
 
 namespace
 {
@@ -56,8 +56,8 @@ Coverage coverage(const ScanSource& scan, size_t n)
 
 ScanSource aviaTable()
 {
-  const std::vector<std::string> parts = {requireDataFile("scan_patterns/avia_part1of2.npy"),
-                                          requireDataFile("scan_patterns/avia_part2of2.npy")};
+  const std::vector<std::string> parts = {dataFile("scan_patterns/avia_part1of2.npy"),
+                                          dataFile("scan_patterns/avia_part2of2.npy")};
   return ScanSource::fromTable(loadScanPatternNpy(parts, sensorPointRate("avia")), sensorBeams("avia"));
 }
 
@@ -184,10 +184,4 @@ TEST(ScanSource, BadCsvNamesFileAndLine)
   }
   EXPECT_THROW(loadScanPatternCsv(tempPath("does_not_exist.csv"), 1000.0), std::runtime_error);
   EXPECT_THROW(loadScanPattern({tempPath("x.txt")}, 1000.0), std::runtime_error);
-}
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
 }

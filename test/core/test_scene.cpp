@@ -221,9 +221,3 @@ TEST(BadScene, OtherMistakes)
                                  "  - {name: a, shape: sphere, radius: 1, position: [9, 0, 1], reflectivity: 0.2}\n"),
                   "duplicate"));
 }
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -223,9 +223,3 @@ TEST(Simulator, BadOptionsAreRefused)
   o.dropout = 1.5;
   EXPECT_NE(o.validate(), "");
 }
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

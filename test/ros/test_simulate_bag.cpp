@@ -250,9 +250,3 @@ TEST(SimulateBag, BadArgumentsFailClearly)
   EXPECT_NE(std::system((tool + " --duration 1 /no/such/dir/x.bag 2> /dev/null").c_str()), 0);
   EXPECT_NE(std::system((tool + " 2> /dev/null").c_str()), 0);
 }
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}
