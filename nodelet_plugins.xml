@@ -7,4 +7,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Labels every point of each frame foreground or background against a per-pixel Mixture-of-Gaussians range model, with persistence of the model.</description>
   </class>
+  <class name="livox_surveillance/LivoxSimulator" type="livox_surveillance::LivoxSimulatorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Simulated Livox sensor (NRCS rosette or official pattern table) in a YAML scene: publishes livox/lidar as the driver does, with ground truth.</description>
+  </class>
 </library>
