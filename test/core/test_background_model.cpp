@@ -256,9 +256,3 @@ TEST(BackgroundModel, InvalidConfigurationIsRefusedWithItsName)
   EXPECT_THROW(m.setConfig(c), std::invalid_argument);
   EXPECT_EQ(m.config().neighbourhood, 1);
 }
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_data.h"
+
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/pcd_io.h"
@@ -19,11 +21,7 @@ namespace
 {
 constexpr int64_t kFrameNs = 100000000;
 
-std::string dataDir()
-{
-  const char* env = std::getenv("LIVOX_DATA_DIR");
-  return env ? env : LIVOX_DATA_DIR_DEFAULT;
-}
+using livox_surveillance_test::dataDir;
 
 LatticeSpec smallLattice() { return makeLattice("test", 60.0, 40.0, 240, 160); }
 
@@ -250,10 +248,4 @@ TEST(BackgroundSegmenter, EveryTunableCanBeSetAndReadByName)
   EXPECT_FALSE(setSegmenterParam(&c, "no_such_thing", 1.0));
   EXPECT_THROW(segmenterParam(c, "no_such_thing"), std::invalid_argument);
   EXPECT_EQ(segmenterParamNames().size(), 21u);
-}
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
 }

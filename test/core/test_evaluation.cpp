@@ -52,9 +52,3 @@ TEST(Evaluation, Mog2FlagsANewNearObjectOnHeldRangeImages)
   EXPECT_EQ(l[55], 1);
   EXPECT_EQ(l[120], 0);
 }
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -192,9 +192,3 @@ TEST(ModelPersistence, KillDuringSaveLeavesThePreviousModelIntact)
   }
   EXPECT_GE(killed_mid_write, 3) << "the child was never caught in the middle of a write";
 }
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -5,17 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include "test_data.h"
+
 #include "livox_surveillance/pcd_io.h"
 
 using namespace livox_surveillance;
 
 namespace
 {
-std::string dataDir()
-{
-  const char* env = std::getenv("LIVOX_DATA_DIR");
-  return env ? env : LIVOX_DATA_DIR_DEFAULT;
-}
+using livox_surveillance_test::dataDir;
 }  // namespace
 
 TEST(PcdIo, MalformedHeaderTrustsPoints)
@@ -69,10 +67,4 @@ TEST(PcdIo, BrokenFilesThrowNamingTheProblem)
   expectError(head + "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n", "not supported");
   expectError("VERSION 0.7\nFIELDS x y\nSIZE 4\n", "no DATA");
   EXPECT_THROW(loadPcd(dir + "/does_not_exist.pcd"), std::runtime_error);
-}
-
-int main(int argc, char** argv)
-{
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
 }
