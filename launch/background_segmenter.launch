@@ -5,8 +5,8 @@
   <arg name="frames" default="frames" doc="Frame topic to segment (PointCloud2 from the frame integrator)"/>
   <arg name="model_path" default="" doc="File the background model is loaded from at start and saved to (empty: not persisted)"/>
   <arg name="autosave_interval" default="60.0" doc="Seconds between autosaves of the model (0: only on shutdown and on ~save_model)"/>
-  <arg name="absorb_time" default="10.0" doc="Seconds after which a stopped object becomes background"/>
-  <arg name="evidence_threshold" default="0.05" doc="Background evidence (1/m) below which a point is foreground"/>
+  <arg name="absorb_time" default="30.0" doc="Seconds after which a stopped object becomes background"/>
+  <arg name="evidence_threshold" default="0.1" doc="Background evidence (1/m) below which a point is foreground"/>
 
   <node pkg="nodelet" type="nodelet" name="background_segmenter"
         args="load livox_surveillance/BackgroundSegmenter $(arg manager)" output="screen">

@@ -16,16 +16,17 @@ namespace livox_surveillance
 struct BackgroundModelConfig
 {
   double background_ratio = 0.89;    ///< T_bg: background = smallest weight-sorted prefix whose sum exceeds this
-  double absorb_time = 10.0;         ///< s: a stopped object in front of a compact surface becomes background after this
-  double match_sigmas = 2.5;         ///< a range matches a component within this many sigmas
+  double absorb_time = 30.0;         ///< s: a stopped object in front of a compact surface becomes background after this
+  double match_sigmas = 2.0;         ///< a range matches a component within this many sigmas
   double initial_sigma = 0.3;        ///< m, sigma of a new component
   double min_sigma = 0.03;           ///< m, sigma floor at range 0 ...
   double min_sigma_per_metre = 0.003;///< ... growing with range (the sensor's noise grows with range)
   double compact_factor = 3.0;       ///< top sigma below compact_factor * sigma_floor(mu): compact, sole background
-  double evidence_threshold = 0.05;  ///< 1/m: f_bg below this is foreground
+  double evidence_threshold = 0.1;  ///< 1/m: f_bg below this is foreground
   int neighbourhood = 1;             ///< closest-match search radius in pixels (0 = own pixel only)
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
+  double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once
 
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;

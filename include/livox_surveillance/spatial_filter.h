@@ -18,8 +18,8 @@ struct SpatialFilterConfig
   int vote_radius = 2;          ///< px, half size of the vote window
   double vote_depth = 0.4;      ///< m, neighbours vote only when this close in range ...
   double vote_depth_per_metre = 0.02;  ///< ... plus this per metre of range
-  double vote_ratio = 0.5;      ///< foreground when more than this share of the votes is foreground
-  int min_support = 2;          ///< fewer voting returns than this: the point is isolated -> background
+  double vote_ratio = 0.3;      ///< foreground when more than this share of the votes is foreground
+  int min_support = 1;          ///< fewer voting returns than this: the point is isolated -> background
   bool cluster = true;          ///< PCL Euclidean clustering of the voted foreground
   double cluster_tolerance = 0.5;  ///< m
   int min_cluster_size = 4;     ///< smaller foreground clusters become background

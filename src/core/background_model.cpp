@@ -100,6 +100,8 @@ std::string BackgroundModelConfig::validate() const
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (bad(max_time_step, 0.001, 3600.0))
     e << "max_time_step must be in [0.001, 3600] s, got " << max_time_step;
+  else if (bad(warmup_time, 0.0, 86400.0))
+    e << "warmup_time must be in [0, 86400] s, got " << warmup_time;
   return e.str();
 }
 
@@ -186,6 +188,11 @@ int BackgroundModel::backgroundCount(int p) const
   const size_t b = idx(p, 0);
   if (weight_[b] <= 0.f)
     return 0;
+  float sum = 0.f;
+  for (int k = 0; k < kComponents; ++k)
+    sum += weight_[b + k];
+  if (1.f - sum >= weight_[b])
+    return 0;  // "no return" is still the strongest: every return is foreground
   if (sigma_[b] < config_.compact_factor * sigmaFloor(mean_[b]))
     return 1;
   float acc = 0.f;
@@ -247,9 +254,15 @@ void BackgroundModel::update(int p, const float* ranges, int n)
   const bool fresh = last_hit_[p] < 0.0;
   if (fresh)
     ++seen_pixels_;
-  const double dt = fresh ? 0.0 : std::max(0.0, clock_ - last_hit_[p]);
+  // A never-seen pixel learns its first frame at once while the model warms up: there is no
+  // history to weigh against, and a pixel on the rosette's edge may wait seconds for its next hit.
+  // After the warm-up, a pixel that never returned anything (sky, out of range, black surfaces)
+  // was empty background: its first returns are a new object against that "no return" mass,
+  // which is kept as 1 - sum(weights), and must outlast it like any object (absorb_time).
+  const bool at_once = fresh && clock_ < config_.warmup_time;
+  const double dt = fresh ? last_step_ : std::max(0.0, clock_ - last_hit_[p]);
   // Equal share of the elapsed time per point: n points in one frame forget as much as one would.
-  const float a_step = fresh ? 0.f : static_cast<float>(1.0 - std::exp(-dt / (tau_ * n)));
+  const float a_step = static_cast<float>(1.0 - std::exp(-dt / (tau_ * n)));
   const float a_new = static_cast<float>(1.0 - std::exp(-std::min(dt, last_step_) / (tau_ * n)));
   const float gate = static_cast<float>(config_.match_sigmas);
   for (int j = 0; j < n; ++j)
@@ -257,9 +270,11 @@ void BackgroundModel::update(int p, const float* ranges, int n)
     const float d = ranges[j];
     if (!(d > 0.f) || !std::isfinite(d))
       continue;
-    // A never-seen pixel learns its first frame as a running average (rate 1/(j+1)): there is no
-    // history to weigh against, and a pixel on the rosette's edge may wait seconds for its next hit.
-    const float a = fresh ? 1.f / (j + 1) : a_step;
+    const float a = at_once ? 1.f / (j + 1) : a_step;
+    float sum = 0.f;
+    for (int k = 0; k < kComponents; ++k)
+      sum += w[k];
+    const float empty = std::max(0.f, 1.f - sum) * (1.f - a);  // the "no return" mass, decayed
     int m = -1;
     for (int k = 0; k < kComponents && w[k] > 0.f; ++k)
       if (std::fabs(d - mu[k]) <= gate * sg[k])
@@ -294,15 +309,18 @@ void BackgroundModel::update(int p, const float* ranges, int n)
       // Credit a new component only with the last frame's time, not with all of dt: the object
       // may have arrived just now, and crediting it the whole gap since the pixel's last hit (up
       // to seconds at the rosette's edge) would absorb stopped objects early.
-      w[m] = fresh ? a : std::max(std::min(a, a_new), 1e-4f);
+      w[m] = at_once ? a : std::max(std::min(a, a_new), 1e-4f);
       mu[m] = d;
       sg[m] = std::max(static_cast<float>(config_.initial_sigma), sigmaFloor(d));
       cnt[m] = 1;
-      float sum = 0.f;
+      // Renormalise the returns so that they and the "no return" mass sum to 1 (the replaced
+      // component's weight is shared out, as in Stauffer-Grimson).
+      float real = 0.f;
       for (int k = 0; k < kComponents; ++k)
-        sum += w[k];
+        real += w[k];
+      const float scale = (1.f - empty) / real;
       for (int k = 0; k < kComponents; ++k)
-        w[k] /= sum;
+        w[k] *= scale;
     }
     // Only component m changed relative to the others: move it up to its place.
     while (m > 0 && w[m] > w[m - 1])

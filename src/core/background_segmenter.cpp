@@ -209,6 +209,7 @@ void forEachParam(Config& c, F f)
   f("neighbourhood", c.model.neighbourhood);
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
+  f("warmup_time", c.model.warmup_time);
   f("filter_enabled", c.filter.enabled);
   f("vote_radius", c.filter.vote_radius);
   f("vote_depth", c.filter.vote_depth);

@@ -130,7 +130,7 @@ TEST(BackgroundModel, BackgroundIsTheSmallestPrefixAboveTbgUnlessCompact)
   BackgroundModel m(tiny(), c);
   // Alternate 10 m and 20 m, 2:1: weights approach 2/3 and 1/3; 2/3 < 0.89 so both are background.
   double t = 0.0;
-  for (int i = 0; i < 600; ++i)
+  for (int i = 0; i < 3000; ++i)
   {
     m.advanceClock(t += 0.1);
     const float r = i % 3 == 2 ? 20.f : 10.f;
@@ -173,8 +173,14 @@ TEST(BackgroundModel, ClosestMatchInTheNeighbourhood)
 {
   BackgroundModelConfig c;
   BackgroundModel m(tiny(), c);
-  feed(m, 11, 10.f, 0.0, 5.0);
-  feed(m, 12, 20.f, 0.0, 5.0);  // the right neighbour sees the surface behind the edge
+  double t = 0.0;
+  for (int i = 0; i < 50; ++i)  // the right neighbour sees the surface behind the edge
+  {
+    m.advanceClock(t += 0.1);
+    const float near = 10.f, far = 20.f;
+    m.update(11, &near, 1);
+    m.update(12, &far, 1);
+  }
   EXPECT_LT(m.evidence(11, 20.f), 1e-6);
   EXPECT_GT(m.neighbourhoodEvidence(11, 20.f), c.evidence_threshold);
   c.neighbourhood = 0;
@@ -204,6 +210,31 @@ TEST(BackgroundModel, StoppedObjectIsAbsorbedAfterAbsorbTimeAndTheWallComesBackA
   EXPECT_GE(m.evidence(0, 10.f), c.evidence_threshold);
   EXPECT_GE(m.evidence(0, 8.f), c.evidence_threshold);  // and the object's place still is, too
   EXPECT_LT(m.evidence(0, 6.f), 1e-6);                  // a new object in front is foreground
+}
+
+TEST(BackgroundModel, AfterWarmUpANeverSeenPixelMustOutlastNoReturnLikeAnyObject)
+{
+  BackgroundModelConfig c;
+  c.absorb_time = 5.0;
+  c.warmup_time = 10.0;
+  BackgroundModel m(tiny(), c);
+  double t = feed(m, 0, 10.f, 0.0, 12.0);  // the model is past its warm-up
+  // Pixel 1 never returned anything (sky); an object appears there and stays.
+  double absorbed_after = -1.0;
+  for (int i = 1; i <= 200 && absorbed_after < 0; ++i)
+  {
+    m.advanceClock(t += 0.1);
+    if (i > 1 && m.evidence(1, 8.f) >= c.evidence_threshold)
+      absorbed_after = (i - 1) * 0.1;
+    const float r = 8.f;
+    m.update(1, &r, 1);
+    m.update(0, &r, 0);
+  }
+  EXPECT_NEAR(absorbed_after, c.absorb_time, 0.35);
+  // During the warm-up the same first frame is background at once.
+  BackgroundModel fresh(tiny(), c);
+  feed(fresh, 1, 8.f, 0.0, 0.1);
+  EXPECT_GE(fresh.evidence(1, 8.f), c.evidence_threshold);
 }
 
 TEST(BackgroundModel, PassersByAtATypicalDistanceAreNeverLearned)
