@@ -1,6 +1,6 @@
 <launch>
   <!-- The whole pipeline in one nodelet manager. With no arguments: the simulated sensor
-       (courtyard) -> frame integrator. bag:=FILE plays a recording instead, sim:=false waits
+       (courtyard) -> frame integrator -> background segmenter. bag:=FILE plays a recording instead, sim:=false waits
        for a live livox_ros_driver, gui:=true opens rviz. Further stages (segmenter, ...) are
        included below the integrator, into the same manager. -->
   <arg name="ns" default="livox_surveillance" doc="Namespace of all nodes and topics (several sensors can run side by side)"/>
@@ -16,6 +16,8 @@
   <arg name="format" default="custom" doc="Points as custom (livox_ros_driver/CustomMsg) or pointcloud2, for simulator and integrator"/>
   <arg name="sensor" default="avia" doc="Lattice preset of the integrator: avia, horizon, mid40, mid70, mid360, hap"/>
   <arg name="integration_time" default="0.1" doc="Frame length in seconds"/>
+  <arg name="model_path" default="" doc="Background model file of the segmenter: loaded at start, autosaved, saved on shutdown (empty: not persisted)"/>
+  <arg name="absorb_time" default="30.0" doc="Seconds after which a stopped object becomes background"/>
 
   <arg name="play" value="$(eval bag != '')"/>
   <arg name="simulate" value="$(eval sim and bag == '')"/>
@@ -48,6 +50,14 @@
       <arg name="sensor" value="$(arg sensor)"/>
       <arg name="integration_time" value="$(arg integration_time)"/>
       <arg name="input" value="$(eval 'livox/lidar' if (simulate or play) else driver_topic)"/>
+    </include>
+
+    <!-- Stage 2: foreground / background labels against the MoG background model. -->
+    <include file="$(find livox_surveillance)/launch/background_segmenter.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="sensor" value="$(arg sensor)"/>
+      <arg name="model_path" value="$(arg model_path)"/>
+      <arg name="absorb_time" value="$(arg absorb_time)"/>
     </include>
 
     <node pkg="rviz" type="rviz" name="rviz" args="-d $(find livox_surveillance)/rviz/pipeline.rviz" if="$(arg gui)"/>

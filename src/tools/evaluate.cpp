@@ -45,7 +45,7 @@ struct Series
 
 // A line plot with axes, ticks and a legend, drawn with OpenCV.
 cv::Mat plot(const std::vector<Series>& series, double x0, double x1, double y0, double y1, const std::string& title,
-             const std::string& xlabel, const std::string& ylabel, bool dots = false)
+             const std::string& xlabel, const std::string& ylabel, bool dots = false, bool legend_left = false)
 {
   const int W = 900, H = 500, L = 70, R = 20, T = 40, B = 60;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -67,7 +67,13 @@ cv::Mat plot(const std::vector<Series>& series, double x0, double x1, double y0,
   cv::putText(img, title, cv::Point(L, 25), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1);
   cv::putText(img, xlabel, cv::Point(W / 2 - 40, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
   cv::putText(img, ylabel, cv::Point(5, T - 8), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
-  int legend_y = T + 20;
+  // Legend on a white box so curves never hide it.
+  const int legend_x = legend_left ? L + 15 : W - 330;
+  int legend_y = legend_left ? H - B - 20 - 20 * static_cast<int>(series.size()) : T + 20;
+  if (!dots)
+    cv::rectangle(img, cv::Point(legend_x - 5, legend_y - 16),
+                  cv::Point(legend_x + 310, legend_y + 20 * static_cast<int>(series.size()) - 12),
+                  cv::Scalar(255, 255, 255), cv::FILLED);
   for (const Series& s : series)
   {
     for (size_t i = 0; i < s.pts.size(); ++i)
@@ -77,8 +83,12 @@ cv::Mat plot(const std::vector<Series>& series, double x0, double x1, double y0,
       else if (i > 0)
         cv::line(img, px(s.pts[i - 1]), px(s.pts[i]), s.colour, 1, cv::LINE_AA);
     }
-    cv::line(img, cv::Point(W - 230, legend_y - 4), cv::Point(W - 205, legend_y - 4), s.colour, 2);
-    cv::putText(img, s.name, cv::Point(W - 200, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
+    if (!dots)
+    {
+      cv::line(img, cv::Point(legend_x, legend_y - 4), cv::Point(legend_x + 25, legend_y - 4), s.colour, 2);
+      cv::putText(img, s.name, cv::Point(legend_x + 30, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                  cv::Scalar(0, 0, 0));
+    }
     legend_y += 20;
   }
   return img;
@@ -280,15 +290,16 @@ int main(int argc, char** argv)
       for (const SceneResult& s : scenes)
         c += s.by_threshold[k];
       if (k == 0)
-        prs.push_back(Series{{}, kColours[0], "MoG evidence threshold (no refinement)"});
+        prs.push_back(Series{{}, kColours[0], "MoG, evidence threshold swept (unrefined)"});
       if (c.tp + c.fp > 0)
         prs[0].pts.emplace_back(c.recall(), c.precision());
     }
     for (int k = 0; k < 3; ++k)
       prs.push_back(Series{{cv::Point2d(overall[k].recall(), overall[k].precision())}, kColours[k],
                            std::string(kMethods[k]) + (k == 0 ? " (refined labels)" : "")});
-    cv::Mat pr = plot(prs, 0.0, 1.0, 0.0, 1.0, "Precision-recall over the evidence threshold", "recall", "precision");
-    cv::Mat pr_dots = plot(prs, 0.0, 1.0, 0.0, 1.0, "", "", "", true);
+    cv::Mat pr = plot(prs, 0.0, 1.0, 0.0, 1.0, "Precision-recall over the evidence threshold", "recall", "precision",
+                     false, true);
+    cv::Mat pr_dots = plot(prs, 0.0, 1.0, 0.0, 1.0, "", "", "", true, true);
     cv::Mat mask;
     cv::inRange(pr_dots, cv::Scalar(255, 255, 255), cv::Scalar(255, 255, 255), mask);
     pr_dots.copyTo(pr, ~mask);  // markers on top of the curve
