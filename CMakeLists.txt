@@ -105,6 +105,7 @@ if(CATKIN_ENABLE_TESTING)
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_BINARY_DIR} TIMEOUT 600)
     target_link_libraries(${name} ${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES} gtest_main)
+    add_dependencies(${name} ${TOOL_TARGETS})  # some run the offline tools
   endforeach()
 
   # Nodelet behaviour under a real master: each test/rostest/NAME.test runs its gtest node
