@@ -10,6 +10,9 @@
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/frame_integrator.h"
+#include "livox_surveillance/ros/bag_input.h"
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/frame_assembler.h"
 #include "livox_surveillance/scan_pattern.h"
 
 using namespace livox_surveillance;
@@ -19,13 +22,15 @@ namespace
 {
 void usage()
 {
-  std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N]\n"
+  std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N] [--bag FILE.bag]\n"
                "  Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy;\n"
                "  default DIR ../shared/data/livox) through a ray-cast courtyard (ground, three facades, six\n"
                "  walking boxes) as Livox packets of N points (default 96), integrates 100 ms frames (~24,000\n"
                "  points) on the 600 x 660 Avia lattice and segments them. Prints the median per frame of\n"
                "  integrator + segmenter + refinement, and of projection + OpenCV MOG2 on the same frames,\n"
-               "  single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.\n";
+               "  single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.\n"
+               "  --bag: time the same on the lidar topic of a bag (for example simulate_bag's output),\n"
+               "  with the FrameAssembler the nodelet uses, instead of the built-in courtyard.\n";
 }
 
 double median(std::vector<double> v)
@@ -71,6 +76,76 @@ float castRay(const float d[3], const std::vector<Walker>& walkers)
   }
   return t;
 }
+void report(std::vector<double> ours_ms, std::vector<double> mog2_ms, const std::vector<double>& points,
+            const BackgroundSegmenter& segmenter, const SphericalProjection& proj)
+{
+  // The first 2 s fill caches and the model; the steady state is what a running system sees.
+  const size_t skip = std::min<size_t>(20, ours_ms.size() / 2);
+  ours_ms.erase(ours_ms.begin(), ours_ms.begin() + skip);
+  mog2_ms.erase(mog2_ms.begin(), mog2_ms.begin() + skip);
+  std::cout << "frames: " << ours_ms.size() << " (after " << skip << " warm-up frames), median " << median(points)
+            << " points per frame, lattice " << proj.spec().name << " " << proj.width() << " x " << proj.height()
+            << "\n";
+  std::cout << "integrator + MoG segmenter + refinement: median " << median(ours_ms) << " ms, 90th percentile "
+            << percentile(ours_ms, 0.9) << " ms per frame\n";
+  std::cout << "projection + OpenCV MOG2 (same frames):  median " << median(mog2_ms) << " ms, 90th percentile "
+            << percentile(mog2_ms, 0.9) << " ms per frame\n";
+  std::cout << "model memory: " << BackgroundModel::bytesPerPixel() << " bytes per pixel ("
+            << BackgroundModel::bytesPerPixel() * proj.pixelCount() / 1048576.0
+            << " MiB for the lattice); model coverage " << 100.0 * segmenter.model().coverage() << " %\n";
+}
+
+double mog2Frame(Mog2Baseline& mog2, const SphericalProjection& proj, const PointBuffer& cloud, RangeImage* range)
+{
+  const auto c = Clock::now();
+  projectCloud(proj, cloud, range);
+  std::vector<float> ranges(cloud.size());
+  const XyzOffsets o = xyzOffsets(cloud.layout);
+  for (size_t i = 0; i < cloud.size(); ++i)
+  {
+    const uint8_t* p = cloud.point(i);
+    const float x = readAt<float>(p, o.x), y = readAt<float>(p, o.y), z = readAt<float>(p, o.z);
+    ranges[i] = std::sqrt(x * x + y * y + z * z);
+  }
+  mog2.apply(range->pixel_of_point, ranges);
+  return std::chrono::duration<double, std::milli>(Clock::now() - c).count();
+}
+
+int benchmarkBag(const std::string& path)
+{
+  ros::Time::init();
+  const LatticeSpec lattice = latticePreset("avia");
+  const SphericalProjection proj(lattice);
+  FrameAssembler assembler{AssemblerOptions()};
+  BackgroundSegmenter segmenter(lattice, SegmenterConfig());
+  Mog2Baseline mog2(lattice.width, lattice.height);
+  LidarBagReader reader(path);
+  std::vector<double> ours_ms, mog2_ms, points;
+  RangeImage range;
+  double integrator_acc = 0.0;
+  LidarBagReader::Packet pkt;
+  while (reader.next(&pkt))
+  {
+    const auto a = Clock::now();
+    FrameAssembler::Result r = pkt.custom ? assembler.add(*pkt.custom) : assembler.add(*pkt.cloud);
+    integrator_acc += std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+    for (const sensor_msgs::PointCloud2Ptr& f : r.frames)
+    {
+      PointBuffer view;
+      view.layout = layoutOf(*f);
+      view.data.swap(f->data);
+      const auto b = Clock::now();
+      segmenter.segment(view, toNs(f->header.stamp), f->header.frame_id);
+      ours_ms.push_back(integrator_acc + std::chrono::duration<double, std::milli>(Clock::now() - b).count());
+      integrator_acc = 0.0;
+      points.push_back(static_cast<double>(view.size()));
+      mog2_ms.push_back(mog2Frame(mog2, proj, view, &range));
+    }
+  }
+  std::cout << "bag " << path << " (" << reader.topic() << ", " << reader.datatype() << ")\n";
+  report(ours_ms, mog2_ms, points, segmenter, proj);
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -78,17 +153,21 @@ int main(int argc, char** argv)
   std::string dir = LIVOX_DATA_DIR_DEFAULT_TOOL;
   double seconds = 30.0;
   int packet = 96;
+  std::string bag_path;
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
     if (a == "--data" && i + 1 < argc) dir = argv[++i];
     else if (a == "--seconds" && i + 1 < argc) seconds = std::stod(argv[++i]);
     else if (a == "--packet" && i + 1 < argc) packet = std::stoi(argv[++i]);
+    else if (a == "--bag" && i + 1 < argc) bag_path = argv[++i];
     else { usage(); return a == "-h" || a == "--help" ? 0 : 2; }
   }
   try
   {
     cv::setNumThreads(1);
+    if (!bag_path.empty())
+      return benchmarkBag(bag_path);
     const ScanPattern pattern = loadScanPatternNpy(
         {dir + "/scan_patterns/avia_part1of2.npy", dir + "/scan_patterns/avia_part2of2.npy"}, 240000.0);
     const LatticeSpec lattice = latticePreset("avia");
@@ -116,7 +195,6 @@ int main(int argc, char** argv)
     std::vector<double> ours_ms, mog2_ms, points;
     double integrator_acc = 0.0;
     RangeImage range;
-    std::vector<float> ranges;
     for (size_t start = 0; start < total; start += packet)
     {
       const int64_t base = t0_ns + static_cast<int64_t>(start * 1e9 / pattern.point_rate);
@@ -157,35 +235,12 @@ int main(int argc, char** argv)
         ours_ms.push_back(integrator_acc + seg_ms);
         integrator_acc = 0.0;
         points.push_back(static_cast<double>(f.cloud.size()));
-        const auto c = Clock::now();
-        projectCloud(proj, f.cloud, &range);
-        ranges.resize(f.cloud.size());
-        for (size_t i = 0; i < f.cloud.size(); ++i)
-        {
-          const uint8_t* p = f.cloud.point(i);
-          const float x = readAt<float>(p, 0), y = readAt<float>(p, 4), z = readAt<float>(p, 8);
-          ranges[i] = std::sqrt(x * x + y * y + z * z);
-        }
-        mog2.apply(range.pixel_of_point, ranges);
-        mog2_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - c).count());
+        mog2_ms.push_back(mog2Frame(mog2, proj, f.cloud, &range));
         (void)res;
       }
       frames.clear();
     }
-    // The first 2 s fill caches and the model; the steady state is what a running system sees.
-    const size_t skip = std::min<size_t>(20, ours_ms.size() / 2);
-    ours_ms.erase(ours_ms.begin(), ours_ms.begin() + skip);
-    mog2_ms.erase(mog2_ms.begin(), mog2_ms.begin() + skip);
-    std::cout << "frames: " << ours_ms.size() << " (after " << skip << " warm-up frames), median "
-              << median(points) << " points per frame, lattice avia " << lattice.width << " x " << lattice.height
-              << "\n";
-    std::cout << "integrator + MoG segmenter + refinement: median " << median(ours_ms) << " ms, 90th percentile "
-              << percentile(ours_ms, 0.9) << " ms per frame\n";
-    std::cout << "projection + OpenCV MOG2 (same frames):  median " << median(mog2_ms) << " ms, 90th percentile "
-              << percentile(mog2_ms, 0.9) << " ms per frame\n";
-    std::cout << "model memory: " << BackgroundModel::bytesPerPixel() << " bytes per pixel ("
-              << BackgroundModel::bytesPerPixel() * proj.pixelCount() / 1048576.0 << " MiB for the lattice); model coverage "
-              << 100.0 * segmenter.model().coverage() << " %\n";
+    report(ours_ms, mog2_ms, points, segmenter, proj);
     return 0;
   }
   catch (const std::exception& e)

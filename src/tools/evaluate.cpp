@@ -244,13 +244,16 @@ int main(int argc, char** argv)
     // The table: every method on the same frames, per scene and overall.
     std::cout << "Point-level foreground metrics after a " << warmup << " s warm-up (static median: first "
               << median_frames << " frames, margin " << median_margin << " m)\n\n";
-    std::cout << std::left << std::setw(18) << "scene" << std::setw(22) << "method" << std::right << std::setw(10)
+    int name_w = 10;
+    for (const SceneResult& s : scenes)
+      name_w = std::max(name_w, static_cast<int>(s.name.size()) + 2);
+    std::cout << std::left << std::setw(name_w) << "scene" << std::setw(22) << "method" << std::right << std::setw(10)
               << "precision" << std::setw(9) << "recall" << std::setw(8) << "F1" << std::setw(8) << "IoU"
               << std::setw(8) << "frames" << std::setw(11) << "gt fg pts" << "\n";
     Confusion overall[3];
     size_t overall_frames = 0;
-    auto row = [](const std::string& scene, int k, const Confusion& c, size_t frames) {
-      std::cout << std::left << std::setw(18) << scene << std::setw(22) << kMethods[k] << std::right << std::fixed
+    auto row = [&](const std::string& scene, int k, const Confusion& c, size_t frames) {
+      std::cout << std::left << std::setw(name_w) << scene << std::setw(22) << kMethods[k] << std::right << std::fixed
                 << std::setprecision(3) << std::setw(10) << c.precision() << std::setw(9) << c.recall()
                 << std::setw(8) << c.f1() << std::setw(8) << c.iou() << std::setw(8) << frames << std::setw(11)
                 << c.tp + c.fn << "\n";
