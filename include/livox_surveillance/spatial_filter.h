@@ -21,8 +21,8 @@ struct SpatialFilterConfig
   double vote_ratio = 0.3;      ///< foreground when more than this share of the votes is foreground
   int min_support = 1;          ///< fewer voting returns than this: the point is isolated -> background
   bool cluster = true;          ///< PCL Euclidean clustering of the voted foreground
-  double cluster_tolerance = 0.5;  ///< m
-  int min_cluster_size = 4;     ///< smaller foreground clusters become background
+  double cluster_tolerance = 1.0;  ///< m
+  int min_cluster_size = 3;     ///< smaller foreground clusters become background
 
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;

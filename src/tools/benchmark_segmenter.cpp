@@ -10,6 +10,7 @@
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/frame_integrator.h"
+#include "livox_surveillance/pipeline_params.h"
 #include "livox_surveillance/ros/bag_input.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/frame_assembler.h"
@@ -22,7 +23,7 @@ namespace
 {
 void usage()
 {
-  std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N] [--bag FILE.bag]\n"
+  std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N] [--bag FILE.bag] [--params P.yaml]\n"
                "  Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy;\n"
                "  default DIR ../shared/data/livox) through a ray-cast courtyard (ground, three facades, six\n"
                "  walking boxes) as Livox packets of N points (default 96), integrates 100 ms frames (~24,000\n"
@@ -30,7 +31,8 @@ void usage()
                "  integrator + segmenter + refinement, and of projection + OpenCV MOG2 on the same frames,\n"
                "  single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.\n"
                "  --bag: time the same on the lidar topic of a bag (for example simulate_bag's output),\n"
-               "  with the FrameAssembler the nodelet uses, instead of the built-in courtyard.\n";
+               "  with the FrameAssembler the nodelet uses, instead of the built-in courtyard.\n"
+               "  --params: segmenter tunables from a YAML (as process_bag; the lattice stays avia).\n";
 }
 
 double median(std::vector<double> v)
@@ -111,13 +113,15 @@ double mog2Frame(Mog2Baseline& mog2, const SphericalProjection& proj, const Poin
   return std::chrono::duration<double, std::milli>(Clock::now() - c).count();
 }
 
+SegmenterConfig g_config;  // set once in main from --params
+
 int benchmarkBag(const std::string& path)
 {
   ros::Time::init();
   const LatticeSpec lattice = latticePreset("avia");
   const SphericalProjection proj(lattice);
   FrameAssembler assembler{AssemblerOptions()};
-  BackgroundSegmenter segmenter(lattice, SegmenterConfig());
+  BackgroundSegmenter segmenter(lattice, g_config);
   Mog2Baseline mog2(lattice.width, lattice.height);
   LidarBagReader reader(path);
   std::vector<double> ours_ms, mog2_ms, points;
@@ -153,7 +157,7 @@ int main(int argc, char** argv)
   std::string dir = LIVOX_DATA_DIR_DEFAULT_TOOL;
   double seconds = 30.0;
   int packet = 96;
-  std::string bag_path;
+  std::string bag_path, params_path;
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -161,11 +165,14 @@ int main(int argc, char** argv)
     else if (a == "--seconds" && i + 1 < argc) seconds = std::stod(argv[++i]);
     else if (a == "--packet" && i + 1 < argc) packet = std::stoi(argv[++i]);
     else if (a == "--bag" && i + 1 < argc) bag_path = argv[++i];
+    else if (a == "--params" && i + 1 < argc) params_path = argv[++i];
     else { usage(); return a == "-h" || a == "--help" ? 0 : 2; }
   }
   try
   {
     cv::setNumThreads(1);
+    if (!params_path.empty())
+      g_config = loadPipelineYaml(params_path).segmenter;
     if (!bag_path.empty())
       return benchmarkBag(bag_path);
     const ScanPattern pattern = loadScanPatternNpy(
@@ -173,7 +180,7 @@ int main(int argc, char** argv)
     const LatticeSpec lattice = latticePreset("avia");
     const SphericalProjection proj(lattice);
     FrameIntegrator integrator(IntegratorConfig{});
-    BackgroundSegmenter segmenter(lattice, SegmenterConfig());
+    BackgroundSegmenter segmenter(lattice, g_config);
     Mog2Baseline mog2(lattice.width, lattice.height);
 
     PointLayout layout;
