@@ -21,7 +21,8 @@ struct SpatialFilterConfig
   double vote_ratio = 0.3;      ///< foreground when more than this share of the votes is foreground
   int min_support = 1;          ///< fewer voting returns than this: the point is isolated -> background
   bool cluster = true;          ///< PCL Euclidean clustering of the voted foreground
-  double cluster_tolerance = 1.0;  ///< m
+  double cluster_tolerance = 0.5;  ///< m across the line of sight at range 0 ...
+  double cluster_tolerance_per_metre = 0.02;  ///< ... plus this per metre of range
   int min_cluster_size = 3;     ///< smaller foreground clusters become background
 
   /// @brief Empty when usable, else a message naming the bad value.
@@ -42,7 +43,8 @@ struct FilterReport
 ///    object, or, run on a "valid" mask, join returns across depth edges; the range-gated vote is
 ///    what morphology does on a dense image, restricted to the measurements that exist. It removes
 ///    isolated false foreground and fills background holes inside objects.
-/// 2. PCL Euclidean clustering of the remaining foreground in 3-D with a minimum cluster size,
+/// 2. PCL Euclidean clustering of the remaining foreground in 3-D with a minimum cluster size and a
+///    tolerance that grows with range (see apply()),
 ///    which removes small groups of false foreground that survived the vote because they are
 ///    locally dense in the image but isolated in space.
 ///

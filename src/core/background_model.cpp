@@ -188,11 +188,14 @@ int BackgroundModel::backgroundCount(int p) const
   const size_t b = idx(p, 0);
   if (weight_[b] <= 0.f)
     return 0;
-  float sum = 0.f;
-  for (int k = 0; k < kComponents; ++k)
-    sum += weight_[b + k];
-  if (1.f - sum >= weight_[b])
-    return 0;  // "no return" is still the strongest: every return is foreground
+  if (weight_[b] <= 0.5f)  // only then can the "no return" mass 1 - sum(w) outweigh the top component
+  {
+    float sum = 0.f;
+    for (int k = 0; k < kComponents; ++k)
+      sum += weight_[b + k];
+    if (1.f - sum >= weight_[b])
+      return 0;  // "no return" is still the strongest: every return is foreground
+  }
   if (sigma_[b] < config_.compact_factor * sigmaFloor(mean_[b]))
     return 1;
   float acc = 0.f;
@@ -262,8 +265,8 @@ void BackgroundModel::update(int p, const float* ranges, int n)
   const bool at_once = fresh && clock_ < config_.warmup_time;
   const double dt = fresh ? last_step_ : std::max(0.0, clock_ - last_hit_[p]);
   // Equal share of the elapsed time per point: n points in one frame forget as much as one would.
-  const float a_step = static_cast<float>(1.0 - std::exp(-dt / (tau_ * n)));
-  const float a_new = static_cast<float>(1.0 - std::exp(-std::min(dt, last_step_) / (tau_ * n)));
+  const float a_step = 1.f - std::exp(static_cast<float>(-dt / (tau_ * n)));
+  const float a_new = 1.f - std::exp(static_cast<float>(-std::min(dt, last_step_) / (tau_ * n)));
   const float gate = static_cast<float>(config_.match_sigmas);
   for (int j = 0; j < n; ++j)
   {

@@ -218,6 +218,7 @@ void forEachParam(Config& c, F f)
   f("min_support", c.filter.min_support);
   f("cluster", c.filter.cluster);
   f("cluster_tolerance", c.filter.cluster_tolerance);
+  f("cluster_tolerance_per_metre", c.filter.cluster_tolerance_per_metre);
   f("min_cluster_size", c.filter.min_cluster_size);
   f("learn", c.learn);
 }

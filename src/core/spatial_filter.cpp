@@ -29,6 +29,9 @@ std::string SpatialFilterConfig::validate() const
     e << "min_support must be in [1, 1000], got " << min_support;
   else if (!std::isfinite(cluster_tolerance) || cluster_tolerance <= 0.0 || cluster_tolerance > 100.0)
     e << "cluster_tolerance must be in (0, 100] m, got " << cluster_tolerance;
+  else if (!std::isfinite(cluster_tolerance_per_metre) || cluster_tolerance_per_metre < 0.0 ||
+           cluster_tolerance_per_metre > 1.0)
+    e << "cluster_tolerance_per_metre must be in [0, 1], got " << cluster_tolerance_per_metre;
   else if (min_cluster_size < 1 || min_cluster_size > 100000)
     e << "min_cluster_size must be in [1, 100000], got " << min_cluster_size;
   return e.str();
@@ -124,10 +127,19 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
   {
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     cloud->resize(fg_points_.size());
+    // Range-adaptive tolerance with plain PCL: each point is scaled towards the sensor by
+    // 1 / (1 + r k / t), so a fixed tolerance t in the scaled cloud is t + k r metres across the
+    // line of sight at range r. Points of a distant object are as dense in angle as those of a
+    // near one, hence sparser in metres: a fixed metric tolerance either drops far objects or
+    // makes near ones cost a radius search over the whole object per point.
+    const float t = static_cast<float>(config.cluster_tolerance);
+    const float k = static_cast<float>(config.cluster_tolerance_per_metre);
     for (size_t j = 0; j < fg_points_.size(); ++j)
     {
       const uint8_t* pt = data + static_cast<size_t>(fg_points_[j]) * step;
-      (*cloud)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x), readAt<float>(pt, xyz.y), readAt<float>(pt, xyz.z));
+      const float scale = 1.f / (1.f + range[fg_points_[j]] * k / t);
+      (*cloud)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x) * scale, readAt<float>(pt, xyz.y) * scale,
+                                  readAt<float>(pt, xyz.z) * scale);
     }
     pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
     tree->setInputCloud(cloud);

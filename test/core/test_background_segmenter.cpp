@@ -247,5 +247,5 @@ TEST(BackgroundSegmenter, EveryTunableCanBeSetAndReadByName)
   }
   EXPECT_FALSE(setSegmenterParam(&c, "no_such_thing", 1.0));
   EXPECT_THROW(segmenterParam(c, "no_such_thing"), std::invalid_argument);
-  EXPECT_EQ(segmenterParamNames().size(), 22u);
+  EXPECT_EQ(segmenterParamNames().size(), 23u);
 }
