@@ -2,6 +2,9 @@
 // input, range images and time jumps, against the nodelets launched by frame_integrator.test.
 #include <cmath>
 
+#include <map>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/Image.h>
@@ -183,6 +186,42 @@ TEST(FrameIntegratorNodelet, BackwardTimeJumpWarnsResetsAndKeepsGoing)
   ASSERT_TRUE(frames.stamped(back));
   EXPECT_EQ(frames.stamped(back)->width, 1000u);
   EXPECT_EQ(frames.stamped(back + 100000000ULL)->width, 1000u);
+}
+
+TEST(FrameIntegratorNodelet, DiagnosticsReportRateCountsAndDrops)
+{
+  std::map<std::string, std::string> values;
+  std::mutex m;
+  ros::Subscriber sub = nh->subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 20, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& a) {
+        std::lock_guard<std::mutex> lock(m);
+        for (const auto& s : a->status)
+          if (s.name.find("frame_integrator: frame integrator") != std::string::npos &&
+              s.name.find("pc2") == std::string::npos)
+            for (const auto& kv : s.values)
+              values[kv.key] = kv.value;
+      });
+  ros::Publisher pub = nh->advertise<livox_surveillance::CustomMsg>("/livox/lidar", 100);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0; }, 20.0));
+  for (int k = 0; k < 20; ++k)
+  {
+    livox_surveillance::CustomMsg msg = makeCustom(base(7) + k * 10000000ULL, 100);
+    msg.points[0].x = msg.points[0].y = msg.points[0].z = 0.f;  // one no-return per packet
+    pub.publish(msg);
+  }
+  ASSERT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        auto it = values.find("dropped: no-return/NaN/Inf");
+        return it != values.end() && std::stoul(it->second) >= 20;
+      },
+      15.0));
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_GE(std::stoul(values["frames"]), 1u);
+  EXPECT_GT(std::stoul(values["points in"]), 0u);
+  EXPECT_TRUE(values.count("dropped: late"));
+  EXPECT_TRUE(values.count("time-jump resets"));
+  EXPECT_TRUE(values.count("points per frame (last)"));
 }
 
 int main(int argc, char** argv)
