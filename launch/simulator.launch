@@ -1,7 +1,7 @@
 <launch>
   <!-- The simulated Livox sensor, loaded into an existing nodelet manager. Publishes what
        livox_ros_driver publishes (livox/lidar) plus ground truth; see docs/simulator.md. -->
-  <arg name="manager" doc="Name of the nodelet manager to load into (in this namespace)"/>
+  <arg name="manager" default="livox_manager" doc="Name of the nodelet manager to load into (resolved in this namespace)"/>
   <arg name="scene" default="courtyard" doc="Shipped scene (courtyard, city_center) or path to a scene .yaml"/>
   <arg name="format" default="custom" doc="custom (livox_ros_driver/CustomMsg + livox/ground_truth) or pointcloud2 (with gt_label, gt_instance fields)"/>
   <arg name="seed" default="1" doc="Random seed: the same seed gives the same points"/>

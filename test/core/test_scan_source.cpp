@@ -86,6 +86,8 @@ TEST(ScanSource, RosetteModelMatchesTheOfficialAviaTable)
   for (size_t n : {24000u, 240000u})
   {
     const Coverage t = coverage(table, n), m = coverage(model, n);
+    std::printf("%zu points: occupancy table %.2f %%, model %.2f %%; centre/left hits per pixel table %.1f, model %.1f\n",
+                n, 100 * t.occupancy, 100 * m.occupancy, t.centre_to_left, m.centre_to_left);
     EXPECT_NEAR(m.occupancy / t.occupancy, 1.0, 0.10) << n << " points: model " << m.occupancy << " table "
                                                       << t.occupancy;
     const double ratio = m.centre_to_left / t.centre_to_left;
