@@ -48,6 +48,13 @@ public:
     throw SceneError(msg.str());
   }
 
+  /// Fails at the line of the value of @p key.
+  [[noreturn]] void failAt(const std::string& key, const std::string& what) const
+  {
+    const YAML::Node value = node_[key];
+    fail(key, what, &value);
+  }
+
   /// Refuses keys outside @p allowed, so that a typo is not silently ignored.
   void allowOnly(std::initializer_list<const char*> allowed) const
   {
@@ -220,8 +227,7 @@ Part readPart(const Reader& r, double default_reflectivity, bool has_default, bo
     p.size = r.vector("radii", 3, tiny, kBig, nullptr);
   }
   else
-    r.fail("shape", "unknown primitive '" + shape + "' (known: plane, box, cylinder, sphere, ellipsoid)",
-           &static_cast<const YAML::Node&>(r.node()["shape"]));
+    r.failAt("shape", "unknown primitive '" + shape + "' (known: plane, box, cylinder, sphere, ellipsoid)");
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
   p.offset = check_keys ? r.vector("offset", 3, -kBig, kBig, zero) : zero;
   // A single-primitive object's rpy_deg turns the object, not the part.
@@ -419,8 +425,7 @@ Scene parseScene(const std::string& text, const std::string& source)
   scene.sensor = s.text("model", &avia);
   static const std::set<std::string> models = {"avia", "horizon", "mid40", "mid70", "mid360", "hap"};
   if (!models.count(scene.sensor))
-    s.fail("model", "unknown sensor '" + scene.sensor + "' (known: avia, horizon, mid40, mid70, mid360, hap)",
-           &static_cast<const YAML::Node&>(s.node()["model"]));
+    s.failAt("model", "unknown sensor '" + scene.sensor + "' (known: avia, horizon, mid40, mid70, mid360, hap)");
   scene.sensor_position = s.vector("position", 3, -kBig, kBig, nullptr);
   const Eigen::Vector3d rpy = rpyDeg(s);
   scene.sensor_roll = rpy.x();
@@ -437,7 +442,7 @@ Scene parseScene(const std::string& text, const std::string& source)
     const Reader orr = r.child(objects[i], "objects[" + std::to_string(i) + "]");
     SceneObject o = readObject(orr);
     if (!names.insert(o.name).second)
-      orr.fail("name", "duplicate object name '" + o.name + "'", &static_cast<const YAML::Node&>(orr.node()["name"]));
+      orr.failAt("name", "duplicate object name '" + o.name + "'");
     if (o.dynamic)
       o.instance = ++instance;
     scene.objects.push_back(std::move(o));
