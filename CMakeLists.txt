@@ -11,7 +11,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(ROS_COMPONENTS
   roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs diagnostic_msgs
   diagnostic_updater dynamic_reconfigure rosbag topic_tools tf2 tf2_ros tf2_eigen
-  pcl_conversions cv_bridge visualization_msgs)
+  pcl_conversions cv_bridge visualization_msgs roslib rosgraph_msgs tf2_msgs)
 find_package(catkin REQUIRED COMPONENTS ${ROS_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
@@ -70,7 +70,7 @@ install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_ros ${PROJECT_NAME}_nodelet
 install(TARGETS ${TOOL_TARGETS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(DIRECTORY launch cfg rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch cfg rviz scenes DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # --- Tests ------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
