@@ -17,13 +17,18 @@ set -u
 PORT=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://127.0.0.1:$PORT
 export ROS_HOSTNAME=127.0.0.1
+# pipeline.launch puts everything under its ns argument; the monitor must look there too.
+NS=livox_surveillance
+for a in "$@"; do
+  case "$a" in ns:=*) NS=${a#ns:=} ;; esac
+done
 LOG=$WS/pipeline.log
 roslaunch -p "$PORT" livox_surveillance pipeline.launch gui:=false "$@" >"$LOG" 2>&1 &
 LAUNCH_PID=$!
 trap 'kill -INT $LAUNCH_PID 2>/dev/null; wait $LAUNCH_PID 2>/dev/null || true' EXIT
 echo "run_pipeline: pipeline.launch started (log: $LOG); watching for $SECONDS_TO_RUN s"
 status=0
-rosrun livox_surveillance pipeline_monitor _duration:="$SECONDS_TO_RUN" || status=$?
+rosrun livox_surveillance pipeline_monitor __ns:="/$NS" _duration:="$SECONDS_TO_RUN" || status=$?
 if [ $status -ne 0 ]; then
   echo "run_pipeline: the pipeline produced nothing; the end of $LOG:" >&2
   tail -30 "$LOG" >&2
