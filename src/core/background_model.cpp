@@ -22,7 +22,7 @@ namespace
 constexpr float kInvSqrt2Pi = 0.3989422804f;
 constexpr char kMagic[8] = {'L', 'V', 'X', 'M', 'O', 'G', '\0', '\1'};
 
-// FNV-1a over 64-bit words: catches flipped and truncated bytes, fast enough for 30 MB models.
+// FNV-1a over the bytes: catches flipped and truncated bytes, fast enough for 30 MB models.
 struct Checksum
 {
   uint64_t h = 1469598103934665603ull;
@@ -52,6 +52,21 @@ struct FileHeader
   uint64_t seen_pixels;
   uint64_t payload_bytes;
 };
+
+// The checksum stored after the payload: header and every array, in file order.
+uint64_t fileChecksum(const FileHeader& h, const std::vector<float>& weight, const std::vector<float>& mean,
+                      const std::vector<float>& sigma, const std::vector<uint16_t>& matches,
+                      const std::vector<double>& last_hit)
+{
+  Checksum sum;
+  sum.add(&h, sizeof h);
+  sum.add(weight.data(), weight.size() * sizeof(float));
+  sum.add(mean.data(), mean.size() * sizeof(float));
+  sum.add(sigma.data(), sigma.size() * sizeof(float));
+  sum.add(matches.data(), matches.size() * sizeof(uint16_t));
+  sum.add(last_hit.data(), last_hit.size() * sizeof(double));
+  return sum.h;
+}
 
 std::string errnoText() { return std::strerror(errno); }
 
@@ -380,13 +395,7 @@ std::string BackgroundModel::save(const std::string& path) const
   h.seen_pixels = seen_pixels_;
   h.payload_bytes = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
                     last_hit_.size() * sizeof(double);
-  Checksum sum;
-  sum.add(&h, sizeof h);
-  sum.add(weight_.data(), weight_.size() * sizeof(float));
-  sum.add(mean_.data(), mean_.size() * sizeof(float));
-  sum.add(sigma_.data(), sigma_.size() * sizeof(float));
-  sum.add(matches_.data(), matches_.size() * sizeof(uint16_t));
-  sum.add(last_hit_.data(), last_hit_.size() * sizeof(double));
+  const uint64_t checksum = fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_);
 
   // Write beside the target and rename: a crash at any point leaves either the old file or the
   // new one, never a half-written model under the real name.
@@ -398,7 +407,7 @@ std::string BackgroundModel::save(const std::string& path) const
             writeAll(fd, mean_.data(), mean_.size() * sizeof(float)) &&
             writeAll(fd, sigma_.data(), sigma_.size() * sizeof(float)) &&
             writeAll(fd, matches_.data(), matches_.size() * sizeof(uint16_t)) &&
-            writeAll(fd, last_hit_.data(), last_hit_.size() * sizeof(double)) && writeAll(fd, &sum.h, sizeof sum.h);
+            writeAll(fd, last_hit_.data(), last_hit_.size() * sizeof(double)) && writeAll(fd, &checksum, sizeof checksum);
   const std::string write_err = ok ? "" : errnoText();
   ok = ok && ::fsync(fd) == 0;
   ::close(fd);
@@ -476,14 +485,7 @@ std::string BackgroundModel::load(const std::string& path)
     return reject("is truncated (its data ends early)");
   if (in.peek() != std::char_traits<char>::eof())
     return reject("has trailing bytes after its checksum");
-  Checksum sum;
-  sum.add(&h, sizeof h);
-  sum.add(weight_.data(), weight_.size() * sizeof(float));
-  sum.add(mean_.data(), mean_.size() * sizeof(float));
-  sum.add(sigma_.data(), sigma_.size() * sizeof(float));
-  sum.add(matches_.data(), matches_.size() * sizeof(uint16_t));
-  sum.add(last_hit_.data(), last_hit_.size() * sizeof(double));
-  if (sum.h != stored_sum)
+  if (fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_) != stored_sum)
     return reject("is corrupt (checksum mismatch)");
   clock_ = h.clock;
   last_time_ = h.last_time;
