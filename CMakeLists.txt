@@ -62,8 +62,11 @@ foreach(src ${TOOL_SOURCES})
   target_link_libraries(${tool} ${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
   list(APPEND TOOL_TARGETS ${tool})
 endforeach()
+# The checkout itself: the workspace's package folder links to its entries (scripts/setup.sh).
+get_filename_component(CHECKOUT_PACKAGE_XML ${PROJECT_SOURCE_DIR}/package.xml REALPATH)
+get_filename_component(CHECKOUT_DIR ${CHECKOUT_PACKAGE_XML} DIRECTORY)
 # The benchmark replays the official Avia table from the real-data folder beside the checkout.
-get_filename_component(TOOL_SOURCE_DIR ${PROJECT_SOURCE_DIR} REALPATH)
+set(TOOL_SOURCE_DIR ${CHECKOUT_DIR})
 if(TARGET benchmark_segmenter)
   target_compile_definitions(benchmark_segmenter PRIVATE
     LIVOX_DATA_DIR_DEFAULT_TOOL="${TOOL_SOURCE_DIR}/../shared/data/livox")
@@ -86,7 +89,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # The real Livox data lives beside the checkout in ../shared/data/livox; tests may be pointed
   # elsewhere with the LIVOX_DATA_DIR environment variable.
-  get_filename_component(REAL_SOURCE_DIR ${PROJECT_SOURCE_DIR} REALPATH)
+  set(REAL_SOURCE_DIR ${CHECKOUT_DIR})
   get_filename_component(LIVOX_DATA_DIR_DEFAULT ${REAL_SOURCE_DIR}/../shared/data/livox ABSOLUTE)
   add_definitions(-DLIVOX_DATA_DIR_DEFAULT="${LIVOX_DATA_DIR_DEFAULT}"
     -DLIVOX_PACKAGE_DIR="${REAL_SOURCE_DIR}")

@@ -7,8 +7,6 @@ export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # ROS's Python tools need Debi
 export DEBIAN_FRONTEND=noninteractive
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-# A hidden folder: roslib prunes dot-folders when it searches the package (rostest, roslaunch
-# $(find)), which would otherwise loop through src/ back into the checkout.
 WS=${LIVOX_WS:-$ROOT/.ws}
 BUILD_TESTS=0
 [ "${1:-}" = "--tests" ] && BUILD_TESTS=1
@@ -42,10 +40,26 @@ if [ ${#missing[@]} -gt 0 ]; then
   }
 fi
 
+# The package folder of the workspace is a real folder whose entries link to the checkout's
+# top-level entries, all but the workspace itself. Linking the whole checkout would put the
+# workspace inside its own src/: rosrun's `find -L`, rospack and roslib would walk into the
+# build tree and report a file-system loop on every call. Refreshed on every run, so entries
+# added to the checkout appear and removed ones disappear.
+PKG="$WS/src/livox_surveillance"
 mkdir -p "$WS/src"
-if [ ! -e "$WS/src/livox_surveillance" ]; then
-  ln -s "$ROOT" "$WS/src/livox_surveillance"
-fi
+[ -L "$PKG" ] && rm "$PKG"   # a workspace made by an earlier version linked the whole checkout
+mkdir -p "$PKG"
+for link in "$PKG"/* "$PKG"/.[!.]*; do
+  [ -L "$link" ] && [ ! -e "$ROOT/$(basename "$link")" ] && rm "$link"
+done
+WS_REAL=$(cd "$WS" && pwd -P)
+for entry in "$ROOT"/* "$ROOT"/.[!.]*; do
+  [ -e "$entry" ] || continue
+  name=$(basename "$entry")
+  [ "$name" = .git ] && continue
+  [ "$(cd "$entry" 2>/dev/null && pwd -P)" = "$WS_REAL" ] && continue
+  ln -sfn "$entry" "$PKG/$name"
+done
 
 cd "$WS"
 JOBS=$(nproc)
