@@ -1,10 +1,14 @@
 // Lidar packet reading from rosbags, accepting every Livox driver's CustomMsg type name.
 #include "livox_surveillance/ros/bag_input.h"
 
+#include <algorithm>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 
 #include <ros/message_traits.h>
+
+#include "livox_surveillance/ros/conversions.h"
 
 namespace livox_surveillance
 {
@@ -36,12 +40,22 @@ LidarBagReader::LidarBagReader(const std::string& path, const std::string& topic
   };
   if (topic.empty())
   {
+    // A driver's CustomMsg topic first (a simulator bag also holds the PointCloud2 ground truth
+    // companion, /livox/ground_truth, which sorts before /livox/lidar), then a PointCloud2 topic
+    // named .../lidar, then the first PointCloud2 topic by name.
+    int best = 0;
     for (const auto& t : topics)
-      if (usable(t.second.first, t.second.second))
+    {
+      if (!usable(t.second.first, t.second.second))
+        continue;
+      const bool lidar = t.first.size() >= 5 && t.first.compare(t.first.size() - 5, 5, "lidar") == 0;
+      const int rank = isLivoxCustomType(t.second.first) ? 3 : lidar ? 2 : 1;
+      if (rank > best)
       {
+        best = rank;
         topic_ = t.first;
-        break;
       }
+    }
     if (topic_.empty())
       throw std::runtime_error(path + ": no livox_ros_driver/CustomMsg or sensor_msgs/PointCloud2 topic in the bag");
   }
@@ -79,6 +93,126 @@ bool LidarBagReader::next(Packet* packet)
     packet->cloud = it_->instantiate<sensor_msgs::PointCloud2>();
   ++it_;
   return true;
+}
+
+std::string companionTopicFor(const std::string& lidar_topic)
+{
+  const size_t slash = lidar_topic.rfind('/');
+  return (slash == std::string::npos ? std::string() : lidar_topic.substr(0, slash + 1)) + "ground_truth";
+}
+
+namespace
+{
+// A companion is usable when its points fill its data exactly and its fields lie inside a point.
+bool wellFormed(const sensor_msgs::PointCloud2& c)
+{
+  if (c.point_step == 0 || c.data.size() != static_cast<size_t>(c.width) * c.height * c.point_step ||
+      (c.height > 1 && c.row_step != c.width * c.point_step))
+    return false;
+  for (const sensor_msgs::PointField& f : c.fields)
+    if (f.offset + fieldTypeSize(f.datatype) * std::max<uint32_t>(f.count, 1) > c.point_step ||
+        fieldTypeSize(f.datatype) == 0)
+      return false;
+  return true;
+}
+}  // namespace
+
+CompanionJoiner::CompanionJoiner(const std::string& path, const std::string& topic) : topic_(topic)
+{
+  try
+  {
+    bag_.open(path, rosbag::bagmode::Read);
+  }
+  catch (const rosbag::BagException& e)
+  {
+    throw std::runtime_error(path + ": cannot open bag: " + e.what());
+  }
+  view_.reset(new rosbag::View(bag_, rosbag::TopicQuery(topic_)));
+  if (view_->size() == 0)
+    throw std::runtime_error(path + ": companion topic '" + topic_ + "' is not in the bag");
+  for (const rosbag::ConnectionInfo* c : view_->getConnections())
+    if (c->datatype != "sensor_msgs/PointCloud2" ||
+        c->md5sum != ros::message_traits::MD5Sum<sensor_msgs::PointCloud2>::value())
+      throw std::runtime_error(path + ": companion topic '" + topic_ + "' has type " + c->datatype +
+                               "; expected sensor_msgs/PointCloud2");
+  it_ = view_->begin();
+  for (; it_ != view_->end() && !pending_; ++it_)
+  {
+    sensor_msgs::PointCloud2::ConstPtr c = it_->instantiate<sensor_msgs::PointCloud2>();
+    if (c && wellFormed(*c) && !c->fields.empty())
+      pending_ = c;
+  }
+  if (!pending_)
+    throw std::runtime_error(path + ": companion topic '" + topic_ + "' has no well-formed message");
+  fields_ = pending_->fields;
+  step_ = pending_->point_step;
+}
+
+sensor_msgs::PointCloud2Ptr CompanionJoiner::join(const CustomMsg& msg)
+{
+  const size_t n = msg.points.size();
+  // Skip companions older than this packet (their packet was dropped or is missing).
+  while (pending_ && pending_->header.stamp < msg.header.stamp)
+  {
+    pending_.reset();
+    for (; it_ != view_->end() && !pending_; ++it_)
+      pending_ = it_->instantiate<sensor_msgs::PointCloud2>();
+  }
+  const bool match = pending_ && pending_->header.stamp == msg.header.stamp &&
+                     static_cast<size_t>(pending_->width) * pending_->height == n && wellFormed(*pending_) &&
+                     pending_->fields == fields_ && pending_->point_step == step_;
+
+  PointLayout layout;
+  layout.append("x", kFloat32);
+  layout.append("y", kFloat32);
+  layout.append("z", kFloat32);
+  layout.append("intensity", kFloat32);
+  layout.append("tag", kUint8);
+  layout.append("line", kUint8);
+  layout.append("offset_time", kUint32);
+  const uint32_t base = layout.point_step;
+  for (const sensor_msgs::PointField& f : fields_)
+    layout.fields.push_back(PointField{f.name, base + f.offset, f.datatype, f.count});
+  layout.point_step = base + ((step_ + 3u) & ~3u);
+
+  sensor_msgs::PointCloud2Ptr out(new sensor_msgs::PointCloud2);
+  out->header = msg.header;
+  out->header.stamp = fromNs(static_cast<int64_t>(msg.timebase));  // offset_time counts from timebase
+  setLayout(layout, out.get());
+  out->height = 1;
+  out->width = static_cast<uint32_t>(n);
+  out->row_step = static_cast<uint32_t>(n * layout.point_step);
+  out->is_bigendian = false;
+  out->is_dense = false;  // no-returns are kept as (0,0,0), as the driver sends them
+  out->data.assign(n * layout.point_step, 0);
+  const uint32_t o_int = layout.fields[3].offset, o_tag = layout.fields[4].offset, o_line = layout.fields[5].offset,
+                 o_time = layout.fields[6].offset;
+  uint8_t* p = out->data.data();
+  for (size_t i = 0; i < n; ++i, p += layout.point_step)
+  {
+    const CustomPoint& pt = msg.points[i];
+    writeAt<float>(p, 0, pt.x);
+    writeAt<float>(p, 4, pt.y);
+    writeAt<float>(p, 8, pt.z);
+    writeAt<float>(p, o_int, static_cast<float>(pt.reflectivity));
+    p[o_tag] = pt.tag;
+    p[o_line] = pt.line;
+    writeAt<uint32_t>(p, o_time, pt.offset_time);
+    if (match)
+      std::memcpy(p + base, pending_->data.data() + i * step_, step_);
+    else
+      std::memset(p + base, 0xFF, step_);
+  }
+  if (match)
+  {
+    ++matched_;
+    pending_.reset();
+    for (; it_ != view_->end() && !pending_; ++it_)
+      pending_ = it_->instantiate<sensor_msgs::PointCloud2>();
+  }
+  else
+    ++missing_;
+  return out;
 }
 
 }  // namespace livox_surveillance

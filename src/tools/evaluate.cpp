@@ -26,12 +26,16 @@ void usage()
   std::cerr << "usage: evaluate OUT.bag [OUT2.bag ...] [--warmup S] [--params FILE.yaml] [--csv FILE]\n"
                "                [--plots PREFIX] [--topic labeled] [--median-frames N] [--median-margin M]\n"
                "  Compares the 'label' field of the labelled clouds with the 'gt_label' field (ground truth,\n"
-               "  nonzero = foreground) and runs two baselines on the same frames: OpenCV MOG2 on\n"
-               "  hold-last-value range images and a static per-pixel median of the first N frames.\n"
+               "  nonzero = foreground, 255 = unknown and left out; for CustomMsg bags process_bag joins\n"
+               "  the simulator's livox/ground_truth companion into that field) and runs two baselines on\n"
+               "  the same frames: OpenCV MOG2 on hold-last-value range images and a static per-pixel\n"
+               "  median of the first N frames.\n"
                "  Prints precision / recall / F1 / IoU per scene (one bag = one scene) and overall after the\n"
                "  warm-up (default 10 s), writes a CSV per frame (default PREFIX.csv) and PNG plots:\n"
                "  PREFIX_f1.png (F1 over time) and PREFIX_pr.png (precision-recall over the evidence threshold).\n";
 }
+
+const uint8_t kUnknown = 2;  // truth[] value of points whose gt_label is 255
 
 const char* kMethods[3] = {"MoG (this package)", "OpenCV MOG2", "static median"};
 const cv::Scalar kColours[3] = {cv::Scalar(40, 40, 220), cv::Scalar(200, 120, 30), cv::Scalar(60, 160, 60)};
@@ -193,7 +197,8 @@ int main(int argc, char** argv)
         for (size_t i = 0; i < n; ++i)
         {
           const uint8_t* p = data + i * layout.point_step;
-          truth[i] = readAsDouble(p, gf) != 0.0;
+          const double g = readAsDouble(p, gf);
+          truth[i] = g == 255.0 ? kUnknown : g != 0.0;  // 255: process_bag found no truth for the packet
           mog[i] = p[layout.fields[li].offset];
           const float x = readAt<float>(p, xyz.x), y = readAt<float>(p, xyz.y), z = readAt<float>(p, xyz.z);
           int c, r;
@@ -212,6 +217,8 @@ int main(int argc, char** argv)
         Confusion c[3];
         for (size_t i = 0; i < n; ++i)
         {
+          if (truth[i] == kUnknown)
+            continue;
           c[0].add(mog[i], truth[i]);
           c[1].add(l_mog2[i], truth[i]);
           c[2].add(l_median[i], truth[i]);
@@ -231,6 +238,8 @@ int main(int argc, char** argv)
         if (ei >= 0)
           for (size_t i = 0; i < n; ++i)
           {
+            if (truth[i] == kUnknown)
+              continue;
             const float e = readAt<float>(data + i * layout.point_step, layout.fields[ei].offset);
             for (size_t k = 0; k < thresholds.size(); ++k)
               sr.by_threshold[k].add(std::isfinite(e) && e < thresholds[k], truth[i]);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <set>
 
 #include <rosbag/bag.h>
@@ -24,13 +25,18 @@ namespace
 void usage()
 {
   std::cerr << "usage: process_bag IN.bag OUT.bag [--topic TOPIC] [--params FILE.yaml] [--model FILE]\n"
-               "                   [--no-copy] [--quiet]\n"
+               "                   [--gt-topic TOPIC|none] [--no-copy] [--quiet]\n"
                "  Integrates the lidar topic of IN.bag into frames and segments them with the MoG\n"
                "  background model, as the FrameIntegrator and BackgroundSegmenter nodelets would, and\n"
                "  writes frames, labeled, foreground, background and segmenter_stats to OUT.bag.\n"
-               "  --topic   lidar topic (livox_ros_driver[2]/CustomMsg or PointCloud2; default: the only one)\n"
+               "  --topic   lidar topic (livox_ros_driver[2]/CustomMsg or PointCloud2; default: the CustomMsg topic,\n"
+               "            else a PointCloud2 topic named .../lidar, else the first PointCloud2 topic)\n"
                "  --params  YAML of the nodelets' parameters (sensor, integration_time, absorb_time, ...)\n"
                "  --model   background model file to start from (kept unchanged) \n"
+               "  --gt-topic for a CustomMsg lidar topic: the PointCloud2 companion aligned point by point\n"
+               "            whose fields (the simulator's gt_label, gt_instance) are joined into the points, so\n"
+               "            that evaluate can score the output (default: /livox/ground_truth beside\n"
+               "            /livox/lidar when the bag has it; none: do not join)\n"
                "  --no-copy do not copy the other topics of IN.bag (ground truth companions) to OUT.bag\n";
 }
 
@@ -49,7 +55,7 @@ void progress(size_t done, size_t total, size_t frames, bool quiet)
 int main(int argc, char** argv)
 {
   std::vector<std::string> pos;
-  std::string topic, params_path, model_path;
+  std::string topic, params_path, model_path, gt_topic = "auto";
   bool copy = true, quiet = false;
   for (int i = 1; i < argc; ++i)
   {
@@ -65,6 +71,7 @@ int main(int argc, char** argv)
     if (a == "--topic") topic = value();
     else if (a == "--params") params_path = value();
     else if (a == "--model") model_path = value();
+    else if (a == "--gt-topic") gt_topic = value();
     else if (a == "--no-copy") copy = false;
     else if (a == "--quiet") quiet = true;
     else if (a == "-h" || a == "--help") { usage(); return 0; }
@@ -92,10 +99,21 @@ int main(int argc, char** argv)
         std::cerr << "process_bag: " << msg << "\n";
     }
     LidarBagReader reader(pos[0], topic);
+    std::unique_ptr<CompanionJoiner> joiner;
+    if (reader.isCustom() && gt_topic != "none")
+    {
+      const std::string t = gt_topic == "auto" ? companionTopicFor(reader.topic()) : gt_topic;
+      rosbag::Bag probe(pos[0], rosbag::bagmode::Read);
+      const bool present = rosbag::View(probe, rosbag::TopicQuery(t)).size() > 0;
+      if (present || gt_topic != "auto")
+        joiner.reset(new CompanionJoiner(pos[0], t));  // throws naming the topic when it is unusable
+    }
     rosbag::Bag out(pos[1], rosbag::bagmode::Write);
     std::cerr << "process_bag: " << reader.topic() << " (" << reader.datatype() << ", " << reader.size()
               << " messages) -> " << pos[1] << ", lattice '" << params.lattice.name << "' " << params.lattice.width
               << " x " << params.lattice.height << "\n";
+    if (joiner)
+      std::cerr << "process_bag: joining ground truth from " << joiner->topic() << " into the points\n";
 
     size_t done = 0, frames = 0, malformed = 0, skipped = 0;
     double seg_seconds = 0.0;
@@ -128,7 +146,15 @@ int main(int argc, char** argv)
     std::string last_error;
     while (reader.next(&pkt))
     {
-      FrameAssembler::Result r = pkt.custom ? assembler.add(*pkt.custom) : assembler.add(*pkt.cloud);
+      FrameAssembler::Result r;
+      if (pkt.custom && joiner)
+        r = assembler.add(*joiner->join(*pkt.custom));
+      else if (pkt.custom)
+        r = assembler.add(*pkt.custom);
+      else if (pkt.cloud)
+        r = assembler.add(*pkt.cloud);
+      else
+        r.error = "a message on " + reader.topic() + " could not be read";
       if (!r.error.empty() && r.error != last_error)
       {
         std::cerr << "\nprocess_bag: dropped a malformed message: " << r.error << "\n";
@@ -152,6 +178,10 @@ int main(int argc, char** argv)
     }
     out.close();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (joiner && joiner->missing() > 0)
+      std::cerr << "\nprocess_bag: " << joiner->missing() << " of " << joiner->missing() + joiner->matched()
+                << " packets had no ground truth on " << joiner->topic() << " (stamp or point count differ):"
+                << " their gt_label is 255 (unknown), which evaluate leaves out";
     std::cerr << "\nprocess_bag: " << frames << " frames (" << skipped << " skipped, " << malformed
               << " malformed) in " << wall << " s; segmenter " << (frames ? 1e3 * seg_seconds / frames : 0.0)
               << " ms/frame; model coverage " << 100.0 * segmenter.model().coverage() << " %\n";

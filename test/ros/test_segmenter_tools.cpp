@@ -186,6 +186,107 @@ TEST_F(SegmenterTools, ProcessBagAcceptsDriverCustomMsgBags)
   EXPECT_EQ(first->fields[first->fields.size() - 2].name, "label");
 }
 
+namespace
+{
+// The table rows of evaluate's output for the scene of the bags called out.bag.
+std::vector<std::string> tableRows(const std::string& out)
+{
+  std::vector<std::string> rows;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);)
+    for (const char* method : {"MoG (this package)", "OpenCV MOG2", "static median"})
+      if (line.rfind("out ", 0) == 0 && line.find(method) != std::string::npos)
+        rows.push_back(line);
+  return rows;
+}
+}  // namespace
+
+// CustomMsg has no room for ground truth: the simulator sends it on livox/ground_truth, and
+// process_bag joins it into the points. Scored that way, a CustomMsg bag must give exactly the
+// figures of the same simulation recorded as PointCloud2 with the truth inside every point.
+TEST_F(SegmenterTools, CustomMsgBagsAreScoredThroughTheGroundTruthCompanion)
+{
+  int status = 0;
+  for (const char* format : {"custom", "pointcloud2"})
+  {
+    const std::string d = dir_ + "/" + format;
+    ::mkdir(d.c_str(), 0755);
+    const std::string out = run(toolPath("simulate_bag") + " --scene courtyard --duration 8 --format " + format +
+                                    " " + d + "/sim.bag",
+                                &status);
+    ASSERT_EQ(status, 0) << out;
+  }
+  std::string out = run(toolPath("process_bag") + " " + dir_ + "/custom/sim.bag " + dir_ + "/custom/out.bag --quiet",
+                        &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("joining ground truth from /livox/ground_truth"), std::string::npos) << out;
+  EXPECT_EQ(out.find("had no ground truth"), std::string::npos) << out;
+  out = run(toolPath("process_bag") + " " + dir_ + "/pointcloud2/sim.bag " + dir_ + "/pointcloud2/out.bag --quiet",
+            &status);
+  ASSERT_EQ(status, 0) << out;
+
+  const std::string eval = " --warmup 3 --median-frames 20 --plots ";
+  const std::string custom = run(toolPath("evaluate") + " " + dir_ + "/custom/out.bag" + eval + dir_ + "/c", &status);
+  ASSERT_EQ(status, 0) << custom;
+  const std::string cloud = run(toolPath("evaluate") + " " + dir_ + "/pointcloud2/out.bag" + eval + dir_ + "/p",
+                                &status);
+  ASSERT_EQ(status, 0) << cloud;
+  const std::vector<std::string> rows = tableRows(custom);
+  ASSERT_EQ(rows.size(), 3u) << custom;
+  EXPECT_EQ(rows, tableRows(cloud)) << custom << "\n---\n" << cloud;
+
+  // The joined truth is the companion's, point by point, in the labelled output.
+  {
+    rosbag::Bag bag(dir_ + "/custom/out.bag", rosbag::bagmode::Read);
+    rosbag::View labeled(bag, rosbag::TopicQuery("labeled"));
+    ASSERT_GT(labeled.size(), 70u);
+    size_t fg = 0, points = 0;
+    for (const rosbag::MessageInstance& m : labeled)
+    {
+      const auto c = m.instantiate<sensor_msgs::PointCloud2>();
+      const PointLayout layout = layoutOf(*c);
+      const int gi = layout.find("gt_label"), ii = layout.find("gt_instance");
+      ASSERT_GE(gi, 0);
+      ASSERT_GE(ii, 0);
+      for (size_t k = 0; k < c->width; ++k)
+      {
+        const uint8_t* p = c->data.data() + k * c->point_step;
+        const uint8_t g = p[layout.fields[gi].offset];
+        ASSERT_LE(g, 1) << "frame " << points;
+        // Foreground points belong to an object instance, background points to none.
+        EXPECT_EQ(g == 1, readAt<uint16_t>(p, layout.fields[ii].offset) != 0);
+        fg += g;
+      }
+      points += c->width;
+    }
+    EXPECT_GT(fg, 1000u) << "pedestrians walk in the courtyard";
+  }
+
+  // A bag whose companion lost one message: that packet's truth is unknown (255) and left out,
+  // the rest is scored, and process_bag says how many packets had none.
+  {
+    rosbag::Bag in(dir_ + "/custom/sim.bag", rosbag::bagmode::Read);
+    rosbag::Bag cut(dir_ + "/custom/cut.bag", rosbag::bagmode::Write);
+    int gt = 0;
+    for (const rosbag::MessageInstance& m : rosbag::View(in))
+      if (m.getTopic() != "/livox/ground_truth" || ++gt != 40)
+        cut.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+  }
+  out = run(toolPath("process_bag") + " " + dir_ + "/custom/cut.bag " + dir_ + "/custom/cut_out.bag --quiet", &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("1 of 80 packets had no ground truth"), std::string::npos) << out;
+  out = run(toolPath("evaluate") + " " + dir_ + "/custom/cut_out.bag" + eval + dir_ + "/cut", &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("MoG (this package)"), std::string::npos) << out;
+
+  // A companion topic that is not a PointCloud2 is refused by name.
+  out = run(toolPath("process_bag") + " " + dir_ + "/custom/sim.bag " + dir_ + "/custom/x.bag --quiet --gt-topic " +
+                "/livox/ground_truth_objects",
+            &status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("/livox/ground_truth_objects"), std::string::npos) << out;
+}
+
 TEST_F(SegmenterTools, BadArgumentsFailWithAMessage)
 {
   int status = 0;

@@ -30,7 +30,8 @@ public:
     sensor_msgs::PointCloud2::ConstPtr cloud;  ///< set for PointCloud2 topics
   };
 
-  /// @param topic the topic to read; "" picks the only (or first, by name) CustomMsg or PointCloud2 topic.
+  /// @param topic the topic to read; "" picks the first CustomMsg topic by name, else a
+  /// PointCloud2 topic whose name ends in "lidar", else the first PointCloud2 topic by name.
   /// @throws std::runtime_error when the bag cannot be opened, the topic is missing, or its type
   /// (or MD5 sum) is not one of the accepted ones; the message names the bag, topic and type.
   explicit LidarBagReader(const std::string& path, const std::string& topic = "");
@@ -51,6 +52,43 @@ private:
   rosbag::View::iterator it_;
   std::string topic_, datatype_;
   bool custom_ = false;
+};
+
+/// @brief The companion topic a CustomMsg lidar topic's ground truth is published on by the
+/// simulator: `/livox/lidar` -> `/livox/ground_truth` (the lidar topic's namespace + ground_truth).
+std::string companionTopicFor(const std::string& lidar_topic);
+
+/// Joins a CustomMsg lidar topic with a PointCloud2 companion aligned point by point (the
+/// simulator's `livox/ground_truth`: gt_label, gt_instance; same stamp, same point count), so that
+/// the truth travels inside the points like the simulator's PointCloud2 format carries it.
+/// CustomMsg has no room for extra fields; without this, CustomMsg bags could not be evaluated.
+class CompanionJoiner
+{
+public:
+  /// @throws std::runtime_error when the bag cannot be read or @p topic is missing, empty or not
+  /// a sensor_msgs/PointCloud2 topic; the message names bag and topic.
+  CompanionJoiner(const std::string& path, const std::string& topic);
+
+  /// @brief @p msg as a PointCloud2 with the driver's fields (x y z intensity tag line), UINT32
+  /// `offset_time` (ns after the stamp, which is the packet's timebase) and then the companion's
+  /// fields. Packets must come in bag order. A packet without a companion of the same stamp and
+  /// point count gets the companion's fields filled with 0xFF bytes (gt_label 255 = unknown) and
+  /// is counted in missing(); the frame layout stays the same for every packet.
+  sensor_msgs::PointCloud2Ptr join(const CustomMsg& msg);
+
+  const std::string& topic() const { return topic_; }
+  size_t matched() const { return matched_; }
+  size_t missing() const { return missing_; }
+
+private:
+  rosbag::Bag bag_;
+  std::unique_ptr<rosbag::View> view_;
+  rosbag::View::iterator it_;
+  sensor_msgs::PointCloud2::ConstPtr pending_;  ///< the next companion not yet used
+  std::string topic_;
+  std::vector<sensor_msgs::PointField> fields_;  ///< the companion's fields (from its first message)
+  uint32_t step_ = 0;                            ///< the companion's point_step
+  size_t matched_ = 0, missing_ = 0;
 };
 
 }  // namespace livox_surveillance
