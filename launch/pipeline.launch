@@ -1,8 +1,8 @@
 <launch>
   <!-- The whole pipeline in one nodelet manager. With no arguments: the simulated sensor
        (courtyard) -> frame integrator -> background segmenter. bag:=FILE plays a recording instead, sim:=false waits
-       for a live livox_ros_driver, gui:=true opens rviz. Further stages (segmenter, ...) are
-       included below the integrator, into the same manager. -->
+       for a live livox_ros_driver, gui:=true opens rviz. Every stage is loaded into the same
+       manager, so frames pass between them as shared pointers. -->
   <arg name="ns" default="livox_surveillance" doc="Namespace of all nodes and topics (several sensors can run side by side)"/>
   <arg name="manager" default="livox_manager" doc="Name of the nodelet manager"/>
   <arg name="sim" default="true" doc="Run the built-in simulator (ignored when bag is given)"/>
@@ -13,6 +13,7 @@
   <arg name="scene" default="courtyard" doc="Simulator scene: courtyard, city_center or a .yaml path"/>
   <arg name="seed" default="1" doc="Simulator random seed"/>
   <arg name="speed" default="1.0" doc="Simulator speed-up over real time"/>
+  <arg name="scan_pattern" default="" doc="Simulator scan pattern: an official table (.csv, or .npy parts separated by spaces); empty: the built-in Avia rosette"/>
   <arg name="format" default="custom" doc="Points as custom (livox_ros_driver/CustomMsg) or pointcloud2, for simulator and integrator"/>
   <arg name="sensor" default="avia" doc="Lattice preset of the integrator: avia, horizon, mid40, mid70, mid360, hap"/>
   <arg name="integration_time" default="0.1" doc="Frame length in seconds"/>
@@ -32,6 +33,7 @@
       <arg name="scene" value="$(arg scene)"/>
       <arg name="seed" value="$(arg seed)"/>
       <arg name="speed" value="$(arg speed)"/>
+      <arg name="scan_pattern" value="$(arg scan_pattern)"/>
       <arg name="format" value="$(arg format)"/>
     </include>
     <node pkg="rosbag" type="play" name="bag_player" args="--clock --quiet --rate $(arg bag_rate) $(arg bag)"

@@ -9,7 +9,7 @@
   <arg name="speed" default="1.0" doc="Speed-up over real time (0.01 - 1000)"/>
   <arg name="publish_clock" default="false" doc="Publish /clock from scene time (set /use_sim_time true for the other nodes)"/>
   <arg name="duration" default="0.0" doc="Stop publishing after this many seconds of scene time (0: never)"/>
-  <arg name="scan_pattern" default="" doc="Official pattern table (.npy or .csv); empty: the built-in Avia rosette"/>
+  <arg name="scan_pattern" default="" doc="Official pattern table: a .csv, or .npy parts separated by spaces; empty: the built-in Avia rosette"/>
   <arg name="frame_id" default="livox_frame" doc="Sensor frame of the published points (the driver's livox_frame)"/>
 
   <node pkg="nodelet" type="nodelet" name="livox_simulator" args="load livox_surveillance/LivoxSimulator $(arg manager)"

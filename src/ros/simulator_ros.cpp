@@ -2,6 +2,7 @@
 #include "livox_surveillance/ros/simulator_ros.h"
 
 #include <cmath>
+#include <sstream>
 
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Image.h>
@@ -35,14 +36,16 @@ SimulationSpec SimulatorRos::loadSpec(const ros::NodeHandle& pnh)
   pnh.param("range_noise", s.options.range_noise, s.options.range_noise);
   pnh.param("angular_jitter", s.options.angular_jitter, s.options.angular_jitter);
   pnh.param("dropout", s.options.dropout, s.options.dropout);
-  // One file as a string, or the parts of a table as a list.
+  // One file as a string (several .npy parts separated by spaces, as a roslaunch arg can only
+  // carry one string), or the parts of a table as a list.
   XmlRpc::XmlRpcValue pattern;
   if (pnh.getParam("scan_pattern", pattern))
   {
     if (pattern.getType() == XmlRpc::XmlRpcValue::TypeString)
     {
-      if (!static_cast<std::string>(pattern).empty())
-        s.scan_pattern.push_back(static_cast<std::string>(pattern));
+      std::istringstream parts(static_cast<std::string>(pattern));
+      for (std::string part; parts >> part;)
+        s.scan_pattern.push_back(part);
     }
     else if (pattern.getType() == XmlRpc::XmlRpcValue::TypeArray)
     {
