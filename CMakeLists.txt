@@ -117,10 +117,22 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests ${PROJECT_NAME}_test_nodelets)
   target_link_libraries(${PROJECT_NAME}_test_nodelets ${catkin_LIBRARIES})
   add_dependencies(${PROJECT_NAME}_test_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+  # pipeline_bag.test plays a driver bag that simulate_bag writes when the tests are built.
+  set(PIPELINE_TEST_BAG ${PROJECT_BINARY_DIR}/test_data/courtyard_20s.bag)
+  add_custom_command(OUTPUT ${PIPELINE_TEST_BAG}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/test_data
+    COMMAND simulate_bag --quiet --scene ${CHECKOUT_DIR}/scenes/courtyard.yaml --duration 20 ${PIPELINE_TEST_BAG}
+    DEPENDS simulate_bag ${CHECKOUT_DIR}/scenes/courtyard.yaml
+    COMMENT "simulate_bag: the driver bag of pipeline_bag.test")
+  add_custom_target(${PROJECT_NAME}_pipeline_test_bag DEPENDS ${PIPELINE_TEST_BAG})
+  add_dependencies(tests ${PROJECT_NAME}_pipeline_test_bag)
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
   foreach(launch ${ROSTESTS})
     get_filename_component(name ${launch} NAME_WE)
-    if(EXISTS ${PROJECT_SOURCE_DIR}/test/rostest/${name}.cpp)
+    if(name STREQUAL "pipeline_bag")
+      add_rostest(${launch} ARGS bag:=${PIPELINE_TEST_BAG}
+        DEPENDENCIES ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_pipeline_test_bag)
+    elseif(EXISTS ${PROJECT_SOURCE_DIR}/test/rostest/${name}.cpp)
       add_rostest_gtest(rostest_${name} ${launch} test/rostest/${name}.cpp)
       target_link_libraries(rostest_${name} ${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
       add_dependencies(rostest_${name} ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_test_nodelets ${TOOL_TARGETS})

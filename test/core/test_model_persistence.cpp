@@ -13,16 +13,13 @@
 #include <gtest/gtest.h>
 
 #include "livox_surveillance/background_model.h"
+#include "temp_dir.h"
 
 using namespace livox_surveillance;
+using livox_surveillance_test::TempDir;
 
 namespace
 {
-std::string tempDir()
-{
-  char tmpl[] = "/tmp/livox_mog_test_XXXXXX";
-  return ::mkdtemp(tmpl);
-}
 
 // A model with some learned pixels whose content depends on `seed`.
 void train(BackgroundModel* m, int seed, int pixels)
@@ -61,7 +58,8 @@ const LatticeSpec kLattice = makeLattice("t", 30.0, 30.0, 120, 100);
 
 TEST(ModelPersistence, RoundTripIsExact)
 {
-  const std::string dir = tempDir(), path = dir + "/model.bin";
+  const TempDir tmp("livox_mog_test");
+  const std::string dir = tmp.path(), path = dir + "/model.bin";
   BackgroundModel a(kLattice, BackgroundModelConfig()), b(kLattice, BackgroundModelConfig());
   train(&a, 1, 5000);
   ASSERT_EQ(a.save(path), "");
@@ -76,7 +74,8 @@ TEST(ModelPersistence, MissingFileStartsFresh)
 {
   BackgroundModel m(kLattice, BackgroundModelConfig());
   train(&m, 1, 100);
-  const std::string msg = m.load(tempDir() + "/none.bin");
+  const TempDir tmp("livox_mog_test");
+  const std::string msg = m.load(tmp.file("none.bin"));
   EXPECT_NE(msg.find("no background model"), std::string::npos) << msg;
   EXPECT_EQ(m.coverage(), 0.0);
 }
@@ -94,7 +93,8 @@ class ModelPersistenceBadFile : public testing::TestWithParam<BadFileCase>
 
 TEST_P(ModelPersistenceBadFile, GivesAClearMessageKeepsTheFileAsideAndStartsFresh)
 {
-  const std::string dir = tempDir(), path = dir + "/model.bin";
+  const TempDir tmp("livox_mog_test");
+  const std::string dir = tmp.path(), path = dir + "/model.bin";
   BackgroundModel a(kLattice, BackgroundModelConfig());
   train(&a, 2, 3000);
   ASSERT_EQ(a.save(path), "");
@@ -145,7 +145,8 @@ TEST(ModelPersistence, KillDuringSaveLeavesThePreviousModelIntact)
   // An Avia-sized model (~31 MB) takes long enough to write that the child can be killed while
   // its temporary file is half written.
   const LatticeSpec avia = latticePreset("avia");
-  const std::string dir = tempDir(), path = dir + "/model.bin";
+  const TempDir tmp("livox_mog_test");
+  const std::string dir = tmp.path(), path = dir + "/model.bin";
   BackgroundModel previous(avia, BackgroundModelConfig());
   train(&previous, 4, 20000);
   ASSERT_EQ(previous.save(path), "");

@@ -9,6 +9,7 @@
 
 #include "livox_surveillance/scan_pattern.h"
 #include "livox_surveillance/spherical_projection.h"
+#include "temp_dir.h"
 #include "test_data.h"
 
 using namespace livox_surveillance;
@@ -39,9 +40,9 @@ double occupancy(const ScanPattern& p, size_t rows, const SphericalProjection& p
 
 std::string writeTemp(const std::string& bytes)
 {
-  char name[] = "/tmp/livox_npy_XXXXXX";
-  const int fd = mkstemp(name);
-  close(fd);
+  static const livox_surveillance_test::TempDir dir("livox_npy");  // removed at exit
+  static int count = 0;
+  const std::string name = dir.file(std::to_string(count++) + ".npy");
   std::ofstream(name, std::ios::binary) << bytes;
   return name;
 }

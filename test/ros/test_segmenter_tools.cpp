@@ -11,6 +11,7 @@
 #include <rosbag/view.h>
 
 #include "../core/synthetic_scene.h"
+#include "../core/temp_dir.h"
 #include "../rostest/test_helpers.h"
 #include "livox_surveillance/CustomMsg.h"
 #include "livox_surveillance/SegmenterStats.h"
@@ -59,11 +60,10 @@ class SegmenterTools : public testing::Test
 protected:
   void SetUp() override
   {
-    char tmpl[] = "/tmp/livox_seg_tools_XXXXXX";
-    dir_ = ::mkdtemp(tmpl);
     std::ofstream(dir_ + "/params.yaml") << "sensor: mid40\nbackground_segmenter:\n  absorb_time: 20.0\n";
   }
-  std::string dir_;
+  const livox_surveillance_test::TempDir tmp_{"livox_seg_tools"};  // removed with its bags
+  const std::string dir_ = tmp_.path();
   SyntheticScene scene_{latticePreset("mid40")};
 };
 }  // namespace
