@@ -38,6 +38,8 @@
     </include>
     <node pkg="rosbag" type="play" name="bag_player" args="--clock --quiet --rate $(arg bag_rate) $(arg bag)"
           if="$(arg play)" required="true">
+      <!-- rosbag play advertises "clock" relative to its namespace: /use_sim_time nodes need /clock. -->
+      <remap from="clock" to="/clock"/>
       <!-- Recorded driver topics are absolute; bring them into this namespace. -->
       <remap from="/livox/lidar" to="livox/lidar"/>
       <remap from="/livox/ground_truth" to="livox/ground_truth"/>
