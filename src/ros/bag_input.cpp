@@ -153,23 +153,12 @@ sensor_msgs::PointCloud2Ptr CompanionJoiner::join(const CustomMsg& msg)
   const size_t n = msg.points.size();
   // Skip companions older than this packet (their packet was dropped or is missing).
   while (pending_ && pending_->header.stamp < msg.header.stamp)
-  {
-    pending_.reset();
-    for (; it_ != view_->end() && !pending_; ++it_)
-      pending_ = it_->instantiate<sensor_msgs::PointCloud2>();
-  }
+    advance();
   const bool match = pending_ && pending_->header.stamp == msg.header.stamp &&
                      static_cast<size_t>(pending_->width) * pending_->height == n && wellFormed(*pending_) &&
                      pending_->fields == fields_ && pending_->point_step == step_;
 
-  PointLayout layout;
-  layout.append("x", kFloat32);
-  layout.append("y", kFloat32);
-  layout.append("z", kFloat32);
-  layout.append("intensity", kFloat32);
-  layout.append("tag", kUint8);
-  layout.append("line", kUint8);
-  layout.append("offset_time", kUint32);
+  PointLayout layout = livoxPointLayout("offset_time", kUint32);
   const uint32_t base = layout.point_step;
   for (const sensor_msgs::PointField& f : fields_)
     layout.fields.push_back(PointField{f.name, base + f.offset, f.datatype, f.count});
@@ -185,34 +174,28 @@ sensor_msgs::PointCloud2Ptr CompanionJoiner::join(const CustomMsg& msg)
   out->is_bigendian = false;
   out->is_dense = false;  // no-returns are kept as (0,0,0), as the driver sends them
   out->data.assign(n * layout.point_step, 0);
-  const uint32_t o_int = layout.fields[3].offset, o_tag = layout.fields[4].offset, o_line = layout.fields[5].offset,
-                 o_time = layout.fields[6].offset;
-  uint8_t* p = out->data.data();
+  writeCustomPoints(msg, layout, out->data.data());
+  uint8_t* p = out->data.data() + base;
   for (size_t i = 0; i < n; ++i, p += layout.point_step)
-  {
-    const CustomPoint& pt = msg.points[i];
-    writeAt<float>(p, 0, pt.x);
-    writeAt<float>(p, 4, pt.y);
-    writeAt<float>(p, 8, pt.z);
-    writeAt<float>(p, o_int, static_cast<float>(pt.reflectivity));
-    p[o_tag] = pt.tag;
-    p[o_line] = pt.line;
-    writeAt<uint32_t>(p, o_time, pt.offset_time);
     if (match)
-      std::memcpy(p + base, pending_->data.data() + i * step_, step_);
+      std::memcpy(p, pending_->data.data() + i * step_, step_);
     else
-      std::memset(p + base, 0xFF, step_);
-  }
+      std::memset(p, 0xFF, step_);
   if (match)
   {
     ++matched_;
-    pending_.reset();
-    for (; it_ != view_->end() && !pending_; ++it_)
-      pending_ = it_->instantiate<sensor_msgs::PointCloud2>();
+    advance();
   }
   else
     ++missing_;
   return out;
+}
+
+void CompanionJoiner::advance()
+{
+  pending_.reset();
+  for (; it_ != view_->end() && !pending_; ++it_)
+    pending_ = it_->instantiate<sensor_msgs::PointCloud2>();
 }
 
 }  // namespace livox_surveillance

@@ -41,30 +41,30 @@ const uint8_t* packedPoints(const sensor_msgs::PointCloud2& msg, std::vector<uin
   return scratch->data();
 }
 
+PointLayout livoxPointLayout(const std::string& time_name, uint8_t time_type)
+{
+  PointLayout l;
+  l.append("x", kFloat32);
+  l.append("y", kFloat32);
+  l.append("z", kFloat32);
+  l.append("intensity", kFloat32);
+  l.append("tag", kUint8);
+  l.append("line", kUint8);
+  l.append(time_name, time_type);
+  return l;
+}
+
 const PointLayout& customFrameLayout()
 {
-  static const PointLayout layout = [] {
-    PointLayout l;
-    l.append("x", kFloat32);
-    l.append("y", kFloat32);
-    l.append("z", kFloat32);
-    l.append("intensity", kFloat32);
-    l.append("tag", kUint8);
-    l.append("line", kUint8);
-    l.append(kFrameTimeField, kFloat32);
-    return l;
-  }();
+  static const PointLayout layout = livoxPointLayout(kFrameTimeField, kFloat32);
   return layout;
 }
 
-void packCustomMsg(const CustomMsg& msg, std::vector<uint8_t>* data, PointTimeSpec* time)
+void writeCustomPoints(const CustomMsg& msg, const PointLayout& l, uint8_t* p)
 {
-  const PointLayout& l = customFrameLayout();
   const uint32_t step = l.point_step;
   const uint32_t o_int = l.fields[3].offset, o_tag = l.fields[4].offset, o_line = l.fields[5].offset,
                  o_time = l.fields[6].offset;
-  data->assign(msg.points.size() * step, 0);
-  uint8_t* p = data->data();
   for (const CustomPoint& pt : msg.points)
   {
     writeAt<float>(p, 0, pt.x);
@@ -76,8 +76,15 @@ void packCustomMsg(const CustomMsg& msg, std::vector<uint8_t>* data, PointTimeSp
     writeAt<uint32_t>(p, o_time, pt.offset_time);
     p += step;
   }
+}
+
+void packCustomMsg(const CustomMsg& msg, std::vector<uint8_t>* data, PointTimeSpec* time)
+{
+  const PointLayout& l = customFrameLayout();
+  data->assign(msg.points.size() * l.point_step, 0);
+  writeCustomPoints(msg, l, data->data());
   time->kind = PointTimeSpec::kUint32Ns;
-  time->offset = o_time;
+  time->offset = l.fields[6].offset;
   time->base_ns = static_cast<int64_t>(msg.timebase);
 }
 

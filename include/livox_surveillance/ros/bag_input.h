@@ -81,6 +81,8 @@ public:
   size_t missing() const { return missing_; }
 
 private:
+  void advance();  ///< pending_ = the next readable companion message, or null at the end
+
   rosbag::Bag bag_;
   std::unique_ptr<rosbag::View> view_;
   rosbag::View::iterator it_;

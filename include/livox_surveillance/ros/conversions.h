@@ -25,9 +25,18 @@ CloudShape shapeOf(const sensor_msgs::PointCloud2& msg);
 /// (row_step > width * point_step) the points are compacted into @p scratch first.
 const uint8_t* packedPoints(const sensor_msgs::PointCloud2& msg, std::vector<uint8_t>* scratch);
 
-/// @brief The layout frames made from CustomMsg packets have: Livox's own PointCloud2 fields
-/// (float32 x y z intensity, uint8 tag line) and FLOAT32 frame_time.
+/// @brief Livox's own PointCloud2 fields (float32 x y z intensity, uint8 tag line), then one
+/// time field @p time_name of type @p time_type (field 6).
+PointLayout livoxPointLayout(const std::string& time_name, uint8_t time_type);
+
+/// @brief The layout frames made from CustomMsg packets have: livoxPointLayout() with FLOAT32
+/// frame_time.
 const PointLayout& customFrameLayout();
+
+/// @brief Writes the points of @p msg, layout.point_step bytes apart, into @p out in a layout that
+/// begins as livoxPointLayout(): reflectivity as intensity, and the UINT32 offset_time (ns after
+/// timebase) into field 6's bytes. Bytes of further fields are left as they are.
+void writeCustomPoints(const CustomMsg& msg, const PointLayout& layout, uint8_t* out);
 
 /// @brief Packs a CustomMsg into customFrameLayout(), for FrameIntegrator::addPoints().
 /// The frame_time slot temporarily holds the point's UINT32 offset_time (ns after timebase),
