@@ -7,6 +7,7 @@ uint32 invalid             # no-return (0,0,0), NaN or Inf: background, not judg
 uint32 outside             # outside the lattice: background, not judged
 uint32 filter_removed      # foreground turned background by the spatial filter
 uint32 filter_added        # background turned foreground by the spatial filter
+uint32 objects             # foreground clusters kept by the spatial filter (0 when clustering is off)
 float32 foreground_ratio   # foreground / judged points
 float32 model_coverage     # percent of the lattice seen at least once
 float32 processing_time_ms # segmenter time for this frame (projection, model, refinement)

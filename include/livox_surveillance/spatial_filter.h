@@ -33,6 +33,7 @@ struct FilterReport
 {
   size_t removed = 0;  ///< foreground points turned background
   size_t added = 0;    ///< background points turned foreground
+  size_t clusters = 0; ///< foreground clusters kept (objects in the frame); 0 when clustering is off
 };
 
 /// Refines labels in two steps chosen for frames that hit only ~6 % of the lattice:

@@ -156,6 +156,7 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
     for (const pcl::PointIndices& c : clusters)
       for (int j : c.indices)
         voted_[fg_points_[j]] = 1;
+    report.clusters = clusters.size();
   }
 
   for (size_t i = 0; i < n; ++i)

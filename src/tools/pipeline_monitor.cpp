@@ -1,4 +1,6 @@
-// Watches a running pipeline for a while and prints what it found: frames, points, coverage, rates.
+// Watches a running pipeline for a while and prints what it found: frames, points, coverage,
+// rates, and what the segmenter labelled (foreground, objects, processing time).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -6,6 +8,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 
+#include "livox_surveillance/SegmenterStats.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/params.h"
 #include "livox_surveillance/spherical_projection.h"
@@ -14,6 +17,49 @@ using namespace livox_surveillance;
 
 namespace
 {
+/// What the segmenter reported over a span of frames.
+struct SegmenterTally
+{
+  uint64_t labelled = 0, skipped = 0, foreground = 0, judged = 0, objects = 0;
+  uint32_t max_objects = 0;
+  std::vector<float> ms;
+  float model_coverage = 0.f;
+
+  void add(const SegmenterStats& s)
+  {
+    ++labelled;
+    model_coverage = s.model_coverage;
+    if (s.skipped)
+    {
+      ++skipped;
+      return;
+    }
+    foreground += s.foreground;
+    judged += s.points - s.invalid - s.outside;
+    objects += s.objects;
+    max_objects = std::max<uint32_t>(max_objects, s.objects);
+    ms.push_back(s.processing_time_ms);
+  }
+
+  void print(const char* span) const
+  {
+    if (labelled == 0)
+    {
+      std::printf("        segmenter (%s): no segmenter_stats\n", span);
+      return;
+    }
+    const uint64_t used = labelled - skipped;
+    std::vector<float> sorted = ms;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    std::printf("        segmenter (%s): %5lu labelled, %lu skipped | foreground %6.0f points/frame (%5.2f %%) | "
+                "objects %4.1f/frame, max %u | %5.2f ms/frame median | model coverage %5.2f %%\n",
+                span, static_cast<unsigned long>(labelled), static_cast<unsigned long>(skipped),
+                used ? double(foreground) / used : 0.0, judged ? 100.0 * foreground / judged : 0.0,
+                used ? double(objects) / used : 0.0, max_objects, sorted.empty() ? 0.0 : sorted[sorted.size() / 2],
+                model_coverage);
+  }
+};
+
 /// Accumulates what the pipeline's `frames` topic carries.
 class Monitor
 {
@@ -44,7 +90,13 @@ public:
         seen_[p] = 1;
   }
 
-  void print(bool final) const
+  void statsCb(const SegmenterStats::ConstPtr& s)
+  {
+    window_.add(*s);
+    total_.add(*s);
+  }
+
+  void print(bool final)
   {
     const double span = frames_ > 1 ? (last_ - first_).toSec() : 0.0;
     size_t covered = 0;
@@ -55,9 +107,14 @@ public:
                 final ? "TOTAL" : "     ", static_cast<unsigned long>(frames_), frames_ ? double(points_) / frames_ : 0.0,
                 span > 0 ? (frames_ - 1) / span : 0.0, span > 0 ? points_ / span : 0.0,
                 frames_ ? 100.0 * occupancy_sum_ / frames_ : 0.0, 100.0 * covered / seen_.size());
+    if (!final || window_.labelled > 0)
+      window_.print("since the last line");
+    if (final)
+      total_.print("whole run");
     if (final)
       std::printf("lattice %s %d x %d; points outside the field of view: %lu\n", projection_.spec().name.c_str(),
                   projection_.width(), projection_.height(), static_cast<unsigned long>(outside_));
+    window_ = SegmenterTally();
     std::fflush(stdout);
   }
 
@@ -68,6 +125,7 @@ private:
   RangeImage image_;
   std::vector<uint8_t> seen_;
   uint64_t frames_ = 0, points_ = 0, outside_ = 0;
+  SegmenterTally window_, total_;  // window_: since the last print
   double occupancy_sum_ = 0;
   ros::WallTime first_, last_;
 };
@@ -96,6 +154,7 @@ int main(int argc, char** argv)
   }
   Monitor monitor(lattice);
   ros::Subscriber sub = nh.subscribe("frames", 20, &Monitor::frameCb, &monitor);
+  ros::Subscriber stats = nh.subscribe("segmenter_stats", 20, &Monitor::statsCb, &monitor);
   std::printf("pipeline_monitor: watching %s for %.0f s\n", sub.getTopic().c_str(), duration);
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(duration);
   ros::WallTime next_print = ros::WallTime::now() + ros::WallDuration(5.0);

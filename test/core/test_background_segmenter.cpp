@@ -69,6 +69,7 @@ TEST(BackgroundSegmenter, WalkingPedestriansAreFoundOnASyntheticScene)
   SyntheticScene scene(lat);
   BackgroundSegmenter seg(lat, SegmenterConfig());
   Confusion after_warmup, raw;
+  int empty_frames_with_objects = 0, frames_with_two = 0;
   for (int i = 0; i < 300; ++i)
   {
     std::vector<Box> boxes;
@@ -83,7 +84,16 @@ TEST(BackgroundSegmenter, WalkingPedestriansAreFoundOnASyntheticScene)
     ASSERT_EQ(r.status, SegmentationResult::kOk);
     if (i >= 100)
       after_warmup += score(f, r);
+    // The refinement's clusters are the objects of the frame: none in the empty scene, two while
+    // both pedestrians are in view (the first leaves the field of view at ~22 s), none when both
+    // have left (~27 s).
+    if ((i >= 50 && i < 100) || i >= 280)
+      empty_frames_with_objects += r.filter.clusters > 0;
+    if (i >= 110 && i < 220)
+      frames_with_two += r.filter.clusters == 2;
   }
+  EXPECT_LE(empty_frames_with_objects, 2) << "of 70 frames without objects";
+  EXPECT_GE(frames_with_two, 104) << "of 110 frames with two pedestrians";
   EXPECT_GT(after_warmup.tp, 1000u);
   EXPECT_GE(after_warmup.f1(), 0.9) << "precision " << after_warmup.precision() << " recall " << after_warmup.recall();
 }
