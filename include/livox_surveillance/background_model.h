@@ -88,6 +88,16 @@ public:
   /// swaying leaves fall into neighbouring pixels from frame to frame).
   float neighbourhoodEvidence(int p, float d) const;
 
+  /// @brief Asks the CPU to start loading pixel @p p's model state (the model is tens of MB, far
+  /// larger than the caches): call it a few pixels ahead of evidence() or update().
+  void prefetch(int p) const
+  {
+    const size_t b = idx(p, 0);
+    __builtin_prefetch(&weight_[b]);
+    __builtin_prefetch(&mean_[b]);
+    __builtin_prefetch(&sigma_[b]);
+  }
+
   /// @brief Stauffer-Grimson update of pixel @p p with the @p n ranges that fell into it this frame.
   void update(int p, const float* ranges, int n);
 

@@ -143,8 +143,11 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
 
   // Label against the model as it was before this frame.
   const float thr = static_cast<float>(config_.model.evidence_threshold);
+  constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
   for (size_t i = 0; i < n; ++i)
   {
+    if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
+      model_.prefetch(pixel_of_point_[i + kAhead]);
     const int32_t p = pixel_of_point_[i];
     if (p < 0)
       continue;
@@ -170,8 +173,11 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
       if (p >= 0)
         grouped_[start_[p]++] = range_[i];
     }
-    for (int32_t p : touched_)
+    for (size_t j = 0; j < touched_.size(); ++j)
     {
+      if (j + kAhead < touched_.size())
+        model_.prefetch(touched_[j + kAhead]);
+      const int32_t p = touched_[j];
       const uint32_t cnt = count_[p];
       model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt));
     }

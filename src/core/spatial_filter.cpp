@@ -141,7 +141,9 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
       (*cloud)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x) * scale, readAt<float>(pt, xyz.y) * scale,
                                   readAt<float>(pt, xyz.z) * scale);
     }
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    // Unsorted radius searches: clustering needs neighbour sets, not their order, and sorting
+    // each search over a dense near pedestrian was a large part of the refinement's time.
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
     tree->setInputCloud(cloud);
     std::vector<pcl::PointIndices> clusters;
     pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
