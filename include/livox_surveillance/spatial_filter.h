@@ -74,6 +74,9 @@ private:
   std::vector<Cell> cells_;
   std::vector<uint8_t> voted_;
   std::vector<uint32_t> fg_points_;
+  std::vector<int32_t> leaf_of_;     // per foreground point: its octree leaf (clustering step)
+  std::vector<uint32_t> leaf_size_;  // per leaf: its points
+  std::vector<uint8_t> leaf_kept_;   // per leaf: its cluster is large enough
 };
 
 }  // namespace livox_surveillance

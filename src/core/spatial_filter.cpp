@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include <pcl/octree/octree_pointcloud_pointvector.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -141,24 +142,61 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
       (*cloud)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x) * scale, readAt<float>(pt, xyz.y) * scale,
                                   readAt<float>(pt, xyz.z) * scale);
     }
-    // Unsorted radius searches: clustering needs neighbour sets, not their order, and sorting
-    // each search over a dense near pedestrian was a large part of the refinement's time.
+    // Dense objects (a bus at 10 m gives thousands of foreground points) make every radius
+    // search return hundreds of neighbours, so the cost grows with the square of the density.
+    // Points sharing an octree leaf of side t / kLeafDivisor lie within 0.58 t of each other:
+    // PCL clusters one centroid per leaf, and every point takes its leaf's cluster (sizes still
+    // count points). A search then meets a bounded number of leaves whatever the density, and a
+    // cluster border moves by at most the leaf diagonal.
+    constexpr float kLeafDivisor = 3.f;
+    pcl::octree::OctreePointCloudPointVector<pcl::PointXYZ> octree(t / kLeafDivisor);
+    octree.setInputCloud(cloud);
+    octree.addPointsFromInputCloud();
+    pcl::PointCloud<pcl::PointXYZ>::Ptr centroids(new pcl::PointCloud<pcl::PointXYZ>);
+    leaf_of_.assign(fg_points_.size(), -1);
+    leaf_size_.clear();
+    pcl::Indices members;
+    for (auto it = octree.leaf_depth_begin(); it != octree.leaf_depth_end(); ++it)
+    {
+      members.clear();
+      it.getLeafContainer().getPointIndices(members);
+      Eigen::Vector3f c = Eigen::Vector3f::Zero();
+      for (const auto j : members)
+      {
+        c += (*cloud)[j].getVector3fMap();
+        leaf_of_[j] = static_cast<int32_t>(centroids->size());
+      }
+      c /= static_cast<float>(members.size());
+      centroids->push_back(pcl::PointXYZ(c.x(), c.y(), c.z()));
+      leaf_size_.push_back(static_cast<uint32_t>(members.size()));
+    }
+    // Unsorted radius searches: clustering needs neighbour sets, not their order.
     pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
-    tree->setInputCloud(cloud);
+    tree->setInputCloud(centroids);
     std::vector<pcl::PointIndices> clusters;
     pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
     ec.setClusterTolerance(config.cluster_tolerance);
-    ec.setMinClusterSize(config.min_cluster_size);
+    ec.setMinClusterSize(1);  // the minimum counts points, not leaves: applied below
     ec.setMaxClusterSize(std::numeric_limits<int>::max());
     ec.setSearchMethod(tree);
-    ec.setInputCloud(cloud);
+    ec.setInputCloud(centroids);
     ec.extract(clusters);
-    for (uint32_t i : fg_points_)
-      voted_[i] = 0;
+    leaf_kept_.assign(centroids->size(), 0);
+    size_t kept = 0;
     for (const pcl::PointIndices& c : clusters)
-      for (int j : c.indices)
-        voted_[fg_points_[j]] = 1;
-    report.clusters = clusters.size();
+    {
+      size_t points = 0;
+      for (const auto l : c.indices)
+        points += leaf_size_[l];
+      if (points < static_cast<size_t>(config.min_cluster_size))
+        continue;
+      ++kept;
+      for (const auto l : c.indices)
+        leaf_kept_[l] = 1;
+    }
+    for (size_t j = 0; j < fg_points_.size(); ++j)
+      voted_[fg_points_[j]] = leaf_of_[j] >= 0 && leaf_kept_[leaf_of_[j]];
+    report.clusters = kept;
   }
 
   for (size_t i = 0; i < n; ++i)

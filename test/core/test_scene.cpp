@@ -49,7 +49,7 @@ bool has(const std::string& msg, const std::string& part)
 
 TEST(Scene, ShippedScenesLoad)
 {
-  for (const char* name : {"courtyard", "city_center"})
+  for (const char* name : {"courtyard", "city_center", "street"})
   {
     const Scene s = loadScene(std::string(LIVOX_PACKAGE_DIR) + "/scenes/" + name + ".yaml");
     EXPECT_EQ(s.name, name);
