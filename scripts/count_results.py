@@ -30,10 +30,10 @@ def main(folder):
                 passed += 1
     for f in failures:
         print("FAILED: " + f)
-    line = "%d passed, %d failed" % (passed, failed)
     if skipped:
-        line += ", %d skipped" % skipped
-    print(line)
+        print("%d skipped" % skipped)
+    # The last line, exactly "N passed, N failed", is what CI reads.
+    print("%d passed, %d failed" % (passed, failed), flush=True)
     return 0 if failed == 0 and passed > 0 else 1
 
 

@@ -33,7 +33,10 @@ LidarBagReader::LidarBagReader(const std::string& path, const std::string& topic
   rosbag::View all(bag_);
   std::map<std::string, std::pair<std::string, std::string>> topics;  // topic -> (type, md5)
   for (const rosbag::ConnectionInfo* c : all.getConnections())
+  {
     topics[c->topic] = {c->datatype, c->md5sum};
+    types_[c->topic] = c->datatype;
+  }
 
   auto usable = [&](const std::string& type, const std::string& md5) {
     return (isLivoxCustomType(type) && md5 == custom_md5) || (type == "sensor_msgs/PointCloud2" && md5 == cloud_md5);
@@ -146,6 +149,12 @@ CompanionJoiner::CompanionJoiner(const std::string& path, const std::string& top
     throw std::runtime_error(path + ": companion topic '" + topic_ + "' has no well-formed message");
   fields_ = pending_->fields;
   step_ = pending_->point_step;
+  // The joined layout, the same for every packet: the driver's fields, then the companion's.
+  layout_ = livoxPointLayout("offset_time", kUint32);
+  base_ = layout_.point_step;
+  for (const sensor_msgs::PointField& f : fields_)
+    layout_.fields.push_back(PointField{f.name, base_ + f.offset, f.datatype, f.count});
+  layout_.point_step = base_ + ((step_ + 3u) & ~3u);
 }
 
 sensor_msgs::PointCloud2Ptr CompanionJoiner::join(const CustomMsg& msg)
@@ -158,25 +167,19 @@ sensor_msgs::PointCloud2Ptr CompanionJoiner::join(const CustomMsg& msg)
                      static_cast<size_t>(pending_->width) * pending_->height == n && wellFormed(*pending_) &&
                      pending_->fields == fields_ && pending_->point_step == step_;
 
-  PointLayout layout = livoxPointLayout("offset_time", kUint32);
-  const uint32_t base = layout.point_step;
-  for (const sensor_msgs::PointField& f : fields_)
-    layout.fields.push_back(PointField{f.name, base + f.offset, f.datatype, f.count});
-  layout.point_step = base + ((step_ + 3u) & ~3u);
-
   sensor_msgs::PointCloud2Ptr out(new sensor_msgs::PointCloud2);
   out->header = msg.header;
   out->header.stamp = fromNs(static_cast<int64_t>(msg.timebase));  // offset_time counts from timebase
-  setLayout(layout, out.get());
+  setLayout(layout_, out.get());
   out->height = 1;
   out->width = static_cast<uint32_t>(n);
-  out->row_step = static_cast<uint32_t>(n * layout.point_step);
+  out->row_step = static_cast<uint32_t>(n * layout_.point_step);
   out->is_bigendian = false;
   out->is_dense = false;  // no-returns are kept as (0,0,0), as the driver sends them
-  out->data.assign(n * layout.point_step, 0);
-  writeCustomPoints(msg, layout, out->data.data());
-  uint8_t* p = out->data.data() + base;
-  for (size_t i = 0; i < n; ++i, p += layout.point_step)
+  out->data.assign(n * layout_.point_step, 0);
+  writeCustomPoints(msg, layout_, out->data.data());
+  uint8_t* p = out->data.data() + base_;
+  for (size_t i = 0; i < n; ++i, p += layout_.point_step)
     if (match)
       std::memcpy(p, pending_->data.data() + i * step_, step_);
     else

@@ -12,6 +12,7 @@
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/frame_assembler.h"
 #include "livox_surveillance/scan_pattern.h"
+#include "livox_surveillance/statistics.h"
 #include "livox_surveillance/spherical_projection.h"
 
 using namespace livox_surveillance;
@@ -27,12 +28,6 @@ void usage()
                "and prints the median points per second on one core, beside memcpy of the same bytes.\n"
                "Example: benchmark_integrator ../shared/data/livox/scan_patterns/avia_part1of2.npy \\\n"
                "           ../shared/data/livox/scan_patterns/avia_part2of2.npy\n";
-}
-
-double median(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 }  // namespace
 

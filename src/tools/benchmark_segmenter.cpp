@@ -15,6 +15,7 @@
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/frame_assembler.h"
 #include "livox_surveillance/scan_pattern.h"
+#include "livox_surveillance/statistics.h"
 
 using namespace livox_surveillance;
 using Clock = std::chrono::steady_clock;
@@ -33,18 +34,6 @@ void usage()
                "  --bag: time the same on the lidar topic of a bag (for example simulate_bag's output),\n"
                "  with the FrameAssembler the nodelet uses, instead of the built-in courtyard.\n"
                "  --params: segmenter tunables from a YAML (as process_bag; the lattice stays avia).\n";
-}
-
-double median(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-double percentile(std::vector<double> v, double q)
-{
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
 }
 
 struct Walker
@@ -89,9 +78,9 @@ void report(std::vector<double> ours_ms, std::vector<double> mog2_ms, const std:
             << " points per frame, lattice " << proj.spec().name << " " << proj.width() << " x " << proj.height()
             << "\n";
   std::cout << "integrator + MoG segmenter + refinement: median " << median(ours_ms) << " ms, 90th percentile "
-            << percentile(ours_ms, 0.9) << " ms per frame\n";
+            << quantile(ours_ms, 0.9) << " ms per frame\n";
   std::cout << "projection + OpenCV MOG2 (same frames):  median " << median(mog2_ms) << " ms, 90th percentile "
-            << percentile(mog2_ms, 0.9) << " ms per frame\n";
+            << quantile(mog2_ms, 0.9) << " ms per frame\n";
   std::cout << "model memory: " << BackgroundModel::bytesPerPixel() << " bytes per pixel ("
             << BackgroundModel::bytesPerPixel() * proj.pixelCount() / 1048576.0
             << " MiB for the lattice); model coverage " << 100.0 * segmenter.model().coverage() << " %\n";

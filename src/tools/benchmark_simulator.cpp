@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "livox_surveillance/ros/simulator_messages.h"
+#include "livox_surveillance/statistics.h"
 
 using namespace livox_surveillance;
 
@@ -78,9 +79,8 @@ int main(int argc, char** argv)
     std::printf("run %d: %.1f s of scene %s in %.3f s: %.0f points/s, %.2fx real time\n", r + 1, seconds,
                 sim->scene().name.c_str(), wall, n / wall, n / wall / rate);
   }
-  std::sort(pps.begin(), pps.end());
-  const double median = pps[pps.size() / 2];
+  const double mid = median(pps);
   std::printf("median of %d runs: %.0f points/s on one thread, %.2fx real time at %.0f points/s (%s)\n", runs,
-              median, median / rate, rate, sim->scan().isTable() ? "pattern table" : "built-in Avia rosette");
+              mid, mid / rate, rate, sim->scan().isTable() ? "pattern table" : "built-in Avia rosette");
   return returns == static_cast<uint64_t>(-1) ? 1 : 0;
 }

@@ -12,6 +12,7 @@
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/params.h"
 #include "livox_surveillance/spherical_projection.h"
+#include "livox_surveillance/statistics.h"
 
 using namespace livox_surveillance;
 
@@ -22,7 +23,7 @@ struct SegmenterTally
 {
   uint64_t labelled = 0, skipped = 0, foreground = 0, judged = 0, objects = 0;
   uint32_t max_objects = 0;
-  std::vector<float> ms;
+  std::vector<double> ms;
   float model_coverage = 0.f;
 
   void add(const SegmenterStats& s)
@@ -49,13 +50,11 @@ struct SegmenterTally
       return;
     }
     const uint64_t used = labelled - skipped;
-    std::vector<float> sorted = ms;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     std::printf("        segmenter (%s): %5lu labelled, %lu skipped | foreground %6.0f points/frame (%5.2f %%) | "
                 "objects %4.1f/frame, max %u | %5.2f ms/frame median | model coverage %5.2f %%\n",
                 span, static_cast<unsigned long>(labelled), static_cast<unsigned long>(skipped),
                 used ? double(foreground) / used : 0.0, judged ? 100.0 * foreground / judged : 0.0,
-                used ? double(objects) / used : 0.0, max_objects, sorted.empty() ? 0.0 : sorted[sorted.size() / 2],
+                used ? double(objects) / used : 0.0, max_objects, median(ms),
                 model_coverage);
   }
 };

@@ -103,9 +103,7 @@ int main(int argc, char** argv)
     if (reader.isCustom() && gt_topic != "none")
     {
       const std::string t = gt_topic == "auto" ? companionTopicFor(reader.topic()) : gt_topic;
-      rosbag::Bag probe(pos[0], rosbag::bagmode::Read);
-      const bool present = rosbag::View(probe, rosbag::TopicQuery(t)).size() > 0;
-      if (present || gt_topic != "auto")
+      if (!reader.typeOf(t).empty() || gt_topic != "auto")
         joiner.reset(new CompanionJoiner(pos[0], t));  // throws naming the topic when it is unusable
     }
     rosbag::Bag out(pos[1], rosbag::bagmode::Write);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "livox_surveillance/evaluation.h"
+#include "livox_surveillance/statistics.h"
 
 using namespace livox_surveillance;
 
@@ -51,4 +52,17 @@ TEST(Evaluation, Mog2FlagsANewNearObjectOnHeldRangeImages)
   const std::vector<uint8_t> l = b.apply(pix, with_object);
   EXPECT_EQ(l[55], 1);
   EXPECT_EQ(l[120], 0);
+}
+
+TEST(Statistics, QuantilesByRank)
+{
+  EXPECT_EQ(median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_EQ(median({4.0, 1.0, 3.0, 2.0}), 3.0);  // the upper median for an even count
+  std::vector<double> ten;
+  for (int i = 10; i >= 1; --i)
+    ten.push_back(i);
+  EXPECT_EQ(quantile(ten, 0.9), 10.0);
+  EXPECT_EQ(quantile(ten, 0.0), 1.0);
+  EXPECT_EQ(quantile(ten, 1.0), 10.0);
+  EXPECT_EQ(median({}), 0.0);
 }

@@ -1,6 +1,7 @@
 // Reading lidar packets (Livox CustomMsg of any driver package, or PointCloud2) from rosbags.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include <sensor_msgs/PointCloud2.h>
 
 #include "livox_surveillance/CustomMsg.h"
+#include "livox_surveillance/point_buffer.h"
 
 namespace livox_surveillance
 {
@@ -42,6 +44,12 @@ public:
   const std::string& topic() const { return topic_; }
   const std::string& datatype() const { return datatype_; }
   bool isCustom() const { return custom_; }
+  /// @brief The datatype of any topic of the bag, "" when the bag has no such topic.
+  std::string typeOf(const std::string& topic) const
+  {
+    const auto t = types_.find(topic);
+    return t == types_.end() ? std::string() : t->second;
+  }
   size_t size() const { return view_->size(); }
   ros::Time beginTime() const { return view_->getBeginTime(); }
   ros::Time endTime() const { return view_->getEndTime(); }
@@ -52,6 +60,7 @@ private:
   rosbag::View::iterator it_;
   std::string topic_, datatype_;
   bool custom_ = false;
+  std::map<std::string, std::string> types_;  ///< every topic of the bag -> its datatype
 };
 
 /// @brief The companion topic a CustomMsg lidar topic's ground truth is published on by the
@@ -90,6 +99,8 @@ private:
   std::string topic_;
   std::vector<sensor_msgs::PointField> fields_;  ///< the companion's fields (from its first message)
   uint32_t step_ = 0;                            ///< the companion's point_step
+  PointLayout layout_;                           ///< of the joined clouds
+  uint32_t base_ = 0;                            ///< offset of the companion's bytes in a joined point
   size_t matched_ = 0, missing_ = 0;
 };
 
