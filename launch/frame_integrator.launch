@@ -5,6 +5,7 @@
   <arg name="sensor" default="avia" doc="Lattice preset: avia, horizon, mid40, mid70, mid360, hap"/>
   <arg name="integration_time" default="0.1" doc="Frame length in seconds (0.01 - 10)"/>
   <arg name="input" default="livox/lidar" doc="Driver topic to integrate"/>
+  <arg name="max_time_jump" default="86400.0" doc="Seconds: packets this far from the stream's recent time are refused (time-sync glitches); 10 agreeing packets adopt a new time"/>
 
   <node pkg="nodelet" type="nodelet" name="frame_integrator" args="load livox_surveillance/FrameIntegrator $(arg manager)"
         output="screen">
@@ -12,5 +13,6 @@
     <param name="input_type" value="$(arg input_type)"/>
     <param name="sensor" value="$(arg sensor)"/>
     <param name="integration_time" value="$(arg integration_time)"/>
+    <param name="max_time_jump" value="$(arg max_time_jump)"/>
   </node>
 </launch>

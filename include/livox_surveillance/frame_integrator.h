@@ -13,6 +13,11 @@ namespace livox_surveillance
 /// Name of the field every frame carries: FLOAT32 seconds since the frame's stamp.
 constexpr const char* kFrameTimeField = "frame_time";
 
+/// The latest time a ros::Time can hold (uint32 seconds and ns, 2106-02-07 06:28:15 UTC), in ns
+/// since the epoch. Point times outside [0, kMaxTimeNs] cannot be stamped on a frame or written
+/// to a bag: the integrator refuses packets that have them.
+constexpr int64_t kMaxTimeNs = 4294967295LL * 1000000000LL + 999999999LL;
+
 /// How the absolute time of each input point is obtained.
 struct PointTimeSpec
 {
@@ -29,7 +34,8 @@ struct PointTimeSpec
   uint32_t offset = 0;   ///< byte offset of the time field in the point
   int64_t base_ns = 0;   ///< message stamp (or CustomMsg timebase), ns since the epoch
 
-  /// @brief Absolute time of a point in ns since the epoch.
+  /// @brief Absolute time of a point in ns since the epoch. Exact only for a point checked by
+  /// checkedTimeOf() (the integrator checks every point of a packet before it uses any).
   int64_t timeOf(const uint8_t* p) const
   {
     switch (kind)
@@ -42,7 +48,14 @@ struct PointTimeSpec
       default: return base_ns;
     }
   }
+
+  /// @brief Absolute time of a point in ns, or false when it is not a number or lies outside
+  /// [0, kMaxTimeNs] (computed in double first, so that no value can overflow the conversion).
+  bool checkedTimeOf(const uint8_t* p, int64_t* t) const;
 };
+
+/// @brief A time in ns since the epoch as "YYYY-MM-DD hh:mm:ss.sss UTC" (any int64, for messages).
+std::string formatTimeNs(int64_t ns);
 
 /// @brief Chooses the per-point time field of a cloud layout.
 /// @param requested a field name, or "" / "auto" to try offset_time, t, time, frame_time, timestamp.
@@ -58,6 +71,9 @@ struct IntegratorConfig
   double window = 0.1;           ///< s, frame length (0.01 - 10)
   double late_tolerance = 0.002; ///< s, points this much older than the open window are merged into it
   double reset_jump = 1.0;       ///< s, a point this much older than the open window resets the integrator
+  /// s, a packet whose times lie farther than this from the stream's recent time is refused (a
+  /// PTP/GPS glitch); kAdoptAfterPackets consecutive packets that agree on a new time are adopted.
+  double max_time_jump = 86400.0;
 
   /// @brief Empty when the configuration is usable, else a message naming the bad value.
   std::string validate() const;
@@ -84,6 +100,9 @@ struct IntegratorStats
   uint64_t frames_out = 0;
   uint64_t resets = 0;           ///< backward time jumps
   uint64_t layout_changes = 0;   ///< input layout changed: the open frame was closed early
+  uint64_t refused_packets = 0;  ///< packets refused for their times (not in points_in)
+  uint64_t refused_points = 0;   ///< the points of those packets
+  uint64_t time_adoptions = 0;   ///< the stream's time moved by more than max_time_jump and was adopted
 };
 
 /// What happened to one packet, for the caller's logging.
@@ -93,7 +112,10 @@ struct PacketReport
   size_t late = 0;
   size_t merged_late = 0;
   bool reset = false;
-  int64_t jump_ns = 0;  ///< size of the backward jump that caused the reset
+  int64_t jump_ns = 0;   ///< size of the backward jump that caused the reset
+  bool adopted = false;  ///< the stream's time moved by more than max_time_jump and was adopted
+  int64_t moved_ns = 0;  ///< how far it moved (signed)
+  std::string error;     ///< why the packet was refused; empty when its points were used
 };
 
 /// Cuts timed points into windows [k*W, (k+1)*W) of absolute time, so the same stream gives the
@@ -102,6 +124,10 @@ struct PacketReport
 class FrameIntegrator
 {
 public:
+  /// Consecutive packets that agree on a time far from the stream's must arrive before it is
+  /// adopted: a glitching time source sends one or a few, a switched one sends them all.
+  static constexpr uint32_t kAdoptAfterPackets = 10;
+
   explicit FrameIntegrator(const IntegratorConfig& config);
 
   /// @brief Changes the tolerances (not the window) at run time.
@@ -110,6 +136,14 @@ public:
 
   /// @brief Adds @p n points packed with @p layout (validated by validateCloud()); finished frames
   /// are appended to @p out.
+  ///
+  /// Every point's time is checked before any is used. The whole packet is refused (report.error
+  /// says why, nothing of it is used, stats count it) when a point's time is not a number or
+  /// cannot be held by a ros::Time, when its points span more than max_time_jump, or when it lies
+  /// more than max_time_jump from the time of the last packet used. After kAdoptAfterPackets
+  /// consecutive refused packets within max_time_jump of each other, the stream is taken to have
+  /// moved for good (a time source switched on or off): the open frame is emitted and the new
+  /// time adopted (report.adopted).
   /// @throws std::invalid_argument when the layout has a kFrameTimeField that is not FLOAT32.
   PacketReport addPoints(const PointLayout& layout, const uint8_t* data, size_t n, const PointTimeSpec& time,
                          std::vector<Frame>* out);
@@ -130,8 +164,17 @@ private:
   void openWindow(int64_t t, const PointLayout& input);
   void emit(std::vector<Frame>* out);
 
+  /// Empty when the packet's times may be used (then *tmin/*tmax hold their range).
+  std::string checkTimes(const PointLayout& layout, const uint8_t* data, size_t n, const PointTimeSpec& time,
+                         int64_t* tmin, int64_t* tmax) const;
+
   IntegratorConfig config_;
   int64_t window_ns_;
+  int64_t max_jump_ns_;
+  bool have_recent_ = false;
+  int64_t recent_ns_ = 0;       ///< latest point time of the last packet used
+  uint32_t disagreeing_ = 0;    ///< consecutive packets refused for being far from recent_ns_
+  int64_t disagreeing_ns_ = 0;  ///< latest point time of the first of those
   int64_t tolerance_ns_;
   int64_t reset_ns_;
   bool open_ = false;

@@ -21,7 +21,7 @@ struct PipelineParams
 
 /// @brief Reads a YAML map of the nodelets' parameter names: sensor, fov_azimuth, fov_elevation,
 /// azimuth_center, elevation_center (deg), width, height, integration_time, late_tolerance,
-/// reset_jump, time_field, max_points and every segmenterParamNames() entry. Nested maps (for
+/// reset_jump, max_time_jump, time_field, max_points and every segmenterParamNames() entry. Nested maps (for
 /// example a rosparam file with frame_integrator: and background_segmenter: sections) are read
 /// flat. An unknown key or a bad value throws std::invalid_argument naming the file and key.
 PipelineParams loadPipelineYaml(const std::string& path);

@@ -1,7 +1,12 @@
 // Frame integration by per-point time: window bookkeeping, late points and time jumps.
 #include "livox_surveillance/frame_integrator.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <ctime>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,7 +21,59 @@ int64_t floorDiv(int64_t a, int64_t b)
     --q;
   return q;
 }
+
+// A point the integrator keeps: a return (not the driver's (0,0,0) no-return) with finite coordinates.
+inline bool isKept(float x, float y, float z)
+{
+  return !(x == 0.f && y == 0.f && z == 0.f) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
+}
+
+// |ns offsets| below this keep base + offset inside int64 for any base in [0, kMaxTimeNs].
+constexpr double kMaxOffsetNs = 4.9e18;
+
+// Seconds as a person writes them: "259200 s", "0.5 s".
+std::string seconds(double s)
+{
+  std::ostringstream out;
+  out << s << " s";
+  return out.str();
+}
 }  // namespace
+
+std::string formatTimeNs(int64_t ns)
+{
+  const int64_t sec = floorDiv(ns, 1000000000LL);
+  const std::time_t t = static_cast<std::time_t>(sec);
+  std::tm tm{};
+  char buf[64];
+  if (!gmtime_r(&t, &tm))
+    return std::to_string(ns) + " ns";
+  const int ms = static_cast<int>((ns - sec * 1000000000LL) / 1000000LL);
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02d %02d:%02d:%02d.%03d UTC", tm.tm_year + 1900, tm.tm_mon + 1,
+                tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
+  return buf;
+}
+
+bool PointTimeSpec::checkedTimeOf(const uint8_t* p, int64_t* t) const
+{
+  const bool relative = kind == kStamp || kind == kUint32Ns || kind == kFloat32Sec || kind == kFloat64Sec;
+  if (relative && (base_ns < 0 || base_ns > kMaxTimeNs))
+    return false;
+  double v = 0.0;  // ns: after base_ns for relative kinds, since the epoch for absolute ones
+  switch (kind)
+  {
+    case kStamp: *t = base_ns; return true;
+    case kUint32Ns: *t = base_ns + readAt<uint32_t>(p, offset); return *t <= kMaxTimeNs;
+    case kFloat32Sec: v = static_cast<double>(readAt<float>(p, offset)) * 1e9; break;
+    case kFloat64Sec: v = readAt<double>(p, offset) * 1e9; break;
+    case kFloat64AbsSec: v = readAt<double>(p, offset) * 1e9; break;
+    case kFloat64AbsNs: v = readAt<double>(p, offset); break;
+  }
+  if (!(v > -kMaxOffsetNs && v < kMaxOffsetNs))  // also false for NaN
+    return false;
+  *t = (relative ? base_ns : 0) + static_cast<int64_t>(v);  // the very sum timeOf() makes
+  return *t >= 0 && *t <= kMaxTimeNs;
+}
 
 PointTimeSpec detectTimeField(const PointLayout& layout, const std::string& requested, int64_t stamp_ns,
                               const uint8_t* first_point, std::string* error)
@@ -72,6 +129,9 @@ std::string IntegratorConfig::validate() const
     err << "late_tolerance must be in [0, integration_time] s, got " << late_tolerance;
   else if (!std::isfinite(reset_jump) || reset_jump <= late_tolerance)
     err << "reset_jump must be larger than late_tolerance (" << late_tolerance << " s), got " << reset_jump;
+  else if (!std::isfinite(max_time_jump) || max_time_jump <= reset_jump || max_time_jump > 4.2e9)
+    err << "max_time_jump must be larger than reset_jump (" << reset_jump << " s) and at most 4.2e9 s, got "
+        << max_time_jump;
   return err.str();
 }
 
@@ -81,6 +141,7 @@ FrameIntegrator::FrameIntegrator(const IntegratorConfig& config) : config_(confi
   if (!err.empty())
     throw std::invalid_argument(err);
   window_ns_ = static_cast<int64_t>(std::llround(config.window * 1e9));
+  max_jump_ns_ = static_cast<int64_t>(std::llround(config.max_time_jump * 1e9));
   setTolerances(config.late_tolerance, config.reset_jump);
 }
 
@@ -147,12 +208,106 @@ void FrameIntegrator::flush(std::vector<Frame>* out)
   open_ = false;
 }
 
+std::string FrameIntegrator::checkTimes(const PointLayout& layout, const uint8_t* data, size_t n,
+                                        const PointTimeSpec& time, int64_t* tmin, int64_t* tmax) const
+{
+  int64_t lo = std::numeric_limits<int64_t>::max(), hi = std::numeric_limits<int64_t>::min();
+  if (time.kind == PointTimeSpec::kStamp || time.kind == PointTimeSpec::kUint32Ns)
+  {
+    // The driver's own timing (CustomMsg offset_time): every point has a representable offset,
+    // so the base and the packet's span decide, whether or not a point is a return. One pass
+    // over the offsets alone keeps the check cheap on the hot path.
+    if (time.base_ns < 0 || time.base_ns > kMaxTimeNs)
+      return "its time base " + std::to_string(time.base_ns) + " ns lies outside what ros::Time holds (1970 to 2106)";
+    uint32_t off_lo = 0, off_hi = 0;
+    if (time.kind == PointTimeSpec::kUint32Ns)
+    {
+      off_lo = UINT32_MAX;
+      for (size_t i = 0; i < n; ++i)
+      {
+        const uint32_t o = readAt<uint32_t>(data + i * layout.point_step, time.offset);
+        off_lo = std::min(off_lo, o);
+        off_hi = std::max(off_hi, o);
+      }
+    }
+    lo = time.base_ns + off_lo;
+    hi = time.base_ns + off_hi;
+    if (hi > kMaxTimeNs)
+      return "its last point's time " + std::to_string(hi) + " ns lies past what ros::Time holds (2106-02-07)";
+  }
+  else
+  {
+    const XyzOffsets xyz = xyzOffsets(layout);
+    for (size_t i = 0; i < n; ++i)
+    {
+      const uint8_t* p = data + i * layout.point_step;
+      if (!isKept(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z)))
+        continue;  // dropped as invalid whatever its time
+      int64_t t = 0;
+      if (!time.checkedTimeOf(p, &t))
+        return "point " + std::to_string(i) + " of " + std::to_string(n) +
+               " has a time that is not a number or lies outside what ros::Time holds (1970 to 2106; time base " +
+               std::to_string(time.base_ns) + " ns)";
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+  }
+  *tmin = lo;
+  *tmax = hi;
+  if (lo <= hi && hi - lo > max_jump_ns_)
+    return "its points span " + seconds((hi - lo) * 1e-9) + " (" + formatTimeNs(lo) + " to " + formatTimeNs(hi) +
+           "), more than max_time_jump (" + seconds(config_.max_time_jump) + ")";
+  return {};
+}
+
 PacketReport FrameIntegrator::addPoints(const PointLayout& layout, const uint8_t* data, size_t n,
                                         const PointTimeSpec& time, std::vector<Frame>* out)
 {
   PacketReport report;
   if (n == 0)
     return report;
+  int64_t tmin = 0, tmax = -1;
+  report.error = checkTimes(layout, data, n, time, &tmin, &tmax);
+  const bool has_points = tmin <= tmax;  // some point will be kept
+  if (report.error.empty() && has_points && have_recent_ &&
+      (tmin < recent_ns_ - max_jump_ns_ || tmax > recent_ns_ + max_jump_ns_))
+  {
+    // Far from the stream: one glitching packet is refused; a run of packets that agree with
+    // each other is a time source that changed (PTP locked or lost), and is followed.
+    if (disagreeing_ > 0 && std::llabs(tmax - disagreeing_ns_) <= max_jump_ns_)
+      ++disagreeing_;
+    else
+    {
+      disagreeing_ = 1;
+      disagreeing_ns_ = tmax;
+    }
+    if (disagreeing_ >= kAdoptAfterPackets)
+    {
+      report.adopted = true;
+      report.moved_ns = tmax - recent_ns_;
+      ++stats_.time_adoptions;
+      flush(out);
+    }
+    else
+      report.error = "its points (" + formatTimeNs(tmin) + " to " + formatTimeNs(tmax) + ") lie " +
+                     seconds(std::max(std::llabs(tmin - recent_ns_), std::llabs(tmax - recent_ns_)) * 1e-9) +
+                     " from the stream's recent time " + formatTimeNs(recent_ns_) + ", more than max_time_jump (" +
+                     seconds(config_.max_time_jump) + "); " + std::to_string(kAdoptAfterPackets) +
+                     " such packets in a row that agree are taken as a new time source (" +
+                     std::to_string(disagreeing_) + " so far)";
+  }
+  if (!report.error.empty())
+  {
+    ++stats_.refused_packets;
+    stats_.refused_points += n;
+    return report;
+  }
+  if (has_points)
+  {
+    have_recent_ = true;
+    recent_ns_ = tmax;
+    disagreeing_ = 0;
+  }
   if (open_ && layout != input_layout_)
   {
     // One frame has one layout: a driver that changes its fields closes the frame early.
@@ -168,8 +323,7 @@ PacketReport FrameIntegrator::addPoints(const PointLayout& layout, const uint8_t
   for (size_t i = 0; i < n; ++i)
   {
     const uint8_t* p = data + i * in_step;
-    const float x = readAt<float>(p, xyz.x), y = readAt<float>(p, xyz.y), z = readAt<float>(p, xyz.z);
-    if ((x == 0.f && y == 0.f && z == 0.f) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+    if (!isKept(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z)))
     {
       ++report.invalid;
       continue;

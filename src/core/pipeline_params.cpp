@@ -73,6 +73,7 @@ PipelineParams loadPipelineYaml(const std::string& path)
       else if (k == "integration_time") p.integrator.window = e.second.as<double>();
       else if (k == "late_tolerance") p.integrator.late_tolerance = e.second.as<double>();
       else if (k == "reset_jump") p.integrator.reset_jump = e.second.as<double>();
+      else if (k == "max_time_jump") p.integrator.max_time_jump = e.second.as<double>();
       else if (k == "time_field") p.time_field = e.second.as<std::string>();
       else if (k == "max_points") p.segmenter.max_points = e.second.as<size_t>();
       else

@@ -1,6 +1,7 @@
 // Conversions between ROS messages and the core's point buffers and images.
 #include "livox_surveillance/ros/conversions.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include <sensor_msgs/image_encodings.h>
@@ -139,8 +140,10 @@ int64_t toNs(const ros::Time& t)
 
 ros::Time fromNs(int64_t ns)
 {
+  // ros::Time throws std::runtime_error past 2106. Callers pass times the integrator checked,
+  // so the clamp is a last guard, never the way a bad time is handled.
   ros::Time t;
-  t.fromNSec(static_cast<uint64_t>(ns < 0 ? 0 : ns));
+  t.fromNSec(static_cast<uint64_t>(std::min(std::max<int64_t>(ns, 0), kMaxTimeNs)));
   return t;
 }
 

@@ -44,16 +44,35 @@ FrameAssembler::Result FrameAssembler::add(const CustomMsg& msg)
 {
   Result r;
   if (msg.points.size() > options_.max_points_per_message)
-  {
-    ++rejected_;
     r.error = "CustomMsg has " + std::to_string(msg.points.size()) + " points, more than max_points_per_message (" +
               std::to_string(options_.max_points_per_message) + ")";
+  else if (msg.point_num != msg.points.size())
+    r.error = "CustomMsg declares point_num " + std::to_string(msg.point_num) + " but carries " +
+              std::to_string(msg.points.size()) + " points";
+  else if (msg.timebase > static_cast<uint64_t>(kMaxTimeNs))
+  {
+    // Checked here, while it is still unsigned: as int64 2^63 would be a time before 1970.
+    ++rejected_time_base_;
+    r.error = "CustomMsg timebase " + std::to_string(msg.timebase) + " ns (" +
+              (msg.timebase > static_cast<uint64_t>(INT64_MAX) ? std::string("beyond int64")
+                                                               : formatTimeNs(static_cast<int64_t>(msg.timebase))) +
+              ") is past what ros::Time can hold (2106-02-07): a time-sync glitch?";
+  }
+  if (r.error.empty())
+  {
+    PointTimeSpec time;
+    packCustomMsg(msg, &scratch_, &time);
+    r.report = integrator_.addPoints(customFrameLayout(), scratch_.data(), msg.points.size(), time, &done_);
+    if (!r.report.error.empty())
+      r.error = "CustomMsg refused: " + r.report.error;
+    else
+      frame_id_ = options_.frame_id.empty() ? msg.header.frame_id : options_.frame_id;
+  }
+  if (!r.error.empty())
+  {
+    ++rejected_;
     return r;
   }
-  frame_id_ = options_.frame_id.empty() ? msg.header.frame_id : options_.frame_id;
-  PointTimeSpec time;
-  packCustomMsg(msg, &scratch_, &time);
-  r.report = integrator_.addPoints(customFrameLayout(), scratch_.data(), msg.points.size(), time, &done_);
   toMessages(done_, &r.frames);
   return r;
 }
@@ -82,8 +101,11 @@ FrameAssembler::Result FrameAssembler::add(const sensor_msgs::PointCloud2& msg)
   {
     try
     {
-      frame_id_ = options_.frame_id.empty() ? msg.header.frame_id : options_.frame_id;
       r.report = integrator_.addPoints(shape.layout, data, n, time, &done_);
+      if (!r.report.error.empty())
+        err = "PointCloud2 refused: " + r.report.error;
+      else
+        frame_id_ = options_.frame_id.empty() ? msg.header.frame_id : options_.frame_id;
     }
     catch (const std::invalid_argument& e)
     {

@@ -50,6 +50,7 @@ AssemblerOptions loadAssemblerOptions(const ros::NodeHandle& pnh)
   pnh.param("integration_time", o.integrator.window, o.integrator.window);
   pnh.param("late_tolerance", o.integrator.late_tolerance, o.integrator.late_tolerance);
   pnh.param("reset_jump", o.integrator.reset_jump, o.integrator.reset_jump);
+  pnh.param("max_time_jump", o.integrator.max_time_jump, o.integrator.max_time_jump);
   pnh.param<std::string>("time_field", o.time_field, o.time_field);
   int max_points = static_cast<int>(o.max_points_per_message);
   pnh.param("max_points_per_message", max_points, max_points);

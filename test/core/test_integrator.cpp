@@ -386,3 +386,176 @@ TEST(TimeField, DetectsTheUsualDriverFields)
   detectTimeField(layoutWith("time", kFloat32), "stamp_ns", 0, pt.data(), &err);
   EXPECT_NE(err.find("stamp_ns"), std::string::npos);
 }
+
+// ---- Times that cannot be represented or are absurd (issue 7): refused, counted, next one served.
+namespace
+{
+/// Ten points 1 ms apart at base (UINT32 offsets), the next good packet of a stream.
+Stream tenPoints(float x = 1)
+{
+  Stream s;
+  for (uint32_t i = 0; i < 10; ++i)
+    s.add(x, 1, 1, i * 1000000u, 1);
+  return s;
+}
+
+void expectRefusalInvariant(const FrameIntegrator& integ)
+{
+  expectInvariant(integ);  // refused packets are not in points_in: nothing of them was used
+}
+}  // namespace
+
+TEST(IntegratorTimes, UnrepresentableTimeBasesAreRefusedAndTheNextPacketIsServed)
+{
+  FrameIntegrator integ(config());
+  std::vector<Frame> frames;
+  const Stream good = tenPoints();
+  ASSERT_TRUE(integ.addPoints(good.layout, good.data.data(), good.size(), good.time(kBase), &frames).error.empty());
+  // What a uint64 timebase of 2^63 or 2^64-1 becomes as int64 (the overflow UBSan reported),
+  // a time past 2106, and a time before 1970.
+  for (const int64_t base : {std::numeric_limits<int64_t>::min(), int64_t(-1), kMaxTimeNs + 1,
+                             std::numeric_limits<int64_t>::max()})
+  {
+    const Stream bad = tenPoints(5);
+    const PacketReport r = integ.addPoints(bad.layout, bad.data.data(), bad.size(), bad.time(base), &frames);
+    EXPECT_NE(r.error.find("ros::Time"), std::string::npos) << base << ": " << r.error;
+    expectRefusalInvariant(integ);
+  }
+  // The last offset pushes a base just below the limit past it: refused as well.
+  const Stream edge = tenPoints(5);
+  EXPECT_FALSE(integ.addPoints(edge.layout, edge.data.data(), edge.size(), edge.time(kMaxTimeNs - 1000), &frames)
+                   .error.empty());
+  EXPECT_EQ(integ.stats().refused_packets, 5u);
+  EXPECT_EQ(integ.stats().refused_points, 50u);
+  // The stream goes on as if nothing had come: the next packet lands in the same frames.
+  const Stream next = tenPoints(2);
+  const PacketReport r = integ.addPoints(next.layout, next.data.data(), next.size(), next.time(kBase + 10 * 1000000),
+                                         &frames);
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  integ.flush(&frames);
+  size_t out = 0;
+  for (const Frame& f : frames)
+  {
+    out += f.cloud.size();
+    EXPECT_GE(f.stamp_ns, kBase - 100000000LL);
+    EXPECT_LE(f.stamp_ns, kBase + 100000000LL);
+    for (size_t i = 0; i < f.cloud.size(); ++i)
+      EXPECT_NE(readAt<float>(f.cloud.point(i), 0), 5.f) << "a point of a refused packet reached a frame";
+  }
+  EXPECT_EQ(out, 20u);
+  expectInvariant(integ);
+}
+
+TEST(IntegratorTimes, FloatTimeFieldsThatAreNotNumbersOrOverflowAreRefused)
+{
+  PointLayout l;
+  l.append("x", kFloat32);
+  l.append("y", kFloat32);
+  l.append("z", kFloat32);
+  l.append("time", kFloat64);
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(), 1e300, -1e300, 9.3e9, -1.8e9})
+  {
+    FrameIntegrator integ(config());
+    std::vector<Frame> frames;
+    std::vector<uint8_t> data(3 * l.point_step, 0);
+    for (int i = 0; i < 3; ++i)
+    {
+      writeAt<float>(data.data() + i * l.point_step, 0, 1.f);
+      writeAt<double>(data.data() + i * l.point_step, 12, i == 1 ? bad : 0.001 * i);
+    }
+    PointTimeSpec spec;
+    spec.kind = PointTimeSpec::kFloat64Sec;
+    spec.offset = 12;
+    spec.base_ns = kBase;
+    const PacketReport r = integ.addPoints(l, data.data(), 3, spec, &frames);
+    EXPECT_NE(r.error.find("point 1 of 3"), std::string::npos) << bad << ": " << r.error;
+    EXPECT_EQ(integ.stats().points_in, 0u);
+    EXPECT_EQ(integ.stats().refused_packets, 1u);
+    // The same absolute-time kinds: seconds and ns since the epoch.
+    for (const PointTimeSpec::Kind kind : {PointTimeSpec::kFloat64AbsSec, PointTimeSpec::kFloat64AbsNs})
+    {
+      spec.kind = kind;
+      if (kind == PointTimeSpec::kFloat64AbsNs && std::isfinite(bad) && std::fabs(bad) < 1e10)
+        continue;  // small values are valid ns after 1970
+      EXPECT_FALSE(integ.addPoints(l, data.data(), 3, spec, &frames).error.empty()) << bad;
+    }
+  }
+  // A no-return point's time is never looked at: it is dropped as invalid whatever it holds.
+  FrameIntegrator integ(config());
+  std::vector<Frame> frames;
+  std::vector<uint8_t> data(l.point_step, 0);
+  writeAt<double>(data.data(), 12, std::numeric_limits<double>::quiet_NaN());
+  PointTimeSpec spec;
+  spec.kind = PointTimeSpec::kFloat64Sec;
+  spec.offset = 12;
+  spec.base_ns = kBase;
+  const PacketReport r = integ.addPoints(l, data.data(), 1, spec, &frames);
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.invalid, 1u);
+}
+
+TEST(IntegratorTimes, APacketFarFromTheStreamIsRefusedUntilTenAgreeingPacketsMoveIt)
+{
+  IntegratorConfig c = config();
+  c.max_time_jump = 3600.0;
+  FrameIntegrator integ(c);
+  std::vector<Frame> frames;
+  int64_t t = kBase;
+  auto feed = [&](int64_t base, float x = 1) {
+    const Stream s = tenPoints(x);
+    return integ.addPoints(s.layout, s.data.data(), s.size(), s.time(base), &frames);
+  };
+  ASSERT_TRUE(feed(t).error.empty());
+  // A glitch two days ahead, one far back, one representable but in 2100: each refused alone.
+  for (const int64_t glitch : {t + 2 * 86400 * kSec, t - 86400 * kSec, int64_t(4102444800LL) * kSec})
+  {
+    const PacketReport r = feed(glitch, 7);
+    EXPECT_NE(r.error.find("max_time_jump"), std::string::npos) << r.error;
+    EXPECT_FALSE(r.adopted);
+    t += 10 * 1000000;
+    EXPECT_TRUE(feed(t).error.empty()) << "the stream goes on after the glitch";
+  }
+  EXPECT_EQ(integ.stats().refused_packets, 3u);
+  // Within max_time_jump a jump is the integrator's business as before (a bag looping: a reset).
+  t -= 600 * kSec;
+  const PacketReport loop = feed(t);
+  EXPECT_TRUE(loop.error.empty());
+  EXPECT_TRUE(loop.reset);
+  // A time source switched (sensor time since boot -> PTP): it stays there, and is followed
+  // after kAdoptAfterPackets agreeing packets; the ones before are refused and counted.
+  const size_t frames_before = frames.size();
+  int64_t boot = 12 * kSec;
+  for (uint32_t k = 1; k < FrameIntegrator::kAdoptAfterPackets; ++k, boot += 10 * 1000000)
+    EXPECT_NE(feed(boot, 3).error, "") << k;
+  const PacketReport adopt = feed(boot, 3);
+  EXPECT_TRUE(adopt.error.empty()) << adopt.error;
+  EXPECT_TRUE(adopt.adopted);
+  EXPECT_LT(adopt.moved_ns, -1000 * kSec);
+  EXPECT_EQ(integ.stats().time_adoptions, 1u);
+  EXPECT_GT(frames.size(), frames_before) << "the open frame of the old time was emitted";
+  boot += 10 * 1000000;
+  EXPECT_TRUE(feed(boot, 3).error.empty());
+  integ.flush(&frames);
+  EXPECT_EQ(frames.back().stamp_ns / 100000000LL, (boot + 9 * 1000000) / 100000000LL) << "frames at the new time";
+  expectInvariant(integ);
+}
+
+TEST(IntegratorTimes, PacketsSpanningMoreThanMaxTimeJumpAreRefused)
+{
+  IntegratorConfig c = config();
+  c.max_time_jump = 2.0;
+  FrameIntegrator integ(c);
+  std::vector<Frame> frames;
+  Stream s;
+  s.add(1, 1, 1, 0, 1);
+  s.add(1, 1, 1, 4000000000u, 1);  // 4 s later in the same packet
+  const PacketReport r = integ.addPoints(s.layout, s.data.data(), s.size(), s.time(kBase), &frames);
+  EXPECT_NE(r.error.find("span"), std::string::npos) << r.error;
+  c.max_time_jump = 0.5;  // not larger than reset_jump
+  EXPECT_NE(c.validate().find("max_time_jump"), std::string::npos);
+  c.max_time_jump = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(c.validate().find("max_time_jump"), std::string::npos);
+  EXPECT_EQ(formatTimeNs(1700000000LL * kSec + 5000000), "2023-11-14 22:13:20.005 UTC");
+  EXPECT_EQ(formatTimeNs(kMaxTimeNs), "2106-02-07 06:28:15.999 UTC");
+}

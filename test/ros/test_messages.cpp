@@ -1,6 +1,8 @@
 // Tests of the driver-compatible messages, bag input under driver type names, and the shared
 // driver-message -> frame path with malformed input.
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
@@ -218,4 +220,76 @@ TEST(Assembler, BadOptionsAreRefused)
   o = AssemblerOptions();
   o.max_points_per_message = 0;
   EXPECT_THROW(FrameAssembler{o}, std::invalid_argument);
+}
+
+TEST(Assembler, CustomMsgWithTimesRosTimeCannotHoldIsRefusedAndTheStreamGoesOn)
+{
+  FrameAssembler a(options());
+  ASSERT_EQ(a.add(makeCustom(kT0, 100)).error, "");
+  // What a glitching PTP/GPS time source sends: 2^63 ns (ended the manager with "Time is out of
+  // dual 32-bit range"), 2^64 - 1 (taken as a jump back of 1.7e9 s), just past 2106, and times
+  // that ros::Time holds but no live sensor can have next to this stream (two days ahead, 1970).
+  struct Case
+  {
+    uint64_t timebase;
+    const char* expect;
+  };
+  const std::vector<Case> cases = {
+      {1ULL << 63, "past what ros::Time can hold"},
+      {~0ULL, "beyond int64"},
+      {static_cast<uint64_t>(kMaxTimeNs) + 1, "2106-02-07"},
+      {static_cast<uint64_t>(kMaxTimeNs) - 1000, "ros::Time holds"},  // its last point passes the limit
+      {kT0 + 2 * 86400 * 1000000000ULL, "max_time_jump"},
+      {0, "max_time_jump"},
+  };
+  for (const Case& c : cases)
+  {
+    CustomMsg bad = makeCustom(kT0, 100, 1000.f);
+    bad.timebase = c.timebase;
+    const auto r = a.add(bad);
+    EXPECT_NE(r.error.find(c.expect), std::string::npos) << c.timebase << ": expected '" << c.expect << "', got '"
+                                                         << r.error << "'";
+    EXPECT_TRUE(r.frames.empty());
+  }
+  CustomMsg mismatch = makeCustom(kT0, 100, 1000.f);
+  mismatch.point_num = 1000000;
+  EXPECT_NE(a.add(mismatch).error.find("point_num 1000000 but carries 100"), std::string::npos);
+  EXPECT_EQ(a.rejectedMessages(), cases.size() + 1);
+  EXPECT_EQ(a.integrator().stats().refused_packets, 3u);  // the last three got to the integrator
+  EXPECT_EQ(a.rejectedForTime(), 6u);
+
+  // The next packets are served as if nothing had come between, with valid stamps.
+  const auto r = a.add(makeCustom(kT0 + 100000000ULL, 100));
+  EXPECT_EQ(r.error, "");
+  std::vector<sensor_msgs::PointCloud2Ptr> frames = r.frames;
+  for (const auto& f : a.flush())
+    frames.push_back(f);
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0]->header.stamp.toNSec(), kT0);
+  EXPECT_EQ(frames[0]->width, 100u);
+  EXPECT_EQ(frames[1]->header.stamp.toNSec(), kT0 + 100000000ULL);
+  for (const auto& f : frames)
+    for (uint32_t i = 0; i < f->width; ++i)
+      EXPECT_LT(readAt<float>(&f->data[i * f->point_step], 0), 1000.f) << "a refused packet's point reached a frame";
+}
+
+TEST(Assembler, PointCloud2WithNanOrHugeTimeFieldIsRefused)
+{
+  FrameAssembler a(options());
+  for (const float bad : {NAN, INFINITY, 3e9f, -2e9f})
+  {
+    sensor_msgs::PointCloud2 c = makeCloud(kT0, 100);
+    writeAt<float>(&c.data[7 * c.point_step], 12, bad);  // the FLOAT32 "time" of point 7
+    const auto r = a.add(c);
+    EXPECT_NE(r.error.find("point 7 of 100"), std::string::npos) << bad << ": " << r.error;
+  }
+  EXPECT_EQ(a.add(makeCloud(kT0, 100)).error, "");
+}
+
+TEST(Conversions, FromNsNeverThrows)
+{
+  EXPECT_EQ(fromNs(-5).toNSec(), 0u);
+  EXPECT_EQ(fromNs(std::numeric_limits<int64_t>::max()).toNSec(), static_cast<uint64_t>(kMaxTimeNs));
+  EXPECT_EQ(fromNs(kMaxTimeNs).sec, 4294967295u);
+  EXPECT_EQ(fromNs(1700000000123456789LL).nsec, 123456789u);
 }

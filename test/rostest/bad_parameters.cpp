@@ -30,6 +30,8 @@ TEST(BadParameters, ZeroWindow) { expectFatal("zero_window", "integration_time",
 TEST(BadParameters, UnknownSensor) { expectFatal("unknown_sensor", "sensor", "velodyne", "unknown sensor preset 'velodyne'"); }
 TEST(BadParameters, EmptyFieldOfView) { expectFatal("empty_fov", "fov_azimuth", 0.0, "azimuth field of view"); }
 TEST(BadParameters, AbsurdLattice) { expectFatal("huge_lattice", "width", 100000, "lattice width"); }
+TEST(BadParameters, MaxTimeJumpBelowResetJump) { expectFatal("small_jump", "max_time_jump", 0.5, "max_time_jump must be larger"); }
+TEST(BadParameters, MaxTimeJumpPastRosTime) { expectFatal("huge_jump", "max_time_jump", 1e300, "max_time_jump"); }
 TEST(BadParameters, UnknownInputType) { expectFatal("bad_input", "input_type", "xml", "input_type"); }
 
 int main(int argc, char** argv)

@@ -52,7 +52,8 @@ void setLayout(const PointLayout& layout, sensor_msgs::PointCloud2* msg);
 /// @brief A 32FC1 range image message (metres, NaN where empty).
 sensor_msgs::ImagePtr toImageMsg(const cv::Mat& range, const std_msgs::Header& header);
 
-/// @brief ns since the epoch <-> ros::Time.
+/// @brief ns since the epoch <-> ros::Time. fromNs() clamps to [0, kMaxTimeNs] (what ros::Time
+/// holds) instead of throwing; check times before (FrameIntegrator does) where that matters.
 int64_t toNs(const ros::Time& t);
 ros::Time fromNs(int64_t ns);
 

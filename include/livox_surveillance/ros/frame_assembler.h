@@ -45,6 +45,9 @@ public:
   FrameIntegrator& integrator() { return integrator_; }
   const FrameIntegrator& integrator() const { return integrator_; }
   uint64_t rejectedMessages() const { return rejected_; }
+  /// @brief Of those, the ones refused for their times (time bases and point times, see
+  /// FrameIntegrator::addPoints()).
+  uint64_t rejectedForTime() const { return rejected_time_base_ + integrator_.stats().refused_packets; }
 
 private:
   void toMessages(std::vector<Frame>& frames, std::vector<sensor_msgs::PointCloud2Ptr>* out);
@@ -55,6 +58,7 @@ private:
   std::vector<uint8_t> scratch_;
   std::vector<Frame> done_;
   uint64_t rejected_ = 0;
+  uint64_t rejected_time_base_ = 0;
 };
 
 }  // namespace livox_surveillance
