@@ -65,7 +65,7 @@ bool segmentFrame(BackgroundSegmenter& segmenter, const sensor_msgs::PointCloud2
 }
 
 BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
-  : nh_(nh), pnh_(pnh), name_(name)
+  : nh_(nh), pnh_(pnh), name_(name), guard_(name)
 {
   const LatticeSpec lattice = loadLattice(pnh_);
   SegmenterConfig config;
@@ -77,9 +77,10 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
   config.max_points = static_cast<size_t>(max_points);
   double autosave = 60.0;
   pnh_.param("autosave_interval", autosave, autosave);
-  if (!std::isfinite(autosave) || autosave < 0.0)
+  // At most a year: ros::WallDuration throws past 2^31 s, and that would only say "out of range".
+  if (!std::isfinite(autosave) || autosave < 0.0 || autosave > 31536000.0)
     throw std::invalid_argument("parameter " + pnh_.resolveName("autosave_interval") +
-                                ": must be >= 0 s (0 disables autosave), got " + std::to_string(autosave));
+                                ": must be in [0, 31536000] s (0 disables autosave), got " + std::to_string(autosave));
   pnh_.param<std::string>("model_path", model_path_, "");
 
   // Tunables: the reconfigure server reads ~params (cfg defaults otherwise) and calls configCb
@@ -89,7 +90,9 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
     segmenter_.reset(new BackgroundSegmenter(lattice, config));
   }
   reconfigure_.reset(new dynamic_reconfigure::Server<BackgroundSegmenterConfig>(config_mutex_, pnh_));
-  reconfigure_->setCallback([this](BackgroundSegmenterConfig& c, uint32_t level) { configCb(c, level); });
+  reconfigure_->setCallback([this](BackgroundSegmenterConfig& c, uint32_t level) {
+    guard_.run("reconfiguration", [&] { configCb(c, level); });
+  });
 
   if (!model_path_.empty())
   {
@@ -107,14 +110,26 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
   image_pub_ = nh_.advertise<sensor_msgs::Image>("background_image", 1);
   cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("background_cloud", 1, true);
   stats_pub_ = nh_.advertise<SegmenterStats>("segmenter_stats", 10);
-  save_srv_ = pnh_.advertiseService("save_model", &BackgroundSegmenterRos::saveCb, this);
-  reset_srv_ = pnh_.advertiseService("reset_model", &BackgroundSegmenterRos::resetCb, this);
   if (!model_path_.empty() && autosave > 0.0)
     autosave_timer_ = nh_.createWallTimer(ros::WallDuration(autosave), [this](const ros::WallTimerEvent&) {
-      const std::string err = saveModel();
-      if (!err.empty())
-        ROS_ERROR_STREAM_THROTTLE_NAMED(60.0, name_, name_ << ": autosave failed: " << err);
+      guard_.run("autosave", [this] {
+        const std::string err = saveModel();
+        if (!err.empty())
+          ROS_ERROR_STREAM_THROTTLE_NAMED(60.0, name_, name_ << ": autosave failed: " << err);
+      });
     });
+  save_srv_ = pnh_.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "save_model", [this](std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res) {
+        if (!guard_.run("save_model service", [&] { saveCb(req, res); }))
+          res.success = false, res.message = "failed: " + guard_.last();
+        return true;
+      });
+  reset_srv_ = pnh_.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "reset_model", [this](std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res) {
+        if (!guard_.run("reset_model service", [&] { resetCb(req, res); }))
+          res.success = false, res.message = "failed: " + guard_.last();
+        return true;
+      });
   sub_ = nh_.subscribe("frames", 5, &BackgroundSegmenterRos::cloudCb, this, ros::TransportHints().tcpNoDelay());
   ROS_INFO_STREAM_NAMED(name_, name_ << ": segmenting " << sub_.getTopic() << " on lattice '" << lattice.name << "' "
                                      << lattice.width << " x " << lattice.height << ", model "
@@ -126,13 +141,13 @@ BackgroundSegmenterRos::~BackgroundSegmenterRos()
   autosave_timer_.stop();
   sub_.shutdown();
   if (!model_path_.empty())
-  {
-    const std::string err = saveModel();
-    if (err.empty())
-      ROS_INFO_STREAM_NAMED(name_, name_ << ": saved background model to " << model_path_ << " on shutdown");
-    else
-      ROS_ERROR_STREAM_NAMED(name_, name_ << ": could not save the background model on shutdown: " << err);
-  }
+    guard_.run("saving the model on shutdown", [this] {
+      const std::string err = saveModel();
+      if (err.empty())
+        ROS_INFO_STREAM_NAMED(name_, name_ << ": saved background model to " << model_path_ << " on shutdown");
+      else
+        ROS_ERROR_STREAM_NAMED(name_, name_ << ": could not save the background model on shutdown: " << err);
+    });
 }
 
 std::string BackgroundSegmenterRos::saveModel()
@@ -150,6 +165,11 @@ std::string BackgroundSegmenterRos::saveModel()
 
 void BackgroundSegmenterRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
 {
+  guard_.run("frame callback", [&] { processFrame(*msg); });
+}
+
+void BackgroundSegmenterRos::processFrame(const sensor_msgs::PointCloud2& msg)
+{
   const bool want_labeled = labeled_pub_.getNumSubscribers() > 0;
   const bool want_split = fg_pub_.getNumSubscribers() > 0 || bg_pub_.getNumSubscribers() > 0;
   SegmentedFrame out;
@@ -158,7 +178,7 @@ void BackgroundSegmenterRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
   bool ok = false;
   try
   {
-    ok = segmentFrame(*segmenter_, *msg, want_labeled, want_split, &out, &error);
+    ok = segmentFrame(*segmenter_, msg, want_labeled, want_split, &out, &error);
   }
   catch (const std::exception& e)  // e.g. an input 'label' field of another type
   {
@@ -192,14 +212,14 @@ void BackgroundSegmenterRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
   {
     cv::Mat img;
     segmenter_->model().backgroundImage(&img);
-    image_pub_.publish(toImageMsg(img, msg->header));
+    image_pub_.publish(toImageMsg(img, msg.header));
   }
   const ros::WallTime now = ros::WallTime::now();
   if (cloud_pub_.getNumSubscribers() > 0 && (now - last_cloud_).toSec() >= cloud_period_)
   {
     last_cloud_ = now;
     cloud_pub_.publish(sensor_msgs::PointCloud2ConstPtr(
-        toCloudMsg(backgroundCloud(segmenter_->model(), segmenter_->projection()), msg->header)));
+        toCloudMsg(backgroundCloud(segmenter_->model(), segmenter_->projection()), msg.header)));
   }
 }
 

@@ -8,7 +8,7 @@ namespace livox_surveillance
 {
 
 FrameIntegratorRos::FrameIntegratorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
-  : nh_(nh), pnh_(pnh), name_(name), projection_(loadLattice(pnh)), updater_(nh, pnh, name)
+  : nh_(nh), pnh_(pnh), name_(name), guard_(name), projection_(loadLattice(pnh)), updater_(nh, pnh, name)
 {
   const AssemblerOptions options = loadAssemblerOptions(pnh);
   assembler_.reset(new FrameAssembler(options));
@@ -33,7 +33,9 @@ FrameIntegratorRos::FrameIntegratorRos(ros::NodeHandle nh, ros::NodeHandle pnh, 
     boost::recursive_mutex::scoped_lock lock(config_mutex_);
     reconfigure_->updateConfig(initial);
   }
-  reconfigure_->setCallback([this](FrameIntegratorConfig& c, uint32_t level) { configCb(c, level); });
+  reconfigure_->setCallback([this](FrameIntegratorConfig& c, uint32_t level) {
+    guard_.run("reconfiguration", [&] { configCb(c, level); });
+  });
 
   expected_rate_ = 1.0 / options.integrator.window;
   min_rate_ = 0.8 * expected_rate_;
@@ -43,7 +45,9 @@ FrameIntegratorRos::FrameIntegratorRos(ros::NodeHandle nh, ros::NodeHandle pnh, 
       diagnostic_updater::FrequencyStatusParam(&min_rate_, &max_rate_, 0.0, 5)));
   updater_.add(*rate_);
   updater_.add("frame integrator", this, &FrameIntegratorRos::diagnose);
-  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_.update(); });
+  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+    guard_.run("diagnostics", [this] { updater_.update(); });
+  });
 
   // Driver bursts of several packets must not be dropped while a frame is being published.
   if (input_type == "custom")
@@ -63,14 +67,18 @@ FrameIntegratorRos::~FrameIntegratorRos()
 
 void FrameIntegratorRos::customCb(const CustomMsg::ConstPtr& msg)
 {
-  std::lock_guard<std::mutex> lock(mutex_);
-  handle(assembler_->add(*msg), "CustomMsg");
+  guard_.run("CustomMsg callback", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    handle(assembler_->add(*msg), "CustomMsg");
+  });
 }
 
 void FrameIntegratorRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
 {
-  std::lock_guard<std::mutex> lock(mutex_);
-  handle(assembler_->add(*msg), "PointCloud2");
+  guard_.run("PointCloud2 callback", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    handle(assembler_->add(*msg), "PointCloud2");
+  });
 }
 
 void FrameIntegratorRos::handle(FrameAssembler::Result&& result, const char* what)
@@ -82,6 +90,10 @@ void FrameIntegratorRos::handle(FrameAssembler::Result&& result, const char* wha
                                                       << sub_.getTopic() << ": " << result.error);
     return;
   }
+  if (result.report.adopted)
+    ROS_WARN_STREAM_NAMED(name_, name_ << ": the stream's time moved by " << result.report.moved_ns * 1e-9
+                                       << " s and stayed there for " << FrameIntegrator::kAdoptAfterPackets
+                                       << " packets (time source switched?): following it");
   if (result.report.reset)
     ROS_WARN_STREAM_NAMED(name_, name_ << ": time jumped back by " << result.report.jump_ns * 1e-9
                                        << " s (bag looping or driver restart): integrator reset");
@@ -133,7 +145,10 @@ void FrameIntegratorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s
 {
   std::lock_guard<std::mutex> lock(mutex_);
   const IntegratorStats& s = assembler_->integrator().stats();
-  if (!last_error_.empty())
+  const uint64_t caught = guard_.count();
+  if (caught > caught_reported_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "callback failed: " + guard_.last());
+  else if (!last_error_.empty())
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "malformed input: " + last_error_);
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "integrating");
@@ -146,6 +161,10 @@ void FrameIntegratorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s
   stat.add("merged late", s.merged_late);
   stat.add("time-jump resets", s.resets);
   stat.add("rejected messages", assembler_->rejectedMessages());
+  stat.add("rejected messages: bad times", assembler_->rejectedForTime());
+  stat.add("time sources adopted", s.time_adoptions);
+  stat.add("callback exceptions", caught);
+  caught_reported_ = caught;
   last_error_.clear();
 }
 

@@ -66,14 +66,15 @@ SimulationSpec SimulatorRos::loadSpec(const ros::NodeHandle& pnh)
 }
 
 SimulatorRos::SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
-  : nh_(nh), pnh_(pnh), name_(name), spec_(loadSpec(pnh))
+  : nh_(nh), pnh_(pnh), name_(name), guard_(name), spec_(loadSpec(pnh))
 {
   pnh_.param("speed", speed_, speed_);
   if (!std::isfinite(speed_) || speed_ < 0.01 || speed_ > 1000.0)
     throw std::invalid_argument(where(pnh_, "speed") + "must be in [0.01, 1000], got " + std::to_string(speed_));
   pnh_.param("duration", duration_, duration_);
-  if (!std::isfinite(duration_) || duration_ < 0.0)
-    throw std::invalid_argument(where(pnh_, "duration") + "must be >= 0 s (0: run until shut down), got " +
+  // Bounded so that the last packet's time still fits a ros::Time (31 years from now).
+  if (!std::isfinite(duration_) || duration_ < 0.0 || duration_ > 1e9)
+    throw std::invalid_argument(where(pnh_, "duration") + "must be in [0, 1e9] s (0: run until shut down), got " +
                                 std::to_string(duration_));
   pnh_.param("publish_clock", publish_clock_, publish_clock_);
   double start_time = 0.0;
@@ -113,7 +114,9 @@ SimulatorRos::SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
                  name_.c_str(), sim_->scene().name.c_str(), sim_->scene().source.c_str(), sim_->scene().objects.size(),
                  sim_->scene().dynamicCount(), spec_.format.c_str(), lidar_pub_.getTopic().c_str(), spec_.publish_freq,
                  speed_, publish_clock_ ? ", publishing /clock" : "");
-  thread_ = std::thread([this] { run(); });
+  // An exception leaving a std::thread ends the process: the thread runs inside the guard, and
+  // each packet inside it too, so one failing packet is skipped and the next one goes out.
+  thread_ = std::thread([this] { guard_.run("publishing thread", [this] { run(); }); });
 }
 
 SimulatorRos::~SimulatorRos()
@@ -155,6 +158,20 @@ void SimulatorRos::run()
     }
     if (stop_ || !ros::ok())
       break;
+    guard_.run("packet", [&] { publishPacket(schedule, k, &points); });
+    const double lag = (ros::WallTime::now() - wall0).toSec() - ready_ns * 1e-9 / speed_;
+    if (lag > 0.5)
+      ROS_WARN_THROTTLE_NAMED(5.0, name_, "%s: %.2f s behind schedule at %.2fx real time; lower ~speed", name_.c_str(),
+                              lag, speed_);
+  }
+  if (duration_ > 0.0 && !stop_)
+    ROS_INFO_NAMED(name_, "%s: simulated the requested %.1f s", name_.c_str(), duration_);
+}
+
+void SimulatorRos::publishPacket(const PacketSchedule& schedule, uint64_t k, std::vector<SimPoint>* buffer)
+{
+  std::vector<SimPoint>& points = *buffer;
+  {
     const uint64_t first = schedule.firstPoint(k);
     sim_->simulate(first, schedule.pointCount(k), &points);
     if (spec_.format == "custom")
@@ -170,13 +187,7 @@ void SimulatorRos::run()
     if (objects_pub_.getNumSubscribers() > 0)
       objects_pub_.publish(toObjectMarkers(*sim_, sim_->pointTimeNs(first) * 1e-9, schedule.stampNs(first),
                                            spec_.world_frame));
-    const double lag = (ros::WallTime::now() - wall0).toSec() - ready_ns * 1e-9 / speed_;
-    if (lag > 0.5)
-      ROS_WARN_THROTTLE_NAMED(5.0, name_, "%s: %.2f s behind schedule at %.2fx real time; lower ~speed", name_.c_str(),
-                              lag, speed_);
   }
-  if (duration_ > 0.0 && !stop_)
-    ROS_INFO_NAMED(name_, "%s: simulated the requested %.1f s", name_.c_str(), duration_);
 }
 
 }  // namespace livox_surveillance

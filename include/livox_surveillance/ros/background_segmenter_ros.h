@@ -13,6 +13,7 @@
 #include "livox_surveillance/BackgroundSegmenterConfig.h"
 #include "livox_surveillance/SegmenterStats.h"
 #include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/ros/callback_guard.h"
 
 namespace livox_surveillance
 {
@@ -47,6 +48,7 @@ public:
 
 private:
   void cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void processFrame(const sensor_msgs::PointCloud2& msg);
   void configCb(BackgroundSegmenterConfig& config, uint32_t level);
   bool saveCb(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool resetCb(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
@@ -56,6 +58,7 @@ private:
 
   ros::NodeHandle nh_, pnh_;
   std::string name_;
+  CallbackGuard guard_;    // every callback runs inside it
   std::mutex mutex_;       // guards segmenter_ and the outputs' state
   std::mutex save_mutex_;  // one save at a time (they share the temporary file name)
   std::unique_ptr<BackgroundSegmenter> segmenter_;

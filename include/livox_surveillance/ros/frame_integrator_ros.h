@@ -14,6 +14,7 @@
 
 #include "livox_surveillance/CustomMsg.h"
 #include "livox_surveillance/FrameIntegratorConfig.h"
+#include "livox_surveillance/ros/callback_guard.h"
 #include "livox_surveillance/ros/frame_assembler.h"
 #include "livox_surveillance/spherical_projection.h"
 
@@ -38,6 +39,7 @@ private:
 
   ros::NodeHandle nh_, pnh_;
   std::string name_;
+  CallbackGuard guard_;  // every callback runs inside it
   std::mutex mutex_;  // guards assembler_ against the reconfigure callback
   std::unique_ptr<FrameAssembler> assembler_;
   SphericalProjection projection_;
@@ -53,6 +55,7 @@ private:
   ros::Timer diag_timer_;
   size_t last_frame_points_ = 0;
   std::string last_error_;
+  uint64_t caught_reported_ = 0;
 };
 
 }  // namespace livox_surveillance

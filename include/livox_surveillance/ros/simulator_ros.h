@@ -9,6 +9,7 @@
 #include <ros/ros.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
+#include "livox_surveillance/ros/callback_guard.h"
 #include "livox_surveillance/ros/simulator_messages.h"
 
 namespace livox_surveillance
@@ -31,9 +32,12 @@ public:
 
 private:
   void run();
+  /// @brief Simulates and publishes packet @p k of @p schedule (points in @p buffer).
+  void publishPacket(const PacketSchedule& schedule, uint64_t k, std::vector<SimPoint>* buffer);
 
   ros::NodeHandle nh_, pnh_;
   std::string name_;
+  CallbackGuard guard_;  // the publishing thread and every packet run inside it
   SimulationSpec spec_;
   std::unique_ptr<Simulator> sim_;
   double speed_ = 1.0;
