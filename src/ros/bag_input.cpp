@@ -89,11 +89,22 @@ bool LidarBagReader::next(Packet* packet)
   packet->bag_time = it_->getTime();
   packet->custom.reset();
   packet->cloud.reset();
-  // instantiate() checks the MD5 sum only, so a livox_ros_driver/CustomMsg reads as ours.
-  if (custom_)
-    packet->custom = it_->instantiate<CustomMsg>();
-  else
-    packet->cloud = it_->instantiate<sensor_msgs::PointCloud2>();
+  packet->error.clear();
+  try
+  {
+    // instantiate() checks the MD5 sum only, so a livox_ros_driver/CustomMsg reads as ours.
+    if (custom_)
+      packet->custom = it_->instantiate<CustomMsg>();
+    else
+      packet->cloud = it_->instantiate<sensor_msgs::PointCloud2>();
+    if (!packet->custom && !packet->cloud)
+      packet->error = "a message on " + topic_ + " is not of its connection's type";
+  }
+  catch (const std::exception& e)  // a message whose declared lengths exceed its record, ...
+  {
+    packet->error = "a message on " + topic_ + " at bag time " + std::to_string(packet->bag_time.toSec()) +
+                    " s cannot be read: " + e.what();
+  }
   ++it_;
   return true;
 }

@@ -22,6 +22,8 @@ using namespace livox_surveillance;
 
 namespace
 {
+constexpr size_t kNamedRefusals = 20;
+
 void usage()
 {
   std::cerr << "usage: process_bag IN.bag OUT.bag [--topic TOPIC] [--params FILE.yaml] [--model FILE]\n"
@@ -113,7 +115,7 @@ int main(int argc, char** argv)
     if (joiner)
       std::cerr << "process_bag: joining ground truth from " << joiner->topic() << " into the points\n";
 
-    size_t done = 0, frames = 0, malformed = 0, skipped = 0;
+    size_t done = 0, frames = 0, malformed = 0, skipped = 0, refused = 0;
     double seg_seconds = 0.0;
     std::set<std::string> warned;
     auto handle = [&](const std::vector<sensor_msgs::PointCloud2Ptr>& fs) {
@@ -130,7 +132,9 @@ int main(int argc, char** argv)
         if (!sf.result.message.empty() && warned.insert(sf.result.message.substr(0, 40)).second)
           std::cerr << "\nprocess_bag: frame " << frames << ": " << sf.result.message << "\n";
         skipped += sf.result.status == SegmentationResult::kSkipped;
-        const ros::Time t = f->header.stamp;
+        // A bag holds no time before TIME_MIN (a sensor clock that starts at 0 stamps its first
+        // frame 0): such a frame is written at TIME_MIN and keeps its own stamp.
+        const ros::Time t = std::max(f->header.stamp, ros::TIME_MIN);
         out.write("frames", t, *f);
         if (sf.labeled) out.write("labeled", t, *sf.labeled);
         if (sf.foreground) out.write("foreground", t, *sf.foreground);
@@ -141,26 +145,53 @@ int main(int argc, char** argv)
     };
     const auto t0 = std::chrono::steady_clock::now();
     LidarBagReader::Packet pkt;
-    std::string last_error;
-    while (reader.next(&pkt))
+    std::string last_error, unreadable;
+    // One bad message never ends the run: it is named, counted and skipped. Only a bag that
+    // cannot be read on (a corrupt chunk) stops the loop; what came before is still written.
+    for (;;)
     {
-      FrameAssembler::Result r;
-      if (pkt.custom && joiner)
-        r = assembler.add(*joiner->join(*pkt.custom));
-      else if (pkt.custom)
-        r = assembler.add(*pkt.custom);
-      else if (pkt.cloud)
-        r = assembler.add(*pkt.cloud);
-      else
-        r.error = "a message on " + reader.topic() + " could not be read";
-      if (!r.error.empty() && r.error != last_error)
+      try
       {
-        std::cerr << "\nprocess_bag: dropped a malformed message: " << r.error << "\n";
+        if (!reader.next(&pkt))
+          break;
+      }
+      catch (const std::exception& e)
+      {
+        unreadable = e.what();
+        break;
+      }
+      FrameAssembler::Result r;
+      try
+      {
+        if (pkt.custom && joiner)
+          r = assembler.add(*joiner->join(*pkt.custom));
+        else if (pkt.custom)
+          r = assembler.add(*pkt.custom);
+        else if (pkt.cloud)
+          r = assembler.add(*pkt.cloud);
+        else
+          r.error = pkt.error;
+        handle(r.frames);
+      }
+      catch (const std::exception& e)
+      {
+        r.error = std::string("processing failed: ") + e.what();
+      }
+      if (!r.error.empty())
+      {
+        ++refused;
+        // Named one by one up to a point: a bag full of glitches must not bury the summary.
+        if (r.error != last_error && refused <= kNamedRefusals)
+          std::cerr << "\nprocess_bag: skipped message " << done << " of " << reader.topic() << ": " << r.error << "\n";
+        if (refused == kNamedRefusals)
+          std::cerr << "process_bag: further skipped messages are counted, not named\n";
         last_error = r.error;
       }
       if (r.report.reset)
         std::cerr << "\nprocess_bag: time jumped back by " << r.report.jump_ns * 1e-9 << " s: integrator reset\n";
-      handle(r.frames);
+      if (r.report.adopted)
+        std::cerr << "\nprocess_bag: the stream's time moved by " << r.report.moved_ns * 1e-9
+                  << " s and stayed there: following it\n";
       if (++done % 50 == 0)
         progress(done, reader.size(), frames, quiet);
     }
@@ -168,11 +199,20 @@ int main(int argc, char** argv)
     progress(done, reader.size(), frames, quiet);
     if (copy)
     {
-      rosbag::Bag in(pos[0], rosbag::bagmode::Read);
-      rosbag::View view(in);
-      for (const rosbag::MessageInstance& m : view)
-        if (m.getTopic() != reader.topic())
-          out.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+      try
+      {
+        rosbag::Bag in(pos[0], rosbag::bagmode::Read);
+        rosbag::View view(in);
+        for (const rosbag::MessageInstance& m : view)
+          if (m.getTopic() != reader.topic())
+            out.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+      }
+      catch (const std::exception& e)
+      {
+        std::cerr << "\nprocess_bag: copying the other topics of " << pos[0] << " stopped: " << e.what() << "\n";
+        if (unreadable.empty())
+          unreadable = e.what();
+      }
     }
     out.close();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -183,6 +223,14 @@ int main(int argc, char** argv)
     std::cerr << "\nprocess_bag: " << frames << " frames (" << skipped << " skipped, " << malformed
               << " malformed) in " << wall << " s; segmenter " << (frames ? 1e3 * seg_seconds / frames : 0.0)
               << " ms/frame; model coverage " << 100.0 * segmenter.model().coverage() << " %\n";
+    std::cerr << "process_bag: " << done << " messages read, " << refused << " refused (" << assembler.rejectedForTime()
+              << " for their times)\n";
+    if (!unreadable.empty())
+    {
+      std::cerr << "process_bag: " << pos[0] << " cannot be read past message " << done << ": " << unreadable
+                << "; everything before it was processed and written\n";
+      return 1;
+    }
     return 0;
   }
   catch (const std::exception& e)

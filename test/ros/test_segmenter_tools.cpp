@@ -304,3 +304,127 @@ TEST_F(SegmenterTools, BadArgumentsFailWithAMessage)
   out = run(toolPath("evaluate") + " " + dir_ + "/missing.bag", &status);
   EXPECT_NE(status, 0);
 }
+
+namespace
+{
+CustomMsg sceneCustom(SyntheticScene& scene, uint64_t timebase, float first_x = 0.f)
+{
+  CustomMsg msg;
+  msg.header.stamp.fromNSec(timebase);
+  msg.header.frame_id = "livox_frame";
+  msg.timebase = timebase;
+  const PointBuffer b = scene.frame(2400, {});
+  for (size_t k = 0; k < b.size(); ++k)
+  {
+    CustomPoint p;
+    p.offset_time = static_cast<uint32_t>(k * 100000000ull / b.size());
+    p.x = readAt<float>(b.point(k), 0) + first_x;
+    p.y = readAt<float>(b.point(k), 4);
+    p.z = readAt<float>(b.point(k), 8);
+    p.reflectivity = 10;
+    msg.points.push_back(p);
+  }
+  msg.point_num = msg.points.size();
+  return msg;
+}
+
+/// The first half of the message's bytes under the driver's type: its declared point count
+/// runs past the end of the record.
+topic_tools::ShapeShifter truncated(const CustomMsg& msg)
+{
+  const uint32_t size = ros::serialization::serializationLength(msg);
+  std::vector<uint8_t> buf(size);
+  ros::serialization::OStream out(buf.data(), size);
+  ros::serialization::serialize(out, msg);
+  topic_tools::ShapeShifter ss;
+  ss.morph(ros::message_traits::MD5Sum<CustomMsg>::value(), "livox_ros_driver/CustomMsg",
+           ros::message_traits::Definition<CustomMsg>::value(), "");
+  ros::serialization::IStream in(buf.data(), size / 2);
+  ss.read(in);
+  return ss;
+}
+}  // namespace
+
+// One bad packet in a recording must not lose the rest of it (issue 7: a timebase of 2^63 ended
+// process_bag with "Tried to insert a message with time less than ros::TIME_MIN").
+TEST_F(SegmenterTools, ProcessBagSkipsBadPacketsCountsThemAndWritesTheRest)
+{
+  const std::string in = dir_ + "/glitch.bag";
+  size_t bad = 0;
+  {
+    rosbag::Bag bag(in, rosbag::bagmode::Write);
+    for (int i = 0; i < 40; ++i)
+    {
+      const uint64_t t = 1700000000000000000ULL + i * 100000000ULL;
+      CustomMsg msg = sceneCustom(scene_, t);
+      const ros::Time when = msg.header.stamp;
+      bag.write("/livox/lidar", when, livox_surveillance_test::asForeignType(msg, "livox_ros_driver/CustomMsg"));
+      if (i % 10 != 5)
+        continue;
+      // Between two good packets: each glitch a driver can send, recorded at a valid bag time.
+      for (const uint64_t glitch : {1ULL << 63, ~0ULL, t + 3 * 86400ULL * 1000000000ULL})
+      {
+        CustomMsg g = sceneCustom(scene_, t, 1000.f);
+        g.timebase = glitch;
+        bag.write("/livox/lidar", when, livox_surveillance_test::asForeignType(g, "livox_ros_driver/CustomMsg"));
+        ++bad;
+      }
+      CustomMsg wrong_count = sceneCustom(scene_, t, 1000.f);
+      wrong_count.point_num = 7;
+      bag.write("/livox/lidar", when, livox_surveillance_test::asForeignType(wrong_count, "livox_ros_driver/CustomMsg"));
+      ++bad;
+      // A message cut short inside its record: it cannot be deserialised.
+      bag.write("/livox/lidar", when, truncated(msg));
+      ++bad;
+    }
+  }
+  int status = 0;
+  const std::string out =
+      run(toolPath("process_bag") + " " + in + " " + dir_ + "/glitch_out.bag --quiet --params " + dir_ + "/params.yaml",
+          &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("past what ros::Time can hold"), std::string::npos) << out;
+  EXPECT_NE(out.find("max_time_jump"), std::string::npos) << out;
+  EXPECT_NE(out.find("point_num 7"), std::string::npos) << out;
+  EXPECT_NE(out.find("cannot be read"), std::string::npos) << out;
+  EXPECT_NE(out.find(std::to_string(40 + bad) + " messages read, " + std::to_string(bad) + " refused (12 for their times)"),
+            std::string::npos)
+      << out;
+  rosbag::Bag bag(dir_ + "/glitch_out.bag", rosbag::bagmode::Read);
+  rosbag::View labeled(bag, rosbag::TopicQuery("labeled"));
+  EXPECT_GE(labeled.size(), 39u) << "every good packet after the glitches was processed";
+  ros::Time last;
+  for (const rosbag::MessageInstance& m : labeled)
+  {
+    const auto c = m.instantiate<sensor_msgs::PointCloud2>();
+    ASSERT_TRUE(c);
+    EXPECT_GE(c->header.stamp.toSec(), 1700000000.0 - 1e-6);
+    EXPECT_LT(c->header.stamp.toSec(), 1700000004.1);
+    EXPECT_GE(c->header.stamp, last);
+    last = c->header.stamp;
+    for (uint32_t k = 0; k < c->width; ++k)
+      ASSERT_LT(readAt<float>(&c->data[k * c->point_step], 0), 500.f) << "a refused packet's point was labelled";
+  }
+}
+
+// A sensor clock that counts from power-on stamps its first frame 0, before ros::TIME_MIN.
+TEST_F(SegmenterTools, ProcessBagWritesFramesStampedAtTimeZero)
+{
+  const std::string in = dir_ + "/boot.bag";
+  {
+    rosbag::Bag bag(in, rosbag::bagmode::Write);
+    for (int i = 0; i < 12; ++i)
+    {
+      const CustomMsg msg = sceneCustom(scene_, 20000000ULL + i * 100000000ULL);  // 20 ms after boot
+      bag.write("/livox/lidar", msg.header.stamp, msg);
+    }
+  }
+  int status = 0;
+  const std::string out = run(toolPath("process_bag") + " " + in + " " + dir_ + "/boot_out.bag --quiet", &status);
+  ASSERT_EQ(status, 0) << out;
+  rosbag::Bag bag(dir_ + "/boot_out.bag", rosbag::bagmode::Read);
+  rosbag::View frames(bag, rosbag::TopicQuery("frames"));
+  ASSERT_GE(frames.size(), 12u);
+  const auto first = frames.begin()->instantiate<sensor_msgs::PointCloud2>();
+  EXPECT_EQ(first->header.stamp.toNSec(), 0u) << "the frame keeps its own stamp";
+}

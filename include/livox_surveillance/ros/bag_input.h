@@ -30,6 +30,7 @@ public:
     ros::Time bag_time;
     CustomMsg::ConstPtr custom;             ///< set for CustomMsg topics
     sensor_msgs::PointCloud2::ConstPtr cloud;  ///< set for PointCloud2 topics
+    std::string error;                         ///< why neither is set: the message could not be read
   };
 
   /// @param topic the topic to read; "" picks the first CustomMsg topic by name, else a
@@ -38,7 +39,9 @@ public:
   /// (or MD5 sum) is not one of the accepted ones; the message names the bag, topic and type.
   explicit LidarBagReader(const std::string& path, const std::string& topic = "");
 
-  /// @brief The next packet; false at the end of the bag.
+  /// @brief The next packet; false at the end of the bag. A message that cannot be deserialised
+  /// (truncated, corrupt) comes back with packet->error set and the reader moves on past it.
+  /// @throws rosbag::BagException when the bag itself cannot be read on (a corrupt chunk).
   bool next(Packet* packet);
 
   const std::string& topic() const { return topic_; }
