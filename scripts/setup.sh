@@ -32,12 +32,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
   SUDO=""
   [ "$(id -u)" -ne 0 ] && SUDO=sudo
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/livox_surveillance_apt.log 2>&1 || {
-    echo "setup: apt-get install failed; see /tmp/livox_surveillance_apt.log" >&2
-    tail -20 /tmp/livox_surveillance_apt.log >&2
+  APT_LOG=$(mktemp "${TMPDIR:-/tmp}/livox_surveillance_apt.XXXXXX")
+  { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"; } >"$APT_LOG" 2>&1 || {
+    echo "setup: apt-get install failed; see $APT_LOG" >&2
+    tail -20 "$APT_LOG" >&2
     exit 1
   }
+  rm -f "$APT_LOG"
 fi
 
 # The package folder of the workspace is a real folder whose entries link to the checkout's

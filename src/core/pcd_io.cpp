@@ -10,6 +10,9 @@ namespace livox_surveillance
 {
 namespace
 {
+// A sane maximum: 10^9 points is over an hour of an Avia; real files are far smaller.
+constexpr uint64_t kMaxPcdPoints = 1000000000ull;
+
 uint8_t pcdType(char type, int size)
 {
   if (type == 'F' && size == 4) return kFloat32;
@@ -79,6 +82,14 @@ PointBuffer loadPcd(const std::string& path)
     counts.assign(names.size(), 1);
   if (counts.size() != names.size())
     throw fail("COUNT must list as many values as FIELDS");
+  // WIDTH, HEIGHT, POINTS, SIZE and COUNT are claims of the header: each is bounded, and the
+  // point count is checked against the bytes the file really holds, before anything is allocated.
+  if (width > kMaxPcdPoints || height > kMaxPcdPoints || points > kMaxPcdPoints)
+    throw fail("WIDTH " + std::to_string(width) + ", HEIGHT " + std::to_string(height) + " or POINTS " +
+               std::to_string(points) + " is more than this reader takes (" + std::to_string(kMaxPcdPoints) + ")");
+  for (size_t f = 0; f < sizes.size(); ++f)
+    if (counts.size() == sizes.size() && (counts[f] < 1 || counts[f] > 4096))
+      throw fail("field '" + names[f] + "' has COUNT " + std::to_string(counts[f]) + "; expected 1 to 4096");
   uint64_t n = width * height;
   if (n == 0 && have_points)
     n = points;  // the malformed-but-real header case
@@ -103,6 +114,25 @@ PointBuffer loadPcd(const std::string& path)
     file_step += static_cast<uint32_t>(sizes[f] * counts[f]);
   }
   const uint32_t step = buf.layout.point_step;
+  const std::streamoff data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::streamoff file_end = in.tellg();
+  in.seekg(data_start);
+  if (data_start < 0 || file_end < data_start || !in)
+    throw fail("cannot determine the size of the data");
+  const uint64_t data_bytes = static_cast<uint64_t>(file_end - data_start);
+  // An ASCII point is at least one character and one separator per value.
+  uint64_t values = 0;
+  for (int c : counts)
+    values += static_cast<uint64_t>(c);
+  uint64_t room = n;
+  if (data_kind == "binary")
+    room = file_step ? data_bytes / file_step : 0;
+  else if (data_kind == "ascii")
+    room = data_bytes / (2 * values) + 1;  // the last line may lack its newline
+  if (n > room)
+    throw fail("the header claims " + std::to_string(n) + " points, but the " + data_kind + " data holds " +
+               std::to_string(data_bytes) + " bytes, room for at most " + std::to_string(room));
   buf.data.assign(n * step, 0);
 
   if (data_kind == "binary")

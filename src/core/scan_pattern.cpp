@@ -13,6 +13,12 @@
 namespace livox_surveillance
 {
 
+namespace
+{
+// Far above any scan pattern (the largest official table, HAP, is 8 MB); a sane upper bound.
+constexpr uint64_t kMaxNpyBytes = 1ull << 32;
+}  // namespace
+
 NpyArray loadNpyFloat32(const std::string& path)
 {
   std::ifstream in(path, std::ios::binary);
@@ -53,8 +59,27 @@ NpyArray loadNpyFloat32(const std::string& path)
   if (!std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(\\s*(\\d+)\\s*,\\s*(\\d*)\\s*,?\\s*\\)")))
     throw std::runtime_error(path + ": cannot read the array shape");
   NpyArray a;
-  a.rows = std::stoull(m[1]);
-  a.cols = m[2].length() ? std::stoull(m[2]) : 1;
+  // The header's shape is a claim: it is checked against the file's real size before anything is
+  // allocated, so a corrupt or hostile header cannot ask for terabytes.
+  const std::string rows_text = m[1], cols_text = m[2].length() ? std::string(m[2]) : std::string("1");
+  if (rows_text.size() > 15 || cols_text.size() > 15)
+    throw std::runtime_error(path + ": the header's shape (" + rows_text + ", " + cols_text + ") is implausibly large");
+  a.rows = std::stoull(rows_text);
+  a.cols = std::stoull(cols_text);
+  const std::streamoff data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::streamoff data_bytes = in.tellg() - data_start;
+  in.seekg(data_start);
+  if (data_start < 0 || data_bytes < 0 || !in)
+    throw std::runtime_error(path + ": cannot determine the size of the data");
+  if (a.cols != 0 && a.rows > static_cast<uint64_t>(data_bytes) / sizeof(float) / a.cols)
+    throw std::runtime_error(path + ": truncated or corrupt: the header claims " + std::to_string(a.rows) + " x " +
+                             std::to_string(a.cols) +
+                             " float32 values but the file holds " + std::to_string(data_bytes) + " bytes of data");
+  const uint64_t claimed = static_cast<uint64_t>(a.rows) * a.cols * sizeof(float);  // bounded by the file now
+  if (claimed > kMaxNpyBytes)
+    throw std::runtime_error(path + ": " + std::to_string(claimed) + " bytes of data is more than this reader takes (" +
+                             std::to_string(kMaxNpyBytes) + ")");
   a.values.resize(a.rows * a.cols);
   const std::streamsize bytes = static_cast<std::streamsize>(a.values.size() * sizeof(float));
   if (!in.read(reinterpret_cast<char*>(a.values.data()), bytes))
@@ -77,8 +102,14 @@ ScanPattern loadScanPatternNpy(const std::vector<std::string>& parts, double poi
       throw std::runtime_error(part + ": expected 2 columns (azimuth, elevation), got " + std::to_string(a.cols));
     for (size_t r = 0; r < a.rows; ++r)
     {
-      pattern.azimuth.push_back(a.values[2 * r]);
-      pattern.elevation.push_back(a.values[2 * r + 1]);
+      const float az = a.values[2 * r], el = a.values[2 * r + 1];
+      // Directions, in radians: anything else is a table in other units or a corrupt file.
+      if (!(std::fabs(az) <= M_PI) || !(std::fabs(el) <= M_PI / 2))
+        throw std::runtime_error(part + ": row " + std::to_string(r) + " has azimuth " + std::to_string(az) +
+                                 " rad and elevation " + std::to_string(el) +
+                                 " rad; expected finite radians within [-pi, pi] and [-pi/2, pi/2]");
+      pattern.azimuth.push_back(az);
+      pattern.elevation.push_back(el);
     }
   }
   return pattern;
@@ -141,6 +172,9 @@ ScanPattern loadScanPatternCsv(const std::string& path, double point_rate)
     if (t < last_time)
       throw std::runtime_error(path + ":" + std::to_string(line_no) + ": time goes backwards (" +
                                std::to_string(t) + " s after " + std::to_string(last_time) + " s)");
+    if (std::fabs(az) > 180.0)
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": azimuth must be in [-180, 180] deg, got " +
+                               std::to_string(az));
     if (zen < 0.0 || zen > 180.0)
       throw std::runtime_error(path + ":" + std::to_string(line_no) + ": zenith must be in [0, 180] deg, got " +
                                std::to_string(zen));

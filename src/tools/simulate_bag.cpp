@@ -136,7 +136,13 @@ int main(int argc, char** argv)
     else if (a == "--scan-pattern")
       spec.scan_pattern.push_back(value());
     else if (a == "--start-time")
-      spec.start_ns = static_cast<int64_t>(std::llround(number(a, value()) * 1e9));
+    {
+      // Checked before it becomes ns: the bag's stamps must fit a ros::Time (1970 to 2106).
+      const double t = number(a, value());
+      if (!(t >= 0.0) || t > 4.2e9)
+        usageError("--start-time must be in [0, 4.2e9] s since the epoch (what ros::Time holds)");
+      spec.start_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    }
     else if (a == "--frame-id")
       spec.frame_id = value();
     else if (a == "--range-noise")
@@ -179,54 +185,62 @@ int main(int argc, char** argv)
     std::cerr << "simulate_bag: cannot write " << out << ": " << e.what() << "\n";
     return 1;
   }
-  const ros::Time t0 = fromNs(spec.start_ns);
-  tf2_msgs::TFMessage tf;
-  tf.transforms.push_back(sensorTransform(*sim, spec.start_ns, spec.world_frame, spec.frame_id));
-  bag.write("/tf_static", t0, tf);
-  std_msgs::Header image_header;
-  image_header.stamp = t0;
-  image_header.frame_id = spec.frame_id;
-  bag.write("/livox/background_range_image", t0,
-            toImageMsg(sim->backgroundImage(latticePreset(sim->scene().sensor)), image_header));
-
-  const PacketSchedule schedule(*sim, spec.publish_freq, spec.start_ns);
-  const int64_t end_ns = static_cast<int64_t>(std::llround(duration * 1e9));
-  std::vector<SimPoint> points;
   uint64_t total = 0, no_return = 0, foreground = 0, packets = 0;
-  int last_percent = -1;
-  for (uint64_t k = 0; schedule.endNs(k) <= end_ns; ++k)
+  try
   {
-    const uint64_t first = schedule.firstPoint(k);
-    sim->simulate(first, schedule.pointCount(k), &points);
-    const ros::Time stamp = fromNs(schedule.stampNs(first));
-    if (spec.format == "custom")
+    const ros::Time t0 = fromNs(spec.start_ns);
+    tf2_msgs::TFMessage tf;
+    tf.transforms.push_back(sensorTransform(*sim, spec.start_ns, spec.world_frame, spec.frame_id));
+    bag.write("/tf_static", t0, tf);
+    std_msgs::Header image_header;
+    image_header.stamp = t0;
+    image_header.frame_id = spec.frame_id;
+    bag.write("/livox/background_range_image", t0,
+              toImageMsg(sim->backgroundImage(latticePreset(sim->scene().sensor)), image_header));
+
+    const PacketSchedule schedule(*sim, spec.publish_freq, spec.start_ns);
+    const int64_t end_ns = static_cast<int64_t>(std::llround(duration * 1e9));
+    std::vector<SimPoint> points;
+    int last_percent = -1;
+    for (uint64_t k = 0; schedule.endNs(k) <= end_ns; ++k)
     {
-      CustomMsgPtr msg = toCustomMsg(points, *sim, first, spec.start_ns, spec.frame_id);
-      if (driver_type)
-        writeAsDriverType(&bag, "/livox/lidar", stamp, *msg);
+      const uint64_t first = schedule.firstPoint(k);
+      sim->simulate(first, schedule.pointCount(k), &points);
+      const ros::Time stamp = fromNs(schedule.stampNs(first));
+      if (spec.format == "custom")
+      {
+        CustomMsgPtr msg = toCustomMsg(points, *sim, first, spec.start_ns, spec.frame_id);
+        if (driver_type)
+          writeAsDriverType(&bag, "/livox/lidar", stamp, *msg);
+        else
+          bag.write("/livox/lidar", stamp, msg);
+        bag.write("/livox/ground_truth", stamp, toGroundTruthMsg(points, msg->header));
+      }
       else
-        bag.write("/livox/lidar", stamp, msg);
-      bag.write("/livox/ground_truth", stamp, toGroundTruthMsg(points, msg->header));
+        bag.write("/livox/lidar", stamp, toLidarCloudMsg(points, *sim, first, spec.start_ns, spec.frame_id));
+      bag.write("/livox/ground_truth_objects", stamp,
+                toObjectMarkers(*sim, sim->pointTimeNs(first) * 1e-9, schedule.stampNs(first), spec.world_frame));
+      for (const SimPoint& p : points)
+      {
+        no_return += p.object < 0;
+        foreground += p.label;
+      }
+      total += points.size();
+      ++packets;
+      const double done = schedule.endNs(k) * 1e-9;
+      if (static_cast<int>(100 * done / duration) != last_percent)
+      {
+        last_percent = static_cast<int>(100 * done / duration);
+        progress(done, duration, quiet);
+      }
     }
-    else
-      bag.write("/livox/lidar", stamp, toLidarCloudMsg(points, *sim, first, spec.start_ns, spec.frame_id));
-    bag.write("/livox/ground_truth_objects", stamp,
-              toObjectMarkers(*sim, sim->pointTimeNs(first) * 1e-9, schedule.stampNs(first), spec.world_frame));
-    for (const SimPoint& p : points)
-    {
-      no_return += p.object < 0;
-      foreground += p.label;
-    }
-    total += points.size();
-    ++packets;
-    const double done = schedule.endNs(k) * 1e-9;
-    if (static_cast<int>(100 * done / duration) != last_percent)
-    {
-      last_percent = static_cast<int>(100 * done / duration);
-      progress(done, duration, quiet);
-    }
+    bag.close();
   }
-  bag.close();
+  catch (const std::exception& e)  // a full disk, a failing simulation: name it, never abort
+  {
+    std::cerr << "\nsimulate_bag: writing " << out << " failed: " << e.what() << "\n";
+    return 1;
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::printf("simulate_bag: wrote %s: scene %s, %.1f s, %lu packets, %lu points (%lu no-return, %lu foreground), "
               "%.1f s wall time, %.1fx real time\n",

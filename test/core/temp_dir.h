@@ -38,4 +38,12 @@ private:
   std::string path_;
 };
 
+/// @brief A private scratch directory of this test binary (`$TMPDIR/livox_test_XXXXXX`), made on
+/// first use and removed with its contents when the binary exits: never a fixed name in /tmp.
+inline const std::string& scratchDir()
+{
+  static const TempDir dir("livox_test");
+  return dir.path();
+}
+
 }  // namespace livox_surveillance_test

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "temp_dir.h"
+
 #include "test_data.h"
 
 #include "livox_surveillance/pcd_io.h"
@@ -46,7 +48,7 @@ TEST(PcdIo, AsciiFrame)
 
 TEST(PcdIo, BrokenFilesThrowNamingTheProblem)
 {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = livox_surveillance_test::scratchDir();
   auto expectError = [&](const std::string& body, const std::string& words) {
     const std::string path = dir + "/broken.pcd";
     std::ofstream(path, std::ios::binary) << body;
@@ -66,5 +68,15 @@ TEST(PcdIo, BrokenFilesThrowNamingTheProblem)
   expectError(head + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n", "ends after 1");
   expectError(head + "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n", "not supported");
   expectError("VERSION 0.7\nFIELDS x y\nSIZE 4\n", "no DATA");
+  // Sizes claimed by the header are checked against the file before anything is allocated
+  // (10^10 points would be 120 GB): a clear error, no std::bad_alloc.
+  expectError(head + "WIDTH 10000000000\nHEIGHT 1\nPOINTS 10000000000\nDATA binary\n" + std::string(12, '\0'),
+              "more than this reader takes");
+  expectError(head + "WIDTH 900000000\nHEIGHT 1\nPOINTS 900000000\nDATA binary\n" + std::string(24, '\0'),
+              "room for at most 2");
+  expectError(head + "WIDTH 0\nHEIGHT 0\nPOINTS 900000000\nDATA ascii\n1 2 3\n", "room for at most 2");
+  expectError(head + "WIDTH 4294967296\nHEIGHT 4294967296\nPOINTS 1\nDATA binary\n", "more than this reader takes");
+  expectError("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 100000000\nWIDTH 1\nHEIGHT 1\nDATA binary\n",
+              "COUNT 100000000");
   EXPECT_THROW(loadPcd(dir + "/does_not_exist.pcd"), std::runtime_error);
 }

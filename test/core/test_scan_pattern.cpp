@@ -115,6 +115,50 @@ TEST(Npy, ReadsWhatNumpyWritesAndRefusesTheRest)
                 .find("Fortran"),
             std::string::npos);
   EXPECT_THROW(loadScanPatternNpy({good}, 0.0), std::runtime_error);
+
+  // The header's shape is checked against the file's size before anything is allocated
+  // (10^12 rows would be 8 TB): the message names the file and both sizes.
+  const std::string huge =
+      writeTemp(npyHeader("{'descr': '<f4', 'fortran_order': False, 'shape': (1000000000000, 2), }") + body);
+  const std::string m = message(huge);
+  EXPECT_NE(m.find(huge), std::string::npos) << m;
+  EXPECT_NE(m.find("1000000000000 x 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("24 bytes"), std::string::npos) << m;
+  EXPECT_NE(message(writeTemp(npyHeader("{'descr': '<f4', 'fortran_order': False, 'shape': "
+                                        "(99999999999999999999999, 2), }") +
+                              body))
+                .find("implausibly large"),
+            std::string::npos);
+  EXPECT_NE(message(writeTemp(npyHeader("{'descr': '<f4', 'fortran_order': False, 'shape': (4000000000, "
+                                        "4000000000), }") +
+                              body))
+                .find("holds 24 bytes"),
+            std::string::npos);
+}
+
+TEST(Npy, ScanPatternsOutsideRadiansAreRefusedNamingTheRow)
+{
+  auto pattern = [](float az, float el) {
+    std::string body(4 * sizeof(float), '\0');
+    const float v[4] = {0.1f, 0.2f, az, el};
+    std::memcpy(&body[0], v, sizeof(v));
+    return writeTemp(npyHeader("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2), }") + body);
+  };
+  EXPECT_EQ(loadScanPatternNpy({pattern(-3.1f, 1.5f)}, 240000.0).azimuth.size(), 2u);
+  for (const auto& bad : {std::make_pair(1e30f, 0.f), std::make_pair(0.f, 1e30f), std::make_pair(NAN, 0.f),
+                          std::make_pair(0.f, INFINITY), std::make_pair(35.f, 0.f), std::make_pair(0.f, 2.f)})
+  {
+    const std::string path = pattern(bad.first, bad.second);
+    try
+    {
+      loadScanPatternNpy({path}, 240000.0);
+      ADD_FAILURE() << "accepted azimuth " << bad.first << ", elevation " << bad.second;
+    }
+    catch (const std::runtime_error& e)
+    {
+      EXPECT_NE(std::string(e.what()).find(path + ": row 1"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(RealData, AviaTableOccupancyOfTheAviaLattice)

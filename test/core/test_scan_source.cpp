@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "temp_dir.h"
+
 #include "livox_surveillance/scan_pattern.h"
 #include "livox_surveillance/spherical_projection.h"
 #include "test_data.h"
@@ -63,7 +65,7 @@ ScanSource aviaTable()
 
 std::string tempPath(const std::string& name)
 {
-  return testing::TempDir() + "/" + name;
+  return livox_surveillance_test::scratchDir() + "/" + name;
 }
 }  // namespace
 
@@ -186,4 +188,18 @@ TEST(ScanSource, BadCsvNamesFileAndLine)
   }
   EXPECT_THROW(loadScanPatternCsv(tempPath("does_not_exist.csv"), 1000.0), std::runtime_error);
   EXPECT_THROW(loadScanPattern({tempPath("x.txt")}, 1000.0), std::runtime_error);
+  // Angles outside a sphere are a table in other units or a corrupt file, not a pattern.
+  {
+    std::ofstream f(path);
+    f << "Time/s,Azimuth/deg,Zenith/deg\n0.0,10.0,80.0\n0.1,1e30,80\n";
+  }
+  try
+  {
+    loadScanPatternCsv(path, 1000.0);
+    FAIL() << "an azimuth of 1e30 deg was accepted";
+  }
+  catch (const std::runtime_error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find(path + ":3: azimuth"), std::string::npos) << e.what();
+  }
 }

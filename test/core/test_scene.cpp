@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "temp_dir.h"
+
 #include "livox_surveillance/scene.h"
 
 using namespace livox_surveillance;
@@ -13,7 +15,7 @@ namespace
 {
 std::string writeScene(const std::string& name, const std::string& text)
 {
-  const std::string path = testing::TempDir() + "/" + name + ".yaml";
+  const std::string path = livox_surveillance_test::scratchDir() + "/" + name + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
@@ -137,7 +139,7 @@ TEST(Scene, SignedDistances)
 
 TEST(BadScene, UnreadablePath)
 {
-  const std::string path = testing::TempDir() + "/no/such/scene.yaml";
+  const std::string path = livox_surveillance_test::scratchDir() + "/no/such/scene.yaml";
   try
   {
     loadScene(path);

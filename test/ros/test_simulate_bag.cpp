@@ -10,6 +10,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "../core/temp_dir.h"
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <ros/package.h>
@@ -37,7 +39,7 @@ std::string toolPath()
 
 std::string makeBag(const std::string& name, const std::string& args)
 {
-  const std::string out = testing::TempDir() + "/" + name + ".bag";
+  const std::string out = livox_surveillance_test::scratchDir() + "/" + name + ".bag";
   const std::string cmd = toolPath() + " --quiet " + args + " " + out + " > /dev/null";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   return out;
@@ -243,10 +245,45 @@ TEST(SimulateBag, PointCloud2FormatCarriesGroundTruthIntoFrames)
 TEST(SimulateBag, BadArgumentsFailClearly)
 {
   const std::string tool = toolPath();
+  const std::string out = " " + livox_surveillance_test::scratchDir() + "/x.bag 2> /dev/null";
   EXPECT_EQ(std::system((tool + " --help > /dev/null").c_str()), 0);
-  EXPECT_NE(std::system((tool + " --scene no_such_scene /tmp/x.bag 2> /dev/null").c_str()), 0);
-  EXPECT_NE(std::system((tool + " --duration -1 /tmp/x.bag 2> /dev/null").c_str()), 0);
-  EXPECT_NE(std::system((tool + " --format xyz /tmp/x.bag 2> /dev/null").c_str()), 0);
+  EXPECT_NE(std::system((tool + " --scene no_such_scene" + out).c_str()), 0);
+  EXPECT_NE(std::system((tool + " --duration -1" + out).c_str()), 0);
+  EXPECT_NE(std::system((tool + " --format xyz" + out).c_str()), 0);
+  EXPECT_NE(std::system((tool + " --start-time 1e300" + out).c_str()), 0);
   EXPECT_NE(std::system((tool + " --duration 1 /no/such/dir/x.bag 2> /dev/null").c_str()), 0);
   EXPECT_NE(std::system((tool + " 2> /dev/null").c_str()), 0);
+}
+
+// A scan-pattern table whose header claims 10^12 rows, or angles of 1e30 rad: a message naming
+// the file and the problem, exit 1, never std::bad_alloc (issue 7).
+TEST(SimulateBag, CorruptScanPatternTablesAreNamed)
+{
+  auto npy = [](const std::string& name, const std::string& shape, const std::vector<float>& values) {
+    std::string dict = "{'descr': '<f4', 'fortran_order': False, 'shape': " + shape + ", }";
+    while ((10 + dict.size() + 1) % 64 != 0)
+      dict += ' ';
+    dict += '\n';
+    std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + char(dict.size() & 0xff) + char(dict.size() >> 8) + dict;
+    bytes.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+    const std::string path = livox_surveillance_test::scratchDir() + "/" + name;
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+  };
+  const std::string huge = npy("huge.npy", "(1000000000000, 2)", {0.1f, 0.2f, 0.3f, 0.4f});
+  const std::string wild = npy("wild.npy", "(2, 2)", {0.1f, 0.2f, 1e30f, 0.4f});
+  for (const auto& c : {std::make_pair(huge, std::string("claims 1000000000000 x 2")),
+                        std::make_pair(wild, std::string("row 1 has azimuth"))})
+  {
+    const std::string log = livox_surveillance_test::scratchDir() + "/err.txt";
+    const std::string cmd = toolPath() + " --quiet --duration 1 --scan-pattern " + c.first + " " +
+                            livox_surveillance_test::scratchDir() + "/never.bag 2> " + log;
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    const std::string err = bytes(log);
+    EXPECT_NE(err.find(c.first), std::string::npos) << err;
+    EXPECT_NE(err.find(c.second), std::string::npos) << err;
+    EXPECT_EQ(err.find("bad_alloc"), std::string::npos) << err;
+  }
 }
