@@ -9,6 +9,7 @@
 #include <ros/message_traits.h>
 
 #include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/serialized_check.h"
 
 namespace livox_surveillance
 {
@@ -92,15 +93,33 @@ bool LidarBagReader::next(Packet* packet)
   packet->error.clear();
   try
   {
-    // instantiate() checks the MD5 sum only, so a livox_ros_driver/CustomMsg reads as ours.
+    // The record's bytes are checked before they are deserialized: a record that declares more
+    // points than it holds would otherwise be allocated for (see serialized_check.h). The MD5 sum
+    // was checked per connection, so a livox_ros_driver/CustomMsg reads as ours.
+    const uint32_t n = it_->size();
+    raw_.resize(n);
+    ros::serialization::OStream out(raw_.data(), n);
+    it_->write(out);
+    std::string err;
     if (custom_)
-      packet->custom = it_->instantiate<CustomMsg>();
+    {
+      CustomMsg::Ptr m(new CustomMsg);
+      err = deserializeChecked(raw_.data(), n, m.get());
+      if (err.empty())
+        packet->custom = m;
+    }
     else
-      packet->cloud = it_->instantiate<sensor_msgs::PointCloud2>();
-    if (!packet->custom && !packet->cloud)
-      packet->error = "a message on " + topic_ + " is not of its connection's type";
+    {
+      sensor_msgs::PointCloud2::Ptr m(new sensor_msgs::PointCloud2);
+      err = deserializeChecked(raw_.data(), n, m.get());
+      if (err.empty())
+        packet->cloud = m;
+    }
+    if (!err.empty())
+      packet->error = "a message on " + topic_ + " at bag time " + std::to_string(packet->bag_time.toSec()) +
+                      " s cannot be read: " + err;
   }
-  catch (const std::exception& e)  // a message whose declared lengths exceed its record, ...
+  catch (const std::exception& e)  // the record itself cannot be read, or memory ran out
   {
     packet->error = "a message on " + topic_ + " at bag time " + std::to_string(packet->bag_time.toSec()) +
                     " s cannot be read: " + e.what();

@@ -12,6 +12,7 @@
 #include "livox_surveillance/CustomPoint.h"
 #include "livox_surveillance/ros/bag_input.h"
 #include "livox_surveillance/ros/frame_assembler.h"
+#include "livox_surveillance/ros/serialized_check.h"
 
 using namespace livox_surveillance;
 using livox_surveillance_test::asForeignType;
@@ -292,4 +293,51 @@ TEST(Conversions, FromNsNeverThrows)
   EXPECT_EQ(fromNs(std::numeric_limits<int64_t>::max()).toNSec(), static_cast<uint64_t>(kMaxTimeNs));
   EXPECT_EQ(fromNs(kMaxTimeNs).sec, 4294967295u);
   EXPECT_EQ(fromNs(1700000000123456789LL).nsec, 123456789u);
+}
+
+namespace
+{
+template <class M>
+std::vector<uint8_t> serialized(const M& m)
+{
+  std::vector<uint8_t> buf(ros::serialization::serializationLength(m));
+  ros::serialization::OStream out(buf.data(), buf.size());
+  ros::serialization::serialize(out, m);
+  return buf;
+}
+}  // namespace
+
+// A record of a few bytes that declares 2^32 - 1 points would make roscpp's deserializer
+// allocate ~80 GB before it noticed: the declared lengths are checked first.
+TEST(SerializedCheck, DeclaredLengthsAreCheckedBeforeDeserializing)
+{
+  const CustomMsg good = makeCustom(kT0, 50);
+  std::vector<uint8_t> buf = serialized(good);
+  CustomMsg out;
+  EXPECT_EQ(deserializeChecked(buf.data(), buf.size(), &out), "");
+  EXPECT_EQ(out.points.size(), 50u);
+  // Every cut of the message is refused with a message, never thrown or allocated for.
+  for (size_t cut = 0; cut < buf.size(); cut += 7)
+    EXPECT_NE(deserializeChecked(buf.data(), cut, &out), "") << cut;
+  // The points array's length is the last u32 before the points.
+  const size_t len_at = buf.size() - 50 * 19 - 4;
+  const uint32_t huge = 0xFFFFFFFFu;
+  std::memcpy(&buf[len_at], &huge, 4);
+  const std::string err = deserializeChecked(buf.data(), buf.size(), &out);
+  EXPECT_NE(err.find("points declares 4294967295 elements of 19 bytes"), std::string::npos) << err;
+
+  const sensor_msgs::PointCloud2 cloud = makeCloud(kT0, 40);
+  std::vector<uint8_t> cbuf = serialized(cloud);
+  sensor_msgs::PointCloud2 cout_;
+  EXPECT_EQ(deserializeChecked(cbuf.data(), cbuf.size(), &cout_), "");
+  EXPECT_EQ(cout_.width, 40u);
+  for (size_t cut = 0; cut < cbuf.size(); cut += 11)
+    EXPECT_NE(deserializeChecked(cbuf.data(), cut, &cout_), "") << cut;
+  const size_t data_len_at = cbuf.size() - 1 - cloud.data.size() - 4;  // then data, then is_dense
+  std::memcpy(&cbuf[data_len_at], &huge, 4);
+  EXPECT_NE(deserializeChecked(cbuf.data(), cbuf.size(), &cout_).find("data declares 4294967295"), std::string::npos);
+  // A frame_id that claims the rest of the world.
+  std::vector<uint8_t> fbuf = serialized(cloud);
+  std::memcpy(&fbuf[12], &huge, 4);
+  EXPECT_NE(deserializeChecked(fbuf.data(), fbuf.size(), &cout_).find("frame_id declares"), std::string::npos);
 }

@@ -61,6 +61,7 @@ private:
   rosbag::Bag bag_;
   std::unique_ptr<rosbag::View> view_;
   rosbag::View::iterator it_;
+  std::vector<uint8_t> raw_;  // the current record's bytes
   std::string topic_, datatype_;
   bool custom_ = false;
   std::map<std::string, std::string> types_;  ///< every topic of the bag -> its datatype
