@@ -76,6 +76,8 @@ PointBuffer loadPcd(const std::string& path)
   }
   if (data_kind.empty())
     throw fail("no DATA line in the header");
+  if (data_kind != "ascii" && data_kind != "binary")  // before anything is sized by the header
+    throw fail("DATA " + data_kind + " is not supported (ascii and binary are)");
   if (names.empty() || sizes.size() != names.size() || types.size() != names.size())
     throw fail("FIELDS, SIZE and TYPE lines must list the same number of fields");
   if (counts.empty())
@@ -125,11 +127,8 @@ PointBuffer loadPcd(const std::string& path)
   uint64_t values = 0;
   for (int c : counts)
     values += static_cast<uint64_t>(c);
-  uint64_t room = n;
-  if (data_kind == "binary")
-    room = file_step ? data_bytes / file_step : 0;
-  else if (data_kind == "ascii")
-    room = data_bytes / (2 * values) + 1;  // the last line may lack its newline
+  const uint64_t room = data_kind == "binary" ? (file_step ? data_bytes / file_step : 0)
+                                               : data_bytes / (2 * values) + 1;  // the last line may lack its newline
   if (n > room)
     throw fail("the header claims " + std::to_string(n) + " points, but the " + data_kind + " data holds " +
                std::to_string(data_bytes) + " bytes, room for at most " + std::to_string(room));
@@ -154,7 +153,7 @@ PointBuffer loadPcd(const std::string& path)
       }
     }
   }
-  else if (data_kind == "ascii")
+  else  // ascii
   {
     for (uint64_t i = 0; i < n; ++i)
     {
@@ -191,8 +190,6 @@ PointBuffer loadPcd(const std::string& path)
         throw fail("ASCII point " + std::to_string(i) + " is malformed: '" + line + "'");
     }
   }
-  else
-    throw fail("DATA " + data_kind + " is not supported (ascii and binary are)");
   return buf;
 }
 
