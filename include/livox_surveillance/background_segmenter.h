@@ -87,6 +87,9 @@ public:
   const BackgroundModel& model() const { return model_; }
   const SphericalProjection& projection() const { return projection_; }
   const std::string& frameId() const { return frame_id_; }
+  /// @brief Lattice pixel of each point of the last segment() call (-1: not a return or outside
+  /// the lattice; empty when the frame was skipped before projection); valid until the next call.
+  const std::vector<int32_t>& lastPixels() const { return pixel_of_point_; }
 
 private:
   SegmenterConfig config_;
@@ -94,7 +97,6 @@ private:
   BackgroundModel model_;
   SpatialFilter filter_;
   std::string frame_id_;
-  float az_min_, az_max_, el_min_, el_max_, az_scale_, el_scale_;  // the lattice in float, for projection
   // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
   std::vector<int32_t> pixel_of_point_;
   std::vector<float> range_;

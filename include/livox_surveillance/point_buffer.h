@@ -1,6 +1,7 @@
 // A ROS-free packed point buffer with the same field layout model as sensor_msgs/PointCloud2.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -110,5 +111,12 @@ struct XyzOffsets
   uint32_t x = 0, y = 4, z = 8;
 };
 XyzOffsets xyzOffsets(const PointLayout& layout);
+
+/// @brief True for a measured return: finite coordinates and not the driver's (0, 0, 0), which
+/// Livox sends for "no return". The one test of it for the integrator, projection and segmenter.
+inline bool isReturn(float x, float y, float z)
+{
+  return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && !(x == 0.f && y == 0.f && z == 0.f);
+}
 
 }  // namespace livox_surveillance

@@ -1,6 +1,8 @@
 // Spherical range-image lattice over a Livox field of view, and projection of clouds onto it.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -50,6 +52,12 @@ std::vector<std::string> latticePresetNames();
 std::string validateLattice(const LatticeSpec& spec);
 
 /// Maps directions to lattice pixels and back. Cheap to copy.
+///
+/// The one projection of the package: the integrator's range image, the segmenter's model pixels,
+/// the evaluation's baselines and the tools all go through pixelOf() / pixelOfAngles(), so they
+/// share the lattice to the last pixel (test_projection pins every user together). It works in
+/// single precision: atan2f is about twice as fast as the double path, and its ~1e-7 rad error is
+/// 1/10,000 of a pixel; the lattice bounds and scales are rounded to float once, here.
 class SphericalProjection
 {
 public:
@@ -60,12 +68,37 @@ public:
   int height() const { return spec_.height; }
   int pixelCount() const { return spec_.width * spec_.height; }
 
-  /// @brief Pixel of an (azimuth, elevation) in rad; false outside the field of view.
-  /// Both borders belong to the field of view: azimuth_max maps to column 0, azimuth_min to width-1.
-  bool angleToPixel(double azimuth, double elevation, int* col, int* row) const;
+  /// @brief Pixel index (row * width + col) of an (azimuth, elevation) in rad, -1 outside the
+  /// field of view. Both borders belong to it: azimuth_max maps to column 0, azimuth_min to
+  /// width-1 (the far borders are inclusive: they belong to the last column / row).
+  int32_t pixelOfAngles(float azimuth, float elevation) const
+  {
+    if (!(azimuth >= az_min_ && azimuth <= az_max_ && elevation >= el_min_ && elevation <= el_max_))
+      return -1;  // NaN fails every comparison and lands here too
+    const int c = std::min(static_cast<int>((az_max_ - azimuth) * az_scale_f_), spec_.width - 1);
+    const int r = std::min(static_cast<int>((el_max_ - elevation) * el_scale_f_), spec_.height - 1);
+    return r * spec_.width + c;
+  }
+
+  /// @brief Pixel index of a return (see isReturn(): call it first), -1 outside the field of view.
+  int32_t pixelOf(float x, float y, float z) const
+  {
+    return pixelOfAngles(std::atan2(y, x), std::atan2(z, std::sqrt(x * x + y * y)));
+  }
+
+  /// @brief Pixel of an (azimuth, elevation) in rad; false outside the field of view (pixelOfAngles()).
+  bool angleToPixel(double azimuth, double elevation, int* col, int* row) const
+  {
+    return split(pixelOfAngles(static_cast<float>(azimuth), static_cast<float>(elevation)), col, row);
+  }
 
   /// @brief Pixel of a Cartesian point; false when it is outside the field of view or has zero range.
-  bool pointToPixel(float x, float y, float z, int* col, int* row) const;
+  bool pointToPixel(float x, float y, float z, int* col, int* row) const
+  {
+    if (x == 0.f && y == 0.f && z == 0.f)
+      return false;
+    return split(pixelOf(x, y, z), col, row);
+  }
 
   /// @brief Azimuth and elevation (rad) of the centre of a pixel.
   void pixelToAngle(int col, int row, double* azimuth, double* elevation) const;
@@ -74,9 +107,19 @@ public:
   Eigen::Vector3d pixelDirection(int col, int row) const;
 
 private:
+  bool split(int32_t p, int* col, int* row) const
+  {
+    if (p < 0)
+      return false;
+    *col = p % spec_.width;
+    *row = p / spec_.width;
+    return true;
+  }
+
   LatticeSpec spec_;
   double az_scale_;  // columns per rad
   double el_scale_;  // rows per rad
+  float az_min_, az_max_, el_min_, el_max_, az_scale_f_, el_scale_f_;  // the lattice in float
 };
 
 /// A frame projected onto the lattice.
@@ -97,6 +140,12 @@ void projectCloud(const SphericalProjection& proj, const PointBuffer& cloud, Ran
 
 /// @brief Projects raw xyz triplets (tests, simulator and tools).
 void projectPoints(const SphericalProjection& proj, const std::vector<Eigen::Vector3f>& points, RangeImage* out);
+
+/// @brief Pixel (-1 when not a return or outside the field of view) and range (0 when no pixel) of
+/// each of the @p n points packed in @p data (float32 x, y, z at @p xyz, @p step bytes apart): the
+/// per-point view of projectCloud() without the image, for the baselines and the tools.
+void projectPixels(const SphericalProjection& proj, const uint8_t* data, size_t n, uint32_t step,
+                   const XyzOffsets& xyz, std::vector<int32_t>* pixel_of_point, std::vector<float>* range);
 
 /// From a pixel to the points that fell in it: the points of pixel p are
 /// points[begin[p]] .. points[begin[p+1]-1], in input order (a counting sort of pixel_of_point).

@@ -32,12 +32,6 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   const std::string e = config.validate();
   if (!e.empty())
     throw std::invalid_argument(e);
-  az_min_ = static_cast<float>(lattice.azimuth_min);
-  az_max_ = static_cast<float>(lattice.azimuth_max);
-  el_min_ = static_cast<float>(lattice.elevation_min);
-  el_max_ = static_cast<float>(lattice.elevation_max);
-  az_scale_ = static_cast<float>(lattice.width / (lattice.azimuth_max - lattice.azimuth_min));
-  el_scale_ = static_cast<float>(lattice.height / (lattice.elevation_max - lattice.elevation_min));
 }
 
 void BackgroundSegmenter::setConfig(const SegmenterConfig& config)
@@ -59,6 +53,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
                                                 int64_t stamp_ns, const std::string& frame_id)
 {
   const auto t0 = std::chrono::steady_clock::now();
+  pixel_of_point_.clear();
   SegmentationResult res;
   res.labels.assign(n, kBackground);
   res.evidence.assign(n, std::numeric_limits<float>::quiet_NaN());
@@ -96,28 +91,21 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   pixel_of_point_.assign(n, -1);
   range_.assign(n, 0.f);
   touched_.clear();
-  const int w = projection_.width();
   for (size_t i = 0; i < n; ++i)
   {
     const uint8_t* pt = data + i * step;
     const float x = readAt<float>(pt, xyz.x), y = readAt<float>(pt, xyz.y), z = readAt<float>(pt, xyz.z);
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0.f && y == 0.f && z == 0.f))
+    if (!isReturn(x, y, z))
     {
       ++res.invalid;
       continue;
     }
-    // Single-precision angles: atan2f is about twice as fast as the double path of
-    // SphericalProjection::pointToPixel, and its ~1e-7 rad error is 1/10,000 of a pixel.
-    const float xy = std::sqrt(x * x + y * y);
-    const float az = std::atan2(y, x), el = std::atan2(z, xy);
-    if (!(az >= az_min_ && az <= az_max_ && el >= el_min_ && el <= el_max_))
+    const int32_t p = projection_.pixelOf(x, y, z);
+    if (p < 0)
     {
       ++res.outside;
       continue;
     }
-    const int c = std::min(static_cast<int>((az_max_ - az) * az_scale_), w - 1);
-    const int r = std::min(static_cast<int>((el_max_ - el) * el_scale_), projection_.height() - 1);
-    const int p = r * w + c;
     pixel_of_point_[i] = p;
     range_[i] = std::sqrt(x * x + y * y + z * z);
     if (count_[p]++ == 0)

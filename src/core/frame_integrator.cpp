@@ -169,7 +169,7 @@ PacketReport FrameIntegrator::addPoints(const PointLayout& layout, const uint8_t
   {
     const uint8_t* p = data + i * in_step;
     const float x = readAt<float>(p, xyz.x), y = readAt<float>(p, xyz.y), z = readAt<float>(p, xyz.z);
-    if ((x == 0.f && y == 0.f && z == 0.f) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+    if (!isReturn(x, y, z))
     {
       ++report.invalid;
       continue;

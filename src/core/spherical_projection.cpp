@@ -11,11 +11,6 @@ namespace livox_surveillance
 namespace
 {
 constexpr double kDeg = M_PI / 180.0;
-
-inline bool isNoReturn(float x, float y, float z)
-{
-  return (x == 0.f && y == 0.f && z == 0.f) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z);
-}
 }  // namespace
 
 LatticeSpec makeLattice(const std::string& name, double fov_az_deg, double fov_el_deg, int width, int height,
@@ -91,32 +86,16 @@ SphericalProjection::SphericalProjection(const LatticeSpec& spec)
   : spec_(spec)
   , az_scale_(spec.width / (spec.azimuth_max - spec.azimuth_min))
   , el_scale_(spec.height / (spec.elevation_max - spec.elevation_min))
+  , az_min_(static_cast<float>(spec.azimuth_min))
+  , az_max_(static_cast<float>(spec.azimuth_max))
+  , el_min_(static_cast<float>(spec.elevation_min))
+  , el_max_(static_cast<float>(spec.elevation_max))
+  , az_scale_f_(static_cast<float>(az_scale_))
+  , el_scale_f_(static_cast<float>(el_scale_))
 {
   const std::string err = validateLattice(spec);
   if (!err.empty())
     throw std::invalid_argument("invalid lattice '" + spec.name + "': " + err);
-}
-
-bool SphericalProjection::angleToPixel(double az, double el, int* col, int* row) const
-{
-  if (!(az >= spec_.azimuth_min && az <= spec_.azimuth_max && el >= spec_.elevation_min &&
-        el <= spec_.elevation_max))
-    return false;
-  int c = static_cast<int>((spec_.azimuth_max - az) * az_scale_);
-  int r = static_cast<int>((spec_.elevation_max - el) * el_scale_);
-  // The far borders are inclusive: they belong to the last column / row.
-  *col = c < spec_.width ? c : spec_.width - 1;
-  *row = r < spec_.height ? r : spec_.height - 1;
-  return true;
-}
-
-bool SphericalProjection::pointToPixel(float x, float y, float z, int* col, int* row) const
-{
-  const double xy = std::hypot(static_cast<double>(x), static_cast<double>(y));
-  if (xy == 0.0 && z == 0.f)
-    return false;
-  return angleToPixel(std::atan2(static_cast<double>(y), static_cast<double>(x)),
-                      std::atan2(static_cast<double>(z), xy), col, row);
 }
 
 void SphericalProjection::pixelToAngle(int col, int row, double* az, double* el) const
@@ -142,23 +121,21 @@ void projectImpl(const SphericalProjection& proj, size_t n, GetXyz get, RangeIma
   out->pixel_of_point.assign(n, -1);
   out->projected = out->outside_fov = out->invalid = out->pixels_hit = 0;
   float* img = out->range.ptr<float>();
-  const int w = proj.width();
   for (size_t i = 0; i < n; ++i)
   {
     float x, y, z;
     get(i, &x, &y, &z);
-    if (isNoReturn(x, y, z))
+    if (!isReturn(x, y, z))
     {
       ++out->invalid;
       continue;
     }
-    int c, r;
-    if (!proj.pointToPixel(x, y, z, &c, &r))
+    const int32_t p = proj.pixelOf(x, y, z);
+    if (p < 0)
     {
       ++out->outside_fov;
       continue;
     }
-    const int p = r * w + c;
     out->pixel_of_point[i] = p;
     ++out->projected;
     const float d = std::sqrt(x * x + y * y + z * z);
@@ -196,6 +173,25 @@ void projectPoints(const SphericalProjection& proj, const std::vector<Eigen::Vec
                 *z = pts[i].z();
               },
               out);
+}
+
+void projectPixels(const SphericalProjection& proj, const uint8_t* data, size_t n, uint32_t step,
+                   const XyzOffsets& xyz, std::vector<int32_t>* pixel_of_point, std::vector<float>* range)
+{
+  pixel_of_point->assign(n, -1);
+  range->assign(n, 0.f);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const uint8_t* pt = data + i * step;
+    const float x = readAt<float>(pt, xyz.x), y = readAt<float>(pt, xyz.y), z = readAt<float>(pt, xyz.z);
+    if (!isReturn(x, y, z))
+      continue;
+    const int32_t p = proj.pixelOf(x, y, z);
+    if (p < 0)
+      continue;
+    (*pixel_of_point)[i] = p;
+    (*range)[i] = std::sqrt(x * x + y * y + z * z);
+  }
 }
 
 void PixelPointIndex::build(const std::vector<int32_t>& pixel_of_point, int pixel_count)

@@ -191,8 +191,6 @@ int main(int argc, char** argv)
         const size_t n = static_cast<size_t>(msg->width) * msg->height;
         const XyzOffsets xyz = xyzOffsets(layout);
         const PointField& gf = layout.fields[gi];
-        pix.assign(n, -1);
-        range.assign(n, 0.f);
         std::vector<uint8_t> truth(n), mog(n);
         for (size_t i = 0; i < n; ++i)
         {
@@ -200,14 +198,8 @@ int main(int argc, char** argv)
           const double g = readAsDouble(p, gf);
           truth[i] = g == 255.0 ? kUnknown : g != 0.0;  // 255: process_bag found no truth for the packet
           mog[i] = p[layout.fields[li].offset];
-          const float x = readAt<float>(p, xyz.x), y = readAt<float>(p, xyz.y), z = readAt<float>(p, xyz.z);
-          int c, r;
-          if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && proj.pointToPixel(x, y, z, &c, &r))
-          {
-            pix[i] = r * proj.width() + c;
-            range[i] = std::sqrt(x * x + y * y + z * z);
-          }
         }
+        projectPixels(proj, data, n, layout.point_step, xyz, &pix, &range);
         const std::vector<uint8_t> l_mog2 = mog2.apply(pix, range);
         const std::vector<uint8_t> l_median = median.apply(pix, range);
         const double t = msg->header.stamp.toSec();

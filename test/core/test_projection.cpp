@@ -1,9 +1,12 @@
 // Tests of the spherical lattice: presets, round trips, borders, range images, real Horizon frames.
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <random>
 
 #include <gtest/gtest.h>
 
+#include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/spherical_projection.h"
 #include "test_data.h"
 
@@ -76,6 +79,104 @@ TEST(Projection, PixelDirectionPixelRoundTripOnEveryPreset)
   }
 }
 
+namespace
+{
+// Points along pixel centres, exactly along every column and row border (and one float step to
+// either side of it), at several ranges, plus random directions over and around the field of view.
+std::vector<Eigen::Vector3f> probePoints(const SphericalProjection& proj, std::mt19937* rng)
+{
+  const LatticeSpec& s = proj.spec();
+  std::vector<Eigen::Vector3f> pts;
+  auto add = [&](double az, double el) {
+    for (float range : {0.5f, 7.f, 250.f})
+    {
+      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      pts.push_back((d * range).cast<float>());
+    }
+  };
+  const double daz = (s.azimuth_max - s.azimuth_min) / s.width, del = (s.elevation_max - s.elevation_min) / s.height;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int c = 0; c <= s.width; ++c)  // column borders, at random elevations
+    for (int k = 0; k < 2; ++k)
+    {
+      const float az = static_cast<float>(s.azimuth_max - c * daz);
+      const double el = s.elevation_min + u(*rng) * (s.elevation_max - s.elevation_min);
+      for (float a : {std::nextafter(az, -10.f), az, std::nextafter(az, 10.f)})
+        add(a, el);
+    }
+  for (int r = 0; r <= s.height; ++r)  // row borders, at random azimuths
+    for (int k = 0; k < 2; ++k)
+    {
+      const float el = static_cast<float>(s.elevation_max - r * del);
+      const double az = s.azimuth_min + u(*rng) * (s.azimuth_max - s.azimuth_min);
+      for (float e : {std::nextafter(el, -10.f), el, std::nextafter(el, 10.f)})
+        add(az, e);
+    }
+  for (int r = 0; r < s.height; r += 7)  // pixel centres
+    for (int c = 0; c < s.width; c += 5)
+    {
+      double az, el;
+      proj.pixelToAngle(c, r, &az, &el);
+      add(az, el);
+    }
+  std::normal_distribution<float> g(0.f, 1.f);  // random directions, inside and outside
+  for (int i = 0; i < 100000; ++i)
+    pts.emplace_back(g(*rng) * 10.f, g(*rng) * 10.f, g(*rng) * 10.f);
+  return pts;
+}
+}  // namespace
+
+// The integrator's range image (projectCloud), the tools' per-point pixels (projectPixels),
+// pointToPixel and the segmenter's model pixels are one projection: they agree on every point,
+// including points exactly on pixel borders, on every preset.
+TEST(Projection, EveryUserAgreesOnEveryPixelOfEveryPreset)
+{
+  std::mt19937 rng(8);
+  for (const std::string& name : latticePresetNames())
+  {
+    const SphericalProjection proj(latticePreset(name));
+    const std::vector<Eigen::Vector3f> pts = probePoints(proj, &rng);
+    PointBuffer cloud;
+    cloud.layout.append("x", kFloat32);
+    cloud.layout.append("y", kFloat32);
+    cloud.layout.append("z", kFloat32);
+    cloud.data.resize(pts.size() * cloud.layout.point_step);
+    for (size_t i = 0; i < pts.size(); ++i)
+      std::memcpy(cloud.point(i), pts[i].data(), 12);
+
+    RangeImage image;
+    projectCloud(proj, cloud, &image);
+    std::vector<int32_t> pixels;
+    std::vector<float> range;
+    projectPixels(proj, cloud.data.data(), cloud.size(), cloud.layout.point_step, xyzOffsets(cloud.layout), &pixels,
+                  &range);
+    BackgroundSegmenter segmenter(proj.spec(), SegmenterConfig());
+    segmenter.segment(cloud, 0, "probe");
+    const std::vector<int32_t>& model_pixels = segmenter.lastPixels();
+    ASSERT_EQ(model_pixels.size(), pts.size());
+
+    size_t inside = 0, borders_checked = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+    {
+      int c = -1, r = -1;
+      const int32_t p = proj.pointToPixel(pts[i].x(), pts[i].y(), pts[i].z(), &c, &r) ? r * proj.width() + c : -1;
+      ASSERT_EQ(image.pixel_of_point[i], p) << name << " point " << i;
+      ASSERT_EQ(pixels[i], p) << name << " point " << i;
+      ASSERT_EQ(model_pixels[i], p) << name << " point " << i;
+      inside += p >= 0;
+      if (p >= 0)
+      {
+        ASSERT_LT(c, proj.width());
+        ASSERT_LT(r, proj.height());
+        ASSERT_FLOAT_EQ(range[i], pts[i].norm());
+        ++borders_checked;
+      }
+    }
+    EXPECT_GT(inside, pts.size() / 10) << name;
+    EXPECT_GT(borders_checked, 0u);
+  }
+}
+
 TEST(Projection, ImageOrientationIsLeftUp)
 {
   const SphericalProjection proj(latticePreset("avia"));
@@ -102,11 +203,13 @@ TEST(Projection, FieldOfViewBordersAreInclusiveAndBeyondIsOutside)
   EXPECT_EQ(r, 0);
   ASSERT_TRUE(proj.angleToPixel(0.0, s.elevation_min, &c, &r));
   EXPECT_EQ(r, s.height - 1);
-  const double eps = 1e-9;
-  EXPECT_FALSE(proj.angleToPixel(s.azimuth_max + eps, 0.0, &c, &r));
-  EXPECT_FALSE(proj.angleToPixel(s.azimuth_min - eps, 0.0, &c, &r));
-  EXPECT_FALSE(proj.angleToPixel(0.0, s.elevation_max + eps, &c, &r));
-  EXPECT_FALSE(proj.angleToPixel(0.0, s.elevation_min - eps, &c, &r));
+  // The projection works in float: one float step beyond a border is outside.
+  const float inf = std::numeric_limits<float>::infinity();
+  auto beyond = [&](double border, float direction) { return std::nextafter(static_cast<float>(border), direction); };
+  EXPECT_FALSE(proj.angleToPixel(beyond(s.azimuth_max, inf), 0.0, &c, &r));
+  EXPECT_FALSE(proj.angleToPixel(beyond(s.azimuth_min, -inf), 0.0, &c, &r));
+  EXPECT_FALSE(proj.angleToPixel(0.0, beyond(s.elevation_max, inf), &c, &r));
+  EXPECT_FALSE(proj.angleToPixel(0.0, beyond(s.elevation_min, -inf), &c, &r));
   // Behind the sensor must not wrap into the image.
   EXPECT_FALSE(proj.pointToPixel(-10.f, 0.f, 0.f, &c, &r));
   EXPECT_FALSE(proj.pointToPixel(0.f, 0.f, 0.f, &c, &r));
