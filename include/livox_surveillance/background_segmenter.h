@@ -108,6 +108,8 @@ private:
 
 /// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files.
 const std::vector<std::string>& segmenterParamNames();
+/// @brief True when @p name is one of segmenterParamNames().
+bool isSegmenterParam(const std::string& name);
 /// @brief Sets the tunable @p name (ints and bools from a double; bools: nonzero is true).
 /// @return false for an unknown name. Call SegmenterConfig::validate() afterwards.
 bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double value);

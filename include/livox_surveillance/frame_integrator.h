@@ -63,6 +63,19 @@ struct IntegratorConfig
   std::string validate() const;
 };
 
+/// The integrator's static options as the nodelet and the tools read them (names in comments;
+/// loadIntegratorParams() in pipeline_params.h). The FrameAssembler takes them as AssemblerOptions.
+struct IntegratorParams
+{
+  IntegratorConfig integrator;               ///< integration_time, late_tolerance, reset_jump
+  std::string time_field = "auto";           ///< time_field: PointCloud2 per-point time field ("auto": see detectTimeField)
+  size_t max_points_per_message = 1000000;   ///< max_points_per_message: larger messages are refused (4 s of an Avia)
+  std::string frame_id;                      ///< frame_id: overrides the input's frame_id when not empty
+
+  /// @brief Empty when usable, else a message naming the bad value.
+  std::string validate() const;
+};
+
 /// A finished frame: the window's points with every input field, plus kFrameTimeField.
 struct Frame
 {

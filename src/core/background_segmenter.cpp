@@ -1,6 +1,7 @@
 // The per-frame segmentation pipeline and the labelled-cloud helpers.
 #include "livox_surveillance/background_segmenter.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -233,6 +234,12 @@ const std::vector<std::string>& segmenterParamNames()
     return n;
   }();
   return names;
+}
+
+bool isSegmenterParam(const std::string& name)
+{
+  const std::vector<std::string>& names = segmenterParamNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
 }
 
 bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double value)

@@ -75,6 +75,16 @@ std::string IntegratorConfig::validate() const
   return err.str();
 }
 
+std::string IntegratorParams::validate() const
+{
+  const std::string err = integrator.validate();
+  if (!err.empty())
+    return err;
+  if (max_points_per_message < 1 || max_points_per_message > 100000000)
+    return "max_points_per_message must be in [1, 100000000], got " + std::to_string(max_points_per_message);
+  return {};
+}
+
 FrameIntegrator::FrameIntegrator(const IntegratorConfig& config) : config_(config)
 {
   const std::string err = config.validate();

@@ -1,6 +1,7 @@
-// YAML loading of the pipeline parameters for offline tools (the nodelets use ~params).
+// The pipeline's static parameters, read through ParamSource; the YAML source of the offline tools.
 #include "livox_surveillance/pipeline_params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -9,6 +10,102 @@
 
 namespace livox_surveillance
 {
+
+LatticeSpec loadLattice(const ParamSource& params)
+{
+  std::string sensor = "avia";
+  params.get("sensor", &sensor);
+  LatticeSpec preset;
+  try
+  {
+    preset = latticePreset(sensor);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    throw std::invalid_argument(params.describe("sensor") + ": " + e.what());
+  }
+  constexpr double deg = M_PI / 180.0;
+  double fov_az = (preset.azimuth_max - preset.azimuth_min) / deg;
+  double fov_el = (preset.elevation_max - preset.elevation_min) / deg;
+  double c_az = (preset.azimuth_max + preset.azimuth_min) / 2 / deg;
+  double c_el = (preset.elevation_max + preset.elevation_min) / 2 / deg;
+  int width = preset.width, height = preset.height;
+  params.get("fov_azimuth", &fov_az);
+  params.get("fov_elevation", &fov_el);
+  params.get("azimuth_center", &c_az);
+  params.get("elevation_center", &c_el);
+  params.get("width", &width);
+  params.get("height", &height);
+  LatticeSpec spec = makeLattice(sensor, fov_az, fov_el, width, height, c_az, c_el);
+  const std::string err = validateLattice(spec);
+  if (!err.empty())
+    throw std::invalid_argument(params.describeAll() + ": lattice (" + params.describe("sensor") +
+                                ", fov_*, width, height): " + err);
+  return spec;
+}
+
+IntegratorParams loadIntegratorParams(const ParamSource& params, const IntegratorParams& defaults)
+{
+  IntegratorParams o = defaults;
+  params.get("integration_time", &o.integrator.window);
+  params.get("late_tolerance", &o.integrator.late_tolerance);
+  params.get("reset_jump", &o.integrator.reset_jump);
+  params.get("time_field", &o.time_field);
+  int max_points = static_cast<int>(o.max_points_per_message);
+  if (params.get("max_points_per_message", &max_points) && max_points < 1)
+    throw std::invalid_argument(params.describe("max_points_per_message") + ": must be at least 1, got " +
+                                std::to_string(max_points));
+  o.max_points_per_message = static_cast<size_t>(max_points);
+  params.get("frame_id", &o.frame_id);
+  const std::string err = o.validate();
+  if (!err.empty())
+    throw std::invalid_argument(params.describeAll() + ": " + err);
+  return o;
+}
+
+SegmenterConfig loadSegmenterConfig(const ParamSource& params, bool tunables)
+{
+  SegmenterConfig c;
+  int max_points = static_cast<int>(c.max_points);
+  if (params.get("max_points", &max_points) && max_points < 1)
+    throw std::invalid_argument(params.describe("max_points") + ": must be at least 1, got " +
+                                std::to_string(max_points));
+  c.max_points = static_cast<size_t>(max_points);
+  if (tunables)
+    for (const std::string& name : segmenterParamNames())
+    {
+      double v = 0.0;
+      if (params.get(name, &v))
+        setSegmenterParam(&c, name, v);
+    }
+  const std::string err = c.validate();
+  if (!err.empty())
+    throw std::invalid_argument(params.describeAll() + ": " + err);
+  return c;
+}
+
+const std::vector<std::string>& pipelineParamNames()
+{
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {
+        // lattice (integrator, segmenter, simulator's background image)
+        "sensor", "fov_azimuth", "fov_elevation", "azimuth_center", "elevation_center", "width", "height",
+        // frame integrator
+        "integration_time", "late_tolerance", "reset_jump", "time_field", "max_points_per_message", "frame_id",
+        "input_type", "publish_frame_addresses",
+        // background segmenter, besides its tunables
+        "max_points", "model_path", "autosave_interval", "background_cloud_rate",
+        // simulator
+        "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
+        "scan_pattern", "speed", "duration", "publish_clock", "start_time"};
+    n.insert(n.end(), segmenterParamNames().begin(), segmenterParamNames().end());
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+    return n;
+  }();
+  return names;
+}
+
 namespace
 {
 void flatten(const YAML::Node& node, std::map<std::string, YAML::Node>* out)
@@ -21,6 +118,67 @@ void flatten(const YAML::Node& node, std::map<std::string, YAML::Node>* out)
       (*out)[kv.first.as<std::string>()] = kv.second;
   }
 }
+
+// A flattened YAML map; a value of the wrong type throws, naming the file and key.
+class YamlParamSource : public ParamSource
+{
+public:
+  YamlParamSource(const std::string& path, std::map<std::string, YAML::Node> values)
+    : path_(path), values_(std::move(values))
+  {
+  }
+
+  bool get(const std::string& name, double* value) const override
+  {
+    const YAML::Node* n = find(name);
+    if (!n)
+      return false;
+    bool b;
+    if (!YAML::convert<double>::decode(*n, *value) && YAML::convert<bool>::decode(*n, b))
+      *value = b ? 1.0 : 0.0;  // true / false for the switches
+    else
+      *value = as<double>(name, *n);
+    return true;
+  }
+  bool get(const std::string& name, int* value) const override { return read(name, value); }
+  bool get(const std::string& name, bool* value) const override { return read(name, value); }
+  bool get(const std::string& name, std::string* value) const override { return read(name, value); }
+  std::string describe(const std::string& name) const override
+  {
+    return "parameter file " + path_ + ", key '" + name + "'";
+  }
+  std::string describeAll() const override { return "parameter file " + path_; }
+
+private:
+  const YAML::Node* find(const std::string& name) const
+  {
+    const auto it = values_.find(name);
+    return it == values_.end() ? nullptr : &it->second;
+  }
+  template <typename T>
+  T as(const std::string& name, const YAML::Node& n) const
+  {
+    try
+    {
+      return n.as<T>();
+    }
+    catch (const YAML::Exception& e)
+    {
+      throw std::invalid_argument(describe(name) + ": bad value (" + e.what() + ")");
+    }
+  }
+  template <typename T>
+  bool read(const std::string& name, T* value) const
+  {
+    const YAML::Node* n = find(name);
+    if (n)
+      *value = as<T>(name, *n);
+    return n != nullptr;
+  }
+
+  std::string path_;
+  std::map<std::string, YAML::Node> values_;
+};
 }  // namespace
 
 PipelineParams loadPipelineYaml(const std::string& path)
@@ -41,73 +199,16 @@ PipelineParams loadPipelineYaml(const std::string& path)
     throw std::invalid_argument("parameter file " + path + ": expected a map of parameter names");
   std::map<std::string, YAML::Node> kv;
   flatten(root, &kv);
-  auto where = [&](const std::string& k) { return "parameter file " + path + ", key '" + k + "': "; };
-  try
-  {
-    if (kv.count("sensor"))
-      p.lattice = latticePreset(kv.at("sensor").as<std::string>());
-  }
-  catch (const std::exception& e)
-  {
-    throw std::invalid_argument(where("sensor") + e.what());
-  }
-  constexpr double deg = M_PI / 180.0;
-  double fov_az = (p.lattice.azimuth_max - p.lattice.azimuth_min) / deg;
-  double fov_el = (p.lattice.elevation_max - p.lattice.elevation_min) / deg;
-  double c_az = (p.lattice.azimuth_max + p.lattice.azimuth_min) / 2 / deg;
-  double c_el = (p.lattice.elevation_max + p.lattice.elevation_min) / 2 / deg;
-  int width = p.lattice.width, height = p.lattice.height;
+  const std::vector<std::string>& known = pipelineParamNames();
   for (const auto& e : kv)
-  {
-    const std::string& k = e.first;
-    try
-    {
-      if (k == "sensor")
-        continue;
-      else if (k == "fov_azimuth") fov_az = e.second.as<double>();
-      else if (k == "fov_elevation") fov_el = e.second.as<double>();
-      else if (k == "azimuth_center") c_az = e.second.as<double>();
-      else if (k == "elevation_center") c_el = e.second.as<double>();
-      else if (k == "width") width = e.second.as<int>();
-      else if (k == "height") height = e.second.as<int>();
-      else if (k == "integration_time") p.integrator.window = e.second.as<double>();
-      else if (k == "late_tolerance") p.integrator.late_tolerance = e.second.as<double>();
-      else if (k == "reset_jump") p.integrator.reset_jump = e.second.as<double>();
-      else if (k == "time_field") p.time_field = e.second.as<std::string>();
-      else if (k == "max_points") p.segmenter.max_points = e.second.as<size_t>();
-      else
-      {
-        double v;
-        try
-        {
-          v = e.second.as<double>();
-        }
-        catch (const YAML::Exception&)
-        {
-          v = e.second.as<bool>() ? 1.0 : 0.0;  // true / false for the switches
-        }
-        if (!setSegmenterParam(&p.segmenter, k, v))
-          throw std::invalid_argument("unknown parameter");
-      }
-    }
-    catch (const YAML::Exception& ex)
-    {
-      throw std::invalid_argument(where(k) + "bad value (" + ex.what() + ")");
-    }
-    catch (const std::invalid_argument& ex)
-    {
-      throw std::invalid_argument(where(k) + ex.what());
-    }
-  }
-  const std::string name = p.lattice.name;
-  p.lattice = makeLattice(name, fov_az, fov_el, width, height, c_az, c_el);
-  std::string err = validateLattice(p.lattice);
-  if (err.empty())
-    err = p.integrator.validate();
-  if (err.empty())
-    err = p.segmenter.validate();
-  if (!err.empty())
-    throw std::invalid_argument("parameter file " + path + ": " + err);
+    if (!std::binary_search(known.begin(), known.end(), e.first))
+      throw std::invalid_argument("parameter file " + path + ", key '" + e.first +
+                                  "': unknown parameter (not read by any of the pipeline's nodelets)");
+  const YamlParamSource source(path, std::move(kv));
+  p.lattice = loadLattice(source);
+  static_cast<IntegratorParams&>(p) = loadIntegratorParams(source);
+  p.segmenter = loadSegmenterConfig(source, true);
+  source.get("model_path", &p.model_path);
   return p;
 }
 

@@ -68,13 +68,8 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
   : nh_(nh), pnh_(pnh), name_(name)
 {
   const LatticeSpec lattice = loadLattice(pnh_);
-  SegmenterConfig config;
-  int max_points = static_cast<int>(config.max_points);
-  pnh_.param("max_points", max_points, max_points);
-  if (max_points < 1)
-    throw std::invalid_argument("parameter " + pnh_.resolveName("max_points") + ": must be at least 1, got " +
-                                std::to_string(max_points));
-  config.max_points = static_cast<size_t>(max_points);
+  // The tunables are dynamic_reconfigure's (it reads the same ~names): only the static ones here.
+  const SegmenterConfig config = loadSegmenterConfig(RosParamSource(pnh_), false);
   double autosave = 60.0;
   pnh_.param("autosave_interval", autosave, autosave);
   if (!std::isfinite(autosave) || autosave < 0.0)
@@ -221,11 +216,11 @@ void BackgroundSegmenterRos::configCb(BackgroundSegmenterConfig& config, uint32_
     dynamic_reconfigure::Config msg;
     config.__toMessage__(msg);
     for (auto& p : msg.doubles)
-      p.value = setSegmenterParam(&next, p.name, 0.0) ? segmenterParam(in_force, p.name) : p.value;
+      p.value = isSegmenterParam(p.name) ? segmenterParam(in_force, p.name) : p.value;
     for (auto& p : msg.ints)
-      p.value = setSegmenterParam(&next, p.name, 0.0) ? static_cast<int>(segmenterParam(in_force, p.name)) : p.value;
+      p.value = isSegmenterParam(p.name) ? static_cast<int>(segmenterParam(in_force, p.name)) : p.value;
     for (auto& p : msg.bools)
-      p.value = setSegmenterParam(&next, p.name, 0.0) ? segmenterParam(in_force, p.name) != 0.0 : p.value;
+      p.value = isSegmenterParam(p.name) ? segmenterParam(in_force, p.name) != 0.0 : p.value;
     config.__fromMessage__(msg);
   }
 }

@@ -9,16 +9,6 @@
 namespace livox_surveillance
 {
 
-std::string AssemblerOptions::validate() const
-{
-  const std::string err = integrator.validate();
-  if (!err.empty())
-    return err;
-  if (max_points_per_message < 1 || max_points_per_message > 100000000)
-    return "max_points_per_message must be in [1, 100000000], got " + std::to_string(max_points_per_message);
-  return {};
-}
-
 FrameAssembler::FrameAssembler(const AssemblerOptions& options)
   : options_(options), integrator_(options.integrator)
 {

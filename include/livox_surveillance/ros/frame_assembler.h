@@ -12,16 +12,8 @@
 namespace livox_surveillance
 {
 
-struct AssemblerOptions
-{
-  IntegratorConfig integrator;
-  std::string time_field = "auto";       ///< PointCloud2 per-point time field ("auto": see detectTimeField)
-  size_t max_points_per_message = 1000000;  ///< larger messages are refused (4 s of an Avia)
-  std::string frame_id;                  ///< overrides the input's frame_id when not empty
-
-  /// @brief Empty when usable, else a message naming the bad value.
-  std::string validate() const;
-};
+/// The assembler's options are the integrator's static parameters (frame_integrator.h).
+using AssemblerOptions = IntegratorParams;
 
 /// The one path from driver messages to frames, shared by the nodelet and the offline tools, so
 /// that what is measured offline is what runs live.

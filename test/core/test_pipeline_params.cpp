@@ -1,0 +1,246 @@
+// Tests of the one parameter surface: the defaults of cfg/*.cfg, launch/*.launch and the core
+// structs agree, and a nodelet's parameters load offline unchanged.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "livox_surveillance/pipeline_params.h"
+#include "temp_dir.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+std::string readFile(const std::string& path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw std::runtime_error("cannot read " + path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string packageFile(const std::string& relative) { return std::string(LIVOX_PACKAGE_DIR) + "/" + relative; }
+
+// name -> default (as text) of every gen.add / group.add of a dynamic_reconfigure .cfg file.
+std::map<std::string, std::string> cfgDefaults(const std::string& path)
+{
+  const std::string text = readFile(path);
+  static const std::regex add(R"re(\.add\(\s*"(\w+)"\s*,\s*\w+_t\s*,\s*\d+\s*,\s*"(?:[^"\\]|\\.)*"\s*,\s*([^,\s)]+)\s*[,)])re");
+  std::map<std::string, std::string> out;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), add); it != std::sregex_iterator(); ++it)
+    out[(*it)[1]] = (*it)[2];
+  return out;
+}
+
+double number(const std::string& text)
+{
+  if (text == "True" || text == "true")
+    return 1.0;
+  if (text == "False" || text == "false")
+    return 0.0;
+  return std::stod(text);
+}
+
+struct LaunchFile
+{
+  std::map<std::string, std::string> arg_defaults;  // <arg name= default=>
+  std::vector<std::pair<std::string, std::string>> params;  // <param name= value=>, $(arg X) resolved
+};
+
+LaunchFile parseLaunch(const std::string& path)
+{
+  const std::string text = readFile(path);
+  LaunchFile f;
+  static const std::regex arg(R"re(<arg\s+name="(\w+)"\s+default="([^"]*)")re");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), arg); it != std::sregex_iterator(); ++it)
+    f.arg_defaults[(*it)[1]] = (*it)[2];
+  static const std::regex param(R"re(<param\s+name="(\w+)"\s+value="([^"]*)")re");
+  static const std::regex ref(R"re(^\$\(arg (\w+)\)$)re");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), param); it != std::sregex_iterator(); ++it)
+  {
+    std::string value = (*it)[2];
+    std::smatch m;
+    if (std::regex_match(value, m, ref))
+    {
+      const auto d = f.arg_defaults.find(m[1]);
+      if (d == f.arg_defaults.end())
+        continue;  // an argument without a default: the includer sets it
+      value = d->second;
+    }
+    f.params.emplace_back((*it)[1], value);
+  }
+  return f;
+}
+
+std::vector<std::string> launchFiles()
+{
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(packageFile("launch")))
+    if (e.path().extension() == ".launch")
+      files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// The core's default of an integrator or segmenter parameter, as a number; false when the name is
+// neither (or not a number, such as sensor).
+bool coreDefault(const std::string& name, double* value)
+{
+  const IntegratorParams ip;
+  if (isSegmenterParam(name))
+    *value = segmenterParam(SegmenterConfig(), name);
+  else if (name == "integration_time")
+    *value = ip.integrator.window;
+  else if (name == "late_tolerance")
+    *value = ip.integrator.late_tolerance;
+  else if (name == "reset_jump")
+    *value = ip.integrator.reset_jump;
+  else if (name == "max_points_per_message")
+    *value = static_cast<double>(ip.max_points_per_message);
+  else if (name == "max_points")
+    *value = static_cast<double>(SegmenterConfig().max_points);
+  else
+    return false;
+  return true;
+}
+}  // namespace
+
+TEST(Defaults, SegmenterCfgAndCoreAgreeOnEveryTunable)
+{
+  const auto cfg = cfgDefaults(packageFile("cfg/BackgroundSegmenter.cfg"));
+  ASSERT_GT(cfg.size(), 20u);
+  for (const std::string& name : segmenterParamNames())
+  {
+    ASSERT_TRUE(cfg.count(name)) << name << " is a core tunable but not in cfg/BackgroundSegmenter.cfg";
+    EXPECT_DOUBLE_EQ(number(cfg.at(name)), segmenterParam(SegmenterConfig(), name)) << name;
+  }
+  for (const auto& kv : cfg)
+    if (kv.first != "background_cloud_rate")  // an output rate of the nodelet, not a core tunable
+      EXPECT_TRUE(isSegmenterParam(kv.first)) << kv.first << " is in the cfg but unknown to the core";
+}
+
+TEST(Defaults, IntegratorCfgAndCoreAgree)
+{
+  const auto cfg = cfgDefaults(packageFile("cfg/FrameIntegrator.cfg"));
+  ASSERT_EQ(cfg.size(), 2u);
+  const IntegratorConfig core;
+  EXPECT_DOUBLE_EQ(number(cfg.at("late_tolerance")), core.late_tolerance);
+  EXPECT_DOUBLE_EQ(number(cfg.at("reset_jump")), core.reset_jump);
+}
+
+// Every launch argument or parameter named like an integrator or segmenter parameter defaults
+// to the core's value, and the lattice preset to the core's (avia).
+TEST(Defaults, LaunchFilesAndCoreAgree)
+{
+  size_t checked = 0;
+  for (const std::string& path : launchFiles())
+  {
+    const LaunchFile f = parseLaunch(path);
+    std::vector<std::pair<std::string, std::string>> named(f.arg_defaults.begin(), f.arg_defaults.end());
+    named.insert(named.end(), f.params.begin(), f.params.end());
+    for (const auto& kv : named)
+    {
+      double core = 0.0;
+      if (kv.first == "sensor")
+      {
+        EXPECT_EQ(kv.second, PipelineParams().lattice.name) << path << ": sensor";
+        ++checked;
+      }
+      else if (coreDefault(kv.first, &core) && !kv.second.empty())
+      {
+        EXPECT_DOUBLE_EQ(number(kv.second), core) << path << ": " << kv.first;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 8u);  // absorb_time, evidence_threshold, integration_time, sensor in several files
+}
+
+// A rosparam file made of every <param> the launch files set, in one section per nodelet (as
+// `rosparam dump` of a running pipeline gives), loads offline unchanged.
+TEST(PipelineYaml, EveryLaunchParameterIsAcceptedOffline)
+{
+  livox_surveillance_test::TempDir dir("test_pipeline_params");
+  std::ofstream yaml(dir.file("launch.yaml"));
+  size_t params = 0;
+  for (const std::string& path : launchFiles())
+  {
+    const LaunchFile f = parseLaunch(path);
+    if (f.params.empty())
+      continue;
+    yaml << std::filesystem::path(path).stem().string() << ":\n";
+    for (const auto& kv : f.params)
+    {
+      yaml << "  " << kv.first << ": " << (kv.second.empty() ? "\"\"" : kv.second) << "\n";
+      ++params;
+    }
+  }
+  yaml.close();
+  EXPECT_GE(params, 15u);
+  std::ifstream check(dir.file("launch.yaml"));
+  std::string text((std::istreambuf_iterator<char>(check)), std::istreambuf_iterator<char>());
+  PipelineParams p;
+  ASSERT_NO_THROW(p = loadPipelineYaml(dir.file("launch.yaml"))) << text;
+  EXPECT_EQ(p.lattice, latticePreset("avia"));
+  EXPECT_DOUBLE_EQ(p.segmenter.model.absorb_time, 30.0);
+}
+
+TEST(PipelineYaml, NodeletOnlyKeysAreAcceptedAndReadWhereTheyMeanSomething)
+{
+  livox_surveillance_test::TempDir dir("test_pipeline_params");
+  std::ofstream(dir.file("p.yaml")) << "frame_integrator:\n  sensor: mid40\n  max_points_per_message: 500000\n"
+                                       "  input_type: pointcloud2\n  frame_id: lidar\n"
+                                       "background_segmenter:\n  sensor: mid40\n  model_path: /var/lib/model.bin\n"
+                                       "  background_cloud_rate: 2.0\n  autosave_interval: 10\n  filter_enabled: false\n"
+                                       "  neighbourhood: 0\n  max_points: 2000\n";
+  const PipelineParams p = loadPipelineYaml(dir.file("p.yaml"));
+  EXPECT_EQ(p.lattice.name, "mid40");
+  EXPECT_EQ(p.max_points_per_message, 500000u);
+  EXPECT_EQ(p.frame_id, "lidar");
+  EXPECT_EQ(p.model_path, "/var/lib/model.bin");
+  EXPECT_FALSE(p.segmenter.filter.enabled);
+  EXPECT_EQ(p.segmenter.model.neighbourhood, 0);
+  EXPECT_EQ(p.segmenter.max_points, 2000u);
+}
+
+TEST(PipelineYaml, UnknownKeysAndBadValuesAreNamed)
+{
+  livox_surveillance_test::TempDir dir("test_pipeline_params");
+  auto error = [&](const std::string& text) {
+    std::ofstream(dir.file("bad.yaml")) << text;
+    try
+    {
+      loadPipelineYaml(dir.file("bad.yaml"));
+    }
+    catch (const std::invalid_argument& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("absorb_tme: 3\n").find("key 'absorb_tme': unknown parameter"), std::string::npos);
+  EXPECT_NE(error("absorb_time: abc\n").find("key 'absorb_time': bad value"), std::string::npos);
+  EXPECT_NE(error("width: 2.5x\n").find("key 'width'"), std::string::npos);
+  EXPECT_NE(error("sensor: velodyne\n").find("unknown sensor preset 'velodyne'"), std::string::npos);
+  EXPECT_NE(error("integration_time: 50\n").find("integration_time must be in [0.01, 10]"), std::string::npos);
+  EXPECT_NE(error("max_points_per_message: 0\n").find("key 'max_points_per_message': must be at least 1"),
+            std::string::npos);
+  EXPECT_NE(error("- a\n- b\n").find("expected a map"), std::string::npos);
+}
+
+TEST(PipelineYaml, NamesOfEveryNodeletAreKnown)
+{
+  const std::vector<std::string>& names = pipelineParamNames();
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+  for (const std::string& n : segmenterParamNames())
+    EXPECT_TRUE(std::binary_search(names.begin(), names.end(), n)) << n;
+  for (const char* n : {"max_points_per_message", "model_path", "background_cloud_rate", "sensor", "scene"})
+    EXPECT_TRUE(std::binary_search(names.begin(), names.end(), std::string(n))) << n;
+}

@@ -1,0 +1,70 @@
+// A nodelet's rosparam file works offline unchanged: process_bag and evaluate read it with --params.
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "../core/temp_dir.h"
+
+namespace
+{
+// The tools are built beside this test binary (devel/lib/livox_surveillance).
+std::string toolPath(const std::string& tool)
+{
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  std::string self(buf, n > 0 ? n : 0);
+  return self.substr(0, self.rfind('/') + 1) + tool;
+}
+
+std::string run(const std::string& cmd, int* status)
+{
+  std::string out;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  char line[4096];
+  while (p && std::fgets(line, sizeof line, p))
+    out += line;
+  *status = p ? ::pclose(p) : -1;
+  return out;
+}
+}  // namespace
+
+TEST(ToolParams, NodeletRosparamFileIsAcceptedByProcessBagAndEvaluate)
+{
+  livox_surveillance_test::TempDir dir("livox_tool_params");
+  int status = 0;
+  std::string out = run(toolPath("simulate_bag") + " --quiet --scene courtyard --duration 3 --format pointcloud2 " +
+                            dir.file("in.bag"),
+                        &status);
+  ASSERT_EQ(status, 0) << out;
+  // What a user's launch file sets, as `rosparam dump` writes it: the nodelet keys process_bag
+  // once refused ("unknown parameter") included.
+  std::ofstream(dir.file("launch.yaml")) << "livox_surveillance:\n"
+                                            "  frame_integrator:\n"
+                                            "    input_type: pointcloud2\n    sensor: avia\n"
+                                            "    integration_time: 0.1\n    max_points_per_message: 500000\n"
+                                            "  background_segmenter:\n    sensor: avia\n"
+                                            "    model_path: ''\n    autosave_interval: 60.0\n"
+                                            "    background_cloud_rate: 1.0\n    absorb_time: 20.0\n"
+                                            "    evidence_threshold: 0.1\n";
+  out = run(toolPath("process_bag") + " --params " + dir.file("launch.yaml") + " " + dir.file("in.bag") + " " +
+                dir.file("out.bag"),
+            &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_EQ(out.find("unknown parameter"), std::string::npos) << out;
+  out = run(toolPath("evaluate") + " " + dir.file("out.bag") + " --warmup 1 --params " + dir.file("launch.yaml") +
+                " --plots " + dir.file("eval"),
+            &status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("MoG (this package)"), std::string::npos) << out;
+
+  // A misspelt key is still refused, naming the file and the key.
+  std::ofstream(dir.file("typo.yaml")) << "background_segmenter:\n  absorb_tme: 20.0\n";
+  out = run(toolPath("process_bag") + " --params " + dir.file("typo.yaml") + " " + dir.file("in.bag") + " " +
+                dir.file("out2.bag"),
+            &status);
+  EXPECT_NE(status, 0) << out;
+  EXPECT_NE(out.find("key 'absorb_tme': unknown parameter"), std::string::npos) << out;
+}
