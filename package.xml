@@ -51,6 +51,5 @@
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
-    <nodelet plugin="${prefix}/test/rostest/test_nodelet_plugins.xml"/>
   </export>
 </package>

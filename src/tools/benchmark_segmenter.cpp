@@ -2,10 +2,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <random>
 
 #include <opencv2/core.hpp>
+#include <ros/package.h>
 
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/evaluation.h"
@@ -26,7 +29,7 @@ void usage()
 {
   std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N] [--bag FILE.bag] [--params P.yaml]\n"
                "  Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy;\n"
-               "  default DIR ../shared/data/livox) through a ray-cast courtyard (ground, three facades, six\n"
+               "  default $LIVOX_DATA_DIR, else ../shared/data/livox beside the package's checkout) through a ray-cast courtyard (ground, three facades, six\n"
                "  walking boxes) as Livox packets of N points (default 96), integrates 100 ms frames (~24,000\n"
                "  points) on the 600 x 660 Avia lattice and segments them. Prints the median per frame of\n"
                "  integrator + segmenter + refinement, and of projection + OpenCV MOG2 on the same frames,\n"
@@ -104,6 +107,25 @@ double mog2Frame(Mog2Baseline& mog2, const SphericalProjection& proj, const Poin
 
 SegmenterConfig g_config;  // set once in main from --params
 
+// The real-data folder when --data is not given: $LIVOX_DATA_DIR, else ../shared/data/livox beside
+// the checkout the package was found in (its package.xml is a link to the checkout's). Looked up
+// at run time, so no path of the build machine is compiled in; "" when there is none.
+std::string defaultDataDir()
+{
+  const char* env = std::getenv("LIVOX_DATA_DIR");
+  if (env && *env)
+    return env;
+  const std::string pkg = ros::package::getPath("livox_surveillance");
+  std::error_code ec;
+  if (pkg.empty())
+    return "";
+  const std::filesystem::path xml = std::filesystem::canonical(pkg + "/package.xml", ec);
+  if (ec)
+    return "";
+  const std::filesystem::path dir = xml.parent_path().parent_path() / "shared" / "data" / "livox";
+  return std::filesystem::is_directory(dir, ec) ? dir.string() : "";
+}
+
 int benchmarkBag(const std::string& path)
 {
   ros::Time::init();
@@ -143,7 +165,7 @@ int benchmarkBag(const std::string& path)
 
 int main(int argc, char** argv)
 {
-  std::string dir = LIVOX_DATA_DIR_DEFAULT_TOOL;
+  std::string dir = defaultDataDir();
   double seconds = 30.0;
   int packet = 96;
   std::string bag_path, params_path;
@@ -164,6 +186,9 @@ int main(int argc, char** argv)
       g_config = loadPipelineYaml(params_path).segmenter;
     if (!bag_path.empty())
       return benchmarkBag(bag_path);
+    if (dir.empty())
+      throw std::runtime_error("no real-data folder: pass --data DIR (with scan_patterns/avia_part1of2.npy) or set "
+                               "LIVOX_DATA_DIR");
     const ScanPattern pattern = loadScanPatternNpy(
         {dir + "/scan_patterns/avia_part1of2.npy", dir + "/scan_patterns/avia_part2of2.npy"}, 240000.0);
     const LatticeSpec lattice = latticePreset("avia");
