@@ -1,6 +1,7 @@
 <launch>
   <!-- The MoG background segmenter, loaded into an existing nodelet manager. -->
   <arg name="manager" default="livox_manager" doc="Name of the nodelet manager to load into (resolved in this namespace)"/>
+  <arg name="respawn" default="false" doc="Load this nodelet again when its loader exits, as it does when the manager dies (set with a respawning manager)"/>
   <arg name="sensor" default="avia" doc="Lattice preset (must match the frame integrator): avia, horizon, mid40, mid70, mid360, hap"/>
   <arg name="frames" default="frames" doc="Frame topic to segment (PointCloud2 from the frame integrator)"/>
   <arg name="model_path" default="" doc="File the background model is loaded from at start and saved to (empty: not persisted)"/>
@@ -9,7 +10,7 @@
   <arg name="evidence_threshold" default="0.1" doc="Background evidence (1/m) below which a point is foreground"/>
 
   <node pkg="nodelet" type="nodelet" name="background_segmenter"
-        args="load livox_surveillance/BackgroundSegmenter $(arg manager)" output="screen">
+        args="load livox_surveillance/BackgroundSegmenter $(arg manager)" respawn="$(arg respawn)" output="screen">
     <remap from="frames" to="$(arg frames)"/>
     <param name="sensor" value="$(arg sensor)"/>
     <param name="model_path" value="$(arg model_path)"/>

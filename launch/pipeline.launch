@@ -5,12 +5,13 @@
        manager, so frames pass between them as shared pointers. -->
   <arg name="ns" default="livox_surveillance" doc="Namespace of all nodes and topics (several sensors can run side by side)"/>
   <arg name="manager" default="livox_manager" doc="Name of the nodelet manager"/>
+  <arg name="respawn" default="false" doc="Restart the nodelet manager when it dies, and reload every nodelet into it (the default, false, ends the whole launch instead: the manager is required)"/>
   <arg name="sim" default="true" doc="Run the built-in simulator (ignored when bag is given)"/>
   <arg name="bag" default="" doc="Play this bag (rosbag play --clock, /use_sim_time) instead of the simulator"/>
   <arg name="bag_rate" default="1.0" doc="Playback rate of the bag"/>
   <arg name="driver_topic" default="/livox/lidar" doc="Topic of the live driver or of the bag's points"/>
   <arg name="gui" default="false" doc="Open rviz with rviz/pipeline.rviz"/>
-  <arg name="scene" default="courtyard" doc="Simulator scene: courtyard, city_center or a .yaml path"/>
+  <arg name="scene" default="courtyard" doc="Simulator scene: courtyard, city_center, street or a .yaml path"/>
   <arg name="seed" default="1" doc="Simulator random seed"/>
   <arg name="speed" default="1.0" doc="Simulator speed-up over real time"/>
   <arg name="scan_pattern" default="" doc="Simulator scan pattern: an official table (.csv, or .npy parts separated by spaces); empty: the built-in Avia rosette"/>
@@ -25,11 +26,13 @@
   <param name="/use_sim_time" value="true" if="$(arg play)"/>
 
   <group ns="$(arg ns)">
-    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
+          required="$(eval not respawn)" respawn="$(arg respawn)"/>
 
     <!-- Source of points: the simulator, a bag, or a live driver. -->
     <include file="$(find livox_surveillance)/launch/simulator.launch" if="$(arg simulate)">
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="respawn" value="$(arg respawn)"/>
       <arg name="scene" value="$(arg scene)"/>
       <arg name="seed" value="$(arg seed)"/>
       <arg name="speed" value="$(arg speed)"/>
@@ -50,6 +53,7 @@
     <!-- Stage 1: frames and range images. -->
     <include file="$(find livox_surveillance)/launch/frame_integrator.launch">
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="respawn" value="$(arg respawn)"/>
       <arg name="input_type" value="$(arg format)"/>
       <arg name="sensor" value="$(arg sensor)"/>
       <arg name="integration_time" value="$(arg integration_time)"/>
@@ -59,6 +63,7 @@
     <!-- Stage 2: foreground / background labels against the MoG background model. -->
     <include file="$(find livox_surveillance)/launch/background_segmenter.launch">
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="respawn" value="$(arg respawn)"/>
       <arg name="sensor" value="$(arg sensor)"/>
       <arg name="model_path" value="$(arg model_path)"/>
       <arg name="absorb_time" value="$(arg absorb_time)"/>

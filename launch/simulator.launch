@@ -2,7 +2,8 @@
   <!-- The simulated Livox sensor, loaded into an existing nodelet manager. Publishes what
        livox_ros_driver publishes (livox/lidar) plus ground truth; see docs/simulator.md. -->
   <arg name="manager" default="livox_manager" doc="Name of the nodelet manager to load into (resolved in this namespace)"/>
-  <arg name="scene" default="courtyard" doc="Shipped scene (courtyard, city_center) or path to a scene .yaml"/>
+  <arg name="respawn" default="false" doc="Load this nodelet again when its loader exits, as it does when the manager dies (set with a respawning manager)"/>
+  <arg name="scene" default="courtyard" doc="Shipped scene (courtyard, city_center, street) or path to a scene .yaml"/>
   <arg name="format" default="custom" doc="custom (livox_ros_driver/CustomMsg + livox/ground_truth) or pointcloud2 (with gt_label, gt_instance fields)"/>
   <arg name="seed" default="1" doc="Random seed: the same seed gives the same points"/>
   <arg name="publish_freq" default="10.0" doc="Packets per second, as the driver's publish_freq (Hz)"/>
@@ -12,7 +13,7 @@
   <arg name="scan_pattern" default="" doc="Official pattern table: a .csv, or .npy parts separated by spaces; empty: the built-in Avia rosette"/>
   <arg name="frame_id" default="livox_frame" doc="Sensor frame of the published points (the driver's livox_frame)"/>
 
-  <node pkg="nodelet" type="nodelet" name="livox_simulator" args="load livox_surveillance/LivoxSimulator $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="livox_simulator" args="load livox_surveillance/LivoxSimulator $(arg manager)" respawn="$(arg respawn)"
         output="screen">
     <param name="scene" value="$(arg scene)"/>
     <param name="format" value="$(arg format)"/>
