@@ -92,6 +92,15 @@ public:
   const std::vector<int32_t>& lastPixels() const { return pixel_of_point_; }
 
 private:
+  // The steps of segment(), in order; refinement (SpatialFilter) follows them.
+  /// Pixel and range of every point into pixel_of_point_ / range_, hit pixels into touched_ and
+  /// count_; counts invalid and outside points.
+  void project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
+  /// Labels and evidence of the projected points against the model as it was before the frame.
+  void label(SegmentationResult* res);
+  /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
+  void learn(int64_t stamp_ns, SegmentationResult* res);
+
   SegmenterConfig config_;
   SphericalProjection projection_;
   BackgroundModel model_;

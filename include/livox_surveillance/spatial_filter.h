@@ -63,6 +63,14 @@ public:
                      uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels);
 
 private:
+  /// Step 1: the range-gated vote of every point that can change; the result in voted_.
+  void vote(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+            const std::vector<float>& range, const std::vector<int32_t>& touched, const std::vector<uint8_t>& labels);
+  /// Step 2: drops the voted foreground clusters under min_cluster_size points from voted_.
+  /// @return the clusters kept.
+  size_t cluster(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                 const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz);
+
   int width_, height_;
   struct Cell
   {

@@ -50,6 +50,93 @@ void BackgroundSegmenter::reset()
   frame_id_.clear();
 }
 
+namespace
+{
+constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
+}  // namespace
+
+void BackgroundSegmenter::project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
+                                  SegmentationResult* res)
+{
+  // Pixel and range per point, and the frame's hit pixels with their point counts.
+  pixel_of_point_.assign(n, -1);
+  range_.assign(n, 0.f);
+  touched_.clear();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const uint8_t* pt = data + i * step;
+    const float x = readAt<float>(pt, xyz.x), y = readAt<float>(pt, xyz.y), z = readAt<float>(pt, xyz.z);
+    if (!isReturn(x, y, z))
+    {
+      ++res->invalid;
+      continue;
+    }
+    const int32_t p = projection_.pixelOf(x, y, z);
+    if (p < 0)
+    {
+      ++res->outside;
+      continue;
+    }
+    pixel_of_point_[i] = p;
+    range_[i] = std::sqrt(x * x + y * y + z * z);
+    if (count_[p]++ == 0)
+      touched_.push_back(p);
+  }
+}
+
+void BackgroundSegmenter::label(SegmentationResult* res)
+{
+  // Against the model as it was before this frame.
+  const float thr = static_cast<float>(config_.model.evidence_threshold);
+  const size_t n = pixel_of_point_.size();
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
+      model_.prefetch(pixel_of_point_[i + kAhead]);
+    const int32_t p = pixel_of_point_[i];
+    if (p < 0)
+      continue;
+    const float f = model_.neighbourhoodEvidence(p, range_[i]);
+    res->evidence[i] = f;
+    res->labels[i] = f < thr ? kForeground : kBackground;
+  }
+}
+
+void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
+{
+  // Group the ranges by pixel (a counting sort over the hit pixels only) and update those pixels.
+  res->clock = model_.advanceClock(stamp_ns * 1e-9);
+  uint32_t running = 0;
+  for (int32_t p : touched_)
+  {
+    start_[p] = running;
+    running += count_[p];
+  }
+  grouped_.resize(running);
+  const size_t n = pixel_of_point_.size();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t p = pixel_of_point_[i];
+    if (p >= 0)
+      grouped_[start_[p]++] = range_[i];
+  }
+  for (size_t j = 0; j < touched_.size(); ++j)
+  {
+    if (j + kAhead < touched_.size())
+      model_.prefetch(touched_[j + kAhead]);
+    const int32_t p = touched_[j];
+    const uint32_t cnt = count_[p];
+    model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt));
+  }
+  std::string& msg = res->message;
+  if (res->clock.backward)
+    msg += std::string(msg.empty() ? "" : "; ") + "time jumped back by " + std::to_string(-res->clock.jump) +
+           " s: model kept, its clock advanced by one frame";
+  else if (res->clock.gap)
+    msg += std::string(msg.empty() ? "" : "; ") + "time jumped forward by " + std::to_string(res->clock.jump) +
+           " s: model clock advanced by one frame";
+}
+
 SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const uint8_t* data, size_t n,
                                                 int64_t stamp_ns, const std::string& frame_id)
 {
@@ -86,32 +173,8 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
     return finish();
   }
 
-  // Project: pixel and range per point, and the frame's hit pixels with their point counts.
   const XyzOffsets xyz = xyzOffsets(layout);
-  const uint32_t step = layout.point_step;
-  pixel_of_point_.assign(n, -1);
-  range_.assign(n, 0.f);
-  touched_.clear();
-  for (size_t i = 0; i < n; ++i)
-  {
-    const uint8_t* pt = data + i * step;
-    const float x = readAt<float>(pt, xyz.x), y = readAt<float>(pt, xyz.y), z = readAt<float>(pt, xyz.z);
-    if (!isReturn(x, y, z))
-    {
-      ++res.invalid;
-      continue;
-    }
-    const int32_t p = projection_.pixelOf(x, y, z);
-    if (p < 0)
-    {
-      ++res.outside;
-      continue;
-    }
-    pixel_of_point_[i] = p;
-    range_[i] = std::sqrt(x * x + y * y + z * z);
-    if (count_[p]++ == 0)
-      touched_.push_back(p);
-  }
+  project(data, n, layout.point_step, xyz, &res);
   const size_t judged = n - res.invalid - res.outside;
   if (judged == 0)
   {
@@ -130,57 +193,14 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   else if (res.invalid > 0)
     res.message = std::to_string(res.invalid) + " no-return/NaN/Inf points labelled background without judging";
 
-  // Label against the model as it was before this frame.
-  const float thr = static_cast<float>(config_.model.evidence_threshold);
-  constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
-  for (size_t i = 0; i < n; ++i)
-  {
-    if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
-      model_.prefetch(pixel_of_point_[i + kAhead]);
-    const int32_t p = pixel_of_point_[i];
-    if (p < 0)
-      continue;
-    const float f = model_.neighbourhoodEvidence(p, range_[i]);
-    res.evidence[i] = f;
-    res.labels[i] = f < thr ? kForeground : kBackground;
-  }
-
-  // Learn: group the ranges by pixel (a counting sort over the hit pixels only) and update.
+  label(&res);
   if (config_.learn)
-  {
-    res.clock = model_.advanceClock(stamp_ns * 1e-9);
-    uint32_t running = 0;
-    for (int32_t p : touched_)
-    {
-      start_[p] = running;
-      running += count_[p];
-    }
-    grouped_.resize(running);
-    for (size_t i = 0; i < n; ++i)
-    {
-      const int32_t p = pixel_of_point_[i];
-      if (p >= 0)
-        grouped_[start_[p]++] = range_[i];
-    }
-    for (size_t j = 0; j < touched_.size(); ++j)
-    {
-      if (j + kAhead < touched_.size())
-        model_.prefetch(touched_[j + kAhead]);
-      const int32_t p = touched_[j];
-      const uint32_t cnt = count_[p];
-      model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt));
-    }
-    if (res.clock.backward)
-      res.message += std::string(res.message.empty() ? "" : "; ") + "time jumped back by " +
-                     std::to_string(-res.clock.jump) + " s: model kept, its clock advanced by one frame";
-    else if (res.clock.gap)
-      res.message += std::string(res.message.empty() ? "" : "; ") + "time jumped forward by " +
-                     std::to_string(res.clock.jump) + " s: model clock advanced by one frame";
-  }
+    learn(stamp_ns, &res);
   for (int32_t p : touched_)
     count_[p] = 0;
 
-  res.filter = filter_.apply(config_.filter, pixel_of_point_, range_, touched_, data, step, xyz, &res.labels);
+  res.filter = filter_.apply(config_.filter, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
+                             &res.labels);
   for (uint8_t l : res.labels)
     res.foreground += l;
   res.background = n - res.foreground;

@@ -55,8 +55,28 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
     return report;
   std::vector<uint8_t>& lab = *labels;
   const size_t n = pixel_of_point.size();
+  vote(config, pixel_of_point, range, touched, lab);
+  if (config.cluster)
+    report.clusters = cluster(config, pixel_of_point, range, data, step, xyz);
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (voted_[i] == lab[i])
+      continue;
+    if (voted_[i])
+      ++report.added;
+    else
+      ++report.removed;
+    lab[i] = voted_[i];
+  }
+  return report;
+}
 
-  // Step 1: per-pixel tallies of this frame (one 8-byte cell per pixel, so a window is a few
+void SpatialFilter::vote(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                         const std::vector<float>& range, const std::vector<int32_t>& touched,
+                         const std::vector<uint8_t>& lab)
+{
+  const size_t n = pixel_of_point.size();
+  // Per-pixel tallies of this frame (one 8-byte cell per pixel, so a window is a few
   // cache lines), then the range-gated vote. Only points that can change need a vote: foreground
   // points, and background points within the window of some foreground pixel (marked below);
   // with ~5 % foreground that skips most of the frame.
@@ -119,12 +139,20 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
   for (int32_t p : touched)
     cells_[p] = Cell();
 
-  // Step 2: Euclidean clusters of the voted foreground; small ones are noise.
+}
+
+size_t SpatialFilter::cluster(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                              const std::vector<float>& range, const uint8_t* data, uint32_t step,
+                              const XyzOffsets& xyz)
+{
+  const size_t n = pixel_of_point.size();
+  // Euclidean clusters of the voted foreground; small ones are noise.
   fg_points_.clear();
   for (size_t i = 0; i < n; ++i)
     if (voted_[i] && pixel_of_point[i] >= 0)
       fg_points_.push_back(static_cast<uint32_t>(i));
-  if (config.cluster && !fg_points_.empty())
+  if (fg_points_.empty())
+    return 0;
   {
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     cloud->resize(fg_points_.size());
@@ -196,20 +224,8 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
     }
     for (size_t j = 0; j < fg_points_.size(); ++j)
       voted_[fg_points_[j]] = leaf_of_[j] >= 0 && leaf_kept_[leaf_of_[j]];
-    report.clusters = kept;
+    return kept;
   }
-
-  for (size_t i = 0; i < n; ++i)
-  {
-    if (voted_[i] == lab[i])
-      continue;
-    if (voted_[i])
-      ++report.added;
-    else
-      ++report.removed;
-    lab[i] = voted_[i];
-  }
-  return report;
 }
 
 }  // namespace livox_surveillance

@@ -11,8 +11,8 @@
 #include <std_srvs/Trigger.h>
 
 #include "livox_surveillance/BackgroundSegmenterConfig.h"
-#include "livox_surveillance/SegmenterStats.h"
 #include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/ros/frame_segmenter.h"
 
 namespace livox_surveillance
 {
@@ -20,19 +20,6 @@ namespace livox_surveillance
 /// @brief Copies every tunable of a reconfigure config into a core config (by name, see
 /// segmenterParamNames()), so the cfg file and the core cannot disagree silently.
 void applyReconfigure(const BackgroundSegmenterConfig& from, SegmenterConfig* to);
-
-/// The messages one frame produces, shared by the nodelet and process_bag.
-struct SegmentedFrame
-{
-  SegmentationResult result;
-  sensor_msgs::PointCloud2Ptr labeled, foreground, background;  ///< null when not asked for or skipped
-  SegmenterStatsPtr stats;
-};
-
-/// @brief Runs the core segmenter on one frame message and builds the outputs asked for.
-/// @return false when the message is malformed (@p error says why; nothing is built).
-bool segmentFrame(BackgroundSegmenter& segmenter, const sensor_msgs::PointCloud2& frame, bool want_labeled,
-                  bool want_split, SegmentedFrame* out, std::string* error);
 
 /// Subscribes `frames`; publishes `labeled`, `foreground`, `background` (each only while someone
 /// listens), `segmenter_stats` always, and lazily `background_image` (32FC1) and, throttled,
