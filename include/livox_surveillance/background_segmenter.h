@@ -7,7 +7,7 @@
 
 #include "livox_surveillance/background_model.h"
 #include "livox_surveillance/point_buffer.h"
-#include "livox_surveillance/spatial_filter.h"
+#include "livox_surveillance/spatial_refinement.h"
 #include "livox_surveillance/spherical_projection.h"
 
 namespace livox_surveillance
@@ -22,7 +22,7 @@ constexpr uint8_t kForeground = 1;
 struct SegmenterConfig
 {
   BackgroundModelConfig model;
-  SpatialFilterConfig filter;
+  RefinementConfig refinement;
   size_t max_points = 1000000;  ///< larger frames are skipped (the model is not touched)
   bool learn = true;            ///< false: label only, never update the model
 
@@ -45,7 +45,7 @@ struct SegmentationResult
   size_t background = 0;
   size_t invalid = 0;           ///< no-return (0,0,0), NaN or Inf: labelled background, not judged
   size_t outside = 0;           ///< outside the lattice: labelled background, not judged
-  FilterReport filter;
+  RefinementReport refinement;
   ClockReport clock;
   double seconds = 0.0;         ///< processing time of this call
 
@@ -92,7 +92,7 @@ public:
   const std::vector<int32_t>& lastPixels() const { return pixel_of_point_; }
 
 private:
-  // The steps of segment(), in order; refinement (SpatialFilter) follows them.
+  // The steps of segment(), in order; refinement (SpatialRefinement) follows them.
   /// Pixel and range of every point into pixel_of_point_ / range_, hit pixels into touched_ and
   /// count_; counts invalid and outside points.
   void project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
@@ -104,7 +104,7 @@ private:
   SegmenterConfig config_;
   SphericalProjection projection_;
   BackgroundModel model_;
-  SpatialFilter filter_;
+  SpatialRefinement refinement_;
   std::string frame_id_;
   // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
   std::vector<int32_t> pixel_of_point_;
@@ -115,7 +115,8 @@ private:
   std::vector<float> grouped_;
 };
 
-/// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files.
+/// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files. The
+/// functions below also take `filter_enabled`, the name of `refinement_enabled` before 0.2.
 const std::vector<std::string>& segmenterParamNames();
 /// @brief True when @p name is one of segmenterParamNames().
 bool isSegmenterParam(const std::string& name);

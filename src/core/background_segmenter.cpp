@@ -16,7 +16,7 @@ std::string SegmenterConfig::validate() const
 {
   std::string e = model.validate();
   if (e.empty())
-    e = filter.validate();
+    e = refinement.validate();
   if (e.empty() && (max_points < 1 || max_points > 100000000))
     e = "max_points must be in [1, 100000000], got " + std::to_string(max_points);
   return e;
@@ -26,7 +26,7 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   : config_(config)
   , projection_(lattice)
   , model_(lattice, config.model)
-  , filter_(lattice.width, lattice.height)
+  , refinement_(lattice.width, lattice.height)
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
 {
@@ -199,7 +199,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   for (int32_t p : touched_)
     count_[p] = 0;
 
-  res.filter = filter_.apply(config_.filter, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
+  res.refinement = refinement_.apply(config_.refinement, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
                              &res.labels);
   for (uint8_t l : res.labels)
     res.foreground += l;
@@ -225,17 +225,24 @@ void forEachParam(Config& c, F f)
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);
-  f("filter_enabled", c.filter.enabled);
-  f("vote_radius", c.filter.vote_radius);
-  f("vote_depth", c.filter.vote_depth);
-  f("vote_depth_per_metre", c.filter.vote_depth_per_metre);
-  f("vote_ratio", c.filter.vote_ratio);
-  f("min_support", c.filter.min_support);
-  f("cluster", c.filter.cluster);
-  f("cluster_tolerance", c.filter.cluster_tolerance);
-  f("cluster_tolerance_per_metre", c.filter.cluster_tolerance_per_metre);
-  f("min_cluster_size", c.filter.min_cluster_size);
+  f("refinement_enabled", c.refinement.enabled);
+  f("vote_radius", c.refinement.vote_radius);
+  f("vote_depth", c.refinement.vote_depth);
+  f("vote_depth_per_metre", c.refinement.vote_depth_per_metre);
+  f("vote_ratio", c.refinement.vote_ratio);
+  f("min_support", c.refinement.min_support);
+  f("cluster", c.refinement.cluster);
+  f("cluster_tolerance", c.refinement.cluster_tolerance);
+  f("cluster_tolerance_per_metre", c.refinement.cluster_tolerance_per_metre);
+  f("min_cluster_size", c.refinement.min_cluster_size);
   f("learn", c.learn);
+}
+
+// Names tunables had before a rename, still accepted so that users' files keep working.
+const std::string& currentName(const std::string& name)
+{
+  static const std::string refinement_enabled = "refinement_enabled";
+  return name == "filter_enabled" ? refinement_enabled : name;
 }
 
 template <typename T>
@@ -256,14 +263,16 @@ const std::vector<std::string>& segmenterParamNames()
   return names;
 }
 
-bool isSegmenterParam(const std::string& name)
+bool isSegmenterParam(const std::string& old_or_new_name)
 {
+  const std::string& name = currentName(old_or_new_name);
   const std::vector<std::string>& names = segmenterParamNames();
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double value)
+bool setSegmenterParam(SegmenterConfig* config, const std::string& old_or_new_name, double value)
 {
+  const std::string& name = currentName(old_or_new_name);
   bool found = false;
   forEachParam(*config, [&](const char* n, auto& field) {
     if (name == n)
@@ -275,8 +284,9 @@ bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double 
   return found;
 }
 
-double segmenterParam(const SegmenterConfig& config, const std::string& name)
+double segmenterParam(const SegmenterConfig& config, const std::string& old_or_new_name)
 {
+  const std::string& name = currentName(old_or_new_name);
   double v = 0.0;
   bool found = false;
   forEachParam(config, [&](const char* n, const auto& field) {

@@ -72,12 +72,14 @@ SegmenterConfig loadSegmenterConfig(const ParamSource& params, bool tunables)
                                 std::to_string(max_points));
   c.max_points = static_cast<size_t>(max_points);
   if (tunables)
+  {
+    double v = 0.0;
+    if (params.get("filter_enabled", &v))  // the name of refinement_enabled before 0.2; the new name wins
+      setSegmenterParam(&c, "refinement_enabled", v);
     for (const std::string& name : segmenterParamNames())
-    {
-      double v = 0.0;
       if (params.get(name, &v))
         setSegmenterParam(&c, name, v);
-    }
+  }
   const std::string err = c.validate();
   if (!err.empty())
     throw std::invalid_argument(params.describeAll() + ": " + err);
@@ -95,6 +97,7 @@ const std::vector<std::string>& pipelineParamNames()
         "input_type", "publish_frame_addresses",
         // background segmenter, besides its tunables
         "max_points", "model_path", "autosave_interval", "background_cloud_rate",
+        "filter_enabled",  // refinement_enabled before its rename
         // simulator
         "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
         "scan_pattern", "speed", "duration", "publish_clock", "start_time"};

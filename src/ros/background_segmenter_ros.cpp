@@ -40,6 +40,15 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
     std::lock_guard<std::mutex> lock(mutex_);
     segmenter_.reset(new BackgroundSegmenter(lattice, config));
   }
+  // ~refinement_enabled was ~filter_enabled before 0.2: a launch file that sets the old name keeps
+  // working (the reconfigure server reads only the cfg's names).
+  bool old_switch = true;
+  if (pnh_.getParam("filter_enabled", old_switch) && !pnh_.hasParam("refinement_enabled"))
+  {
+    pnh_.setParam("refinement_enabled", old_switch);
+    ROS_WARN_STREAM_NAMED(name_, name_ << ": " << pnh_.resolveName("filter_enabled") << " is now "
+                                       << pnh_.resolveName("refinement_enabled") << "; please rename it");
+  }
   reconfigure_.reset(new dynamic_reconfigure::Server<BackgroundSegmenterConfig>(config_mutex_, pnh_));
   reconfigure_->setCallback([this](BackgroundSegmenterConfig& c, uint32_t level) { configCb(c, level); });
 

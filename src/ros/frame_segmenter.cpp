@@ -27,9 +27,9 @@ bool segmentFrame(BackgroundSegmenter& segmenter, const sensor_msgs::PointCloud2
   s.background = static_cast<uint32_t>(r.background);
   s.invalid = static_cast<uint32_t>(r.invalid);
   s.outside = static_cast<uint32_t>(r.outside);
-  s.filter_removed = static_cast<uint32_t>(r.filter.removed);
-  s.filter_added = static_cast<uint32_t>(r.filter.added);
-  s.objects = static_cast<uint32_t>(r.filter.clusters);
+  s.filter_removed = static_cast<uint32_t>(r.refinement.removed);
+  s.filter_added = static_cast<uint32_t>(r.refinement.added);
+  s.objects = static_cast<uint32_t>(r.refinement.clusters);
   s.foreground_ratio = static_cast<float>(r.foregroundRatio());
   s.model_coverage = static_cast<float>(100.0 * segmenter.model().coverage());
   s.processing_time_ms = static_cast<float>(r.seconds * 1e3);

@@ -88,9 +88,9 @@ TEST(BackgroundSegmenter, WalkingPedestriansAreFoundOnASyntheticScene)
     // both pedestrians are in view (the first leaves the field of view at ~22 s), none when both
     // have left (~27 s).
     if ((i >= 50 && i < 100) || i >= 280)
-      empty_frames_with_objects += r.filter.clusters > 0;
+      empty_frames_with_objects += r.refinement.clusters > 0;
     if (i >= 110 && i < 220)
-      frames_with_two += r.filter.clusters == 2;
+      frames_with_two += r.refinement.clusters == 2;
   }
   EXPECT_LE(empty_frames_with_objects, 2) << "of 70 frames without objects";
   EXPECT_GE(frames_with_two, 104) << "of 110 frames with two pedestrians";
@@ -123,7 +123,7 @@ TEST(BackgroundSegmenter, StoppingPedestrianIsAbsorbedAndTheWallBehindRestoredWi
     const SegmentationResult r = seg.segment(f, static_cast<int64_t>(std::llround(t * 1e9)), "livox");
     const Confusion c = score(f, r);
     if (std::getenv("SEG_DEBUG"))
-      std::cout << t << " recall " << c.recall() << " fg " << r.foreground << " removed " << r.filter.removed << " added " << r.filter.added << std::endl;
+      std::cout << t << " recall " << c.recall() << " fg " << r.foreground << " removed " << r.refinement.removed << " added " << r.refinement.added << std::endl;
     if (std::fabs(t - (t_stop + cfg.model.absorb_time - 1.0)) < 0.05)
       fg_just_before_absorb = c.recall();
     if (std::fabs(t - (t_stop + cfg.model.absorb_time + 1.0)) < 0.05)
@@ -251,7 +251,7 @@ TEST(BackgroundSegmenter, EveryTunableCanBeSetAndReadByName)
   for (const std::string& name : segmenterParamNames())
   {
     const double before = segmenterParam(c, name);
-    const bool flag = name == "filter_enabled" || name == "cluster" || name == "learn";
+    const bool flag = name == "refinement_enabled" || name == "cluster" || name == "learn";
     ASSERT_TRUE(setSegmenterParam(&c, name, flag ? 1.0 - before : before == 0.0 ? 1.0 : before * 2.0)) << name;
     EXPECT_NE(segmenterParam(c, name), before) << name;
   }

@@ -205,7 +205,7 @@ TEST(PipelineYaml, NodeletOnlyKeysAreAcceptedAndReadWhereTheyMeanSomething)
   EXPECT_EQ(p.max_points_per_message, 500000u);
   EXPECT_EQ(p.frame_id, "lidar");
   EXPECT_EQ(p.model_path, "/var/lib/model.bin");
-  EXPECT_FALSE(p.segmenter.filter.enabled);
+  EXPECT_FALSE(p.segmenter.refinement.enabled);
   EXPECT_EQ(p.segmenter.model.neighbourhood, 0);
   EXPECT_EQ(p.segmenter.max_points, 2000u);
 }

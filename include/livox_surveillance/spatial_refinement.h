@@ -12,7 +12,7 @@
 namespace livox_surveillance
 {
 
-struct SpatialFilterConfig
+struct RefinementConfig
 {
   bool enabled = true;
   int vote_radius = 2;          ///< px, half size of the vote window
@@ -29,7 +29,7 @@ struct SpatialFilterConfig
   std::string validate() const;
 };
 
-struct FilterReport
+struct RefinementReport
 {
   size_t removed = 0;  ///< foreground points turned background
   size_t added = 0;    ///< background points turned foreground
@@ -50,25 +50,25 @@ struct FilterReport
 ///    locally dense in the image but isolated in space.
 ///
 /// Per-pixel scratch is cleared only where the frame wrote: no pass over the whole lattice.
-class SpatialFilter
+class SpatialRefinement
 {
 public:
-  SpatialFilter(int width, int height);
+  SpatialRefinement(int width, int height);
 
   /// @brief Refines @p labels (1 foreground) of the points whose lattice pixel is @p pixel_of_point
   /// (-1 = not projected: left as is) and range @p range; @p touched lists each hit pixel once.
   /// xyz are read from @p data with @p step and @p xyz for the clustering step.
-  FilterReport apply(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+  RefinementReport apply(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                      const std::vector<float>& range, const std::vector<int32_t>& touched, const uint8_t* data,
                      uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels);
 
 private:
   /// Step 1: the range-gated vote of every point that can change; the result in voted_.
-  void vote(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+  void vote(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
             const std::vector<float>& range, const std::vector<int32_t>& touched, const std::vector<uint8_t>& labels);
   /// Step 2: drops the voted foreground clusters under min_cluster_size points from voted_.
   /// @return the clusters kept.
-  size_t cluster(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+  size_t cluster(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                  const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz);
 
   int width_, height_;

@@ -1,5 +1,5 @@
 // Range-gated label vote over valid pixels and PCL Euclidean clustering of the foreground.
-#include "livox_surveillance/spatial_filter.h"
+#include "livox_surveillance/spatial_refinement.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +15,7 @@
 namespace livox_surveillance
 {
 
-std::string SpatialFilterConfig::validate() const
+std::string RefinementConfig::validate() const
 {
   std::ostringstream e;
   if (vote_radius < 0 || vote_radius > 10)
@@ -38,19 +38,19 @@ std::string SpatialFilterConfig::validate() const
   return e.str();
 }
 
-SpatialFilter::SpatialFilter(int width, int height)
+SpatialRefinement::SpatialRefinement(int width, int height)
   : width_(width)
   , height_(height)
   , cells_(static_cast<size_t>(width) * height)
 {
 }
 
-FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+RefinementReport SpatialRefinement::apply(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                                   const std::vector<float>& range, const std::vector<int32_t>& touched,
                                   const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                                   std::vector<uint8_t>* labels)
 {
-  FilterReport report;
+  RefinementReport report;
   if (!config.enabled)
     return report;
   std::vector<uint8_t>& lab = *labels;
@@ -71,7 +71,7 @@ FilterReport SpatialFilter::apply(const SpatialFilterConfig& config, const std::
   return report;
 }
 
-void SpatialFilter::vote(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+void SpatialRefinement::vote(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                          const std::vector<float>& range, const std::vector<int32_t>& touched,
                          const std::vector<uint8_t>& lab)
 {
@@ -141,7 +141,7 @@ void SpatialFilter::vote(const SpatialFilterConfig& config, const std::vector<in
 
 }
 
-size_t SpatialFilter::cluster(const SpatialFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                               const std::vector<float>& range, const uint8_t* data, uint32_t step,
                               const XyzOffsets& xyz)
 {
