@@ -17,7 +17,7 @@ add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=${PROJECT_NAME}/
 
 set(ROS_COMPONENTS
   roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs diagnostic_msgs
-  diagnostic_updater dynamic_reconfigure rosbag topic_tools tf2 tf2_ros tf2_eigen
+  diagnostic_updater dynamic_reconfigure image_transport rosbag topic_tools tf2 tf2_ros tf2_eigen
   pcl_conversions cv_bridge visualization_msgs roslib rosgraph_msgs tf2_msgs)
 find_package(catkin REQUIRED COMPONENTS ${ROS_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)

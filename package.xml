@@ -23,6 +23,7 @@
   <depend>diagnostic_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>image_transport</depend>
   <depend>rosbag</depend>
   <depend>topic_tools</depend>
   <depend>tf2</depend>

@@ -65,6 +65,7 @@
       <arg name="manager" value="$(arg manager)"/>
       <arg name="respawn" value="$(arg respawn)"/>
       <arg name="sensor" value="$(arg sensor)"/>
+      <arg name="integration_time" value="$(arg integration_time)"/>
       <arg name="model_path" value="$(arg model_path)"/>
       <arg name="absorb_time" value="$(arg absorb_time)"/>
     </include>

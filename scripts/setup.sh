@@ -17,7 +17,7 @@ PACKAGES=(
   libpcl-msgs-dev libopencv-dev libcv-bridge-dev libceres-dev libflann-dev libeigen3-dev
   libyaml-cpp-dev libgtest-dev libtf2-ros-dev libtf2-eigen-dev libtf2-sensor-msgs-dev
   libtf2-geometry-msgs-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  libdiagnostic-updater-dev libvisualization-msgs-dev libstd-srvs-dev librosbag-dev python3-rosbag
+  libdiagnostic-updater-dev libimage-transport-dev libvisualization-msgs-dev libstd-srvs-dev librosbag-dev python3-rosbag
   librostest-dev python3-rostest python3-roslaunch python3-rostopic python3-rosmsg python3-rosnode
   python3-rosservice python3-rosparam rospack-tools rosbash python3-sensor-msgs python3-geometry-msgs
   python3-std-msgs python3-std-srvs python3-visualization-msgs python3-tf2-msgs

@@ -1,6 +1,9 @@
 // ROS adapter of the MoG background segmenter.
 #include "livox_surveillance/ros/background_segmenter_ros.h"
 
+#include <iomanip>
+#include <sstream>
+
 #include <dynamic_reconfigure/Config.h>
 
 #include "livox_surveillance/ros/conversions.h"
@@ -22,7 +25,7 @@ void applyReconfigure(const BackgroundSegmenterConfig& from, SegmenterConfig* to
 }
 
 BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
-  : nh_(nh), pnh_(pnh), name_(name)
+  : nh_(nh), pnh_(pnh), name_(name), updater_(nh, pnh, name)
 {
   const LatticeSpec lattice = loadLattice(pnh_);
   // The tunables are dynamic_reconfigure's (it reads the same ~names): only the static ones here.
@@ -65,7 +68,7 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
   labeled_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("labeled", 5);
   fg_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("foreground", 5);
   bg_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("background", 5);
-  image_pub_ = nh_.advertise<sensor_msgs::Image>("background_image", 1);
+  image_pub_ = image_transport::ImageTransport(nh_).advertise("background_image", 1);
   cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("background_cloud", 1, true);
   stats_pub_ = nh_.advertise<SegmenterStats>("segmenter_stats", 10);
   save_srv_ = pnh_.advertiseService("save_model", &BackgroundSegmenterRos::saveCb, this);
@@ -73,9 +76,30 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
   if (!model_path_.empty() && autosave > 0.0)
     autosave_timer_ = nh_.createWallTimer(ros::WallDuration(autosave), [this](const ros::WallTimerEvent&) {
       const std::string err = saveModel();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++(err.empty() ? autosave_.saves : autosave_.failures);
+        autosave_.last_error = err;
+        autosave_.last_save = ros::WallTime::now();
+      }
       if (!err.empty())
         ROS_ERROR_STREAM_THROTTLE_NAMED(60.0, name_, name_ << ": autosave failed: " << err);
     });
+  // Diagnostics as the integrator's: the labelled-frame rate against the integrator's window.
+  autosave_interval_ = model_path_.empty() ? 0.0 : autosave;
+  double window = IntegratorParams().integrator.window;
+  pnh_.param("integration_time", window, window);
+  if (!std::isfinite(window) || window <= 0.0)
+    throw std::invalid_argument("parameter " + pnh_.resolveName("integration_time") + ": must be > 0 s, got " +
+                                std::to_string(window));
+  min_rate_ = 0.8 / window;
+  max_rate_ = 1.2 / window;
+  updater_.setHardwareID("livox");
+  rate_.reset(new diagnostic_updater::FrequencyStatus(
+      diagnostic_updater::FrequencyStatusParam(&min_rate_, &max_rate_, 0.0, 5)));
+  updater_.add(*rate_);
+  updater_.add("background segmenter", this, &BackgroundSegmenterRos::diagnose);
+  diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
   sub_ = nh_.subscribe("frames", 5, &BackgroundSegmenterRos::cloudCb, this, ros::TransportHints().tcpNoDelay());
   ROS_INFO_STREAM_NAMED(name_, name_ << ": segmenting " << sub_.getTopic() << " on lattice '" << lattice.name << "' "
                                      << lattice.width << " x " << lattice.height << ", model "
@@ -84,6 +108,7 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
 
 BackgroundSegmenterRos::~BackgroundSegmenterRos()
 {
+  diag_timer_.stop();
   autosave_timer_.stop();
   sub_.shutdown();
   if (!model_path_.empty())
@@ -127,11 +152,29 @@ void BackgroundSegmenterRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
   }
   if (!ok)
   {
+    ++counts_.malformed;
+    counts_.last_problem = "malformed frame: " + error;
     ROS_ERROR_STREAM_THROTTLE_NAMED(1.0, name_, name_ << ": dropped a malformed frame on " << sub_.getTopic()
                                                       << ": " << error);
     return;
   }
   const SegmentationResult& r = out.result;
+  if (r.status == SegmentationResult::kSkipped)
+  {
+    ++counts_.skipped;
+    counts_.last_problem = "skipped frame: " + r.message;
+  }
+  else
+  {
+    counts_.last_problem.clear();
+    ++counts_.labelled;
+    counts_.points += r.foreground + r.background - r.invalid - r.outside;
+    counts_.foreground += r.foreground;
+    counts_.last_points = r.labels.size();
+    counts_.last_objects = r.refinement.clusters;
+    counts_.last_ms = r.seconds * 1e3;
+    rate_->tick();
+  }
   if (r.status == SegmentationResult::kSkipped)
     ROS_WARN_STREAM_THROTTLE_NAMED(1.0, name_, name_ << ": " << r.message);
   else if (r.clock.backward || r.clock.gap)
@@ -153,7 +196,7 @@ void BackgroundSegmenterRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
   {
     cv::Mat img;
     segmenter_->model().backgroundImage(&img);
-    image_pub_.publish(toImageMsg(img, msg->header));
+    image_pub_.publish(sensor_msgs::ImageConstPtr(toImageMsg(img, msg->header)));
   }
   const ros::WallTime now = ros::WallTime::now();
   if (cloud_pub_.getNumSubscribers() > 0 && (now - last_cloud_).toSec() >= cloud_period_)
@@ -188,6 +231,44 @@ void BackgroundSegmenterRos::configCb(BackgroundSegmenterConfig& config, uint32_
     for (auto& p : msg.bools)
       p.value = isSegmenterParam(p.name) ? segmenterParam(in_force, p.name) != 0.0 : p.value;
     config.__fromMessage__(msg);
+  }
+}
+
+void BackgroundSegmenterRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
+{
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (counts_.labelled == 0 && counts_.skipped + counts_.malformed == 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "waiting for frames on " + sub_.getTopic());
+    else if (!counts_.last_problem.empty())
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, counts_.last_problem);
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "segmenting");
+    stat.add("frames labelled", counts_.labelled);
+    stat.add("frames skipped", counts_.skipped);
+    stat.add("frames malformed", counts_.malformed);
+    stat.add("points per frame (last)", counts_.last_points);
+    stat.addf("foreground share (%)", "%.3f",
+              counts_.points ? 100.0 * counts_.foreground / counts_.points : 0.0);
+    stat.add("objects (last frame)", counts_.last_objects);
+    stat.addf("processing time (ms, last frame)", "%.2f", counts_.last_ms);
+    stat.addf("model coverage (%)", "%.2f", 100.0 * segmenter_->model().coverage());
+    if (model_path_.empty())
+      stat.add("autosave", "off (~model_path empty)");
+    else if (autosave_interval_ <= 0.0)
+      stat.add("autosave", "off (~autosave_interval 0): saved on shutdown and on ~save_model to " + model_path_);
+    else
+    {
+      std::ostringstream a;
+      a << "every " << autosave_interval_ << " s to " << model_path_ << ": " << autosave_.saves << " saved, "
+        << autosave_.failures << " failed";
+      if (autosave_.saves + autosave_.failures > 0)
+        a << ", last " << std::fixed << std::setprecision(0) << (ros::WallTime::now() - autosave_.last_save).toSec()
+          << " s ago" << (autosave_.last_error.empty() ? "" : ": " + autosave_.last_error);
+      stat.add("autosave", a.str());
+      if (!autosave_.last_error.empty())
+        stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "autosave failed: " + autosave_.last_error);
+    }
   }
 }
 

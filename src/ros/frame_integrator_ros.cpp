@@ -20,7 +20,7 @@ FrameIntegratorRos::FrameIntegratorRos(ros::NodeHandle nh, ros::NodeHandle pnh, 
                                 input_type + "'");
 
   frames_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("frames", 10);
-  range_pub_ = nh_.advertise<sensor_msgs::Image>("range_image", 2);
+  range_pub_ = image_transport::ImageTransport(nh_).advertise("range_image", 2);
   // For proving zero-copy delivery: the address of every published frame object.
   if (pnh_.param("publish_frame_addresses", false))
     address_pub_ = nh_.advertise<std_msgs::UInt64>("frame_addresses", 50);
@@ -101,7 +101,7 @@ void FrameIntegratorRos::handle(FrameAssembler::Result&& result, const char* wha
       view.data.swap(frame->data);
       projectCloud(projection_, view, &range_);
       frame->data.swap(view.data);
-      range_pub_.publish(toImageMsg(range_.range, frame->header));
+      range_pub_.publish(sensor_msgs::ImageConstPtr(toImageMsg(range_.range, frame->header)));
     }
     // Published as a shared pointer: nodelets in this manager receive this very object.
     frames_pub_.publish(sensor_msgs::PointCloud2ConstPtr(frame));

@@ -5,7 +5,10 @@
 #include <mutex>
 #include <string>
 
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/update_functions.h>
 #include <dynamic_reconfigure/server.h>
+#include <image_transport/image_transport.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_srvs/Trigger.h>
@@ -22,8 +25,8 @@ namespace livox_surveillance
 void applyReconfigure(const BackgroundSegmenterConfig& from, SegmenterConfig* to);
 
 /// Subscribes `frames`; publishes `labeled`, `foreground`, `background` (each only while someone
-/// listens), `segmenter_stats` always, and lazily `background_image` (32FC1) and, throttled,
-/// `background_cloud`. Services ~save_model and ~reset_model (std_srvs/Trigger). The model is
+/// listens), `segmenter_stats` always, and lazily `background_image` (32FC1, through
+/// image_transport) and, throttled, `background_cloud`; `/diagnostics` once a second. Services ~save_model and ~reset_model (std_srvs/Trigger). The model is
 /// loaded from ~model_path at start, saved every ~autosave_interval s and on shutdown.
 class BackgroundSegmenterRos
 {
@@ -40,6 +43,7 @@ private:
   /// @brief Saves a snapshot of the model to model_path_ (the copy is taken under mutex_, the
   /// writing is not, so frames keep flowing during the write). Empty on success.
   std::string saveModel();
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
 
   ros::NodeHandle nh_, pnh_;
   std::string name_;
@@ -50,11 +54,33 @@ private:
   double cloud_period_ = 1.0;
   ros::WallTime last_cloud_;
   ros::Subscriber sub_;
-  ros::Publisher labeled_pub_, fg_pub_, bg_pub_, image_pub_, cloud_pub_, stats_pub_;
+  ros::Publisher labeled_pub_, fg_pub_, bg_pub_, cloud_pub_, stats_pub_;
+  image_transport::Publisher image_pub_;
   ros::ServiceServer save_srv_, reset_srv_;
   ros::WallTimer autosave_timer_;
   boost::recursive_mutex config_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<BackgroundSegmenterConfig>> reconfigure_;
+
+  // Diagnostics: what the last frames and autosaves gave, under mutex_.
+  diagnostic_updater::Updater updater_;
+  double min_rate_ = 0.0, max_rate_ = 0.0;
+  std::unique_ptr<diagnostic_updater::FrequencyStatus> rate_;
+  ros::WallTimer diag_timer_;
+  struct
+  {
+    uint64_t labelled = 0, skipped = 0, malformed = 0;
+    uint64_t points = 0, foreground = 0;  // of the labelled frames, for the foreground share
+    size_t last_points = 0, last_objects = 0;
+    double last_ms = 0.0;
+    std::string last_problem;  // the last skip or malformed frame, "" when none yet
+  } counts_;
+  double autosave_interval_ = 0.0;
+  struct
+  {
+    uint64_t saves = 0, failures = 0;
+    std::string last_error;
+    ros::WallTime last_save;
+  } autosave_;
 };
 
 }  // namespace livox_surveillance

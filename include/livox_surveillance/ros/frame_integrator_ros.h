@@ -8,6 +8,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diagnostic_updater/update_functions.h>
 #include <dynamic_reconfigure/server.h>
+#include <image_transport/image_transport.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_msgs/UInt64.h>
@@ -21,7 +22,8 @@ namespace livox_surveillance
 {
 
 /// Subscribes `livox/lidar` (CustomMsg, or PointCloud2 with ~input_type:=pointcloud2), publishes
-/// `frames` (PointCloud2, shared, never mutated) and, only while someone listens, `range_image`.
+/// `frames` (PointCloud2, shared, never mutated) and, only while someone listens, `range_image`
+/// (through image_transport).
 class FrameIntegratorRos
 {
 public:
@@ -43,7 +45,8 @@ private:
   SphericalProjection projection_;
   RangeImage range_;
   ros::Subscriber sub_;
-  ros::Publisher frames_pub_, range_pub_, address_pub_;
+  ros::Publisher frames_pub_, address_pub_;
+  image_transport::Publisher range_pub_;  // any transport (compressed for a remote rviz): 16 MB/s raw
   boost::recursive_mutex config_mutex_;  // dynamic_reconfigure takes a boost mutex
   std::unique_ptr<dynamic_reconfigure::Server<FrameIntegratorConfig>> reconfigure_;
   diagnostic_updater::Updater updater_;
