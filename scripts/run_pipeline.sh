@@ -26,6 +26,13 @@ LOG=$WS/pipeline.log
 roslaunch -p "$PORT" livox_surveillance pipeline.launch gui:=false "$@" >"$LOG" 2>&1 &
 LAUNCH_PID=$!
 trap 'kill -INT $LAUNCH_PID 2>/dev/null; wait $LAUNCH_PID 2>/dev/null || true' EXIT
+# The monitor starts once the master answers (it also waits itself, quietly), so the first line a
+# user sees is not roscpp's red "Failed to contact master ... Retrying".
+for _ in $(seq 300); do
+  rosnode list >/dev/null 2>&1 && break
+  kill -0 $LAUNCH_PID 2>/dev/null || break
+  sleep 0.1
+done
 echo "run_pipeline: pipeline.launch started (log: $LOG); watching for $SECONDS_TO_RUN s"
 status=0
 rosrun livox_surveillance pipeline_monitor __ns:="/$NS" _duration:="$SECONDS_TO_RUN" || status=$?

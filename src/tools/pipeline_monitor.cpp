@@ -133,6 +133,18 @@ private:
 int main(int argc, char** argv)
 {
   ros::init(argc, argv, "pipeline_monitor", ros::init_options::AnonymousName);
+  // The first NodeHandle talks to the master, and roscpp prints a red "Failed to contact master
+  // ... Retrying" for every try while it is not up yet: wait for it quietly first.
+  const ros::WallTime master_deadline = ros::WallTime::now() + ros::WallDuration(60.0);
+  while (!ros::master::check())
+  {
+    if (ros::WallTime::now() > master_deadline)
+    {
+      std::fprintf(stderr, "pipeline_monitor: no ROS master at %s after 60 s\n", ros::master::getURI().c_str());
+      return 1;
+    }
+    ros::WallDuration(0.1).sleep();
+  }
   ros::NodeHandle nh, pnh("~");
   double duration = 20.0;
   pnh.param("duration", duration, duration);
