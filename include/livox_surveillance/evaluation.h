@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include "livox_surveillance/point_buffer.h"
 #include "livox_surveillance/spherical_projection.h"
 
 namespace livox_surveillance
@@ -82,6 +83,80 @@ private:
   int seen_ = 0;
   std::vector<std::pair<int32_t, float>> samples_;
   std::vector<float> median_;
+};
+
+/// Ground-truth value of a point whose truth is not known (left out of every score).
+constexpr uint8_t kTruthUnknown = 2;
+
+/// The methods an evaluation compares, in table order.
+enum EvalMethod
+{
+  kMethodMog = 0,     ///< this package's labels
+  kMethodMog2 = 1,    ///< baseline (a), Mog2Baseline
+  kMethodMedian = 2,  ///< baseline (b), StaticMedianBaseline
+  kMethodCount = 3
+};
+/// @brief "MoG (this package)", "OpenCV MOG2", "static median".
+const char* methodName(int method);
+
+/// @brief Evidence thresholds of the precision-recall sweep: 31 log-spaced values from 1e-4 to
+/// 10 /m, around the default 0.1 /m.
+std::vector<double> evidenceThresholds();
+
+/// Scores one scene (one recording) frame by frame: the package's labels against ground truth,
+/// both baselines run on the same frames (they see every frame, the scores count after the
+/// warm-up), and the labels the evidence alone would give at each threshold (before refinement).
+class SceneScorer
+{
+public:
+  struct Options
+  {
+    double warmup = 10.0;    ///< s after the first frame before frames count
+    int median_frames = 100; ///< frames the static median learns from
+    double median_margin = 0.3;  ///< m nearer than the median: foreground
+    std::vector<double> thresholds = evidenceThresholds();
+  };
+  /// One frame's scores.
+  struct Frame
+  {
+    size_t index = 0;
+    double time = 0.0;  ///< s since the first frame
+    size_t points = 0;
+    Confusion method[kMethodCount];
+    bool scored = false;  ///< after the warm-up: counted in the totals
+  };
+
+  SceneScorer(const SphericalProjection& projection, const Options& options);
+
+  /// @brief Scores one frame of @p n points packed in @p data (float32 x, y, z at @p xyz, @p step
+  /// bytes apart), stamped @p stamp (s): @p truth per point (0, 1 or kTruthUnknown), @p labels
+  /// the package's per point (1 foreground), @p evidence per point (f_bg; NaN: not judged; empty:
+  /// no sweep for this frame).
+  Frame add(double stamp, const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
+            const std::vector<uint8_t>& truth, const std::vector<uint8_t>& labels, const std::vector<float>& evidence);
+
+  /// @brief Totals over the scored frames.
+  const Confusion& total(int method) const { return total_[method]; }
+  /// @brief Per threshold of Options::thresholds: the evidence-only labels over the scored frames.
+  const std::vector<Confusion>& byThreshold() const { return by_threshold_; }
+  /// @brief (time, F1) of each scored frame with foreground or predictions.
+  const std::vector<std::pair<double, double>>& f1OverTime(int method) const { return f1_over_time_[method]; }
+  size_t frames() const { return frames_; }
+  size_t scoredFrames() const { return scored_frames_; }
+  const Options& options() const { return options_; }
+
+private:
+  const SphericalProjection& projection_;
+  Options options_;
+  Mog2Baseline mog2_;
+  StaticMedianBaseline median_;
+  Confusion total_[kMethodCount];
+  std::vector<Confusion> by_threshold_;
+  std::vector<std::pair<double, double>> f1_over_time_[kMethodCount];
+  size_t frames_ = 0, scored_frames_ = 0;
+  double first_stamp_ = 0.0;
+  std::vector<int32_t> pixels_;
+  std::vector<float> range_;
 };
 
 }  // namespace livox_surveillance

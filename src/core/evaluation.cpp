@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace livox_surveillance
 {
@@ -67,6 +68,74 @@ std::vector<uint8_t> StaticMedianBaseline::apply(const std::vector<int32_t>& pix
       labels[i] = range[i] < median_[p] - margin_ ? 1 : 0;
   }
   return labels;
+}
+
+const char* methodName(int method)
+{
+  static const char* names[kMethodCount] = {"MoG (this package)", "OpenCV MOG2", "static median"};
+  return method >= 0 && method < kMethodCount ? names[method] : "?";
+}
+
+std::vector<double> evidenceThresholds()
+{
+  std::vector<double> t;
+  for (int i = 0; i <= 30; ++i)
+    t.push_back(1e-4 * std::pow(10.0, i * 5.0 / 30));
+  return t;
+}
+
+SceneScorer::SceneScorer(const SphericalProjection& projection, const Options& options)
+  : projection_(projection)
+  , options_(options)
+  , mog2_(projection.width(), projection.height())
+  , median_(projection.width(), projection.height(), options.median_frames, options.median_margin)
+  , by_threshold_(options.thresholds.size())
+{
+}
+
+SceneScorer::Frame SceneScorer::add(double stamp, const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
+                                    const std::vector<uint8_t>& truth, const std::vector<uint8_t>& labels,
+                                    const std::vector<float>& evidence)
+{
+  if (truth.size() != n || labels.size() != n || (!evidence.empty() && evidence.size() != n))
+    throw std::invalid_argument("SceneScorer::add: truth, labels and evidence must have one value per point");
+  projectPixels(projection_, data, n, step, xyz, &pixels_, &range_);
+  const std::vector<uint8_t> l_mog2 = mog2_.apply(pixels_, range_);
+  const std::vector<uint8_t> l_median = median_.apply(pixels_, range_);
+  if (frames_ == 0)
+    first_stamp_ = stamp;
+  Frame f;
+  f.index = frames_++;
+  f.time = stamp - first_stamp_;
+  f.points = n;
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (truth[i] == kTruthUnknown)
+      continue;
+    f.method[kMethodMog].add(labels[i], truth[i]);
+    f.method[kMethodMog2].add(l_mog2[i], truth[i]);
+    f.method[kMethodMedian].add(l_median[i], truth[i]);
+  }
+  if (f.time < options_.warmup)
+    return f;
+  f.scored = true;
+  ++scored_frames_;
+  for (int k = 0; k < kMethodCount; ++k)
+  {
+    total_[k] += f.method[k];
+    if (f.method[k].tp + f.method[k].fp + f.method[k].fn > 0)
+      f1_over_time_[k].emplace_back(f.time, f.method[k].f1());
+  }
+  if (!evidence.empty())
+    for (size_t i = 0; i < n; ++i)
+    {
+      if (truth[i] == kTruthUnknown)
+        continue;
+      const float e = evidence[i];
+      for (size_t k = 0; k < options_.thresholds.size(); ++k)
+        by_threshold_[k].add(std::isfinite(e) && e < options_.thresholds[k], truth[i]);
+    }
+  return f;
 }
 
 }  // namespace livox_surveillance

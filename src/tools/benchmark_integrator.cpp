@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/frame_integrator.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/frame_assembler.h"
@@ -20,15 +21,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace
 {
-void usage()
-{
-  std::cout << "usage: benchmark_integrator [--seconds S] [--runs N] [--packet-rate HZ] PATTERN.npy [PART2.npy ...]\n"
-               "Streams S seconds (default 10) of the Avia pattern at 240,000 points/s, cast on a room-like\n"
-               "scene, through FrameIntegrator + range-image projection of every frame, N times (default 7),\n"
-               "and prints the median points per second on one core, beside memcpy of the same bytes.\n"
-               "Example: benchmark_integrator ../shared/data/livox/scan_patterns/avia_part1of2.npy \\\n"
-               "           ../shared/data/livox/scan_patterns/avia_part2of2.npy\n";
-}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -36,37 +28,17 @@ int main(int argc, char** argv)
   double seconds = 10.0, packet_rate = 100.0;
   int runs = 7;
   std::vector<std::string> parts;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h")
-    {
-      usage();
-      return 0;
-    }
-    if ((a == "--seconds" || a == "--runs" || a == "--packet-rate") && i + 1 < argc)
-    {
-      const double v = std::atof(argv[++i]);
-      if (!(v > 0))
-      {
-        std::cerr << "benchmark_integrator: " << a << " must be positive\n";
-        return 2;
-      }
-      if (a == "--seconds")
-        seconds = v;
-      else if (a == "--runs")
-        runs = static_cast<int>(v);
-      else
-        packet_rate = v;
-    }
-    else
-      parts.push_back(a);
-  }
-  if (parts.empty())
-  {
-    usage();
-    return 2;
-  }
+  CommandLine cli("benchmark_integrator", "[--seconds S] [--runs N] [--packet-rate HZ] PATTERN.npy [PART2.npy ...]",
+                  "Streams S seconds (default 10) of the Avia pattern at 240,000 points/s, cast on a room-like\n"
+                  "scene, through FrameIntegrator + range-image projection of every frame, N times (default 7),\n"
+                  "and prints the median points per second on one core, beside memcpy of the same bytes.\n"
+                  "Example: benchmark_integrator ../shared/data/livox/scan_patterns/avia_part1of2.npy \\\n"
+                  "           ../shared/data/livox/scan_patterns/avia_part2of2.npy");
+  cli.option("--seconds", &seconds, "S", "seconds of the pattern per run (default 10)", 0.001, 3600.0);
+  cli.option("--runs", &runs, "N", "runs, the median is reported (default 7)", 1, 1000);
+  cli.option("--packet-rate", &packet_rate, "HZ", "driver packets per second (default 100)", 0.001, 1e6);
+  cli.positional(&parts, "PATTERN.npy", 1, 100);
+  cli.parse(argc, argv);
   ScanPattern pattern;
   try
   {

@@ -11,6 +11,7 @@
 #include <ros/package.h>
 
 #include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/frame_integrator.h"
 #include "livox_surveillance/pipeline_params.h"
@@ -25,19 +26,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace
 {
-void usage()
-{
-  std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N] [--bag FILE.bag] [--params P.yaml]\n"
-               "  Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy;\n"
-               "  default $LIVOX_DATA_DIR, else ../shared/data/livox beside the package's checkout) through a ray-cast courtyard (ground, three facades, six\n"
-               "  walking boxes) as Livox packets of N points (default 96), integrates 100 ms frames (~24,000\n"
-               "  points) on the 600 x 660 Avia lattice and segments them. Prints the median per frame of\n"
-               "  integrator + segmenter + refinement, and of projection + OpenCV MOG2 on the same frames,\n"
-               "  single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.\n"
-               "  --bag: time the same on the lidar topic of a bag (for example simulate_bag's output),\n"
-               "  with the FrameAssembler the nodelet uses, instead of the built-in courtyard.\n"
-               "  --params: segmenter tunables from a YAML (as process_bag; the lattice stays avia).\n";
-}
 
 struct Walker
 {
@@ -165,20 +153,28 @@ int benchmarkBag(const std::string& path)
 
 int main(int argc, char** argv)
 {
-  std::string dir = defaultDataDir();
+  std::string dir;
   double seconds = 30.0;
   int packet = 96;
   std::string bag_path, params_path;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    if (a == "--data" && i + 1 < argc) dir = argv[++i];
-    else if (a == "--seconds" && i + 1 < argc) seconds = std::stod(argv[++i]);
-    else if (a == "--packet" && i + 1 < argc) packet = std::stoi(argv[++i]);
-    else if (a == "--bag" && i + 1 < argc) bag_path = argv[++i];
-    else if (a == "--params" && i + 1 < argc) params_path = argv[++i];
-    else { usage(); return a == "-h" || a == "--help" ? 0 : 2; }
-  }
+  CommandLine cli("benchmark_segmenter", "[--data DIR] [--seconds S] [--packet N] [--bag FILE.bag] [--params P.yaml]",
+                  "Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy)\n"
+                  "through a ray-cast courtyard (ground, three facades, six walking boxes) as Livox packets of N\n"
+                  "points, integrates 100 ms frames (~24,000 points) on the 600 x 660 Avia lattice and segments\n"
+                  "them. Prints the median per frame of integrator + segmenter + refinement, and of projection +\n"
+                  "OpenCV MOG2 on the same frames, single-threaded (cv::setNumThreads(1)); run it under\n"
+                  "'taskset -c 0' for one core.");
+  cli.option("--data", &dir, "DIR",
+             "real-data folder (default $LIVOX_DATA_DIR, else ../shared/data/livox beside the package's checkout)");
+  cli.option("--seconds", &seconds, "S", "seconds of the table to replay (default 30)", 0.1, 3600.0);
+  cli.option("--packet", &packet, "N", "points per driver packet (default 96)", 1, 1000000);
+  cli.option("--bag", &bag_path, "FILE.bag",
+             "time the same on the lidar topic of a bag (e.g. simulate_bag's output), with the FrameAssembler\n"
+             "                      the nodelet uses, instead of the built-in courtyard");
+  cli.option("--params", &params_path, "P.yaml", "segmenter tunables from a YAML (as process_bag; the lattice stays avia)");
+  cli.parse(argc, argv);
+  if (dir.empty())
+    dir = defaultDataDir();
   try
   {
     cv::setNumThreads(1);

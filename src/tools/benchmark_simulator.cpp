@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/ros/simulator_messages.h"
 #include "livox_surveillance/statistics.h"
 
@@ -17,37 +18,15 @@ int main(int argc, char** argv)
   SimulationSpec spec;
   double seconds = 10.0;
   int runs = 5;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "-h" || a == "--help")
-    {
-      std::cout << "usage: benchmark_simulator [--scene NAME|FILE] [--seconds S] [--runs N] [--scan-pattern FILE]...\n"
-                   "Simulates S seconds of scene time N times on one thread (ray casting, noise and ground\n"
-                   "truth, as simulate_bag and the nodelet run it) and prints points/s and the real-time\n"
-                   "factor (simulated seconds per wall second); the median run is the result.\n";
-      return 0;
-    }
-    else if (a == "--scene" && has_value)
-      spec.scene = argv[++i];
-    else if (a == "--seconds" && has_value)
-      seconds = std::atof(argv[++i]);
-    else if (a == "--runs" && has_value)
-      runs = std::atoi(argv[++i]);
-    else if (a == "--scan-pattern" && has_value)
-      spec.scan_pattern.push_back(argv[++i]);
-    else
-    {
-      std::cerr << "benchmark_simulator: bad argument '" << a << "' (see --help)\n";
-      return 2;
-    }
-  }
-  if (!(seconds > 0.0) || runs < 1)
-  {
-    std::cerr << "benchmark_simulator: --seconds must be positive and --runs at least 1\n";
-    return 2;
-  }
+  CommandLine cli("benchmark_simulator", "[--scene NAME|FILE] [--seconds S] [--runs N] [--scan-pattern FILE]...",
+                  "Simulates S seconds of scene time N times on one thread (ray casting, noise and ground\n"
+                  "truth, as simulate_bag and the nodelet run it) and prints points/s and the real-time\n"
+                  "factor (simulated seconds per wall second); the median run is the result.");
+  cli.option("--scene", &spec.scene, "NAME|FILE", "shipped scene (courtyard, city_center, street) or a .yaml");
+  cli.option("--seconds", &seconds, "S", "scene seconds per run (default 10)", 0.001, 86400.0);
+  cli.option("--runs", &runs, "N", "runs, the median is reported (default 5)", 1, 1000);
+  cli.repeated("--scan-pattern", &spec.scan_pattern, "FILE", "official pattern table (.csv, or each .npy part)");
+  cli.parse(argc, argv);
   std::unique_ptr<Simulator> sim;
   try
   {

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <memory>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,6 +14,7 @@
 #include <sensor_msgs/PointCloud2.h>
 
 #include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/pipeline_params.h"
 #include "livox_surveillance/ros/conversions.h"
@@ -21,23 +23,7 @@ using namespace livox_surveillance;
 
 namespace
 {
-void usage()
-{
-  std::cerr << "usage: evaluate OUT.bag [OUT2.bag ...] [--warmup S] [--params FILE.yaml] [--csv FILE]\n"
-               "                [--plots PREFIX] [--topic labeled] [--median-frames N] [--median-margin M]\n"
-               "  Compares the 'label' field of the labelled clouds with the 'gt_label' field (ground truth,\n"
-               "  nonzero = foreground, 255 = unknown and left out; for CustomMsg bags process_bag joins\n"
-               "  the simulator's livox/ground_truth companion into that field) and runs two baselines on\n"
-               "  the same frames: OpenCV MOG2 on hold-last-value range images and a static per-pixel\n"
-               "  median of the first N frames.\n"
-               "  Prints precision / recall / F1 / IoU per scene (one bag = one scene) and overall after the\n"
-               "  warm-up (default 10 s), writes a CSV per frame (default PREFIX.csv) and PNG plots:\n"
-               "  PREFIX_f1.png (F1 over time) and PREFIX_pr.png (precision-recall over the evidence threshold).\n";
-}
 
-const uint8_t kUnknown = 2;  // truth[] value of points whose gt_label is 255
-
-const char* kMethods[3] = {"MoG (this package)", "OpenCV MOG2", "static median"};
 const cv::Scalar kColours[3] = {cv::Scalar(40, 40, 220), cv::Scalar(200, 120, 30), cv::Scalar(60, 160, 60)};
 
 struct Series
@@ -101,55 +87,43 @@ cv::Mat plot(const std::vector<Series>& series, double x0, double x1, double y0,
 struct SceneResult
 {
   std::string name;
-  Confusion total[3];
-  std::vector<Confusion> by_threshold;
-  std::vector<std::pair<double, double>> f1_over_time[3];
-  size_t frames = 0, eval_frames = 0;
+  std::unique_ptr<SceneScorer> scorer;
 };
 }  // namespace
 
 int main(int argc, char** argv)
 {
   std::vector<std::string> bags;
-  double warmup = 10.0, median_margin = 0.3;
-  int median_frames = 100;
+  SceneScorer::Options options;
   std::string params_path, csv_path, prefix, topic = "labeled";
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-      {
-        std::cerr << "evaluate: " << a << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--warmup") warmup = std::stod(value());
-    else if (a == "--params") params_path = value();
-    else if (a == "--csv") csv_path = value();
-    else if (a == "--plots") prefix = value();
-    else if (a == "--topic") topic = value();
-    else if (a == "--median-frames") median_frames = std::stoi(value());
-    else if (a == "--median-margin") median_margin = std::stod(value());
-    else if (a == "-h" || a == "--help") { usage(); return 0; }
-    else if (!a.empty() && a[0] == '-') { std::cerr << "evaluate: unknown option " << a << "\n"; usage(); return 2; }
-    else bags.push_back(a);
-  }
-  if (bags.empty())
-  {
-    usage();
-    return 2;
-  }
+  CommandLine cli("evaluate", "OUT.bag [OUT2.bag ...] [options]",
+                  "Compares the 'label' field of the labelled clouds with the 'gt_label' field (ground truth,\n"
+                  "nonzero = foreground, 255 = unknown and left out; for CustomMsg bags process_bag joins\n"
+                  "the simulator's livox/ground_truth companion into that field) and runs two baselines on\n"
+                  "the same frames: OpenCV MOG2 on hold-last-value range images and a static per-pixel\n"
+                  "median of the first N frames (SceneScorer in evaluation.h).\n"
+                  "Prints precision / recall / F1 / IoU per scene (one bag = one scene) and overall after the\n"
+                  "warm-up, writes a CSV per frame (default PREFIX.csv) and PNG plots: PREFIX_f1.png (F1 over\n"
+                  "time) and PREFIX_pr.png (precision-recall over the evidence threshold).");
+  cli.option("--warmup", &options.warmup, "S", "seconds after the first frame before frames count (default 10)", 0.0,
+             1e9);
+  cli.option("--params", &params_path, "FILE.yaml", "the lattice from a parameter file (as process_bag's)");
+  cli.option("--csv", &csv_path, "FILE", "per-frame CSV (default PREFIX.csv)");
+  cli.option("--plots", &prefix, "PREFIX", "plot and CSV prefix (default: the first bag's name + _eval)");
+  cli.option("--topic", &topic, "TOPIC", "labelled clouds (default labeled)");
+  cli.option("--median-frames", &options.median_frames, "N", "frames of the static median (default 100)", 1, 1000000);
+  cli.option("--median-margin", &options.median_margin, "M", "metres nearer than the median (default 0.3)", 0.0,
+             1000.0);
+  cli.positional(&bags, "OUT.bag", 1, 1000);
+  cli.parse(argc, argv);
   if (prefix.empty())
     prefix = bags[0].substr(0, bags[0].rfind('.')) + "_eval";
   if (csv_path.empty())
     csv_path = prefix + ".csv";
-
-  // Evidence thresholds of the precision-recall curve: log-spaced around the default 0.05 / m.
-  std::vector<double> thresholds;
-  for (int i = 0; i <= 30; ++i)
-    thresholds.push_back(1e-4 * std::pow(10.0, i * 5.0 / 30));
+  const std::vector<double>& thresholds = options.thresholds;
+  const double warmup = options.warmup;
+  const int median_frames = options.median_frames;
+  const double median_margin = options.median_margin;
 
   try
   {
@@ -166,16 +140,13 @@ int main(int argc, char** argv)
       const size_t slash = path.rfind('/');
       sr.name = path.substr(slash == std::string::npos ? 0 : slash + 1);
       sr.name = sr.name.substr(0, sr.name.rfind('.'));
-      sr.by_threshold.resize(thresholds.size());
-      Mog2Baseline mog2(proj.width(), proj.height());
-      StaticMedianBaseline median(proj.width(), proj.height(), median_frames, median_margin);
+      sr.scorer.reset(new SceneScorer(proj, options));
       rosbag::Bag bag(path, rosbag::bagmode::Read);
       rosbag::View view(bag, rosbag::TopicQuery(topic));
       if (view.size() == 0)
         throw std::runtime_error(path + " has no '" + topic + "' topic (run process_bag first)");
-      double t_first = -1.0;
-      std::vector<int32_t> pix;
-      std::vector<float> range;
+      std::vector<uint8_t> truth, mog;
+      std::vector<float> evidence;
       for (const rosbag::MessageInstance& m : view)
       {
         const sensor_msgs::PointCloud2::ConstPtr msg = m.instantiate<sensor_msgs::PointCloud2>();
@@ -189,55 +160,27 @@ int main(int argc, char** argv)
         std::vector<uint8_t> scratch;
         const uint8_t* data = packedPoints(*msg, &scratch);
         const size_t n = static_cast<size_t>(msg->width) * msg->height;
-        const XyzOffsets xyz = xyzOffsets(layout);
         const PointField& gf = layout.fields[gi];
-        std::vector<uint8_t> truth(n), mog(n);
+        truth.resize(n);
+        mog.resize(n);
+        evidence.resize(ei >= 0 ? n : 0);
         for (size_t i = 0; i < n; ++i)
         {
           const uint8_t* p = data + i * layout.point_step;
           const double g = readAsDouble(p, gf);
-          truth[i] = g == 255.0 ? kUnknown : g != 0.0;  // 255: process_bag found no truth for the packet
+          truth[i] = g == 255.0 ? kTruthUnknown : g != 0.0;  // 255: process_bag found no truth for the packet
           mog[i] = p[layout.fields[li].offset];
+          if (ei >= 0)
+            evidence[i] = readAt<float>(p, layout.fields[ei].offset);
         }
-        projectPixels(proj, data, n, layout.point_step, xyz, &pix, &range);
-        const std::vector<uint8_t> l_mog2 = mog2.apply(pix, range);
-        const std::vector<uint8_t> l_median = median.apply(pix, range);
-        const double t = msg->header.stamp.toSec();
-        if (t_first < 0)
-          t_first = t;
-        ++sr.frames;
-        Confusion c[3];
-        for (size_t i = 0; i < n; ++i)
-        {
-          if (truth[i] == kUnknown)
-            continue;
-          c[0].add(mog[i], truth[i]);
-          c[1].add(l_mog2[i], truth[i]);
-          c[2].add(l_median[i], truth[i]);
-        }
-        csv << sr.name << "," << sr.frames - 1 << "," << t - t_first << "," << n << "," << c[0].tp + c[0].fn << ","
-            << c[0].precision() << "," << c[0].recall() << "," << c[0].f1() << "," << c[1].f1() << "," << c[2].f1()
-            << "\n";
-        if (t - t_first < warmup)
-          continue;
-        ++sr.eval_frames;
-        for (int k = 0; k < 3; ++k)
-        {
-          sr.total[k] += c[k];
-          if (c[k].tp + c[k].fp + c[k].fn > 0)
-            sr.f1_over_time[k].emplace_back(t - t_first, c[k].f1());
-        }
-        if (ei >= 0)
-          for (size_t i = 0; i < n; ++i)
-          {
-            if (truth[i] == kUnknown)
-              continue;
-            const float e = readAt<float>(data + i * layout.point_step, layout.fields[ei].offset);
-            for (size_t k = 0; k < thresholds.size(); ++k)
-              sr.by_threshold[k].add(std::isfinite(e) && e < thresholds[k], truth[i]);
-          }
+        const SceneScorer::Frame f = sr.scorer->add(msg->header.stamp.toSec(), data, n, layout.point_step,
+                                                    xyzOffsets(layout), truth, mog, evidence);
+        const Confusion& c = f.method[kMethodMog];
+        csv << sr.name << "," << f.index << "," << f.time << "," << n << "," << c.tp + c.fn << "," << c.precision()
+            << "," << c.recall() << "," << c.f1() << "," << f.method[kMethodMog2].f1() << ","
+            << f.method[kMethodMedian].f1() << "\n";
       }
-      if (sr.eval_frames == 0)
+      if (sr.scorer->scoredFrames() == 0)
         throw std::runtime_error(path + ": no frame after the " + std::to_string(warmup) + " s warm-up");
       scenes.push_back(std::move(sr));
     }
@@ -254,7 +197,7 @@ int main(int argc, char** argv)
     Confusion overall[3];
     size_t overall_frames = 0;
     auto row = [&](const std::string& scene, int k, const Confusion& c, size_t frames) {
-      std::cout << std::left << std::setw(name_w) << scene << std::setw(22) << kMethods[k] << std::right << std::fixed
+      std::cout << std::left << std::setw(name_w) << scene << std::setw(22) << methodName(k) << std::right << std::fixed
                 << std::setprecision(3) << std::setw(10) << c.precision() << std::setw(9) << c.recall()
                 << std::setw(8) << c.f1() << std::setw(8) << c.iou() << std::setw(8) << frames << std::setw(11)
                 << c.tp + c.fn << "\n";
@@ -263,10 +206,10 @@ int main(int argc, char** argv)
     {
       for (int k = 0; k < 3; ++k)
       {
-        row(s.name, k, s.total[k], s.eval_frames);
-        overall[k] += s.total[k];
+        row(s.name, k, s.scorer->total(k), s.scorer->scoredFrames());
+        overall[k] += s.scorer->total(k);
       }
-      overall_frames += s.eval_frames;
+      overall_frames += s.scorer->scoredFrames();
     }
     if (scenes.size() > 1)
       for (int k = 0; k < 3; ++k)
@@ -278,8 +221,8 @@ int main(int argc, char** argv)
     for (const SceneResult& s : scenes)
       for (int k = 0; k < 3; ++k)
       {
-        Series se{{}, kColours[k], std::string(kMethods[k]) + (scenes.size() > 1 ? " " + s.name : "")};
-        for (const auto& p : s.f1_over_time[k])
+        Series se{{}, kColours[k], std::string(methodName(k)) + (scenes.size() > 1 ? " " + s.name : "")};
+        for (const auto& p : s.scorer->f1OverTime(k))
         {
           se.pts.emplace_back(p.first, p.second);
           t_max = std::max(t_max, p.first);
@@ -292,7 +235,7 @@ int main(int argc, char** argv)
     {
       Confusion c;
       for (const SceneResult& s : scenes)
-        c += s.by_threshold[k];
+        c += s.scorer->byThreshold()[k];
       if (k == 0)
         prs.push_back(Series{{}, kColours[0], "MoG, evidence threshold swept (unrefined)"});
       if (c.tp + c.fp > 0)
@@ -300,7 +243,7 @@ int main(int argc, char** argv)
     }
     for (int k = 0; k < 3; ++k)
       prs.push_back(Series{{cv::Point2d(overall[k].recall(), overall[k].precision())}, kColours[k],
-                           std::string(kMethods[k]) + (k == 0 ? " (refined labels)" : "")});
+                           std::string(methodName(k)) + (k == 0 ? " (refined labels)" : "")});
     cv::Mat pr = plot(prs, 0.0, 1.0, 0.0, 1.0, "Precision-recall over the evidence threshold", "recall", "precision",
                      false, true);
     cv::Mat pr_dots = plot(prs, 0.0, 1.0, 0.0, 1.0, "", "", "", true, true);
@@ -314,7 +257,7 @@ int main(int argc, char** argv)
     {
       Confusion c;
       for (const SceneResult& s : scenes)
-        c += s.by_threshold[k];
+        c += s.scorer->byThreshold()[k];
       std::cout << "  threshold " << std::setprecision(5) << thresholds[k] << " /m: precision " << std::setprecision(3)
                 << c.precision() << " recall " << c.recall() << " F1 " << c.f1() << "\n";
     }

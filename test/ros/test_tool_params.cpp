@@ -1,8 +1,10 @@
 // A nodelet's rosparam file works offline unchanged: process_bag and evaluate read it with --params.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -67,4 +69,33 @@ TEST(ToolParams, NodeletRosparamFileIsAcceptedByProcessBagAndEvaluate)
             &status);
   EXPECT_NE(status, 0) << out;
   EXPECT_NE(out.find("key 'absorb_tme': unknown parameter"), std::string::npos) << out;
+}
+
+// The tools on the CommandLine layer: --help exits 0, usage errors exit 2 naming the option,
+// and a bad number is a usage error, never an uncaught exception (evaluate --warmup abc: 134).
+TEST(ToolCommandLines, HelpUnknownOptionsAndBadNumbers)
+{
+  struct Case
+  {
+    std::string tool, bad_number;
+  };
+  const std::vector<Case> cases = {{"evaluate", "x.bag --warmup abc"},
+                                   {"evaluate", "x.bag --median-frames 1.5"},
+                                   {"benchmark_segmenter", "--seconds ten"},
+                                   {"benchmark_integrator", "p.npy --runs 0"},
+                                   {"benchmark_simulator", "--runs 2.5"}};
+  for (const Case& c : cases)
+  {
+    int status = 0;
+    std::string out = run(toolPath(c.tool) + " --help", &status);
+    EXPECT_EQ(status, 0) << c.tool << ": " << out;
+    EXPECT_EQ(out.find("usage: " + c.tool), 0u) << out;
+    out = run(toolPath(c.tool) + " --no-such-option", &status);
+    EXPECT_EQ(WEXITSTATUS(status), 2) << c.tool << ": " << out;
+    EXPECT_NE(out.find(c.tool + ": unknown option --no-such-option"), std::string::npos) << out;
+    out = run(toolPath(c.tool) + " " + c.bad_number, &status);
+    EXPECT_EQ(WEXITSTATUS(status), 2) << c.tool << " " << c.bad_number << ": " << out;
+    const std::string option = c.bad_number.substr(c.bad_number.find("--"));
+    EXPECT_NE(out.find(c.tool + ": " + option.substr(0, option.find(' ')) + ":"), std::string::npos) << out;
+  }
 }
