@@ -75,6 +75,17 @@ TEST(SegmenterDiagnostics, ReportRateCountsShareCoverageAndAutosave)
   EXPECT_FALSE(frequency_message.empty()) << "no frequency status";
 }
 
+// ~filter_enabled, the name of ~refinement_enabled before the rename, still switches it.
+TEST(SegmenterParameters, OldRefinementNameIsStillRead)
+{
+  bool enabled = true;
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(20.0);
+  while (!ros::param::get("/background_segmenter/refinement_enabled", enabled) && ros::WallTime::now() < deadline)
+    ros::WallDuration(0.1).sleep();
+  ASSERT_TRUE(ros::param::has("/background_segmenter/refinement_enabled"));
+  EXPECT_FALSE(enabled);
+}
+
 int main(int argc, char** argv)
 {
   testing::InitGoogleTest(&argc, argv);
