@@ -23,6 +23,7 @@
   <depend>diagnostic_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>image_transport</depend>
   <depend>rosbag</depend>
   <depend>topic_tools</depend>
   <depend>tf2</depend>
@@ -51,6 +52,5 @@
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
-    <nodelet plugin="${prefix}/test/rostest/test_nodelet_plugins.xml"/>
   </export>
 </package>

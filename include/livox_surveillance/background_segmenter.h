@@ -7,7 +7,7 @@
 
 #include "livox_surveillance/background_model.h"
 #include "livox_surveillance/point_buffer.h"
-#include "livox_surveillance/spatial_filter.h"
+#include "livox_surveillance/spatial_refinement.h"
 #include "livox_surveillance/spherical_projection.h"
 
 namespace livox_surveillance
@@ -22,7 +22,7 @@ constexpr uint8_t kForeground = 1;
 struct SegmenterConfig
 {
   BackgroundModelConfig model;
-  SpatialFilterConfig filter;
+  RefinementConfig refinement;
   size_t max_points = 1000000;  ///< larger frames are skipped (the model is not touched)
   bool learn = true;            ///< false: label only, never update the model
 
@@ -45,7 +45,7 @@ struct SegmentationResult
   size_t background = 0;
   size_t invalid = 0;           ///< no-return (0,0,0), NaN or Inf: labelled background, not judged
   size_t outside = 0;           ///< outside the lattice: labelled background, not judged
-  FilterReport filter;
+  RefinementReport refinement;
   ClockReport clock;
   double seconds = 0.0;         ///< processing time of this call
 
@@ -87,14 +87,25 @@ public:
   const BackgroundModel& model() const { return model_; }
   const SphericalProjection& projection() const { return projection_; }
   const std::string& frameId() const { return frame_id_; }
+  /// @brief Lattice pixel of each point of the last segment() call (-1: not a return or outside
+  /// the lattice; empty when the frame was skipped before projection); valid until the next call.
+  const std::vector<int32_t>& lastPixels() const { return pixel_of_point_; }
 
 private:
+  // The steps of segment(), in order; refinement (SpatialRefinement) follows them.
+  /// Pixel and range of every point into pixel_of_point_ / range_, hit pixels into touched_ and
+  /// count_; counts invalid and outside points.
+  void project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
+  /// Labels and evidence of the projected points against the model as it was before the frame.
+  void label(SegmentationResult* res);
+  /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
+  void learn(int64_t stamp_ns, SegmentationResult* res);
+
   SegmenterConfig config_;
   SphericalProjection projection_;
   BackgroundModel model_;
-  SpatialFilter filter_;
+  SpatialRefinement refinement_;
   std::string frame_id_;
-  float az_min_, az_max_, el_min_, el_max_, az_scale_, el_scale_;  // the lattice in float, for projection
   // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
   std::vector<int32_t> pixel_of_point_;
   std::vector<float> range_;
@@ -104,8 +115,11 @@ private:
   std::vector<float> grouped_;
 };
 
-/// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files.
+/// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files. The
+/// functions below also take `filter_enabled`, the name of `refinement_enabled` before 0.2.
 const std::vector<std::string>& segmenterParamNames();
+/// @brief True when @p name is one of segmenterParamNames().
+bool isSegmenterParam(const std::string& name);
 /// @brief Sets the tunable @p name (ints and bools from a double; bools: nonzero is true).
 /// @return false for an unknown name. Call SegmenterConfig::validate() afterwards.
 bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double value);

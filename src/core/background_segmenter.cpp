@@ -1,6 +1,7 @@
 // The per-frame segmentation pipeline and the labelled-cloud helpers.
 #include "livox_surveillance/background_segmenter.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -15,7 +16,7 @@ std::string SegmenterConfig::validate() const
 {
   std::string e = model.validate();
   if (e.empty())
-    e = filter.validate();
+    e = refinement.validate();
   if (e.empty() && (max_points < 1 || max_points > 100000000))
     e = "max_points must be in [1, 100000000], got " + std::to_string(max_points);
   return e;
@@ -25,19 +26,13 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   : config_(config)
   , projection_(lattice)
   , model_(lattice, config.model)
-  , filter_(lattice.width, lattice.height)
+  , refinement_(lattice.width, lattice.height)
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
 {
   const std::string e = config.validate();
   if (!e.empty())
     throw std::invalid_argument(e);
-  az_min_ = static_cast<float>(lattice.azimuth_min);
-  az_max_ = static_cast<float>(lattice.azimuth_max);
-  el_min_ = static_cast<float>(lattice.elevation_min);
-  el_max_ = static_cast<float>(lattice.elevation_max);
-  az_scale_ = static_cast<float>(lattice.width / (lattice.azimuth_max - lattice.azimuth_min));
-  el_scale_ = static_cast<float>(lattice.height / (lattice.elevation_max - lattice.elevation_min));
 }
 
 void BackgroundSegmenter::setConfig(const SegmenterConfig& config)
@@ -55,10 +50,98 @@ void BackgroundSegmenter::reset()
   frame_id_.clear();
 }
 
+namespace
+{
+constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
+}  // namespace
+
+void BackgroundSegmenter::project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
+                                  SegmentationResult* res)
+{
+  // Pixel and range per point, and the frame's hit pixels with their point counts.
+  pixel_of_point_.assign(n, -1);
+  range_.assign(n, 0.f);
+  touched_.clear();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const uint8_t* pt = data + i * step;
+    const float x = readAt<float>(pt, xyz.x), y = readAt<float>(pt, xyz.y), z = readAt<float>(pt, xyz.z);
+    if (!isReturn(x, y, z))
+    {
+      ++res->invalid;
+      continue;
+    }
+    const int32_t p = projection_.pixelOf(x, y, z);
+    if (p < 0)
+    {
+      ++res->outside;
+      continue;
+    }
+    pixel_of_point_[i] = p;
+    range_[i] = std::sqrt(x * x + y * y + z * z);
+    if (count_[p]++ == 0)
+      touched_.push_back(p);
+  }
+}
+
+void BackgroundSegmenter::label(SegmentationResult* res)
+{
+  // Against the model as it was before this frame.
+  const float thr = static_cast<float>(config_.model.evidence_threshold);
+  const size_t n = pixel_of_point_.size();
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
+      model_.prefetch(pixel_of_point_[i + kAhead]);
+    const int32_t p = pixel_of_point_[i];
+    if (p < 0)
+      continue;
+    const float f = model_.neighbourhoodEvidence(p, range_[i]);
+    res->evidence[i] = f;
+    res->labels[i] = f < thr ? kForeground : kBackground;
+  }
+}
+
+void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
+{
+  // Group the ranges by pixel (a counting sort over the hit pixels only) and update those pixels.
+  res->clock = model_.advanceClock(stamp_ns * 1e-9);
+  uint32_t running = 0;
+  for (int32_t p : touched_)
+  {
+    start_[p] = running;
+    running += count_[p];
+  }
+  grouped_.resize(running);
+  const size_t n = pixel_of_point_.size();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t p = pixel_of_point_[i];
+    if (p >= 0)
+      grouped_[start_[p]++] = range_[i];
+  }
+  for (size_t j = 0; j < touched_.size(); ++j)
+  {
+    if (j + kAhead < touched_.size())
+      model_.prefetch(touched_[j + kAhead]);
+    const int32_t p = touched_[j];
+    const uint32_t cnt = count_[p];
+    model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt));
+  }
+  std::string& msg = res->message;
+  if (res->clock.backward)
+    msg += std::string(msg.empty() ? "" : "; ") + "time jumped back by " + std::to_string(-res->clock.jump) +
+           " s: model kept, its clock advanced by one frame";
+  else if (res->clock.gap)
+    msg += std::string(msg.empty() ? "" : "; ") + "time jumped forward by " + std::to_string(res->clock.jump) +
+           " s: model clock advanced by one frame";
+}
+
 SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const uint8_t* data, size_t n,
                                                 int64_t stamp_ns, const std::string& frame_id)
 {
   const auto t0 = std::chrono::steady_clock::now();
+  pixel_of_point_.clear();
   SegmentationResult res;
   res.labels.assign(n, kBackground);
   res.evidence.assign(n, std::numeric_limits<float>::quiet_NaN());
@@ -90,39 +173,8 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
     return finish();
   }
 
-  // Project: pixel and range per point, and the frame's hit pixels with their point counts.
   const XyzOffsets xyz = xyzOffsets(layout);
-  const uint32_t step = layout.point_step;
-  pixel_of_point_.assign(n, -1);
-  range_.assign(n, 0.f);
-  touched_.clear();
-  const int w = projection_.width();
-  for (size_t i = 0; i < n; ++i)
-  {
-    const uint8_t* pt = data + i * step;
-    const float x = readAt<float>(pt, xyz.x), y = readAt<float>(pt, xyz.y), z = readAt<float>(pt, xyz.z);
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0.f && y == 0.f && z == 0.f))
-    {
-      ++res.invalid;
-      continue;
-    }
-    // Single-precision angles: atan2f is about twice as fast as the double path of
-    // SphericalProjection::pointToPixel, and its ~1e-7 rad error is 1/10,000 of a pixel.
-    const float xy = std::sqrt(x * x + y * y);
-    const float az = std::atan2(y, x), el = std::atan2(z, xy);
-    if (!(az >= az_min_ && az <= az_max_ && el >= el_min_ && el <= el_max_))
-    {
-      ++res.outside;
-      continue;
-    }
-    const int c = std::min(static_cast<int>((az_max_ - az) * az_scale_), w - 1);
-    const int r = std::min(static_cast<int>((el_max_ - el) * el_scale_), projection_.height() - 1);
-    const int p = r * w + c;
-    pixel_of_point_[i] = p;
-    range_[i] = std::sqrt(x * x + y * y + z * z);
-    if (count_[p]++ == 0)
-      touched_.push_back(p);
-  }
+  project(data, n, layout.point_step, xyz, &res);
   const size_t judged = n - res.invalid - res.outside;
   if (judged == 0)
   {
@@ -141,57 +193,14 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   else if (res.invalid > 0)
     res.message = std::to_string(res.invalid) + " no-return/NaN/Inf points labelled background without judging";
 
-  // Label against the model as it was before this frame.
-  const float thr = static_cast<float>(config_.model.evidence_threshold);
-  constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
-  for (size_t i = 0; i < n; ++i)
-  {
-    if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
-      model_.prefetch(pixel_of_point_[i + kAhead]);
-    const int32_t p = pixel_of_point_[i];
-    if (p < 0)
-      continue;
-    const float f = model_.neighbourhoodEvidence(p, range_[i]);
-    res.evidence[i] = f;
-    res.labels[i] = f < thr ? kForeground : kBackground;
-  }
-
-  // Learn: group the ranges by pixel (a counting sort over the hit pixels only) and update.
+  label(&res);
   if (config_.learn)
-  {
-    res.clock = model_.advanceClock(stamp_ns * 1e-9);
-    uint32_t running = 0;
-    for (int32_t p : touched_)
-    {
-      start_[p] = running;
-      running += count_[p];
-    }
-    grouped_.resize(running);
-    for (size_t i = 0; i < n; ++i)
-    {
-      const int32_t p = pixel_of_point_[i];
-      if (p >= 0)
-        grouped_[start_[p]++] = range_[i];
-    }
-    for (size_t j = 0; j < touched_.size(); ++j)
-    {
-      if (j + kAhead < touched_.size())
-        model_.prefetch(touched_[j + kAhead]);
-      const int32_t p = touched_[j];
-      const uint32_t cnt = count_[p];
-      model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt));
-    }
-    if (res.clock.backward)
-      res.message += std::string(res.message.empty() ? "" : "; ") + "time jumped back by " +
-                     std::to_string(-res.clock.jump) + " s: model kept, its clock advanced by one frame";
-    else if (res.clock.gap)
-      res.message += std::string(res.message.empty() ? "" : "; ") + "time jumped forward by " +
-                     std::to_string(res.clock.jump) + " s: model clock advanced by one frame";
-  }
+    learn(stamp_ns, &res);
   for (int32_t p : touched_)
     count_[p] = 0;
 
-  res.filter = filter_.apply(config_.filter, pixel_of_point_, range_, touched_, data, step, xyz, &res.labels);
+  res.refinement = refinement_.apply(config_.refinement, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
+                             &res.labels);
   for (uint8_t l : res.labels)
     res.foreground += l;
   res.background = n - res.foreground;
@@ -216,17 +225,24 @@ void forEachParam(Config& c, F f)
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);
-  f("filter_enabled", c.filter.enabled);
-  f("vote_radius", c.filter.vote_radius);
-  f("vote_depth", c.filter.vote_depth);
-  f("vote_depth_per_metre", c.filter.vote_depth_per_metre);
-  f("vote_ratio", c.filter.vote_ratio);
-  f("min_support", c.filter.min_support);
-  f("cluster", c.filter.cluster);
-  f("cluster_tolerance", c.filter.cluster_tolerance);
-  f("cluster_tolerance_per_metre", c.filter.cluster_tolerance_per_metre);
-  f("min_cluster_size", c.filter.min_cluster_size);
+  f("refinement_enabled", c.refinement.enabled);
+  f("vote_radius", c.refinement.vote_radius);
+  f("vote_depth", c.refinement.vote_depth);
+  f("vote_depth_per_metre", c.refinement.vote_depth_per_metre);
+  f("vote_ratio", c.refinement.vote_ratio);
+  f("min_support", c.refinement.min_support);
+  f("cluster", c.refinement.cluster);
+  f("cluster_tolerance", c.refinement.cluster_tolerance);
+  f("cluster_tolerance_per_metre", c.refinement.cluster_tolerance_per_metre);
+  f("min_cluster_size", c.refinement.min_cluster_size);
   f("learn", c.learn);
+}
+
+// Names tunables had before a rename, still accepted so that users' files keep working.
+const std::string& currentName(const std::string& name)
+{
+  static const std::string refinement_enabled = "refinement_enabled";
+  return name == "filter_enabled" ? refinement_enabled : name;
 }
 
 template <typename T>
@@ -247,8 +263,16 @@ const std::vector<std::string>& segmenterParamNames()
   return names;
 }
 
-bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double value)
+bool isSegmenterParam(const std::string& old_or_new_name)
 {
+  const std::string& name = currentName(old_or_new_name);
+  const std::vector<std::string>& names = segmenterParamNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+bool setSegmenterParam(SegmenterConfig* config, const std::string& old_or_new_name, double value)
+{
+  const std::string& name = currentName(old_or_new_name);
   bool found = false;
   forEachParam(*config, [&](const char* n, auto& field) {
     if (name == n)
@@ -260,8 +284,9 @@ bool setSegmenterParam(SegmenterConfig* config, const std::string& name, double 
   return found;
 }
 
-double segmenterParam(const SegmenterConfig& config, const std::string& name)
+double segmenterParam(const SegmenterConfig& config, const std::string& old_or_new_name)
 {
+  const std::string& name = currentName(old_or_new_name);
   double v = 0.0;
   bool found = false;
   forEachParam(config, [&](const char* n, const auto& field) {

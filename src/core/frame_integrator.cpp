@@ -22,12 +22,6 @@ int64_t floorDiv(int64_t a, int64_t b)
   return q;
 }
 
-// A point the integrator keeps: a return (not the driver's (0,0,0) no-return) with finite coordinates.
-inline bool isKept(float x, float y, float z)
-{
-  return !(x == 0.f && y == 0.f && z == 0.f) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
-}
-
 // |ns offsets| below this keep base + offset inside int64 for any base in [0, kMaxTimeNs].
 constexpr double kMaxOffsetNs = 4.9e18;
 
@@ -133,6 +127,16 @@ std::string IntegratorConfig::validate() const
     err << "max_time_jump must be larger than reset_jump (" << reset_jump << " s) and at most 4.2e9 s, got "
         << max_time_jump;
   return err.str();
+}
+
+std::string IntegratorParams::validate() const
+{
+  const std::string err = integrator.validate();
+  if (!err.empty())
+    return err;
+  if (max_points_per_message < 1 || max_points_per_message > 100000000)
+    return "max_points_per_message must be in [1, 100000000], got " + std::to_string(max_points_per_message);
+  return {};
 }
 
 FrameIntegrator::FrameIntegrator(const IntegratorConfig& config) : config_(config)
@@ -241,7 +245,7 @@ std::string FrameIntegrator::checkTimes(const PointLayout& layout, const uint8_t
     for (size_t i = 0; i < n; ++i)
     {
       const uint8_t* p = data + i * layout.point_step;
-      if (!isKept(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z)))
+      if (!isReturn(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z)))
         continue;  // dropped as invalid whatever its time
       int64_t t = 0;
       if (!time.checkedTimeOf(p, &t))
@@ -323,7 +327,7 @@ PacketReport FrameIntegrator::addPoints(const PointLayout& layout, const uint8_t
   for (size_t i = 0; i < n; ++i)
   {
     const uint8_t* p = data + i * in_step;
-    if (!isKept(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z)))
+    if (!isReturn(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z)))
     {
       ++report.invalid;
       continue;

@@ -2,12 +2,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <random>
 
 #include <opencv2/core.hpp>
+#include <ros/package.h>
 
 #include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/frame_integrator.h"
 #include "livox_surveillance/pipeline_params.h"
@@ -22,19 +26,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace
 {
-void usage()
-{
-  std::cerr << "usage: benchmark_segmenter [--data DIR] [--seconds S] [--packet N] [--bag FILE.bag] [--params P.yaml]\n"
-               "  Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy;\n"
-               "  default DIR ../shared/data/livox) through a ray-cast courtyard (ground, three facades, six\n"
-               "  walking boxes) as Livox packets of N points (default 96), integrates 100 ms frames (~24,000\n"
-               "  points) on the 600 x 660 Avia lattice and segments them. Prints the median per frame of\n"
-               "  integrator + segmenter + refinement, and of projection + OpenCV MOG2 on the same frames,\n"
-               "  single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.\n"
-               "  --bag: time the same on the lidar topic of a bag (for example simulate_bag's output),\n"
-               "  with the FrameAssembler the nodelet uses, instead of the built-in courtyard.\n"
-               "  --params: segmenter tunables from a YAML (as process_bag; the lattice stays avia).\n";
-}
 
 struct Walker
 {
@@ -104,6 +95,25 @@ double mog2Frame(Mog2Baseline& mog2, const SphericalProjection& proj, const Poin
 
 SegmenterConfig g_config;  // set once in main from --params
 
+// The real-data folder when --data is not given: $LIVOX_DATA_DIR, else ../shared/data/livox beside
+// the checkout the package was found in (its package.xml is a link to the checkout's). Looked up
+// at run time, so no path of the build machine is compiled in; "" when there is none.
+std::string defaultDataDir()
+{
+  const char* env = std::getenv("LIVOX_DATA_DIR");
+  if (env && *env)
+    return env;
+  const std::string pkg = ros::package::getPath("livox_surveillance");
+  std::error_code ec;
+  if (pkg.empty())
+    return "";
+  const std::filesystem::path xml = std::filesystem::canonical(pkg + "/package.xml", ec);
+  if (ec)
+    return "";
+  const std::filesystem::path dir = xml.parent_path().parent_path() / "shared" / "data" / "livox";
+  return std::filesystem::is_directory(dir, ec) ? dir.string() : "";
+}
+
 int benchmarkBag(const std::string& path)
 {
   ros::Time::init();
@@ -143,20 +153,28 @@ int benchmarkBag(const std::string& path)
 
 int main(int argc, char** argv)
 {
-  std::string dir = LIVOX_DATA_DIR_DEFAULT_TOOL;
+  std::string dir;
   double seconds = 30.0;
   int packet = 96;
   std::string bag_path, params_path;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    if (a == "--data" && i + 1 < argc) dir = argv[++i];
-    else if (a == "--seconds" && i + 1 < argc) seconds = std::stod(argv[++i]);
-    else if (a == "--packet" && i + 1 < argc) packet = std::stoi(argv[++i]);
-    else if (a == "--bag" && i + 1 < argc) bag_path = argv[++i];
-    else if (a == "--params" && i + 1 < argc) params_path = argv[++i];
-    else { usage(); return a == "-h" || a == "--help" ? 0 : 2; }
-  }
+  CommandLine cli("benchmark_segmenter", "[--data DIR] [--seconds S] [--packet N] [--bag FILE.bag] [--params P.yaml]",
+                  "Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy)\n"
+                  "through a ray-cast courtyard (ground, three facades, six walking boxes) as Livox packets of N\n"
+                  "points, integrates 100 ms frames (~24,000 points) on the 600 x 660 Avia lattice and segments\n"
+                  "them. Prints the median per frame of integrator + segmenter + refinement, and of projection +\n"
+                  "OpenCV MOG2 on the same frames, single-threaded (cv::setNumThreads(1)); run it under\n"
+                  "'taskset -c 0' for one core.");
+  cli.option("--data", &dir, "DIR",
+             "real-data folder (default $LIVOX_DATA_DIR, else ../shared/data/livox beside the package's checkout)");
+  cli.option("--seconds", &seconds, "S", "seconds of the table to replay (default 30)", 0.1, 3600.0);
+  cli.option("--packet", &packet, "N", "points per driver packet (default 96)", 1, 1000000);
+  cli.option("--bag", &bag_path, "FILE.bag",
+             "time the same on the lidar topic of a bag (e.g. simulate_bag's output), with the FrameAssembler\n"
+             "                      the nodelet uses, instead of the built-in courtyard");
+  cli.option("--params", &params_path, "P.yaml", "segmenter tunables from a YAML (as process_bag; the lattice stays avia)");
+  cli.parse(argc, argv);
+  if (dir.empty())
+    dir = defaultDataDir();
   try
   {
     cv::setNumThreads(1);
@@ -164,6 +182,9 @@ int main(int argc, char** argv)
       g_config = loadPipelineYaml(params_path).segmenter;
     if (!bag_path.empty())
       return benchmarkBag(bag_path);
+    if (dir.empty())
+      throw std::runtime_error("no real-data folder: pass --data DIR (with scan_patterns/avia_part1of2.npy) or set "
+                               "LIVOX_DATA_DIR");
     const ScanPattern pattern = loadScanPatternNpy(
         {dir + "/scan_patterns/avia_part1of2.npy", dir + "/scan_patterns/avia_part2of2.npy"}, 240000.0);
     const LatticeSpec lattice = latticePreset("avia");
