@@ -1,7 +1,4 @@
 // process_bag: runs frame integration and MoG segmentation over a bag without a ROS master.
-#include <sys/ioctl.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -13,7 +10,8 @@
 #include <topic_tools/shape_shifter.h>
 
 #include "livox_surveillance/pipeline_params.h"
-#include "livox_surveillance/ros/background_segmenter_ros.h"
+#include "livox_surveillance/cli.h"
+#include "livox_surveillance/ros/frame_segmenter.h"
 #include "livox_surveillance/ros/bag_input.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/frame_assembler.h"
@@ -23,76 +21,37 @@ using namespace livox_surveillance;
 namespace
 {
 constexpr size_t kNamedRefusals = 20;
-
-void usage()
-{
-  std::cerr << "usage: process_bag IN.bag OUT.bag [--topic TOPIC] [--params FILE.yaml] [--model FILE]\n"
-               "                   [--gt-topic TOPIC|none] [--no-copy] [--quiet]\n"
-               "  Integrates the lidar topic of IN.bag into frames and segments them with the MoG\n"
-               "  background model, as the FrameIntegrator and BackgroundSegmenter nodelets would, and\n"
-               "  writes frames, labeled, foreground, background and segmenter_stats to OUT.bag.\n"
-               "  --topic   lidar topic (livox_ros_driver[2]/CustomMsg or PointCloud2; default: the CustomMsg topic,\n"
-               "            else a PointCloud2 topic named .../lidar, else the first PointCloud2 topic)\n"
-               "  --params  YAML of the nodelets' parameters (sensor, integration_time, absorb_time, ...)\n"
-               "  --model   background model file to start from (kept unchanged) \n"
-               "  --gt-topic for a CustomMsg lidar topic: the PointCloud2 companion aligned point by point\n"
-               "            whose fields (the simulator's gt_label, gt_instance) are joined into the points, so\n"
-               "            that evaluate can score the output (default: /livox/ground_truth beside\n"
-               "            /livox/lidar when the bag has it; none: do not join)\n"
-               "  --no-copy do not copy the other topics of IN.bag (ground truth companions) to OUT.bag\n";
-}
-
-void progress(size_t done, size_t total, size_t frames, bool quiet)
-{
-  if (quiet)
-    return;
-  const int width = 40;
-  const double f = total ? static_cast<double>(done) / total : 1.0;
-  const int filled = static_cast<int>(f * width);
-  std::fprintf(stderr, "\r[%s%s] %5.1f %%  %zu frames", std::string(filled, '#').c_str(),
-               std::string(width - filled, ' ').c_str(), 100.0 * f, frames);
-}
 }  // namespace
 
 int main(int argc, char** argv)
 {
   std::vector<std::string> pos;
   std::string topic, params_path, model_path, gt_topic = "auto";
-  bool copy = true, quiet = false;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-      {
-        std::cerr << "process_bag: " << a << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--topic") topic = value();
-    else if (a == "--params") params_path = value();
-    else if (a == "--model") model_path = value();
-    else if (a == "--gt-topic") gt_topic = value();
-    else if (a == "--no-copy") copy = false;
-    else if (a == "--quiet") quiet = true;
-    else if (a == "-h" || a == "--help") { usage(); return 0; }
-    else if (!a.empty() && a[0] == '-') { std::cerr << "process_bag: unknown option " << a << "\n"; usage(); return 2; }
-    else pos.push_back(a);
-  }
-  if (pos.size() != 2)
-  {
-    usage();
-    return 2;
-  }
+  bool no_copy = false, quiet = false;
+  CommandLine cli("process_bag", "IN.bag OUT.bag [options]",
+                  "Integrates the lidar topic of IN.bag into frames and segments them with the MoG background\n"
+                  "model, as the FrameIntegrator and BackgroundSegmenter nodelets would, and writes frames,\n"
+                  "labeled, foreground, background and segmenter_stats to OUT.bag. Bad messages are named,\n"
+                  "counted and skipped; the rest of the bag is processed.");
+  cli.option("--topic", &topic, "TOPIC",
+             "lidar topic (livox_ros_driver[2]/CustomMsg or PointCloud2; default: the CustomMsg topic, else a "
+             "PointCloud2 topic named .../lidar, else the first PointCloud2 topic)");
+  cli.option("--params", &params_path, "FILE.yaml", "the nodelets' parameters (a launch's rosparam file works unchanged)");
+  cli.option("--model", &model_path, "FILE", "background model file to start from (kept unchanged)");
+  cli.option("--gt-topic", &gt_topic, "TOPIC|none",
+             "for a CustomMsg lidar topic: the PointCloud2 companion aligned point by point whose fields (the "
+             "simulator's gt_label, gt_instance) are joined into the points, so that evaluate can score the output "
+             "(default: /livox/ground_truth beside /livox/lidar when the bag has it; none: do not join)");
+  cli.flag("--no-copy", &no_copy, "do not copy the other topics of IN.bag (ground truth companions) to OUT.bag");
+  cli.flag("--quiet", &quiet, "no progress bar (it is drawn only on a terminal anyway)");
+  cli.positional(&pos, "IN.bag OUT.bag", 2, 2);
+  cli.parse(argc, argv);
+  const bool copy = !no_copy;
   try
   {
     ros::Time::init();
     const PipelineParams params = params_path.empty() ? PipelineParams() : loadPipelineYaml(params_path);
-    AssemblerOptions aopt;
-    aopt.integrator = params.integrator;
-    aopt.time_field = params.time_field;
-    FrameAssembler assembler(aopt);
+    FrameAssembler assembler(params);  // its IntegratorParams part: the integrator's ~params
     BackgroundSegmenter segmenter(params.lattice, params.segmenter);
     if (!model_path.empty())
     {
@@ -115,6 +74,8 @@ int main(int argc, char** argv)
     if (joiner)
       std::cerr << "process_bag: joining ground truth from " << joiner->topic() << " into the points\n";
 
+    ProgressBar bar("process_bag", !quiet && ProgressBar::terminal());
+    const char* nl = bar.enabled() ? "\n" : "";  // a message mid-run starts below the bar
     size_t done = 0, frames = 0, malformed = 0, skipped = 0, refused = 0;
     double seg_seconds = 0.0;
     std::set<std::string> warned;
@@ -130,7 +91,7 @@ int main(int argc, char** argv)
         }
         seg_seconds += sf.result.seconds;
         if (!sf.result.message.empty() && warned.insert(sf.result.message.substr(0, 40)).second)
-          std::cerr << "\nprocess_bag: frame " << frames << ": " << sf.result.message << "\n";
+          std::cerr << nl << "process_bag: frame " << frames << ": " << sf.result.message << "\n";
         skipped += sf.result.status == SegmentationResult::kSkipped;
         // A bag holds no time before TIME_MIN (a sensor clock that starts at 0 stamps its first
         // frame 0): such a frame is written at TIME_MIN and keeps its own stamp.
@@ -182,21 +143,21 @@ int main(int argc, char** argv)
         ++refused;
         // Named one by one up to a point: a bag full of glitches must not bury the summary.
         if (r.error != last_error && refused <= kNamedRefusals)
-          std::cerr << "\nprocess_bag: skipped message " << done << " of " << reader.topic() << ": " << r.error << "\n";
+          std::cerr << nl << "process_bag: skipped message " << done << " of " << reader.topic() << ": " << r.error << "\n";
         if (refused == kNamedRefusals)
           std::cerr << "process_bag: further skipped messages are counted, not named\n";
         last_error = r.error;
       }
       if (r.report.reset)
-        std::cerr << "\nprocess_bag: time jumped back by " << r.report.jump_ns * 1e-9 << " s: integrator reset\n";
+        std::cerr << nl << "process_bag: time jumped back by " << r.report.jump_ns * 1e-9 << " s: integrator reset\n";
       if (r.report.adopted)
-        std::cerr << "\nprocess_bag: the stream's time moved by " << r.report.moved_ns * 1e-9
+        std::cerr << nl << "process_bag: the stream's time moved by " << r.report.moved_ns * 1e-9
                   << " s and stayed there: following it\n";
-      if (++done % 50 == 0)
-        progress(done, reader.size(), frames, quiet);
+      ++done;
+      bar.update(reader.size() ? static_cast<double>(done) / reader.size() : 1.0, std::to_string(frames) + " frames");
     }
     handle(assembler.flush());
-    progress(done, reader.size(), frames, quiet);
+    bar.finish();
     if (copy)
     {
       try
@@ -209,7 +170,7 @@ int main(int argc, char** argv)
       }
       catch (const std::exception& e)
       {
-        std::cerr << "\nprocess_bag: copying the other topics of " << pos[0] << " stopped: " << e.what() << "\n";
+        std::cerr << "process_bag: copying the other topics of " << pos[0] << " stopped: " << e.what() << "\n";
         if (unreadable.empty())
           unreadable = e.what();
       }
@@ -217,10 +178,10 @@ int main(int argc, char** argv)
     out.close();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (joiner && joiner->missing() > 0)
-      std::cerr << "\nprocess_bag: " << joiner->missing() << " of " << joiner->missing() + joiner->matched()
+      std::cerr << "process_bag: " << joiner->missing() << " of " << joiner->missing() + joiner->matched()
                 << " packets had no ground truth on " << joiner->topic() << " (stamp or point count differ):"
-                << " their gt_label is 255 (unknown), which evaluate leaves out";
-    std::cerr << "\nprocess_bag: " << frames << " frames (" << skipped << " skipped, " << malformed
+                << " their gt_label is 255 (unknown), which evaluate leaves out\n";
+    std::cerr << "process_bag: " << frames << " frames (" << skipped << " skipped, " << malformed
               << " malformed) in " << wall << " s; segmenter " << (frames ? 1e3 * seg_seconds / frames : 0.0)
               << " ms/frame; model coverage " << 100.0 * segmenter.model().coverage() << " %\n";
     std::cerr << "process_bag: " << done << " messages read, " << refused << " refused (" << assembler.rejectedForTime()

@@ -1,17 +1,18 @@
 // simulate_bag: writes a rosbag of a simulated scene with driver-compatible topics and ground truth.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
 
 #include <rosbag/bag.h>
 #include <tf2_msgs/TFMessage.h>
 #include <topic_tools/shape_shifter.h>
 
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/simulator_messages.h"
 
@@ -19,46 +20,6 @@ using namespace livox_surveillance;
 
 namespace
 {
-const char* kUsage =
-    "usage: simulate_bag [options] OUT.bag\n"
-    "Simulates a Livox sensor in a scene and writes what livox_ros_driver would record, plus ground truth.\n"
-    "\n"
-    "  --scene NAME|FILE     shipped scene (courtyard, city_center) or a scene .yaml (default courtyard)\n"
-    "  --duration S          seconds of scene time (default 60)\n"
-    "  --seed N              random seed; same seed, same bag bytes (default 1)\n"
-    "  --format F            custom: /livox/lidar as livox_ros_driver/CustomMsg plus /livox/ground_truth;\n"
-    "                        pointcloud2: /livox/lidar as PointCloud2 with gt_label, gt_instance fields\n"
-    "                        (default custom)\n"
-    "  --publish-freq HZ     packets per second, as the driver's publish_freq (default 10)\n"
-    "  --scan-pattern FILE   official pattern table (.npy, repeat for parts in order, or one .csv);\n"
-    "                        default: the built-in Avia rosette\n"
-    "  --start-time SEC      stamp of scene time 0, seconds since the epoch (default 1700000000)\n"
-    "  --frame-id ID         sensor frame (default livox_frame)\n"
-    "  --range-noise M       1-sigma range noise (default 0.02)\n"
-    "  --package-type        record CustomMsg as livox_surveillance/CustomMsg instead of the driver's\n"
-    "                        livox_ros_driver/CustomMsg (same definition and MD5 either way)\n"
-    "  --quiet               no progress bar\n"
-    "  -h, --help            this text\n"
-    "\n"
-    "Topics: /livox/lidar, /livox/ground_truth (custom format), /livox/ground_truth_objects\n"
-    "(visualization_msgs/MarkerArray, true poses), /livox/background_range_image (32FC1, once),\n"
-    "/tf_static (world -> frame id).\n";
-
-[[noreturn]] void usageError(const std::string& what)
-{
-  std::cerr << "simulate_bag: " << what << "\n\n" << kUsage;
-  std::exit(2);
-}
-
-double number(const std::string& opt, const char* text)
-{
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0')
-    usageError(opt + " needs a number, got '" + text + "'");
-  return v;
-}
-
 // Writes a CustomMsg under the driver's own type name, livox_ros_driver/CustomMsg: same text,
 // same MD5, so a bag from here and one recorded from the real driver cannot be told apart.
 void writeAsDriverType(rosbag::Bag* bag, const std::string& topic, const ros::Time& t, const CustomMsg& msg)
@@ -74,94 +35,50 @@ void writeAsDriverType(rosbag::Bag* bag, const std::string& topic, const ros::Ti
   bag->write(topic, t, shifter);
 }
 
-void progress(double done, double total, bool quiet)
-{
-  if (quiet)
-    return;
-  static const bool tty = isatty(STDERR_FILENO);
-  if (!tty)
-  {
-    // Logs get a line per tenth instead of a redrawn bar.
-    static int last_tenth = -1;
-    const int tenth = static_cast<int>(10 * done / total);
-    if (tenth != last_tenth)
-      std::fprintf(stderr, "simulate_bag: %3d%% (%.1f/%.1f s)\n", 10 * tenth, done, total);
-    last_tenth = tenth;
-    return;
-  }
-  const int width = 40;
-  const int filled = static_cast<int>(width * done / total);
-  std::fprintf(stderr, "\r[%s%s] %3d%% %.1f/%.1f s", std::string(filled, '#').c_str(),
-               std::string(width - filled, ' ').c_str(), static_cast<int>(100 * done / total), done, total);
-  if (done >= total)
-    std::fprintf(stderr, "\n");
-}
 }  // namespace
 
 int main(int argc, char** argv)
 {
   SimulationSpec spec;
-  spec.start_ns = 1700000000LL * 1000000000LL;  // fixed, so that a seed always gives the same bytes
-  double duration = 60.0;
-  bool quiet = false, driver_type = true;
-  std::string out;
-  for (int i = 1; i < argc; ++i)
+  double duration = 60.0, seed = 1.0, start_time = 1700000000.0;  // fixed: a seed always gives the same bytes
+  bool quiet = false, package_type = false;
+  std::vector<std::string> out_arg;
+  CommandLine cli("simulate_bag", "[options] OUT.bag",
+                  "Simulates a Livox sensor in a scene and writes what livox_ros_driver would record, plus ground\n"
+                  "truth. Topics: /livox/lidar, /livox/ground_truth (custom format), /livox/ground_truth_objects\n"
+                  "(visualization_msgs/MarkerArray, true poses), /livox/background_range_image (32FC1, once),\n"
+                  "/tf_static (world -> frame id).");
+  cli.option("--scene", &spec.scene, "NAME|FILE",
+             "shipped scene (courtyard, city_center, street) or a scene .yaml (default courtyard)");
+  cli.option("--duration", &duration, "S", "seconds of scene time (default 60)", 1e-3, 86400.0);
+  cli.option("--seed", &seed, "N", "random seed; same seed, same bag bytes (default 1)", 0.0, 4294967295.0);
+  cli.option("--format", &spec.format, "F",
+             "custom: /livox/lidar as livox_ros_driver/CustomMsg plus /livox/ground_truth; pointcloud2: "
+             "/livox/lidar as PointCloud2 with gt_label, gt_instance fields (default custom)");
+  cli.option("--publish-freq", &spec.publish_freq, "HZ", "packets per second, as the driver's publish_freq (default 10)",
+             0.1, 10000.0);
+  cli.repeated("--scan-pattern", &spec.scan_pattern, "FILE",
+               "official pattern table (.npy, repeat for parts in order, or one .csv); default: the built-in Avia rosette");
+  // Checked before it becomes ns: the bag's stamps must fit a ros::Time (1970 to 2106).
+  cli.option("--start-time", &start_time, "SEC", "stamp of scene time 0, seconds since the epoch (default 1700000000)",
+             0.0, 4.2e9);
+  cli.option("--frame-id", &spec.frame_id, "ID", "sensor frame (default livox_frame)");
+  cli.option("--range-noise", &spec.options.range_noise, "M", "1-sigma range noise (default 0.02)", 0.0, 10.0);
+  cli.flag("--package-type", &package_type,
+           "record CustomMsg as livox_surveillance/CustomMsg instead of the driver's livox_ros_driver/CustomMsg "
+           "(same definition and MD5 either way)");
+  cli.flag("--quiet", &quiet, "no progress bar (it is drawn only on a terminal anyway)");
+  cli.positional(&out_arg, "OUT.bag", 1, 1);
+  cli.parse(argc, argv);
+  if (seed != std::floor(seed))
   {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc)
-        usageError(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help")
-    {
-      std::cout << kUsage;
-      return 0;
-    }
-    else if (a == "--scene")
-      spec.scene = value();
-    else if (a == "--duration")
-      duration = number(a, value());
-    else if (a == "--seed")
-    {
-      const double s = number(a, value());
-      if (s < 0 || s != std::floor(s))
-        usageError("--seed needs a non-negative integer");
-      spec.options.seed = static_cast<uint64_t>(s);
-    }
-    else if (a == "--format")
-      spec.format = value();
-    else if (a == "--publish-freq")
-      spec.publish_freq = number(a, value());
-    else if (a == "--scan-pattern")
-      spec.scan_pattern.push_back(value());
-    else if (a == "--start-time")
-    {
-      // Checked before it becomes ns: the bag's stamps must fit a ros::Time (1970 to 2106).
-      const double t = number(a, value());
-      if (!(t >= 0.0) || t > 4.2e9)
-        usageError("--start-time must be in [0, 4.2e9] s since the epoch (what ros::Time holds)");
-      spec.start_ns = static_cast<int64_t>(std::llround(t * 1e9));
-    }
-    else if (a == "--frame-id")
-      spec.frame_id = value();
-    else if (a == "--range-noise")
-      spec.options.range_noise = number(a, value());
-    else if (a == "--quiet")
-      quiet = true;
-    else if (a == "--package-type")
-      driver_type = false;
-    else if (!a.empty() && a[0] == '-')
-      usageError("unknown option " + a);
-    else if (out.empty())
-      out = a;
-    else
-      usageError("more than one output file given");
+    std::cerr << "simulate_bag: --seed needs a whole number, got " << seed << "\n(see simulate_bag --help)\n";
+    return 2;
   }
-  if (out.empty())
-    usageError("no output bag given");
-  if (!(duration > 0.0) || duration > 86400.0)
-    usageError("--duration must be in (0, 86400] s");
+  spec.options.seed = static_cast<uint64_t>(seed);
+  spec.start_ns = static_cast<int64_t>(std::llround(start_time * 1e9));
+  const bool driver_type = !package_type;
+  const std::string& out = out_arg[0];
 
   std::unique_ptr<Simulator> sim;
   try
@@ -201,7 +118,7 @@ int main(int argc, char** argv)
     const PacketSchedule schedule(*sim, spec.publish_freq, spec.start_ns);
     const int64_t end_ns = static_cast<int64_t>(std::llround(duration * 1e9));
     std::vector<SimPoint> points;
-    int last_percent = -1;
+    ProgressBar bar("simulate_bag", !quiet && ProgressBar::terminal());
     for (uint64_t k = 0; schedule.endNs(k) <= end_ns; ++k)
     {
       const uint64_t first = schedule.firstPoint(k);
@@ -228,12 +145,11 @@ int main(int argc, char** argv)
       total += points.size();
       ++packets;
       const double done = schedule.endNs(k) * 1e-9;
-      if (static_cast<int>(100 * done / duration) != last_percent)
-      {
-        last_percent = static_cast<int>(100 * done / duration);
-        progress(done, duration, quiet);
-      }
+      char text[64];
+      std::snprintf(text, sizeof text, "%.1f/%.1f s", done, duration);
+      bar.update(done / duration, text);
     }
+    bar.finish();
     bag.close();
   }
   catch (const std::exception& e)  // a full disk, a failing simulation: name it, never abort
