@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include <gtest/gtest.h>
+#include <nodelet/NodeletUnload.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -19,7 +20,13 @@ using namespace livox_surveillance;
 
 namespace
 {
-const char* kModel = "/tmp/livox_surveillance_rostest_model.bin";
+/// The segmenter's ~model_path: a name of this run only, given by the launch file.
+std::string modelPath()
+{
+  std::string path;
+  ros::param::get("/background_segmenter/model_path", path);
+  return path;
+}
 
 template <typename M>
 struct Latest
@@ -151,14 +158,16 @@ TEST_F(SegmenterNodelet, SaveAndResetServices)
   for (int i = 0; i < 5; ++i)
     frames_pub_.publish(frameMsg(3000, 30 + i));
   ASSERT_TRUE(waitFor([&] { return stats_.size() >= 5; }));
-  ::unlink(kModel);
+  const std::string model = modelPath();
+  ASSERT_FALSE(model.empty());
+  ::unlink(model.c_str());
   std_srvs::Trigger save, reset;
   ASSERT_TRUE(ros::service::waitForService("background_segmenter/save_model", ros::Duration(10)));
   ASSERT_TRUE(ros::service::call("background_segmenter/save_model", save));
   EXPECT_TRUE(save.response.success) << save.response.message;
-  EXPECT_EQ(::access(kModel, R_OK), 0);
+  EXPECT_EQ(::access(model.c_str(), R_OK), 0);
   BackgroundModel loaded(latticePreset("mid40"), BackgroundModelConfig());
-  EXPECT_EQ(loaded.load(kModel), "");
+  EXPECT_EQ(loaded.load(model), "");
   EXPECT_GT(loaded.coverage(), 0.01);
 
   ASSERT_TRUE(ros::service::call("background_segmenter/reset_model", reset));
@@ -201,6 +210,14 @@ int main(int argc, char** argv)
   ros::AsyncSpinner spinner(2);
   spinner.start();
   const int r = RUN_ALL_TESTS();
+  // The segmenter saves its model when it is unloaded: unload it, then remove the file, so
+  // that the run leaves nothing behind.
+  nodelet::NodeletUnload unload;
+  unload.request.name = "/background_segmenter";
+  ros::service::call("/manager/unload_nodelet", unload);
+  const std::string model = modelPath();
+  if (!model.empty())
+    ::unlink(model.c_str());
   spinner.stop();
   return r;
 }
