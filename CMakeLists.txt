@@ -14,7 +14,7 @@ set(ROS_COMPONENTS
   pcl_conversions cv_bridge visualization_msgs roslib rosgraph_msgs tf2_msgs)
 find_package(catkin REQUIRED COMPONENTS ${ROS_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo)
 find_package(PCL REQUIRED COMPONENTS common kdtree octree search segmentation registration filters)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -70,6 +70,10 @@ set(TOOL_SOURCE_DIR ${CHECKOUT_DIR})
 if(TARGET benchmark_segmenter)
   target_compile_definitions(benchmark_segmenter PRIVATE
     LIVOX_DATA_DIR_DEFAULT_TOOL="${TOOL_SOURCE_DIR}/../shared/data/livox")
+endif()
+# Job 3's evaluation runs on the checkout's simulated scenes unless told otherwise.
+if(TARGET evaluate_interpolation)
+  target_compile_definitions(evaluate_interpolation PRIVATE LIVOX_SCENES_DIR_DEFAULT="${TOOL_SOURCE_DIR}/scenes")
 endif()
 
 install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_ros ${PROJECT_NAME}_nodelets

@@ -1,0 +1,888 @@
+// Job 3: object polygons, the hole fills (border vote, binning mode, baselines), fill metrics, object memory.
+#include "livox_surveillance/background_interpolation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/photo.hpp>
+#include <yaml-cpp/yaml.h>
+
+namespace livox_surveillance
+{
+namespace
+{
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+bool isReturn(float r) { return std::isfinite(r) && r > 0.f; }
+
+// The 8 walking directions of border_vote: (dx, dy), the first four looking up / left (computed in
+// the top-down sweep), the last four their opposites (bottom-up sweep).
+constexpr int kDx[8] = {0, -1, -1, 1, 0, 1, 1, -1};
+constexpr int kDy[8] = {-1, 0, -1, -1, 1, 0, 1, 1};
+
+// Pixel of a removed pixel's nearest known pixel and step count, per direction.
+struct Walks
+{
+  std::vector<int32_t> hole;  // removed pixels, raster order
+  std::vector<int32_t> end;   // 8 per hole pixel: the first known pixel walking that way, -1 outside
+  std::vector<uint16_t> steps;
+};
+
+// Two sweeps over the removed pixels (raster order, then reversed), each direction taking over the
+// walk of the neighbour it steps to, so the cost is 8 lookups per removed pixel whatever the size.
+void walkToBorder(const cv::Mat& removed, Walks* w)
+{
+  const int W = removed.cols, H = removed.rows;
+  w->hole.clear();
+  for (int y = 0; y < H; ++y)
+  {
+    const uint8_t* m = removed.ptr<uint8_t>(y);
+    for (int x = 0; x < W; ++x)
+      if (m[x])
+        w->hole.push_back(y * W + x);
+  }
+  const size_t n = w->hole.size();
+  w->end.assign(8 * n, -1);
+  w->steps.assign(8 * n, 0);
+  std::unique_ptr<int32_t[]> index(new int32_t[static_cast<size_t>(W) * H]);  // only read at removed pixels
+  for (size_t i = 0; i < n; ++i)
+    index[w->hole[i]] = static_cast<int32_t>(i);
+  const uint8_t* m = removed.ptr<uint8_t>();
+  auto step = [&](size_t i, int k) {
+    const int p = w->hole[i];
+    const int x = p % W + kDx[k], y = p / W + kDy[k];
+    if (x < 0 || y < 0 || x >= W || y >= H)
+      return;
+    const int q = y * W + x;
+    if (!m[q])
+    {
+      w->end[8 * i + k] = q;
+      w->steps[8 * i + k] = 1;
+      return;
+    }
+    const size_t j = index[q];
+    if (w->end[8 * j + k] >= 0)
+    {
+      w->end[8 * i + k] = w->end[8 * j + k];
+      w->steps[8 * i + k] = static_cast<uint16_t>(std::min<int>(w->steps[8 * j + k] + 1, 65535));
+    }
+  };
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 4; ++k)
+      step(i, k);
+  for (size_t i = n; i-- > 0;)
+    for (int k = 4; k < 8; ++k)
+      step(i, k);
+}
+
+// --- border_vote (ours, written by hand: no OpenCV routine does this) --------------------------
+// Each removed pixel looks along 8 directions to the first kept pixel of the hole's border. Each
+// such border pixel is a candidate surface: its inverse range, continued inwards along the slope
+// the surface has just outside the hole (1/r is linear along a plane seen through a lattice line,
+// to second order in the angle), so a floor or facade seen at an angle stays a plane instead of
+// bending as averaged ranges do. Candidates nearer than the removed object are dropped (the hidden
+// surface lies behind it). The candidates are grouped into surfaces (inverse ranges within a
+// relative tolerance; no return is one more surface) and the surface with the most evidence wins,
+// evidence being the sum of 1 / distance over its candidates; the pixel gets that surface's
+// distance-weighted inverse range (which is linear interpolation between opposite borders), or no
+// return when the no-return surface wins.
+void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range, const InterpolationConfig& c)
+{
+  Walks w;
+  walkToBorder(removed, &w);
+  const int W = img->cols, H = img->rows;
+  float* I = img->ptr<float>();
+  const uint8_t* m = removed.ptr<uint8_t>();
+  const float* O = object_range.empty() ? nullptr : object_range.ptr<float>();
+  const float tol = static_cast<float>(c.surface_tolerance);
+  const float kDiag = std::sqrt(2.f);
+  std::vector<float> fill(w.hole.size());
+  struct Cand
+  {
+    float q;  // inverse range, 0 for no return
+    float w;
+  };
+  for (size_t i = 0; i < w.hole.size(); ++i)
+  {
+    const int p = w.hole[i];
+    const float obj = O ? O[p] : kNaN;
+    Cand cand[8];
+    int nc = 0;
+    float none_w = 0.f;  // evidence of no return
+    Cand near_cand[8];   // candidates nearer than the object, used only when nothing else is left
+    int nn = 0;
+    for (int k = 0; k < 8; ++k)
+    {
+      const int b = w.end[8 * i + k];
+      if (b < 0)
+        continue;
+      const float s = w.steps[8 * i + k];
+      const float dist = (kDx[k] && kDy[k]) ? s * kDiag : s;
+      const float wt = 1.f / dist;
+      const float r = I[b];
+      if (!isReturn(r))
+      {
+        none_w += wt;
+        continue;
+      }
+      float q = 1.f / r;
+      if (c.extrapolate)
+      {
+        // Slope of 1/r just outside the hole: border pixel and 3 steps further out, same surface.
+        const int bx = b % W, by = b / W;
+        const int ox = bx - 3 * kDx[k], oy = by - 3 * kDy[k];
+        bool ok = ox >= 0 && oy >= 0 && ox < W && oy < H;
+        float qo = 0.f;
+        for (int t = 1; ok && t <= 3; ++t)
+        {
+          const int qp = (by - t * kDy[k]) * W + (bx - t * kDx[k]);
+          const float rt = I[qp];
+          ok = !m[qp] && isReturn(rt) && std::fabs(1.f / rt - q) <= tol * q * t;
+          qo = ok ? 1.f / rt : qo;
+        }
+        if (ok)
+        {
+          const float qe = q + (q - qo) / 3.f * s;
+          if (qe > 0.5f * q && qe < 2.f * q)  // never more than a factor 2 from the border's range
+            q = qe;
+        }
+      }
+      const Cand cd{q, wt};
+      if (c.behind_object && std::isfinite(obj) && 1.f / q < obj - static_cast<float>(c.object_tolerance))
+        near_cand[nn++] = cd;
+      else
+        cand[nc++] = cd;
+    }
+    if (nc == 0 && none_w == 0.f)
+    {
+      std::copy(near_cand, near_cand + nn, cand);
+      nc = nn;
+    }
+    for (int a = 1; a < nc; ++a)  // insertion sort of at most 8
+      for (int b = a; b > 0 && cand[b].q < cand[b - 1].q; --b)
+        std::swap(cand[b], cand[b - 1]);
+    float best_w = none_w, best_q = 0.f;  // no return wins ties: never invent a return
+    for (int a = 0; a < nc;)
+    {
+      int e = a + 1;
+      float sw = cand[a].w, swq = cand[a].w * cand[a].q;
+      while (e < nc && cand[e].q - cand[e - 1].q <= tol * cand[e].q)
+      {
+        sw += cand[e].w;
+        swq += cand[e].w * cand[e].q;
+        ++e;
+      }
+      if (sw > best_w)
+      {
+        best_w = sw;
+        best_q = swq / sw;
+      }
+      a = e;
+    }
+    fill[i] = best_q > 0.f ? 1.f / best_q : kNaN;
+  }
+  for (size_t i = 0; i < w.hole.size(); ++i)
+    I[w.hole[i]] = fill[i];
+}
+
+// --- binning_mode (the source paper, written by hand) -----------------------------------------
+// Raster scan (rows top-down, columns left to right) over the removed pixels. Pixel 5 of the 3x3
+// mask numbered 1-9 row-major is filled from neighbours 1, 2, 3, 4 and 7 that are known: kept
+// pixels, or removed pixels already filled by this scan (filled as no return counts as no return);
+// removed pixels not yet filled do not count. The finite depths go into a 10-bin histogram over
+// [0, peak], peak = the image's largest finite range (the paper's 65,535 of a 16-bit image, bin
+// width 65,535 / 10). rank_1 and rank_2 are the upper edges of the most and second most frequent
+// non-empty bins (ties: the farther bin; one non-empty bin: rank_2 = rank_1). With lo/hi the
+// smaller/larger of the two, each neighbour goes into one of four sets: no return; d <= lo;
+// lo < d <= hi; hi < d <= the removed object's value at pixel 5 (unbounded when unknown); a
+// neighbour beyond that is in no set. Pixel 5 is the mean of the most frequent set; the no-return
+// set wins ties (pixel 5 stays no return), other ties go to the farther set. Pixels with no known
+// neighbour are left for a further scan; those still empty when a scan fills nothing stay no return.
+void fillBinningMode(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range)
+{
+  const int W = img->cols, H = img->rows;
+  float* I = img->ptr<float>();
+  float peak = 0.f;
+  for (int p = 0; p < W * H; ++p)
+    if (!removed.ptr<uint8_t>()[p] && isReturn(I[p]))
+      peak = std::max(peak, I[p]);
+  const float bw = peak > 0.f ? peak / 10.f : 1.f;
+  cv::Mat state;  // 0 known, 1 removed and not yet filled
+  removed.convertTo(state, CV_8U);
+  state.setTo(1, removed);
+  const uint8_t* st = state.ptr<uint8_t>();
+  uint8_t* stw = state.ptr<uint8_t>();
+  std::vector<int> pending;
+  for (int p = 0; p < W * H; ++p)
+    if (st[p])
+      pending.push_back(p);
+  const int ndx[5] = {-1, 0, 1, -1, -1}, ndy[5] = {-1, -1, -1, 0, 1};
+  while (!pending.empty())
+  {
+    std::vector<int> left;
+    for (int p : pending)
+    {
+      const int x = p % W, y = p / W;
+      float v[5];
+      int nv = 0, none = 0;
+      for (int k = 0; k < 5; ++k)
+      {
+        const int xx = x + ndx[k], yy = y + ndy[k];
+        if (xx < 0 || yy < 0 || xx >= W || yy >= H || st[yy * W + xx])
+          continue;
+        const float r = I[yy * W + xx];
+        if (isReturn(r))
+          v[nv++] = r;
+        else
+          ++none;
+      }
+      if (nv == 0 && none == 0)
+      {
+        left.push_back(p);
+        continue;
+      }
+      stw[p] = 0;
+      if (nv == 0)
+      {
+        I[p] = kNaN;
+        continue;
+      }
+      int hist[10] = {0};
+      for (int k = 0; k < nv; ++k)
+        ++hist[std::min(9, static_cast<int>(v[k] / bw))];
+      int b1 = -1, b2 = -1;
+      for (int b = 9; b >= 0; --b)  // from the far end: ties go to the farther bin
+        if (hist[b] && (b1 < 0 || hist[b] > hist[b1]))
+          b1 = b;
+      for (int b = 9; b >= 0; --b)
+        if (hist[b] && b != b1 && (b2 < 0 || hist[b] > hist[b2]))
+          b2 = b;
+      const float rank1 = (b1 + 1) * bw, rank2 = b2 >= 0 ? (b2 + 1) * bw : rank1;
+      const float lo = std::min(rank1, rank2), hi = std::max(rank1, rank2);
+      const float obj = object_range.empty() ? kNaN : object_range.ptr<float>()[p];
+      int cnt[3] = {0, 0, 0};
+      float sum[3] = {0.f, 0.f, 0.f};
+      for (int k = 0; k < nv; ++k)
+      {
+        const int s = v[k] <= lo ? 0 : v[k] <= hi ? 1 : (!std::isfinite(obj) || v[k] <= obj) ? 2 : -1;
+        if (s >= 0)
+          ++cnt[s], sum[s] += v[k];
+      }
+      int best = 2;
+      for (int s = 1; s >= 0; --s)
+        if (cnt[s] > cnt[best])
+          best = s;
+      I[p] = (none >= cnt[best] || cnt[best] == 0) ? kNaN : sum[best] / cnt[best];
+    }
+    if (left.size() == pending.size())
+    {
+      for (int p : left)
+        I[p] = kNaN;
+      break;
+    }
+    pending.swap(left);
+  }
+}
+
+// --- bounding box baseline (by hand): linear along the row and the column between the box border's
+// kept pixels, the two averaged; a side without a return contributes the other side's value.
+void fillBoundingBox(cv::Mat* img, const cv::Mat& removed)
+{
+  const int W = img->cols, H = img->rows;
+  cv::Mat src = img->clone();
+  auto lerp = [](float a, float b, float t) {
+    const bool fa = isReturn(a), fb = isReturn(b);
+    if (fa && fb)
+      return a + (b - a) * t;
+    return fa ? a : fb ? b : kNaN;
+  };
+  cv::Mat horiz(H, W, CV_32F, cv::Scalar(kNaN)), vert(H, W, CV_32F, cv::Scalar(kNaN));
+  for (int y = 0; y < H; ++y)
+  {
+    const uint8_t* m = removed.ptr<uint8_t>(y);
+    const float* s = src.ptr<float>(y);
+    for (int x = 0; x < W;)
+    {
+      if (!m[x])
+      {
+        ++x;
+        continue;
+      }
+      int e = x;
+      while (e < W && m[e])
+        ++e;
+      const float a = x > 0 ? s[x - 1] : kNaN, b = e < W ? s[e] : kNaN;
+      for (int t = x; t < e; ++t)
+        horiz.at<float>(y, t) = lerp(a, b, static_cast<float>(t - x + 1) / (e - x + 1));
+      x = e;
+    }
+  }
+  for (int x = 0; x < W; ++x)
+    for (int y = 0; y < H;)
+    {
+      if (!removed.at<uint8_t>(y, x))
+      {
+        ++y;
+        continue;
+      }
+      int e = y;
+      while (e < H && removed.at<uint8_t>(e, x))
+        ++e;
+      const float a = y > 0 ? src.at<float>(y - 1, x) : kNaN, b = e < H ? src.at<float>(e, x) : kNaN;
+      for (int t = y; t < e; ++t)
+        vert.at<float>(t, x) = lerp(a, b, static_cast<float>(t - y + 1) / (e - y + 1));
+      y = e;
+    }
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (removed.at<uint8_t>(y, x))
+      {
+        const float h = horiz.at<float>(y, x), v = vert.at<float>(y, x);
+        img->at<float>(y, x) = isReturn(h) && isReturn(v) ? 0.5f * (h + v) : isReturn(h) ? h : v;
+      }
+}
+
+// --- cv::inpaint: no return has no value to diffuse, so the range (0 at no return) and a validity
+// channel (full scale at a return, 0 at none) are inpainted alike; a filled pixel is range / validity
+// where the inpainted validity is at least one half, else no return (normalised convolution, the
+// inpaint's way). Both run on 16-bit images (range scaled so the image's largest range is 65,000):
+// OpenCV 4.6's INPAINT_TELEA on CV_32F adds an offset (an all-zero image comes back 1.86, measured).
+void fillInpaint(cv::Mat* img, const cv::Mat& removed, double radius, int flags)
+{
+  float peak = 0.f;
+  for (size_t p = 0; p < img->total(); ++p)
+    if (isReturn(img->ptr<float>()[p]) && !removed.ptr<uint8_t>()[p])
+      peak = std::max(peak, img->ptr<float>()[p]);
+  const float scale = peak > 0.f ? 65000.f / peak : 1.f;
+  cv::Mat valid(img->size(), CV_16U), range(img->size(), CV_16U);
+  for (size_t p = 0; p < img->total(); ++p)
+  {
+    const float r = img->ptr<float>()[p];
+    const bool ok = isReturn(r) && !removed.ptr<uint8_t>()[p];
+    valid.ptr<uint16_t>()[p] = ok ? 65535 : 0;
+    range.ptr<uint16_t>()[p] = ok ? cv::saturate_cast<uint16_t>(r * scale) : 0;
+  }
+  cv::Mat range_out, valid_out;
+  cv::inpaint(range, removed, range_out, radius, flags);
+  cv::inpaint(valid, removed, valid_out, radius, flags);
+  for (size_t p = 0; p < img->total(); ++p)
+    if (removed.ptr<uint8_t>()[p])
+    {
+      const float v = valid_out.ptr<uint16_t>()[p] / 65535.f;
+      img->ptr<float>()[p] = v >= 0.5f ? range_out.ptr<uint16_t>()[p] / scale / v : kNaN;
+    }
+}
+
+// --- nearest kept pixel: cv::distanceTransform with DIST_LABEL_PIXEL labels every zero (kept) pixel
+// in raster order, 1 .. n, and gives each removed pixel the label of its nearest one.
+void fillNearest(cv::Mat* img, const cv::Mat& removed)
+{
+  cv::Mat src = (removed == 0);
+  cv::bitwise_not(src, src);  // 0 at kept pixels
+  cv::Mat dist, labels;
+  cv::distanceTransform(src, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  std::vector<int> pixel_of_label(1, -1);
+  const uint8_t* m = removed.ptr<uint8_t>();
+  for (int p = 0; p < static_cast<int>(img->total()); ++p)
+    if (!m[p])
+      pixel_of_label.push_back(p);
+  cv::Mat src_img = img->clone();
+  for (int p = 0; p < static_cast<int>(img->total()); ++p)
+    if (m[p])
+    {
+      const int l = labels.ptr<int>()[p];
+      img->ptr<float>()[p] = l > 0 && l < static_cast<int>(pixel_of_label.size()) ? src_img.ptr<float>()[pixel_of_label[l]] : kNaN;
+    }
+}
+
+}  // namespace
+
+std::string fillMethodName(FillMethod m)
+{
+  switch (m)
+  {
+    case FillMethod::kBorderVote: return "border_vote";
+    case FillMethod::kBinningMode: return "binning_mode";
+    case FillMethod::kBoundingBox: return "bounding_box";
+    case FillMethod::kTelea: return "telea";
+    case FillMethod::kNs: return "ns";
+    case FillMethod::kNearest: return "nearest";
+  }
+  return "unknown";
+}
+
+std::vector<FillMethod> allFillMethods()
+{
+  return {FillMethod::kBorderVote, FillMethod::kBinningMode, FillMethod::kBoundingBox,
+          FillMethod::kTelea,      FillMethod::kNs,          FillMethod::kNearest};
+}
+
+FillMethod parseFillMethod(const std::string& name)
+{
+  std::string known;
+  for (FillMethod m : allFillMethods())
+  {
+    if (fillMethodName(m) == name)
+      return m;
+    known += (known.empty() ? "" : ", ") + fillMethodName(m);
+  }
+  throw std::invalid_argument("unknown interpolation method '" + name + "' (known: " + known + ")");
+}
+
+std::string InterpolationConfig::validate() const
+{
+  std::ostringstream e;
+  if (min_area < 0)
+    e << "min_area must be >= 0 px (got " << min_area << ")";
+  else if (margin < 0 || margin > 100)
+    e << "margin must be in [0, 100] px (got " << margin << ")";
+  else if (!(epsilon >= 0.0 && epsilon <= 100.0))
+    e << "epsilon must be in [0, 100] px (got " << epsilon << ")";
+  else if (!(inpaint_radius > 0.0 && inpaint_radius <= 50.0))
+    e << "inpaint_radius must be in (0, 50] px (got " << inpaint_radius << ")";
+  else if (!(surface_tolerance > 0.0 && surface_tolerance < 1.0))
+    e << "surface_tolerance must be in (0, 1) (got " << surface_tolerance << ")";
+  else if (!(object_tolerance >= 0.0 && object_tolerance <= 100.0))
+    e << "object_tolerance must be in [0, 100] m (got " << object_tolerance << ")";
+  return e.str();
+}
+
+std::vector<std::string> interpolationParamNames()
+{
+  return {"method", "min_area", "margin", "epsilon", "inpaint_radius", "surface_tolerance", "object_tolerance",
+          "extrapolate", "behind_object"};
+}
+
+void setInterpolationParam(InterpolationConfig* c, const std::string& key, const std::string& value)
+{
+  auto number = [&]() {
+    size_t used = 0;
+    double v = 0;
+    try
+    {
+      v = std::stod(value, &used);
+    }
+    catch (const std::exception&)
+    {
+      used = 0;
+    }
+    if (used == 0 || used != value.size() || !std::isfinite(v))
+      throw std::invalid_argument("parameter '" + key + "': '" + value + "' is not a finite number");
+    return v;
+  };
+  auto integer = [&]() {
+    const double v = number();
+    if (v != std::floor(v) || std::fabs(v) > 1e6)
+      throw std::invalid_argument("parameter '" + key + "': '" + value + "' is not an integer");
+    return static_cast<int>(v);
+  };
+  auto boolean = [&]() {
+    if (value == "true" || value == "1")
+      return true;
+    if (value == "false" || value == "0")
+      return false;
+    throw std::invalid_argument("parameter '" + key + "': '" + value + "' is not true or false");
+  };
+  if (key == "method") c->method = parseFillMethod(value);
+  else if (key == "min_area") c->min_area = integer();
+  else if (key == "margin") c->margin = integer();
+  else if (key == "epsilon") c->epsilon = number();
+  else if (key == "inpaint_radius") c->inpaint_radius = number();
+  else if (key == "surface_tolerance") c->surface_tolerance = number();
+  else if (key == "object_tolerance") c->object_tolerance = number();
+  else if (key == "extrapolate") c->extrapolate = boolean();
+  else if (key == "behind_object") c->behind_object = boolean();
+  else
+    throw std::invalid_argument("unknown parameter '" + key + "'");
+}
+
+namespace
+{
+void flattenYaml(const YAML::Node& node, std::vector<std::pair<std::string, YAML::Node>>* out)
+{
+  for (const auto& kv : node)
+    if (kv.second.IsMap())
+      flattenYaml(kv.second, out);
+    else
+      out->emplace_back(kv.first.as<std::string>(), kv.second);
+}
+}  // namespace
+
+InterpolationConfig loadInterpolationYaml(const std::string& path, std::string* sensor)
+{
+  YAML::Node root;
+  try
+  {
+    root = YAML::LoadFile(path);
+  }
+  catch (const YAML::Exception& e)
+  {
+    throw std::invalid_argument("parameter file " + path + ": " + e.what());
+  }
+  InterpolationConfig c;
+  if (root.IsNull())
+    return c;
+  if (!root.IsMap())
+    throw std::invalid_argument("parameter file " + path + ": expected a map of parameter names");
+  std::vector<std::pair<std::string, YAML::Node>> kv;
+  flattenYaml(root, &kv);
+  for (const auto& e : kv)
+  {
+    try
+    {
+      if (!e.second.IsScalar())
+        throw std::invalid_argument("parameter '" + e.first + "': expected a single value");
+      if (e.first == "sensor")
+      {
+        latticePreset(e.second.as<std::string>());  // throws naming the known sensors
+        if (sensor)
+          *sensor = e.second.as<std::string>();
+        continue;
+      }
+      setInterpolationParam(&c, e.first, e.second.as<std::string>());
+    }
+    catch (const std::exception& ex)
+    {
+      throw std::invalid_argument("parameter file " + path + ", key '" + e.first + "': " + ex.what());
+    }
+  }
+  const std::string err = c.validate();
+  if (!err.empty())
+    throw std::invalid_argument("parameter file " + path + ": " + err);
+  return c;
+}
+
+std::string validateInterpolationInput(const cv::Mat& range, const cv::Mat& object_mask)
+{
+  std::ostringstream e;
+  if (range.empty())
+    e << "range image is empty";
+  else if (range.type() != CV_32FC1)
+    e << "range image must be 32FC1 (single-channel float metres), got type " << range.type() << " with "
+      << range.channels() << " channel(s)";
+  else if (object_mask.empty())
+    e << "object mask is empty (no image)";
+  else if (object_mask.type() != CV_8UC1)
+    e << "object mask must be 8-bit single-channel, got type " << object_mask.type() << " with "
+      << object_mask.channels() << " channel(s)";
+  else if (object_mask.size() != range.size())
+    e << "object mask is " << object_mask.cols << " x " << object_mask.rows << " but the range image is "
+      << range.cols << " x " << range.rows;
+  return e.str();
+}
+
+std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& object_mask,
+                                          const InterpolationConfig& config, cv::Mat* removed, size_t* dropped)
+{
+  *removed = cv::Mat::zeros(object_mask.size(), CV_8UC1);
+  std::vector<ObjectPolygon> out;
+  if (dropped)
+    *dropped = 0;
+  cv::Mat bin = object_mask != 0;
+  if (cv::countNonZero(bin) == 0)
+    return out;
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(bin, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<std::vector<cv::Point>> kept;
+  for (const auto& c : contours)
+  {
+    // Pixels enclosed by a contour through pixel centres (Pick: A + boundary / 2 + 1).
+    const int area = static_cast<int>(std::lround(cv::contourArea(c) + c.size() / 2.0 + 1.0));
+    if (area < config.min_area)
+    {
+      if (dropped)
+        ++*dropped;
+      continue;
+    }
+    ObjectPolygon poly;
+    cv::approxPolyDP(c, poly.points, config.epsilon, true);
+    poly.area = area;
+    const int mg = config.margin;
+    poly.box = (cv::boundingRect(c) + cv::Point(-mg, -mg) + cv::Size(2 * mg, 2 * mg)) &
+               cv::Rect(0, 0, object_mask.cols, object_mask.rows);
+    out.push_back(std::move(poly));
+    kept.push_back(out.back().points);
+  }
+  cv::fillPoly(*removed, kept, cv::Scalar(255));
+  // The polygon's outline itself belongs to it (fillPoly may leave a one-pixel contour open).
+  cv::polylines(*removed, kept, true, cv::Scalar(255));
+  if (config.margin > 0)
+  {
+    const int k = 2 * config.margin + 1;
+    cv::dilate(*removed, *removed, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+  }
+  for (auto& poly : out)
+  {
+    std::vector<float> v;
+    for (int y = poly.box.y; y < poly.box.br().y; ++y)
+      for (int x = poly.box.x; x < poly.box.br().x; ++x)
+        if (bin.at<uint8_t>(y, x) && isReturn(range.at<float>(y, x)))
+          v.push_back(range.at<float>(y, x));
+    if (v.empty())
+      poly.range = kNaN;
+    else
+    {
+      std::nth_element(v.begin(), v.begin() + v.size() / 10, v.end());
+      poly.range = v[v.size() / 10];
+    }
+  }
+  return out;
+}
+
+void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_range, const SphericalProjection& proj,
+               const InterpolationConfig& config)
+{
+  switch (config.method)
+  {
+    case FillMethod::kBorderVote: fillBorderVote(image, removed, object_range, config); break;
+    case FillMethod::kBinningMode: fillBinningMode(image, removed, object_range); break;
+    case FillMethod::kBoundingBox: fillBoundingBox(image, removed); break;
+    case FillMethod::kTelea: fillInpaint(image, removed, config.inpaint_radius, cv::INPAINT_TELEA); break;
+    case FillMethod::kNs: fillInpaint(image, removed, config.inpaint_radius, cv::INPAINT_NS); break;
+    case FillMethod::kNearest: fillNearest(image, removed); break;
+  }
+}
+
+InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask,
+                                          const SphericalProjection& proj, const InterpolationConfig& config)
+{
+  const std::string bad_config = config.validate();
+  if (!bad_config.empty())
+    throw std::invalid_argument("interpolation: " + bad_config);
+  InterpolationResult res;
+  const std::string bad = validateInterpolationInput(range, object_mask);
+  if (!bad.empty())
+  {
+    if (!range.empty() && range.type() == CV_32FC1)
+      res.image = range.clone();
+    res.warnings.push_back(bad + ": output unchanged");
+    return res;
+  }
+  if (proj.width() != range.cols || proj.height() != range.rows)
+    throw std::invalid_argument("interpolation: the lattice is " + std::to_string(proj.width()) + " x " +
+                                std::to_string(proj.height()) + " but the image " + std::to_string(range.cols) +
+                                " x " + std::to_string(range.rows));
+  res.image = range.clone();
+  res.polygons = objectPolygons(range, object_mask, config, &res.removed, &res.dropped_contours);
+  if (config.method == FillMethod::kBoundingBox)
+  {
+    res.removed.setTo(0);
+    for (const auto& poly : res.polygons)
+      res.removed(poly.box).setTo(255);
+  }
+  res.removed_pixels = static_cast<size_t>(cv::countNonZero(res.removed));
+  if (res.removed_pixels == 0)
+    return res;
+  if (res.removed_pixels == range.total())
+  {
+    res.warnings.push_back("the removed region covers the whole image: nothing to fill from, output unchanged");
+    return res;
+  }
+  // Work on a copy where anything that is not a range (Inf, <= 0) reads as no return; pixels
+  // outside the removed region are then copied from the input itself, so they stay bit-identical.
+  cv::Mat work = range.clone();
+  size_t odd = 0, kept_returns = 0;
+  for (size_t p = 0; p < work.total(); ++p)
+  {
+    float& r = work.ptr<float>()[p];
+    if (!std::isnan(r) && !isReturn(r))
+      r = kNaN, ++odd;
+    if (!res.removed.ptr<uint8_t>()[p] && isReturn(r))
+      ++kept_returns;
+  }
+  if (odd)
+    res.warnings.push_back(std::to_string(odd) + " pixel(s) of the range image are Inf or <= 0: read as no return");
+  if (kept_returns == 0)
+    res.warnings.push_back("no kept pixel has a return: the removed region is left as no return");
+  cv::Mat object_range(range.size(), CV_32F, cv::Scalar(kNaN));
+  for (const auto& poly : res.polygons)
+    if (std::isfinite(poly.range))
+    {
+      cv::Mat roi = object_range(poly.box), mroi = res.removed(poly.box);
+      for (int y = 0; y < roi.rows; ++y)
+        for (int x = 0; x < roi.cols; ++x)
+          if (mroi.at<uint8_t>(y, x))
+          {
+            float& o = roi.at<float>(y, x);
+            o = std::isnan(o) ? poly.range : std::min(o, poly.range);
+          }
+    }
+  fillHoles(&work, res.removed, object_range, proj, config);
+  for (size_t p = 0; p < work.total(); ++p)
+    if (res.removed.ptr<uint8_t>()[p])
+    {
+      const float r = work.ptr<float>()[p];
+      res.image.ptr<float>()[p] = r;
+      isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
+    }
+  return res;
+}
+
+LatticeSpec latticeForImage(int width, int height)
+{
+  for (const std::string& name : latticePresetNames())
+  {
+    const LatticeSpec s = latticePreset(name);
+    if (s.width == width && s.height == height)
+      return s;
+  }
+  return makeLattice("image", width / 8.5, height / 8.5, width, height);
+}
+
+std::string paintPixelBox(const PixelBox& box, cv::Mat* mask)
+{
+  if (!std::isfinite(box.x) || !std::isfinite(box.y) || !std::isfinite(box.width) || !std::isfinite(box.height))
+    return "box has a NaN or Inf coordinate";
+  if (!(box.width > 0.0 && box.height > 0.0))
+    return "box has a non-positive size";
+  const double x0 = std::max(0.0, std::floor(box.x)), y0 = std::max(0.0, std::floor(box.y));
+  const double x1 = std::min<double>(mask->cols, std::ceil(box.x + box.width));
+  const double y1 = std::min<double>(mask->rows, std::ceil(box.y + box.height));
+  if (x1 <= x0 || y1 <= y0)
+    return "box lies outside the lattice";
+  (*mask)(cv::Rect(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1 - x0), static_cast<int>(y1 - y0)))
+      .setTo(255);
+  return "";
+}
+
+std::string paintBox3d(const SphericalProjection& proj, const double center[3], const double size[3],
+                       const double q[4], cv::Mat* mask)
+{
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(center[i]) || !std::isfinite(size[i]))
+      return "3D box has a NaN or Inf centre or size";
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(q[i]))
+      return "3D box has a NaN or Inf orientation";
+  if (!(size[0] > 0 && size[1] > 0 && size[2] > 0))
+    return "3D box has a non-positive size";
+  const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+  if (quat.norm() < 1e-6)
+    return "3D box orientation is a zero quaternion";
+  const Eigen::Matrix3d R = quat.normalized().toRotationMatrix();
+  // The corners' pixel rectangle, in continuous lattice coordinates (no wrap: the lattices are < 360 deg).
+  const LatticeSpec& s = proj.spec();
+  const double az_scale = s.width / (s.azimuth_max - s.azimuth_min);
+  const double el_scale = s.height / (s.elevation_max - s.elevation_min);
+  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  for (int k = 0; k < 8; ++k)
+  {
+    const Eigen::Vector3d local((k & 1 ? 0.5 : -0.5) * size[0], (k & 2 ? 0.5 : -0.5) * size[1],
+                                (k & 4 ? 0.5 : -0.5) * size[2]);
+    const Eigen::Vector3d p = Eigen::Vector3d(center[0], center[1], center[2]) + R * local;
+    if (p.x() <= 0.0)
+      return "3D box reaches behind the sensor";
+    const double az = std::atan2(p.y(), p.x()), el = std::atan2(p.z(), std::hypot(p.x(), p.y()));
+    const double u = (s.azimuth_max - az) * az_scale, v = (s.elevation_max - el) * el_scale;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const std::string why = paintPixelBox(PixelBox{u0, v0, u1 - u0, v1 - v0}, mask);
+  return why.empty() ? why : "3D box: " + why;
+}
+
+FillScore scoreFill(const cv::Mat& filled, const cv::Mat& truth, const cv::Mat& region)
+{
+  if (filled.type() != CV_32FC1 || truth.type() != CV_32FC1 || region.type() != CV_8UC1 ||
+      filled.size() != truth.size() || region.size() != truth.size())
+    throw std::invalid_argument("scoreFill: needs a 32FC1 fill and truth and an 8UC1 region of one size");
+  FillScore s;
+  for (size_t p = 0; p < truth.total(); ++p)
+    if (isReturn(truth.ptr<float>()[p]))
+      s.peak = std::max<double>(s.peak, truth.ptr<float>()[p]);
+  const double L = s.peak > 0 ? s.peak : 1.0;
+  // SSIM maps (Wang et al. 2004), no return as 0 m.
+  cv::Mat a(truth.size(), CV_64F), b(truth.size(), CV_64F);
+  for (size_t p = 0; p < truth.total(); ++p)
+  {
+    const float fa = filled.ptr<float>()[p], fb = truth.ptr<float>()[p];
+    a.ptr<double>()[p] = isReturn(fa) ? fa : 0.0;
+    b.ptr<double>()[p] = isReturn(fb) ? fb : 0.0;
+  }
+  auto blur = [](const cv::Mat& m) {
+    cv::Mat o;
+    cv::GaussianBlur(m, o, cv::Size(11, 11), 1.5);
+    return o;
+  };
+  const cv::Mat ma = blur(a), mb = blur(b);
+  const cv::Mat saa = blur(a.mul(a)) - ma.mul(ma), sbb = blur(b.mul(b)) - mb.mul(mb), sab = blur(a.mul(b)) - ma.mul(mb);
+  const double C1 = (0.01 * L) * (0.01 * L), C2 = (0.03 * L) * (0.03 * L);
+  double sum_abs = 0, sum_sq = 0, ssim = 0;
+  size_t within = 0, agree = 0;
+  for (size_t p = 0; p < truth.total(); ++p)
+  {
+    if (!region.ptr<uint8_t>()[p])
+      continue;
+    ++s.pixels;
+    const float f = filled.ptr<float>()[p], t = truth.ptr<float>()[p];
+    const double mua = ma.ptr<double>()[p], mub = mb.ptr<double>()[p];
+    ssim += ((2 * mua * mub + C1) * (2 * sab.ptr<double>()[p] + C2)) /
+            ((mua * mua + mub * mub + C1) * (saa.ptr<double>()[p] + sbb.ptr<double>()[p] + C2));
+    if (isReturn(f) == isReturn(t))
+      ++agree;
+    if (isReturn(f) && isReturn(t))
+    {
+      const double e = std::fabs(static_cast<double>(f) - t);
+      sum_abs += e, sum_sq += e * e, ++s.both_return;
+      within += e <= 0.05;
+    }
+  }
+  if (s.pixels)
+  {
+    s.ssim = ssim / s.pixels;
+    s.return_agreement = static_cast<double>(agree) / s.pixels;
+  }
+  if (s.both_return)
+  {
+    s.mae = sum_abs / s.both_return;
+    s.rmse = std::sqrt(sum_sq / s.both_return);
+    s.within_5cm = static_cast<double>(within) / s.both_return;
+  }
+  s.psnr = s.rmse > 0 ? 20.0 * std::log10(L / s.rmse) : std::numeric_limits<double>::infinity();
+  return s;
+}
+
+ObjectMemory::ObjectMemory(int width, int height) : width_(width), height_(height)
+{
+  if (width <= 0 || height <= 0)
+    throw std::invalid_argument("ObjectMemory: non-positive size");
+  reset();
+}
+
+void ObjectMemory::reset()
+{
+  last_t_ = -std::numeric_limits<double>::infinity();
+  last_seen_.assign(static_cast<size_t>(width_) * height_, -std::numeric_limits<double>::infinity());
+}
+
+size_t ObjectMemory::add(const std::vector<int32_t>& pixels, double t)
+{
+  if (!std::isfinite(t))
+    return pixels.size();
+  if (t < last_t_)
+    reset();
+  last_t_ = t;
+  size_t skipped = 0;
+  for (int32_t p : pixels)
+    if (p >= 0 && p < width_ * height_)
+      last_seen_[p] = t;
+    else
+      ++skipped;
+  return skipped;
+}
+
+cv::Mat ObjectMemory::mask(double now, double memory) const
+{
+  cv::Mat m(height_, width_, CV_8UC1);
+  uint8_t* d = m.ptr<uint8_t>();
+  for (size_t p = 0; p < last_seen_.size(); ++p)
+    d[p] = (now - last_seen_[p] <= memory) ? 255 : 0;
+  return m;
+}
+
+}  // namespace livox_surveillance

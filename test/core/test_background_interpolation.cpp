@@ -1,0 +1,402 @@
+// Unit tests of job 3: polygons, every fill method, bad input, detections, metrics and object memory.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "livox_surveillance/background_interpolation.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+SphericalProjection proj(int w, int h) { return SphericalProjection(latticeForImage(w, h)); }
+
+// A wall at 10 m (inverse range a plane in the directions), sky (no return) above row 10.
+cv::Mat wallWithSky(int w, int h)
+{
+  const SphericalProjection pr = proj(w, h);
+  cv::Mat img(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+    {
+      const Eigen::Vector3d d = pr.pixelDirection(x, y);
+      img.at<float>(y, x) = y < 10 ? kNaN : static_cast<float>(10.0 / d.x());  // plane x = 10
+    }
+  return img;
+}
+
+bool bitIdentical(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+
+InterpolationConfig method(FillMethod m)
+{
+  InterpolationConfig c;
+  c.method = m;
+  return c;
+}
+}  // namespace
+
+TEST(BackgroundInterpolation, MethodNamesRoundTrip)
+{
+  for (FillMethod m : allFillMethods())
+    EXPECT_EQ(parseFillMethod(fillMethodName(m)), m);
+  EXPECT_EQ(allFillMethods().front(), FillMethod::kBorderVote);
+  try
+  {
+    parseFillMethod("bilinear");
+    FAIL();
+  }
+  catch (const std::invalid_argument& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("binning_mode"), std::string::npos);
+  }
+}
+
+TEST(BackgroundInterpolation, ConfigValidationNamesTheValue)
+{
+  InterpolationConfig c;
+  EXPECT_EQ(c.validate(), "");
+  c.margin = -1;
+  EXPECT_NE(c.validate().find("margin"), std::string::npos);
+  c = InterpolationConfig();
+  c.surface_tolerance = std::nan("");
+  EXPECT_NE(c.validate().find("surface_tolerance"), std::string::npos);
+  EXPECT_THROW(interpolateBackground(cv::Mat(10, 10, CV_32F, 1.f), cv::Mat::zeros(10, 10, CV_8U), proj(10, 10), c),
+               std::invalid_argument);
+}
+
+TEST(BackgroundInterpolation, PolygonsKeepTheShapeDropNoiseAndDilate)
+{
+  cv::Mat range(60, 80, CV_32F, cv::Scalar(20.f));
+  cv::Mat mask = cv::Mat::zeros(60, 80, CV_8U);
+  // An L-shaped object: its bounding box would remove the empty corner too.
+  mask(cv::Rect(10, 10, 5, 30)).setTo(255);
+  mask(cv::Rect(10, 35, 30, 5)).setTo(255);
+  range.setTo(8.f, mask);
+  mask.at<uint8_t>(50, 70) = 255;  // one-pixel noise
+  InterpolationConfig c;
+  c.min_area = 4;
+  c.margin = 1;
+  cv::Mat removed;
+  size_t dropped = 0;
+  const auto polys = objectPolygons(range, mask, c, &removed, &dropped);
+  ASSERT_EQ(polys.size(), 1u);
+  EXPECT_EQ(dropped, 1u);
+  EXPECT_NEAR(polys[0].area, 5 * 30 + 25 * 5, 20);
+  EXPECT_FLOAT_EQ(polys[0].range, 8.f);
+  EXPECT_EQ(polys[0].box, cv::Rect(9, 9, 32, 32));
+  // Every object pixel is removed, the rim too, but not the L's empty corner nor the noise.
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 80; ++x)
+      if (mask.at<uint8_t>(y, x) && !(y == 50 && x == 70))
+      {
+        ASSERT_TRUE(removed.at<uint8_t>(y, x)) << x << "," << y;
+      }
+  EXPECT_TRUE(removed.at<uint8_t>(9, 12));
+  EXPECT_FALSE(removed.at<uint8_t>(20, 30));
+  EXPECT_FALSE(removed.at<uint8_t>(50, 70));
+  EXPECT_LT(cv::countNonZero(removed), 32 * 32 / 2);
+}
+
+TEST(BackgroundInterpolation, EveryMethodLeavesPixelsOutsideTheRegionBitIdentical)
+{
+  cv::Mat range = wallWithSky(80, 60);
+  range.at<float>(40, 5) = std::numeric_limits<float>::infinity();  // kept as is outside the region
+  range.at<float>(41, 5) = -0.f;
+  cv::Mat mask = cv::Mat::zeros(60, 80, CV_8U);
+  cv::circle(mask, cv::Point(40, 30), 6, cv::Scalar(255), -1);
+  range.setTo(5.f, mask);
+  for (FillMethod m : allFillMethods())
+  {
+    const InterpolationResult r = interpolateBackground(range, mask, proj(80, 60), method(m));
+    ASSERT_EQ(r.image.type(), CV_32FC1);
+    size_t changed_outside = 0;
+    for (int y = 0; y < 60; ++y)
+      for (int x = 0; x < 80; ++x)
+        if (!r.removed.at<uint8_t>(y, x) && !bitIdentical(r.image.at<float>(y, x), range.at<float>(y, x)))
+          ++changed_outside;
+    EXPECT_EQ(changed_outside, 0u) << fillMethodName(m);
+    EXPECT_GT(r.removed_pixels, 100u) << fillMethodName(m);
+    EXPECT_EQ(r.filled_pixels + r.no_return_pixels, r.removed_pixels);
+  }
+}
+
+TEST(BackgroundInterpolation, FillsAPlaneBehindTheObjectAndKeepsTheSky)
+{
+  const cv::Mat truth = wallWithSky(80, 60);
+  cv::Mat range = truth.clone();
+  cv::Mat mask = cv::Mat::zeros(60, 80, CV_8U);
+  cv::rectangle(mask, cv::Rect(30, 4, 12, 30), cv::Scalar(255), -1);  // reaches into the sky
+  range.setTo(4.f, mask);
+  for (FillMethod m : allFillMethods())
+  {
+    const InterpolationResult r = interpolateBackground(range, mask, proj(80, 60), method(m));
+    const FillScore s = scoreFill(r.image, truth, r.removed);
+    SCOPED_TRACE(fillMethodName(m));
+    EXPECT_GT(s.return_agreement, 0.2);  // binning_mode's raster scan carries the sky down the hole
+    if (m == FillMethod::kBorderVote)
+    {
+      EXPECT_GT(s.return_agreement, 0.97);
+      EXPECT_LT(s.mae, 0.01);  // the plane is followed, not averaged
+    }
+  }
+  // Deep in the sky part of the hole: no return is kept, nothing invented.
+  const InterpolationResult r = interpolateBackground(range, mask, proj(80, 60), InterpolationConfig());
+  EXPECT_TRUE(std::isnan(r.image.at<float>(5, 36)));
+  EXPECT_FALSE(std::isnan(r.image.at<float>(25, 36)));
+}
+
+TEST(BackgroundInterpolation, BorderVoteNeverFillsNearerThanTheObject)
+{
+  // Left of the object a near post (3 m), right and above/below the far wall (20 m); the object at 10 m.
+  cv::Mat range(40, 40, CV_32F, cv::Scalar(20.f));
+  range(cv::Rect(0, 0, 15, 40)).setTo(3.f);
+  cv::Mat mask = cv::Mat::zeros(40, 40, CV_8U);
+  mask(cv::Rect(16, 10, 8, 20)).setTo(255);
+  range.setTo(10.f, mask);
+  InterpolationConfig c;
+  c.margin = 1;
+  c.extrapolate = false;
+  const InterpolationResult r = interpolateBackground(range, mask, proj(40, 40), c);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 40; ++x)
+      if (r.removed.at<uint8_t>(y, x))
+      {
+        ASSERT_GE(r.image.at<float>(y, x), 10.f - 0.05f) << x << "," << y;
+      }
+  c.behind_object = false;
+  const InterpolationResult free = interpolateBackground(range, mask, proj(40, 40), c);
+  EXPECT_LT(free.image.at<float>(20, 15), 10.f);  // without the rule the post leaks in
+}
+
+TEST(BackgroundInterpolation, BinningModeFollowsTheDominantSurfaceAndKeepsNoReturn)
+{
+  // Upper half a wall at 12 m, lower half glass (no return); the hole straddles both.
+  cv::Mat range(30, 30, CV_32F, cv::Scalar(12.f));
+  range(cv::Rect(0, 15, 30, 15)).setTo(kNaN);
+  cv::Mat mask = cv::Mat::zeros(30, 30, CV_8U);
+  mask(cv::Rect(10, 8, 10, 14)).setTo(255);
+  range.setTo(5.f, mask);
+  InterpolationConfig c = method(FillMethod::kBinningMode);
+  c.margin = 0;
+  const InterpolationResult r = interpolateBackground(range, mask, proj(30, 30), c);
+  EXPECT_FLOAT_EQ(r.image.at<float>(9, 15), 12.f);
+  EXPECT_TRUE(std::isnan(r.image.at<float>(20, 11)));  // left neighbours are no return
+}
+
+TEST(BackgroundInterpolation, BinningModeUsesTheMostFrequentSet)
+{
+  // Neighbours 1, 2, 3 at 10 m and 4, 7 at 50 m: the histogram's mode (3 of 5) decides.
+  cv::Mat range(5, 5, CV_32F, cv::Scalar(50.f));
+  range.row(0).setTo(10.f);
+  range.at<float>(4, 4) = 100.f;  // sets the peak to 100 m: bins of 10 m
+  cv::Mat removed = cv::Mat::zeros(5, 5, CV_8U);
+  removed.at<uint8_t>(1, 2) = 255;
+  cv::Mat img = range.clone();
+  fillHoles(&img, removed, cv::Mat(), proj(5, 5), method(FillMethod::kBinningMode));
+  EXPECT_FLOAT_EQ(img.at<float>(1, 2), 10.f);
+}
+
+TEST(BackgroundInterpolation, NearestTakesTheClosestKeptPixel)
+{
+  cv::Mat range(20, 20, CV_32F);
+  for (int p = 0; p < 400; ++p)
+    range.ptr<float>()[p] = static_cast<float>(p);
+  cv::Mat removed = cv::Mat::zeros(20, 20, CV_8U);
+  removed(cv::Rect(5, 5, 4, 3)).setTo(255);
+  cv::Mat img = range.clone();
+  fillHoles(&img, removed, cv::Mat(), proj(20, 20), method(FillMethod::kNearest));
+  EXPECT_FLOAT_EQ(img.at<float>(5, 5), range.at<float>(4, 5));  // above (distance 1 beats the left one's 1? tie)
+  EXPECT_FLOAT_EQ(img.at<float>(6, 5), range.at<float>(6, 4));  // left, distance 1
+  EXPECT_FLOAT_EQ(img.at<float>(6, 8), range.at<float>(6, 9));  // right, distance 1
+}
+
+TEST(BackgroundInterpolation, InpaintHandlesNoReturnByAValidityChannel)
+{
+  cv::Mat range(30, 30, CV_32F, cv::Scalar(kNaN));
+  range(cv::Rect(0, 0, 30, 20)).setTo(7.f);
+  cv::Mat mask = cv::Mat::zeros(30, 30, CV_8U);
+  mask(cv::Rect(12, 8, 6, 6)).setTo(255);
+  for (FillMethod m : {FillMethod::kTelea, FillMethod::kNs})
+  {
+    InterpolationConfig c = method(m);
+    c.margin = 0;
+    const InterpolationResult r = interpolateBackground(range, mask, proj(30, 30), c);
+    EXPECT_NEAR(r.image.at<float>(10, 15), 7.f, 1e-3) << fillMethodName(m);  // no 0 m pulled in
+  }
+}
+
+TEST(BackgroundInterpolationBadInput, WrongTypeSizeOrEncodingIsRefusedUnchanged)
+{
+  const SphericalProjection p = proj(20, 10);
+  cv::Mat range(10, 20, CV_32F, cv::Scalar(5.f)), mask = cv::Mat::zeros(10, 20, CV_8U);
+  mask(cv::Rect(5, 2, 4, 4)).setTo(255);
+  const InterpolationConfig c;
+  // A 16-bit range image: no result image, a warning naming the type.
+  InterpolationResult r = interpolateBackground(cv::Mat(10, 20, CV_16U, cv::Scalar(5)), mask, p, c);
+  EXPECT_TRUE(r.image.empty());
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("32FC1"), std::string::npos);
+  // A 3-channel range image.
+  r = interpolateBackground(cv::Mat(10, 20, CV_32FC3), mask, p, c);
+  EXPECT_TRUE(r.image.empty());
+  // A mask of another size or type: the image comes back unchanged.
+  for (const cv::Mat& bad : {cv::Mat(cv::Mat::zeros(11, 20, CV_8U)), cv::Mat(cv::Mat::zeros(10, 20, CV_16U)),
+                             cv::Mat(cv::Mat::zeros(10, 20, CV_8UC3)), cv::Mat()})
+  {
+    r = interpolateBackground(range, bad, p, c);
+    ASSERT_EQ(r.warnings.size(), 1u);
+    EXPECT_EQ(cv::countNonZero(r.image != range), 0);
+    EXPECT_EQ(r.removed_pixels, 0u);
+  }
+  EXPECT_TRUE(interpolateBackground(cv::Mat(), mask, p, c).image.empty());
+  // A lattice of another size is a programming error.
+  EXPECT_THROW(interpolateBackground(range, mask, proj(30, 10), c), std::invalid_argument);
+}
+
+TEST(BackgroundInterpolationBadInput, EmptyMaskLeavesTheImageUnchanged)
+{
+  cv::Mat range = wallWithSky(40, 30);
+  const InterpolationResult r = interpolateBackground(range, cv::Mat::zeros(30, 40, CV_8U), proj(40, 30),
+                                                      InterpolationConfig());
+  EXPECT_EQ(r.removed_pixels, 0u);
+  EXPECT_TRUE(r.polygons.empty());
+  EXPECT_TRUE(r.warnings.empty());
+  for (size_t p = 0; p < range.total(); ++p)
+    ASSERT_TRUE(bitIdentical(r.image.ptr<float>()[p], range.ptr<float>()[p]));
+}
+
+TEST(BackgroundInterpolationBadInput, WholeImageMaskWarnsAndLeavesTheImageUnchanged)
+{
+  cv::Mat range = wallWithSky(40, 30);
+  for (FillMethod m : allFillMethods())
+  {
+    const InterpolationResult r =
+        interpolateBackground(range, cv::Mat(30, 40, CV_8U, cv::Scalar(255)), proj(40, 30), method(m));
+    ASSERT_EQ(r.warnings.size(), 1u) << fillMethodName(m);
+    EXPECT_NE(r.warnings[0].find("whole image"), std::string::npos);
+    for (size_t p = 0; p < range.total(); ++p)
+      ASSERT_TRUE(bitIdentical(r.image.ptr<float>()[p], range.ptr<float>()[p]));
+  }
+}
+
+TEST(BackgroundInterpolationBadInput, AllNanImageStaysNoReturnWithAWarning)
+{
+  cv::Mat range(30, 40, CV_32F, cv::Scalar(kNaN));
+  cv::Mat mask = cv::Mat::zeros(30, 40, CV_8U);
+  mask(cv::Rect(10, 10, 8, 8)).setTo(255);
+  for (FillMethod m : allFillMethods())
+  {
+    const InterpolationResult r = interpolateBackground(range, mask, proj(40, 30), method(m));
+    EXPECT_EQ(r.filled_pixels, 0u) << fillMethodName(m);
+    EXPECT_GT(r.no_return_pixels, 0u);
+    ASSERT_FALSE(r.warnings.empty());
+    EXPECT_NE(r.warnings.back().find("no kept pixel has a return"), std::string::npos);
+    EXPECT_EQ(cv::countNonZero(r.image == r.image), 0);  // every pixel NaN
+  }
+}
+
+TEST(BackgroundInterpolationBadInput, InfAndNegativeRangesReadAsNoReturn)
+{
+  cv::Mat range(30, 30, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+  range(cv::Rect(0, 0, 30, 5)).setTo(-1.f);
+  cv::Mat mask = cv::Mat::zeros(30, 30, CV_8U);
+  mask(cv::Rect(10, 10, 5, 5)).setTo(255);
+  const InterpolationResult r = interpolateBackground(range, mask, proj(30, 30), InterpolationConfig());
+  ASSERT_GE(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("Inf or <= 0"), std::string::npos);
+  EXPECT_EQ(r.filled_pixels, 0u);
+}
+
+TEST(BackgroundInterpolationDetections, PixelBoxesAreClippedOrRefused)
+{
+  cv::Mat mask = cv::Mat::zeros(10, 20, CV_8U);
+  EXPECT_EQ(paintPixelBox({-5, -5, 8, 7}, &mask), "");
+  EXPECT_EQ(cv::countNonZero(mask), 3 * 2);
+  EXPECT_NE(paintPixelBox({25, 2, 3, 3}, &mask).find("outside"), std::string::npos);
+  EXPECT_NE(paintPixelBox({-9, 2, 3, 3}, &mask).find("outside"), std::string::npos);
+  EXPECT_NE(paintPixelBox({std::nan(""), 2, 3, 3}, &mask).find("NaN"), std::string::npos);
+  EXPECT_NE(paintPixelBox({1, 2, std::numeric_limits<double>::infinity(), 3}, &mask).find("Inf"), std::string::npos);
+  EXPECT_NE(paintPixelBox({1, 2, 0, 3}, &mask).find("non-positive"), std::string::npos);
+  EXPECT_NE(paintPixelBox({1e300, 1e300, 1e300, 1e300}, &mask), "");
+  EXPECT_EQ(cv::countNonZero(mask), 6);
+}
+
+TEST(BackgroundInterpolationDetections, Boxes3dAreProjectedIntoTheLattice)
+{
+  const SphericalProjection p(latticePreset("avia"));
+  cv::Mat mask = cv::Mat::zeros(p.height(), p.width(), CV_8U);
+  const double id[4] = {1, 0, 0, 0};
+  const double c[3] = {10, 0, 0}, s[3] = {1, 1, 2};
+  EXPECT_EQ(paintBox3d(p, c, s, id, &mask), "");
+  int col, row;
+  ASSERT_TRUE(p.pointToPixel(10.f, 0.f, 0.f, &col, &row));
+  EXPECT_TRUE(mask.at<uint8_t>(row, col));
+  const int n = cv::countNonZero(mask);
+  // ~0.1 rad x 0.2 rad at 8.5 px/deg: about 49 x 97 px.
+  EXPECT_GT(n, 40 * 90);
+  EXPECT_LT(n, 60 * 110);
+  const double behind[3] = {-10, 0, 0}, outside[3] = {1, 20, 0}, nan_c[3] = {std::nan(""), 0, 0};
+  const double zero_q[4] = {0, 0, 0, 0}, nan_q[4] = {1, std::nan(""), 0, 0}, bad_s[3] = {1, -1, 1};
+  EXPECT_NE(paintBox3d(p, behind, s, id, &mask).find("behind"), std::string::npos);
+  EXPECT_NE(paintBox3d(p, outside, s, id, &mask).find("outside"), std::string::npos);
+  EXPECT_NE(paintBox3d(p, nan_c, s, id, &mask).find("NaN"), std::string::npos);
+  EXPECT_NE(paintBox3d(p, c, s, zero_q, &mask).find("zero quaternion"), std::string::npos);
+  EXPECT_NE(paintBox3d(p, c, s, nan_q, &mask).find("NaN"), std::string::npos);
+  EXPECT_NE(paintBox3d(p, c, bad_s, id, &mask).find("non-positive"), std::string::npos);
+  EXPECT_EQ(cv::countNonZero(mask), n);
+}
+
+TEST(BackgroundInterpolationMetrics, ScoresAgainstTruth)
+{
+  cv::Mat truth(20, 20, CV_32F, cv::Scalar(10.f));
+  truth.at<float>(0, 0) = 20.f;  // peak
+  truth.at<float>(5, 5) = kNaN;
+  cv::Mat fill = truth.clone();
+  cv::Mat region = cv::Mat::zeros(20, 20, CV_8U);
+  region(cv::Rect(4, 4, 4, 1)).setTo(255);  // (4,4) (5,4) (6,4) (7,4)
+  region.at<uint8_t>(5, 5) = 255;
+  FillScore s = scoreFill(fill, truth, region);
+  EXPECT_EQ(s.pixels, 5u);
+  EXPECT_EQ(s.both_return, 4u);
+  EXPECT_DOUBLE_EQ(s.mae, 0.0);
+  EXPECT_TRUE(std::isinf(s.psnr));
+  EXPECT_NEAR(s.ssim, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(s.return_agreement, 1.0);
+  fill.at<float>(4, 4) = 10.04f;  // within 5 cm
+  fill.at<float>(4, 5) = 10.3f;
+  fill.at<float>(4, 6) = kNaN;    // a return lost
+  fill.at<float>(5, 5) = 3.f;     // a return invented
+  s = scoreFill(fill, truth, region);
+  EXPECT_EQ(s.both_return, 3u);
+  EXPECT_NEAR(s.mae, (0.04 + 0.3) / 3.0, 1e-5);
+  EXPECT_NEAR(s.rmse, std::sqrt((0.04 * 0.04 + 0.09) / 3.0), 1e-5);
+  EXPECT_DOUBLE_EQ(s.peak, 20.0);
+  EXPECT_NEAR(s.psnr, 20 * std::log10(20.0 / s.rmse), 1e-9);
+  EXPECT_DOUBLE_EQ(s.within_5cm, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.return_agreement, 3.0 / 5.0);
+  EXPECT_LT(s.ssim, 1.0);
+  EXPECT_THROW(scoreFill(fill, truth, cv::Mat::zeros(3, 3, CV_8U)), std::invalid_argument);
+  EXPECT_THROW(scoreFill(cv::Mat(20, 20, CV_64F), truth, region), std::invalid_argument);
+}
+
+TEST(ObjectMemory, RemembersForTheMemoryTimeAndRestartsOnABackwardJump)
+{
+  ObjectMemory mem(10, 5);
+  EXPECT_EQ(mem.add({0, 12, 49}, 100.0), 0u);
+  EXPECT_EQ(mem.add({3, -1, 50, 1000}, 200.0), 3u);
+  cv::Mat m = mem.mask(350.0, 300.0);
+  EXPECT_EQ(cv::countNonZero(m), 4);
+  m = mem.mask(450.0, 300.0);  // pixel 3 only (seen at 200 s)
+  EXPECT_EQ(cv::countNonZero(m), 1);
+  EXPECT_TRUE(m.at<uint8_t>(0, 3));
+  EXPECT_EQ(mem.add({7}, 50.0), 0u);  // bag loop: forget
+  EXPECT_EQ(cv::countNonZero(mem.mask(50.0, 300.0)), 1);
+  EXPECT_EQ(mem.add({7}, std::nan("")), 1u);
+  EXPECT_THROW(ObjectMemory(0, 5), std::invalid_argument);
+}
