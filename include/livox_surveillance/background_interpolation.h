@@ -40,7 +40,7 @@ struct InterpolationConfig
   double inpaint_radius = 3;  ///< px: cv::inpaint neighbourhood (TELEA, NS)
   // border_vote only:
   double surface_tolerance = 0.05;  ///< relative inverse-range gap that separates two surfaces in the vote
-  double object_tolerance = 0.05;   ///< m: a fill may not lie nearer than the object's range minus this
+  double object_tolerance = 1.0;    ///< m: a fill may not lie nearer than the removed pixel's value minus this
   bool extrapolate = true;          ///< follow each border surface's slope inwards (planes seen at an angle)
   bool behind_object = true;        ///< reject candidate surfaces nearer than the removed object
 

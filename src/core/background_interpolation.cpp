@@ -136,12 +136,12 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
       {
         // Slope of 1/r just outside the hole: border pixel and 3 steps further out, same surface.
         const int bx = b % W, by = b / W;
-        const int ox = bx - 3 * kDx[k], oy = by - 3 * kDy[k];
+        const int ox = bx + 3 * kDx[k], oy = by + 3 * kDy[k];
         bool ok = ox >= 0 && oy >= 0 && ox < W && oy < H;
         float qo = 0.f;
         for (int t = 1; ok && t <= 3; ++t)
         {
-          const int qp = (by - t * kDy[k]) * W + (bx - t * kDx[k]);
+          const int qp = (by + t * kDy[k]) * W + (bx + t * kDx[k]);
           const float rt = I[qp];
           ok = !m[qp] && isReturn(rt) && std::fabs(1.f / rt - q) <= tol * q * t;
           qo = ok ? 1.f / rt : qo;
@@ -700,19 +700,21 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
     res.warnings.push_back(std::to_string(odd) + " pixel(s) of the range image are Inf or <= 0: read as no return");
   if (kept_returns == 0)
     res.warnings.push_back("no kept pixel has a return: the removed region is left as no return");
+  // The removed object's value per pixel: what the input holds there (the object's surface, or the
+  // background itself on the margin's rim), else the polygon's range. Whatever the input shows at a
+  // pixel hides everything nearer, so the surface behind cannot be nearer than that.
   cv::Mat object_range(range.size(), CV_32F, cv::Scalar(kNaN));
   for (const auto& poly : res.polygons)
-    if (std::isfinite(poly.range))
-    {
-      cv::Mat roi = object_range(poly.box), mroi = res.removed(poly.box);
-      for (int y = 0; y < roi.rows; ++y)
-        for (int x = 0; x < roi.cols; ++x)
-          if (mroi.at<uint8_t>(y, x))
-          {
-            float& o = roi.at<float>(y, x);
-            o = std::isnan(o) ? poly.range : std::min(o, poly.range);
-          }
-    }
+  {
+    cv::Mat roi = object_range(poly.box), mroi = res.removed(poly.box), wroi = work(poly.box);
+    for (int y = 0; y < roi.rows; ++y)
+      for (int x = 0; x < roi.cols; ++x)
+        if (mroi.at<uint8_t>(y, x))
+        {
+          const float v = wroi.at<float>(y, x);
+          roi.at<float>(y, x) = isReturn(v) ? v : poly.range;
+        }
+  }
   fillHoles(&work, res.removed, object_range, proj, config);
   for (size_t p = 0; p < work.total(); ++p)
     if (res.removed.ptr<uint8_t>()[p])

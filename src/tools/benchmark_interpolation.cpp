@@ -1,0 +1,147 @@
+// benchmark_interpolation: median time of the default fill on a 600 x 660 image with 5 % removed, beside cv::inpaint TELEA.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "livox_surveillance/background_interpolation.h"
+#include "livox_surveillance/statistics.h"
+
+using namespace livox_surveillance;
+using Clock = std::chrono::steady_clock;
+
+namespace
+{
+void usage(std::ostream& o)
+{
+  o << "usage: benchmark_interpolation [--runs N] [--share F]\n"
+       "  A 600 x 660 (Avia lattice) background: ground plane 4 m below, facades at 30 m and +-20 m, sky\n"
+       "  above; person- and car-sized objects drawn until F (default 0.05) of the pixels are removed\n"
+       "  (after the polygons' margin). Prints the median over N runs (default 50) of the default method\n"
+       "  (border_vote): the fill alone (fillHoles) and the whole call (polygons + fill), and of\n"
+       "  cv::inpaint TELEA (radius 3) on the same holes, single-threaded (cv::setNumThreads(1)); run it\n"
+       "  under 'taskset -c 0' for one core.\n";
+}
+
+double number(const std::string& opt, const char* text)
+{
+  size_t used = 0;
+  double v = 0;
+  try
+  {
+    v = std::stod(text, &used);
+  }
+  catch (const std::exception&)
+  {
+    used = 0;
+  }
+  if (used == 0 || text[used] != '\0' || !std::isfinite(v))
+  {
+    std::cerr << "benchmark_interpolation: " << opt << " needs a number, got '" << text << "'\n";
+    std::exit(2);
+  }
+  return v;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  int runs = 50;
+  double share = 0.05;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string s = argv[i];
+    if (s == "-h" || s == "--help")
+    {
+      usage(std::cout);
+      return 0;
+    }
+    if ((s == "--runs" || s == "--share") && i + 1 < argc)
+    {
+      const double v = number(s, argv[++i]);
+      if (s == "--runs")
+      {
+        if (v < 1 || v > 100000 || v != std::floor(v))
+        {
+          std::cerr << "benchmark_interpolation: --runs must be an integer in [1, 100000]\n";
+          return 2;
+        }
+        runs = static_cast<int>(v);
+      }
+      else
+      {
+        if (!(v > 0 && v < 0.5))
+        {
+          std::cerr << "benchmark_interpolation: --share must be in (0, 0.5)\n";
+          return 2;
+        }
+        share = v;
+      }
+      continue;
+    }
+    std::cerr << "benchmark_interpolation: unknown or incomplete argument " << s << " (see --help)\n";
+    return 2;
+  }
+  cv::setNumThreads(1);
+  const SphericalProjection proj(latticePreset("avia"));
+  cv::Mat range(proj.height(), proj.width(), CV_32F);
+  for (int y = 0; y < proj.height(); ++y)
+    for (int x = 0; x < proj.width(); ++x)
+    {
+      const Eigen::Vector3d d = proj.pixelDirection(x, y);
+      double t = 1e9;
+      if (d.z() < -1e-6) t = std::min(t, -4.0 / d.z());
+      if (d.x() > 1e-6) t = std::min(t, 30.0 / d.x());
+      if (std::fabs(d.y()) > 1e-6) t = std::min(t, 20.0 / std::fabs(d.y()));
+      range.at<float>(y, x) = (t < 200.0 && d.z() < 0.35) ? static_cast<float>(t) : NAN;
+    }
+  // Objects: people (6 x 18 px) and cars (30 x 12 px) in the lower two thirds until the share is met.
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> ux(20, proj.width() - 40), uy(proj.height() / 3, proj.height() - 30);
+  cv::Mat objects = cv::Mat::zeros(range.size(), CV_8U), removed;
+  const InterpolationConfig config;
+  int n = 0;
+  while (true)
+  {
+    objectPolygons(range, objects, config, &removed);
+    if (cv::countNonZero(removed) >= share * range.total())
+      break;
+    const cv::Point p(ux(rng), uy(rng));
+    if (n++ % 3 == 2)
+      cv::rectangle(objects, cv::Rect(p.x, p.y, 30, 12), cv::Scalar(255), -1);
+    else
+      cv::ellipse(objects, p, cv::Size(3, 9), 0, 0, 360, cv::Scalar(255), -1);
+  }
+  cv::Mat input = range.clone();
+  input.setTo(3.f, objects);
+  const int removed_px = cv::countNonZero(removed);
+  std::vector<double> fill_ms, full_ms, telea_ms;
+  cv::Mat object_range(range.size(), CV_32F, cv::Scalar(3.f));
+  InterpolationConfig telea = config;
+  telea.method = FillMethod::kTelea;
+  for (int r = 0; r < runs; ++r)
+  {
+    cv::Mat img = input.clone();
+    auto t0 = Clock::now();
+    fillHoles(&img, removed, object_range, proj, config);
+    fill_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    t0 = Clock::now();
+    const InterpolationResult res = interpolateBackground(input, objects, proj, config);
+    full_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    cv::Mat img2 = input.clone();
+    t0 = Clock::now();
+    fillHoles(&img2, removed, object_range, proj, telea);
+    telea_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  std::cout << "image " << proj.width() << " x " << proj.height() << ", " << n << " objects, " << removed_px
+            << " px removed (" << 100.0 * removed_px / range.total() << " %), " << runs << " runs\n";
+  std::cout << "border_vote fill (fillHoles): median " << median(fill_ms) << " ms\n";
+  std::cout << "border_vote whole call (polygons + fill): median " << median(full_ms) << " ms\n";
+  std::cout << "cv::inpaint TELEA (range + validity, radius 3): median " << median(telea_ms) << " ms\n";
+  return 0;
+}

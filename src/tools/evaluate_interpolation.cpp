@@ -1,0 +1,355 @@
+// evaluate_interpolation: every fill method on object-shaped holes with known truth (simulated scenes, a real scan).
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "livox_surveillance/background_interpolation.h"
+#include "livox_surveillance/pcd_io.h"
+#include "livox_surveillance/scan_pattern.h"
+#include "livox_surveillance/scene.h"
+#include "livox_surveillance/simulator.h"
+#include "livox_surveillance/statistics.h"
+
+using namespace livox_surveillance;
+namespace fs = std::filesystem;
+
+namespace
+{
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+void usage(std::ostream& o)
+{
+  o << "usage: evaluate_interpolation [--scenes DIR] [--scene NAME]... [--pcd FILE] [--pcd-width N] [--no-sim]\n"
+       "                              [--png DIR] [--ablation]\n"
+       "                              [--params P.yaml]\n"
+       "  Simulated scenes (default courtyard, city_center, street from DIR, default the package's scenes/):\n"
+       "  the objects' pixels of three 0.3 s windows (t = 10, 20, 30 s) of simulated points, closed by 5x5,\n"
+       "  are pasted at the objects' range into the simulator's true object-free background image; that\n"
+       "  image with its object mask goes through every method, scored on the removed region against the\n"
+       "  true background.\n"
+       "  --pcd: a real static scan (e.g. ../shared/data/livox/mlcc_scene2_mid100middle_10.pcd) projected\n"
+       "  into a mid40 range image is the truth; 12 people and 6 cars (silhouettes at a fixed seed) are\n"
+       "  punched 1 m in front of it where it has returns.\n"
+       "  --pcd-width N: the real scan's lattice is N x N over the mid40's 38.4 deg (default 163).\n"
+       "  --no-sim: only the --pcd scan.\n"
+       "  --png DIR: writes DIR/interpolation_SCENE.png (truth, input with holes, each method).\n"
+       "  --ablation: also border_vote without slope extrapolation, without the behind-object rule, and\n"
+       "  without the vote (one surface: surface_tolerance 0.99).\n"
+       "  --params: the tunables (as interpolate_background) for every row.\n";
+}
+
+struct Case
+{
+  std::string name;
+  cv::Mat truth, input, objects;
+  LatticeSpec lattice;
+};
+
+Case simulatedCase(const std::string& path)
+{
+  const Scene scene = loadScene(path);
+  const Simulator sim(scene, ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  Case c;
+  c.name = scene.name;
+  c.lattice = latticePreset(scene.sensor);
+  const SphericalProjection proj(c.lattice);
+  c.truth = sim.backgroundImage(c.lattice);
+  cv::Mat obj_range(c.lattice.height, c.lattice.width, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+  std::vector<SimPoint> pts;
+  for (double t : {10.0, 20.0, 30.0})
+  {
+    const uint64_t first = sim.firstIndexAt(static_cast<int64_t>(t * 1e9));
+    const uint64_t last = sim.firstIndexAt(static_cast<int64_t>((t + 0.3) * 1e9));
+    sim.simulate(first, last - first, &pts);
+    for (const SimPoint& p : pts)
+    {
+      int col, row;
+      if (p.label && proj.pointToPixel(p.x, p.y, p.z, &col, &row))
+      {
+        float& o = obj_range.at<float>(row, col);
+        o = std::min(o, std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z));
+      }
+    }
+  }
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5));
+  cv::Mat mask = obj_range < std::numeric_limits<float>::infinity();
+  cv::morphologyEx(mask, c.objects, cv::MORPH_CLOSE, k);
+  // An object covering more than 5 % of the image (a lorry passing right in front of the sensor)
+  // leaves nothing around it to fill from: not used as a hole.
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(c.objects, labels, stats, centroids, 8, CV_32S);
+  for (int l = 1; l < n; ++l)
+    if (stats.at<int>(l, cv::CC_STAT_AREA) > 0.05 * c.objects.total())
+      c.objects.setTo(0, labels == l);
+  cv::Mat near_range;
+  cv::erode(obj_range, near_range, k);  // the nearest object range within 5x5
+  c.input = c.truth.clone();
+  for (int y = 0; y < c.input.rows; ++y)
+    for (int x = 0; x < c.input.cols; ++x)
+      if (c.objects.at<uint8_t>(y, x))
+      {
+        // The closing may reach over a static surface in front of the object (a pole before the
+        // tram): what the sensor sees there is the nearer of the two.
+        const float o = near_range.at<float>(y, x), t = c.truth.at<float>(y, x);
+        if (std::isfinite(o) && !(t < o))
+          c.input.at<float>(y, x) = o;
+      }
+  return c;
+}
+
+// Silhouettes drawn in pixels for an object of height h_m at range r: a person (body ellipse and
+// head) or a car (rounded body and cabin).
+void drawObject(cv::Mat* mask, cv::Point foot, double px_per_m, bool car)
+{
+  if (!car)
+  {
+    const int h = std::max(4, static_cast<int>(1.75 * px_per_m)), w = std::max(2, static_cast<int>(0.5 * px_per_m));
+    cv::ellipse(*mask, cv::Point(foot.x, foot.y - h * 4 / 10), cv::Size(w / 2 + 1, h * 4 / 10), 0, 0, 360,
+                cv::Scalar(255), -1);
+    cv::circle(*mask, cv::Point(foot.x, foot.y - h * 9 / 10), std::max(1, h / 10), cv::Scalar(255), -1);
+  }
+  else
+  {
+    const int L = std::max(6, static_cast<int>(4.4 * px_per_m)), H = std::max(3, static_cast<int>(1.5 * px_per_m));
+    cv::rectangle(*mask, cv::Rect(foot.x - L / 2, foot.y - H * 6 / 10, L, H * 6 / 10), cv::Scalar(255), -1);
+    std::vector<cv::Point> cabin = {{foot.x - L / 3, foot.y - H * 6 / 10}, {foot.x - L / 5, foot.y - H},
+                                    {foot.x + L / 5, foot.y - H}, {foot.x + L / 3, foot.y - H * 6 / 10}};
+    cv::fillConvexPoly(*mask, cabin, cv::Scalar(255));
+  }
+}
+
+Case realCase(const std::string& pcd, int width)
+{
+  Case c;
+  c.name = fs::path(pcd).stem().string();
+  // The mid40 field of view at half the preset's resolution (163 x 163, 4.25 px/deg): at the
+  // preset's 326 x 326 the 10 s scan leaves gaps between its rosette lines that are not "no return".
+  c.lattice = makeLattice("mid40", 38.4, 38.4, width, width);
+  const SphericalProjection proj(c.lattice);
+  const PointBuffer cloud = loadPcd(pcd);
+  RangeImage img;
+  projectCloud(proj, cloud, &img);
+  c.truth = img.range;
+  size_t disc = 0, hit = 0;
+  for (int y = 0; y < width; ++y)
+    for (int x = 0; x < width; ++x)
+      if (std::hypot(x - width / 2.0 + 0.5, y - width / 2.0 + 0.5) < width / 2.0 - 1)
+        ++disc, hit += std::isfinite(c.truth.at<float>(y, x));
+  std::cerr << "real scan " << pcd << ": " << cloud.size() << " points, " << width << " x " << width << " lattice, "
+            << 100.0 * hit / disc << " % of the field of view's disc has a return\n";
+  c.objects = cv::Mat::zeros(c.truth.size(), CV_8U);
+  c.input = c.truth.clone();
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> ux(20, c.truth.cols - 21), uy(c.truth.rows / 3, c.truth.rows - 5);
+  int placed = 0;
+  const double px_per_rad = c.lattice.width / (c.lattice.azimuth_max - c.lattice.azimuth_min);
+  for (int tries = 0; placed < 18 && tries < 10000; ++tries)
+  {
+    const cv::Point foot(ux(rng), uy(rng));
+    const float r = c.truth.at<float>(foot);
+    if (!(std::isfinite(r) && r > 2.f))
+      continue;
+    const bool car = placed % 3 == 2;
+    const float obj_r = r - 1.f;
+    cv::Mat one = cv::Mat::zeros(c.truth.size(), CV_8U);
+    drawObject(&one, foot, px_per_rad / obj_r, car);
+    // Only where the truth is known around it, not overlapping earlier objects.
+    if (cv::countNonZero(one & c.objects) > 0)
+      continue;
+    int known = 0, n = 0;
+    for (int y = 0; y < one.rows; ++y)
+      for (int x = 0; x < one.cols; ++x)
+        if (one.at<uint8_t>(y, x))
+          ++n, known += std::isfinite(c.truth.at<float>(y, x));
+    if (n < 6 || known < 0.8 * n)
+      continue;
+    c.objects |= one;
+    c.input.setTo(obj_r, one);
+    ++placed;
+  }
+  return c;
+}
+
+cv::Mat colourise(const cv::Mat& r, float lo, float hi, const std::string& label, const cv::Mat& outline)
+{
+  cv::Mat g(r.size(), CV_8U);
+  for (int p = 0; p < static_cast<int>(r.total()); ++p)
+  {
+    const float v = r.ptr<float>()[p];
+    g.ptr<uint8_t>()[p] = std::isfinite(v) ? cv::saturate_cast<uint8_t>(1 + 254.0 * (v - lo) / (hi - lo)) : 0;
+  }
+  cv::Mat c;
+  cv::applyColorMap(g, c, cv::COLORMAP_TURBO);
+  c.setTo(cv::Scalar(0, 0, 0), g == 0);
+  if (!outline.empty())
+  {
+    std::vector<std::vector<cv::Point>> cs;
+    cv::findContours(outline.clone(), cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    cv::drawContours(c, cs, -1, cv::Scalar(255, 255, 255), 1);
+  }
+  cv::putText(c, label, cv::Point(8, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
+  return c;
+}
+
+struct Row
+{
+  std::string name;
+  InterpolationConfig config;
+};
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string scenes_dir = LIVOX_SCENES_DIR_DEFAULT;
+  std::vector<std::string> scenes;
+  std::string pcd, png_dir, params;
+  bool ablation = false;
+  int pcd_width = 163;
+  bool no_sim = false;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string s = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc)
+      {
+        std::cerr << "evaluate_interpolation: option " << s << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (s == "-h" || s == "--help")
+    {
+      usage(std::cout);
+      return 0;
+    }
+    else if (s == "--scenes") scenes_dir = value();
+    else if (s == "--scene") scenes.push_back(value());
+    else if (s == "--pcd") pcd = value();
+    else if (s == "--png") png_dir = value();
+    else if (s == "--pcd-width")
+    {
+      const std::string v = value();
+      char* end = nullptr;
+      const long w = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end || w < 32 || w > 2000)
+      {
+        std::cerr << "evaluate_interpolation: --pcd-width needs an integer in [32, 2000], got '" << v << "'\n";
+        return 2;
+      }
+      pcd_width = static_cast<int>(w);
+    }
+    else if (s == "--no-sim") no_sim = true;
+    else if (s == "--params") params = value();
+    else if (s == "--ablation") ablation = true;
+    else
+    {
+      std::cerr << "evaluate_interpolation: unknown argument " << s << " (see --help)\n";
+      return 2;
+    }
+  }
+  if (scenes.empty() && !no_sim)
+    scenes = {"courtyard", "city_center", "street"};
+  InterpolationConfig base;
+  try
+  {
+    if (!params.empty())
+      base = loadInterpolationYaml(params);
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "evaluate_interpolation: " << e.what() << "\n";
+    return 2;
+  }
+  std::vector<Row> rows;
+  for (FillMethod m : allFillMethods())
+  {
+    Row r{fillMethodName(m), base};
+    r.config.method = m;
+    rows.push_back(r);
+  }
+  if (ablation)
+  {
+    Row a{"border_vote-no_slope", base}, b{"border_vote-no_behind", base}, v{"border_vote-no_vote", base};
+    a.config.extrapolate = false;
+    b.config.behind_object = false;
+    v.config.surface_tolerance = 0.99;
+    rows.insert(rows.begin() + 1, {a, b, v});
+  }
+  std::vector<Case> cases;
+  try
+  {
+    for (const std::string& s : scenes)
+      cases.push_back(simulatedCase(scenes_dir + "/" + s + ".yaml"));
+    if (!pcd.empty())
+      cases.push_back(realCase(pcd, pcd_width));
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "evaluate_interpolation: " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << "| scene | method | removed px | MAE m | RMSE m | PSNR dB | SSIM | within 5 cm | return agreement | ms |\n"
+               "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::cout << std::fixed;
+  for (const Case& c : cases)
+  {
+    const SphericalProjection proj(c.lattice);
+    // One evaluation region for every row: the polygon methods' removed region.
+    cv::Mat region;
+    objectPolygons(c.input, c.objects, base, &region);
+    std::vector<cv::Mat> panels;
+    float lo = 1e9f, hi = 0.f;
+    {
+      std::vector<double> v;
+      for (int p = 0; p < static_cast<int>(c.truth.total()); ++p)
+        if (std::isfinite(c.truth.ptr<float>()[p]))
+          v.push_back(c.truth.ptr<float>()[p]);
+      lo = static_cast<float>(quantile(v, 0.02)), hi = static_cast<float>(quantile(v, 0.98));
+    }
+    panels.push_back(colourise(c.truth, lo, hi, c.name + ": truth", cv::Mat()));
+    cv::Mat holes = c.input.clone();
+    holes.setTo(kNaN, region);
+    panels.push_back(colourise(holes, lo, hi, "holes", region));
+    for (const Row& row : rows)
+    {
+      const auto t0 = std::chrono::steady_clock::now();
+      const InterpolationResult r = interpolateBackground(c.input, c.objects, proj, row.config);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const FillScore s = scoreFill(r.image, c.truth, region);
+      std::cout << "| " << c.name << " | " << row.name << " | " << r.removed_pixels << " | " << std::setprecision(3)
+                << s.mae << " | " << s.rmse << " | " << std::setprecision(2) << s.psnr << " | " << std::setprecision(3)
+                << s.ssim << " | " << s.within_5cm << " | " << s.return_agreement << " | " << std::setprecision(2) << ms
+                << " |\n";
+      if (row.name.find('-') == std::string::npos)
+        panels.push_back(colourise(r.image, lo, hi, row.name, region));
+    }
+    if (!png_dir.empty())
+    {
+      while (panels.size() % 4)
+        panels.push_back(cv::Mat::zeros(panels[0].size(), CV_8UC3));
+      std::vector<cv::Mat> lines;
+      for (size_t i = 0; i < panels.size(); i += 4)
+      {
+        cv::Mat line;
+        cv::hconcat(std::vector<cv::Mat>(panels.begin() + i, panels.begin() + i + 4), line);
+        lines.push_back(line);
+      }
+      cv::Mat grid;
+      cv::vconcat(lines, grid);
+      const std::string out = png_dir + "/interpolation_" + c.name + ".png";
+      if (!cv::imwrite(out, grid))
+        std::cerr << "evaluate_interpolation: cannot write " << out << "\n";
+    }
+  }
+  std::cout << "PSNR peak: the truth's largest range in the scene; SSIM: Gaussian 11x11, sigma 1.5, no return = 0 m;\n"
+               "MAE/RMSE/PSNR/within 5 cm on pixels where fill and truth both have a return.\n";
+  return 0;
+}
