@@ -26,52 +26,93 @@ bool isReturn(float r) { return std::isfinite(r) && r > 0.f; }
 constexpr int kDx[8] = {0, -1, -1, 1, 0, 1, 1, -1};
 constexpr int kDy[8] = {-1, 0, -1, -1, 1, 0, 1, 1};
 
-// Pixel of a removed pixel's nearest known pixel and step count, per direction.
-struct Walks
+// What a removed pixel sees walking in one direction to the hole's border.
+struct Ray
 {
-  std::vector<int32_t> hole;  // removed pixels, raster order
-  std::vector<int32_t> end;   // 8 per hole pixel: the first known pixel walking that way, -1 outside
-  std::vector<uint16_t> steps;
+  float q;         // inverse range of the border pixel; 0 for no return; -1 when the walk left the image
+  float g;         // change of q per step inwards, read just outside the hole (0 when unknown)
+  uint16_t steps;  // steps to the border pixel
 };
 
+// The border pixel's surface as seen from inside along direction k: q and its slope, read on the
+// border pixel b and the 3 kept pixels beyond it, when they belong to one surface.
+Ray borderRay(const float* I, const uint8_t* m, int W, int H, int b, int bx, int by, int k, float tol,
+              bool extrapolate)
+{
+  Ray r{0.f, 0.f, 1};
+  const float rb = I[b];
+  if (!isReturn(rb))
+    return r;
+  r.q = 1.f / rb;
+  if (!extrapolate)
+    return r;
+  const int ox = bx + 3 * kDx[k], oy = by + 3 * kDy[k];
+  if (ox < 0 || oy < 0 || ox >= W || oy >= H)
+    return r;
+  float qo = 0.f;
+  for (int t = 1; t <= 3; ++t)
+  {
+    const int qp = (by + t * kDy[k]) * W + (bx + t * kDx[k]);
+    const float rt = I[qp];
+    if (m[qp] || !isReturn(rt))
+      return r;
+    qo = 1.f / rt;
+    if (std::fabs(qo - r.q) > tol * r.q * t)
+      return r;
+  }
+  r.g = (r.q - qo) / 3.f;
+  return r;
+}
+
 // Two sweeps over the removed pixels (raster order, then reversed), each direction taking over the
-// walk of the neighbour it steps to, so the cost is 8 lookups per removed pixel whatever the size.
-void walkToBorder(const cv::Mat& removed, Walks* w)
+// ray of the neighbour it steps to, so the cost is 8 lookups per removed pixel whatever the hole's
+// size, and each border pixel's surface is read once per direction.
+void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrapolate, std::vector<int32_t>* hole,
+              std::vector<Ray>* rays)
 {
   const int W = removed.cols, H = removed.rows;
-  w->hole.clear();
+  hole->clear();
+  thread_local std::vector<uint32_t> xy;  // x | y << 16: no divisions in the sweeps
+  xy.clear();
   for (int y = 0; y < H; ++y)
   {
     const uint8_t* m = removed.ptr<uint8_t>(y);
     for (int x = 0; x < W; ++x)
       if (m[x])
-        w->hole.push_back(y * W + x);
+      {
+        hole->push_back(y * W + x);
+        xy.push_back(static_cast<uint32_t>(x) | static_cast<uint32_t>(y) << 16);
+      }
   }
-  const size_t n = w->hole.size();
-  w->end.assign(8 * n, -1);
-  w->steps.assign(8 * n, 0);
-  std::unique_ptr<int32_t[]> index(new int32_t[static_cast<size_t>(W) * H]);  // only read at removed pixels
+  const size_t n = hole->size();
+  rays->resize(8 * n);
+  // Pixel -> removed-pixel number, only read at removed pixels; kept per thread so that a call
+  // does not pay the page faults of a fresh lattice-sized block.
+  thread_local std::vector<int32_t> index;
+  if (index.size() < static_cast<size_t>(W) * H)
+    index.resize(static_cast<size_t>(W) * H);
   for (size_t i = 0; i < n; ++i)
-    index[w->hole[i]] = static_cast<int32_t>(i);
+    index[(*hole)[i]] = static_cast<int32_t>(i);
   const uint8_t* m = removed.ptr<uint8_t>();
+  const float* I = img.ptr<float>();
+  Ray* R = rays->data();
   auto step = [&](size_t i, int k) {
-    const int p = w->hole[i];
-    const int x = p % W + kDx[k], y = p / W + kDy[k];
+    const int x = static_cast<int>(xy[i] & 0xffff) + kDx[k], y = static_cast<int>(xy[i] >> 16) + kDy[k];
+    Ray& r = R[8 * i + k];
     if (x < 0 || y < 0 || x >= W || y >= H)
+    {
+      r = Ray{-1.f, 0.f, 0};
       return;
-    const int q = y * W + x;
+    }
+    const int q = (*hole)[i] + kDy[k] * W + kDx[k];
     if (!m[q])
     {
-      w->end[8 * i + k] = q;
-      w->steps[8 * i + k] = 1;
+      r = borderRay(I, m, W, H, q, x, y, k, tol, extrapolate);
       return;
     }
-    const size_t j = index[q];
-    if (w->end[8 * j + k] >= 0)
-    {
-      w->end[8 * i + k] = w->end[8 * j + k];
-      w->steps[8 * i + k] = static_cast<uint16_t>(std::min<int>(w->steps[8 * j + k] + 1, 65535));
-    }
+    r = R[8 * static_cast<size_t>(index[q]) + k];
+    if (r.q >= 0.f && r.steps < 65535)
+      ++r.steps;
   };
   for (size_t i = 0; i < n; ++i)
     for (int k = 0; k < 4; ++k)
@@ -86,80 +127,68 @@ void walkToBorder(const cv::Mat& removed, Walks* w)
 // such border pixel is a candidate surface: its inverse range, continued inwards along the slope
 // the surface has just outside the hole (1/r is linear along a plane seen through a lattice line,
 // to second order in the angle), so a floor or facade seen at an angle stays a plane instead of
-// bending as averaged ranges do. Candidates nearer than the removed object are dropped (the hidden
-// surface lies behind it). The candidates are grouped into surfaces (inverse ranges within a
-// relative tolerance; no return is one more surface) and the surface with the most evidence wins,
-// evidence being the sum of 1 / distance over its candidates; the pixel gets that surface's
-// distance-weighted inverse range (which is linear interpolation between opposite borders), or no
-// return when the no-return surface wins.
+// bending as averaged ranges do. Candidates nearer than the removed pixel's own value (minus
+// object_tolerance) are dropped: whatever the background image showed there hides everything
+// nearer. The candidates are grouped into surfaces (inverse ranges within a relative tolerance; no
+// return is one more surface) and the surface with the most evidence wins, evidence being the sum
+// of 1 / distance over its candidates; the pixel gets that surface's distance-weighted inverse
+// range (linear interpolation between opposite borders), or no return when the no-return surface
+// wins (ties too: never invent a return).
 void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range, const InterpolationConfig& c)
 {
-  Walks w;
-  walkToBorder(removed, &w);
-  const int W = img->cols, H = img->rows;
-  float* I = img->ptr<float>();
-  const uint8_t* m = removed.ptr<uint8_t>();
-  const float* O = object_range.empty() ? nullptr : object_range.ptr<float>();
   const float tol = static_cast<float>(c.surface_tolerance);
-  const float kDiag = std::sqrt(2.f);
-  std::vector<float> fill(w.hole.size());
+  thread_local std::vector<int32_t> hole;
+  thread_local std::vector<Ray> rays;
+  thread_local std::vector<float> fill;
+  castRays(*img, removed, tol, c.extrapolate, &hole, &rays);
+  float* I = img->ptr<float>();
+  const float* O = object_range.empty() ? nullptr : object_range.ptr<float>();
+  const float obj_tol = static_cast<float>(c.object_tolerance);
+  const float kInvDiag = 1.f / std::sqrt(2.f);
+  fill.resize(hole.size());
+  float inv_steps[256];  // 1 / steps without a division for the common short walks
+  for (int t = 1; t < 256; ++t)
+    inv_steps[t] = 1.f / t;
   struct Cand
   {
-    float q;  // inverse range, 0 for no return
+    float q;  // inverse range
     float w;
   };
-  for (size_t i = 0; i < w.hole.size(); ++i)
+  for (size_t i = 0; i < hole.size(); ++i)
   {
-    const int p = w.hole[i];
-    const float obj = O ? O[p] : kNaN;
-    Cand cand[8];
-    int nc = 0;
+    const float obj = O ? O[hole[i]] : kNaN;
+    // The largest inverse range a candidate may have: 1 / (object's value - tolerance).
+    const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol) ? 1.f / (obj - obj_tol)
+                                                                                  : std::numeric_limits<float>::max();
+    Cand cand[8], near_cand[8];
+    int nc = 0, nn = 0;
     float none_w = 0.f;  // evidence of no return
-    Cand near_cand[8];   // candidates nearer than the object, used only when nothing else is left
-    int nn = 0;
+    const Ray* R = &rays[8 * i];
     for (int k = 0; k < 8; ++k)
     {
-      const int b = w.end[8 * i + k];
-      if (b < 0)
+      const Ray& r = R[k];
+      if (r.q < 0.f)
         continue;
-      const float s = w.steps[8 * i + k];
-      const float dist = (kDx[k] && kDy[k]) ? s * kDiag : s;
-      const float wt = 1.f / dist;
-      const float r = I[b];
-      if (!isReturn(r))
+      const float inv = r.steps < 256 ? inv_steps[r.steps] : 1.f / r.steps;
+      const float wt = (k == 2 || k == 3 || k == 6 || k == 7) ? kInvDiag * inv : inv;
+      if (r.q == 0.f)
       {
         none_w += wt;
         continue;
       }
-      float q = 1.f / r;
-      if (c.extrapolate)
+      float q = r.q;
+      if (r.g != 0.f)
       {
-        // Slope of 1/r just outside the hole: border pixel and 3 steps further out, same surface.
-        const int bx = b % W, by = b / W;
-        const int ox = bx + 3 * kDx[k], oy = by + 3 * kDy[k];
-        bool ok = ox >= 0 && oy >= 0 && ox < W && oy < H;
-        float qo = 0.f;
-        for (int t = 1; ok && t <= 3; ++t)
-        {
-          const int qp = (by + t * kDy[k]) * W + (bx + t * kDx[k]);
-          const float rt = I[qp];
-          ok = !m[qp] && isReturn(rt) && std::fabs(1.f / rt - q) <= tol * q * t;
-          qo = ok ? 1.f / rt : qo;
-        }
-        if (ok)
-        {
-          const float qe = q + (q - qo) / 3.f * s;
-          if (qe > 0.5f * q && qe < 2.f * q)  // never more than a factor 2 from the border's range
-            q = qe;
-        }
+        const float qe = q + r.g * r.steps;
+        if (qe > 0.5f * q && qe < 2.f * q)  // never more than a factor 2 from the border's range
+          q = qe;
       }
-      const Cand cd{q, wt};
-      if (c.behind_object && std::isfinite(obj) && 1.f / q < obj - static_cast<float>(c.object_tolerance))
-        near_cand[nn++] = cd;
+      if (q > q_max)
+        near_cand[nn++] = Cand{q, wt};
       else
-        cand[nc++] = cd;
+        cand[nc++] = Cand{q, wt};
     }
-    if (nc == 0 && none_w == 0.f)
+    if (nc == 0 && none_w == 0.f)  // nothing behind the object around it: the nearer surfaces after all
     {
       std::copy(near_cand, near_cand + nn, cand);
       nc = nn;
@@ -167,7 +196,7 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
     for (int a = 1; a < nc; ++a)  // insertion sort of at most 8
       for (int b = a; b > 0 && cand[b].q < cand[b - 1].q; --b)
         std::swap(cand[b], cand[b - 1]);
-    float best_w = none_w, best_q = 0.f;  // no return wins ties: never invent a return
+    float best_w = none_w, best_q = 0.f;
     for (int a = 0; a < nc;)
     {
       int e = a + 1;
@@ -187,8 +216,8 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
     }
     fill[i] = best_q > 0.f ? 1.f / best_q : kNaN;
   }
-  for (size_t i = 0; i < w.hole.size(); ++i)
-    I[w.hole[i]] = fill[i];
+  for (size_t i = 0; i < hole.size(); ++i)
+    I[hole[i]] = fill[i];
 }
 
 // --- binning_mode (the source paper, written by hand) -----------------------------------------
@@ -566,6 +595,8 @@ std::string validateInterpolationInput(const cv::Mat& range, const cv::Mat& obje
   else if (range.type() != CV_32FC1)
     e << "range image must be 32FC1 (single-channel float metres), got type " << range.type() << " with "
       << range.channels() << " channel(s)";
+  else if (range.cols > 16384 || range.rows > 16384)
+    e << "range image is " << range.cols << " x " << range.rows << ", larger than 16384 x 16384";
   else if (object_mask.empty())
     e << "object mask is empty (no image)";
   else if (object_mask.type() != CV_8UC1)
@@ -688,7 +719,8 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
   // outside the removed region are then copied from the input itself, so they stay bit-identical.
   cv::Mat work = range.clone();
   size_t odd = 0, kept_returns = 0;
-  for (size_t p = 0; p < work.total(); ++p)
+  const size_t total = work.total();
+  for (size_t p = 0; p < total; ++p)
   {
     float& r = work.ptr<float>()[p];
     if (!std::isnan(r) && !isReturn(r))
@@ -716,7 +748,7 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
         }
   }
   fillHoles(&work, res.removed, object_range, proj, config);
-  for (size_t p = 0; p < work.total(); ++p)
+  for (size_t p = 0; p < total; ++p)
     if (res.removed.ptr<uint8_t>()[p])
     {
       const float r = work.ptr<float>()[p];

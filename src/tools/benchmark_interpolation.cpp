@@ -1,5 +1,6 @@
 // benchmark_interpolation: median time of the default fill on a 600 x 660 image with 5 % removed, beside cv::inpaint TELEA.
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -14,6 +15,18 @@
 
 using namespace livox_surveillance;
 using Clock = std::chrono::steady_clock;
+
+namespace
+{
+// CPU time of this thread (ms): on a machine shared with other work the wall clock also counts the
+// time the scheduler gave to others; both are printed.
+double threadCpuMs()
+{
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+}  // namespace
 
 namespace
 {
@@ -120,7 +133,7 @@ int main(int argc, char** argv)
   cv::Mat input = range.clone();
   input.setTo(3.f, objects);
   const int removed_px = cv::countNonZero(removed);
-  std::vector<double> fill_ms, full_ms, telea_ms;
+  std::vector<double> fill_ms, full_ms, telea_ms, fill_cpu, full_cpu, telea_cpu;
   cv::Mat object_range(range.size(), CV_32F, cv::Scalar(3.f));
   InterpolationConfig telea = config;
   telea.method = FillMethod::kTelea;
@@ -128,20 +141,27 @@ int main(int argc, char** argv)
   {
     cv::Mat img = input.clone();
     auto t0 = Clock::now();
+    double c0 = threadCpuMs();
     fillHoles(&img, removed, object_range, proj, config);
+    fill_cpu.push_back(threadCpuMs() - c0);
     fill_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     t0 = Clock::now();
+    c0 = threadCpuMs();
     const InterpolationResult res = interpolateBackground(input, objects, proj, config);
+    full_cpu.push_back(threadCpuMs() - c0);
     full_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     cv::Mat img2 = input.clone();
     t0 = Clock::now();
+    c0 = threadCpuMs();
     fillHoles(&img2, removed, object_range, proj, telea);
+    telea_cpu.push_back(threadCpuMs() - c0);
     telea_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
   std::cout << "image " << proj.width() << " x " << proj.height() << ", " << n << " objects, " << removed_px
             << " px removed (" << 100.0 * removed_px / range.total() << " %), " << runs << " runs\n";
-  std::cout << "border_vote fill (fillHoles): median " << median(fill_ms) << " ms\n";
-  std::cout << "border_vote whole call (polygons + fill): median " << median(full_ms) << " ms\n";
-  std::cout << "cv::inpaint TELEA (range + validity, radius 3): median " << median(telea_ms) << " ms\n";
+  std::cout << "median ms (wall / thread CPU):\n";
+  std::cout << "  border_vote fill (fillHoles):               " << median(fill_ms) << " / " << median(fill_cpu) << "\n";
+  std::cout << "  border_vote whole call (polygons + fill):   " << median(full_ms) << " / " << median(full_cpu) << "\n";
+  std::cout << "  cv::inpaint TELEA (range + validity, r 3):  " << median(telea_ms) << " / " << median(telea_cpu) << "\n";
   return 0;
 }

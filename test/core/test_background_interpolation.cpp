@@ -255,6 +255,8 @@ TEST(BackgroundInterpolationBadInput, WrongTypeSizeOrEncodingIsRefusedUnchanged)
     EXPECT_EQ(r.removed_pixels, 0u);
   }
   EXPECT_TRUE(interpolateBackground(cv::Mat(), mask, p, c).image.empty());
+  EXPECT_NE(validateInterpolationInput(cv::Mat(1, 20000, CV_32F), cv::Mat(1, 20000, CV_8U)).find("larger"),
+            std::string::npos);
   // A lattice of another size is a programming error.
   EXPECT_THROW(interpolateBackground(range, mask, proj(30, 10), c), std::invalid_argument);
 }
