@@ -11,4 +11,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Simulated Livox sensor (NRCS rosette or official pattern table) in a YAML scene: publishes livox/lidar as the driver does, with ground truth.</description>
   </class>
+  <class name="livox_surveillance/BackgroundInterpolator" type="livox_surveillance::BackgroundInterpolatorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Removes objects (remembered foreground, external detections) from the segmenter's dense background range image as polygons and fills the holes: a clean object-free background image, cloud and the polygons.</description>
+  </class>
 </library>

@@ -1,6 +1,6 @@
 <launch>
   <!-- The whole pipeline in one nodelet manager. With no arguments: the simulated sensor
-       (courtyard) -> frame integrator -> background segmenter. bag:=FILE plays a recording instead, sim:=false waits
+       (courtyard) -> frame integrator -> background segmenter -> background interpolator. bag:=FILE plays a recording instead, sim:=false waits
        for a live livox_ros_driver, gui:=true opens rviz. Every stage is loaded into the same
        manager, so frames pass between them as shared pointers. -->
   <arg name="ns" default="livox_surveillance" doc="Namespace of all nodes and topics (several sensors can run side by side)"/>
@@ -62,6 +62,12 @@
       <arg name="sensor" value="$(arg sensor)"/>
       <arg name="model_path" value="$(arg model_path)"/>
       <arg name="absorb_time" value="$(arg absorb_time)"/>
+    </include>
+
+    <!-- Stage 3: objects removed from the dense background as polygons, the holes filled. -->
+    <include file="$(find livox_surveillance)/launch/background_interpolator.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="sensor" value="$(arg sensor)"/>
     </include>
 
     <node pkg="rviz" type="rviz" name="rviz" args="-d $(find livox_surveillance)/rviz/pipeline.rviz" if="$(arg gui)"/>

@@ -113,14 +113,14 @@ LatticeSpec latticeForImage(int width, int height);
 // --- Detections -------------------------------------------------------------------------------
 
 /// An external detection as a box in lattice pixels.
-struct PixelBox
+struct LatticeBox
 {
   double x = 0, y = 0, width = 0, height = 0;  ///< top-left corner and size, px (may be fractional)
 };
 
 /// @brief Paints @p box into @p mask (255), clipped to the lattice.
 /// @return empty when painted, else why it was refused (NaN/Inf, non-positive size, wholly outside).
-std::string paintPixelBox(const PixelBox& box, cv::Mat* mask);
+std::string paintPixelBox(const LatticeBox& box, cv::Mat* mask);
 
 /// @brief Paints a 3D box (sensor frame: centre, full size, orientation as a unit quaternion w x y z)
 /// projected into the lattice: the pixel rectangle spanned by its 8 corners' directions, clipped.

@@ -769,7 +769,7 @@ LatticeSpec latticeForImage(int width, int height)
   return makeLattice("image", width / 8.5, height / 8.5, width, height);
 }
 
-std::string paintPixelBox(const PixelBox& box, cv::Mat* mask)
+std::string paintPixelBox(const LatticeBox& box, cv::Mat* mask)
 {
   if (!std::isfinite(box.x) || !std::isfinite(box.y) || !std::isfinite(box.width) || !std::isfinite(box.height))
     return "box has a NaN or Inf coordinate";
@@ -816,7 +816,7 @@ std::string paintBox3d(const SphericalProjection& proj, const double center[3], 
     const double u = (s.azimuth_max - az) * az_scale, v = (s.elevation_max - el) * el_scale;
     u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
-  const std::string why = paintPixelBox(PixelBox{u0, v0, u1 - u0, v1 - v0}, mask);
+  const std::string why = paintPixelBox(LatticeBox{u0, v0, u1 - u0, v1 - v0}, mask);
   return why.empty() ? why : "3D box: " + why;
 }
 

@@ -1,0 +1,216 @@
+// rostest of the BackgroundInterpolator nodelet: outputs, detections, malformed input.
+#include <cmath>
+#include <cstring>
+#include <mutex>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "livox_surveillance/PixelBoxArray.h"
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/spherical_projection.h"
+#include "ros_test_utils.h"
+
+using namespace livox_surveillance;
+using livox_surveillance_test::waitFor;
+
+namespace
+{
+template <typename M>
+struct Latest
+{
+  std::mutex m;
+  boost::shared_ptr<const M> last;
+  size_t count = 0;
+  void cb(const boost::shared_ptr<const M>& msg)
+  {
+    std::lock_guard<std::mutex> l(m);
+    last = msg, ++count;
+  }
+  size_t n()
+  {
+    std::lock_guard<std::mutex> l(m);
+    return count;
+  }
+  boost::shared_ptr<const M> get()
+  {
+    std::lock_guard<std::mutex> l(m);
+    return last;
+  }
+};
+
+const SphericalProjection kProj(latticePreset("mid40"));
+
+// A wall at 20 m with an object at 5 m in a 30 x 40 px block around the centre.
+sensor_msgs::ImagePtr backgroundImage()
+{
+  cv::Mat img(kProj.height(), kProj.width(), CV_32F, cv::Scalar(20.f));
+  img(cv::Rect(150, 140, 30, 40)).setTo(5.f);
+  std_msgs::Header h;
+  h.frame_id = "livox";
+  return toImageMsg(img, h);
+}
+
+// A labelled frame whose points at the object's pixels are foreground.
+sensor_msgs::PointCloud2Ptr labeledFrame(double t, bool with_label = true, uint8_t label_type = kUint8)
+{
+  PointBuffer b;
+  b.layout.append("x", kFloat32);
+  b.layout.append("y", kFloat32);
+  b.layout.append("z", kFloat32);
+  if (with_label)
+    b.layout.append("label", label_type);
+  for (int y = 140; y < 180; ++y)
+    for (int x = 150; x < 180; ++x)
+    {
+      const Eigen::Vector3f p = (kProj.pixelDirection(x, y) * 5.0).cast<float>();
+      const size_t at = b.data.size();
+      b.data.resize(at + b.layout.point_step, 0);
+      std::memcpy(b.data.data() + at, p.data(), 12);
+      if (with_label)
+        b.data[at + 12] = 1;
+    }
+  std_msgs::Header h;
+  h.stamp = ros::Time(1000.0 + t);
+  h.frame_id = "livox";
+  return toCloudMsg(std::move(b), h);
+}
+
+class InterpolatorNodelet : public testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    image_pub_ = nh_.advertise<sensor_msgs::Image>("background_image", 5);
+    labeled_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("labeled", 5);
+    boxes_pub_ = nh_.advertise<PixelBoxArray>("detections/boxes", 5);
+    markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("detections/markers", 5);
+    out_sub_ = nh_.subscribe("interpolated/background_image", 5, &Latest<sensor_msgs::Image>::cb, &out_);
+    cloud_sub_ = nh_.subscribe("interpolated/background_cloud", 5, &Latest<sensor_msgs::PointCloud2>::cb, &cloud_);
+    poly_sub_ = nh_.subscribe("interpolated/polygons", 5, &Latest<visualization_msgs::MarkerArray>::cb, &poly_);
+    ASSERT_TRUE(waitFor([&] {
+      return labeled_pub_.getNumSubscribers() > 0 && image_pub_.getNumSubscribers() > 0 &&
+             out_sub_.getNumPublishers() > 0;
+    }, 20.0)) << "the interpolator nodelet did not come up";
+  }
+
+  // Feeds good input until a new output image arrives.
+  bool feedUntilOutput(double seconds = 10.0)
+  {
+    const size_t before = out_.n();
+    return waitFor([&] {
+      labeled_pub_.publish(labeledFrame(t_ += 0.1));
+      image_pub_.publish(backgroundImage());
+      ros::WallDuration(0.05).sleep();
+      return out_.n() > before;
+    }, seconds);
+  }
+
+  ros::NodeHandle nh_;
+  ros::Publisher image_pub_, labeled_pub_, boxes_pub_, markers_pub_;
+  ros::Subscriber out_sub_, cloud_sub_, poly_sub_;
+  Latest<sensor_msgs::Image> out_;
+  Latest<sensor_msgs::PointCloud2> cloud_;
+  Latest<visualization_msgs::MarkerArray> poly_;
+  double t_ = 0.0;
+};
+}  // namespace
+
+TEST_F(InterpolatorNodelet, RemovesTheRememberedObjectAndPublishesAllOutputs)
+{
+  ASSERT_TRUE(feedUntilOutput());
+  ASSERT_TRUE(waitFor([&] { return cloud_.n() > 0 && poly_.n() > 0; }, 5.0));
+  const auto img = out_.get();
+  ASSERT_EQ(img->encoding, "32FC1");
+  ASSERT_EQ(static_cast<int>(img->width), kProj.width());
+  ASSERT_EQ(static_cast<int>(img->height), kProj.height());
+  const float* d = reinterpret_cast<const float*>(img->data.data());
+  EXPECT_NEAR(d[160 * kProj.width() + 165], 20.f, 0.5f);  // the object is gone, the wall filled in
+  EXPECT_FLOAT_EQ(d[10 * kProj.width() + 160], 20.f);    // far from the object: untouched
+  EXPECT_GT(cloud_.get()->width * cloud_.get()->height, 50000u);
+  const auto polys = poly_.get();
+  ASSERT_GE(polys->markers.size(), 2u);  // DELETEALL, then one line strip
+  EXPECT_EQ(polys->markers[1].type, visualization_msgs::Marker::LINE_STRIP);
+  const auto& p = polys->markers[1].points.front();
+  EXPECT_NEAR(std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z), 5.0, 0.2);  // drawn at the object's range
+}
+
+TEST_F(InterpolatorNodelet, MalformedInputIsRefusedAndTheNodeletCarriesOn)
+{
+  ASSERT_TRUE(feedUntilOutput());
+  for (int i = 0; i < 5; ++i)
+  {
+    sensor_msgs::ImagePtr bad = backgroundImage();
+    bad->encoding = "mono8";
+    image_pub_.publish(bad);
+    bad = backgroundImage();
+    bad->width = 10;  // size disagrees with the data and the lattice
+    image_pub_.publish(bad);
+    bad = backgroundImage();
+    bad->data.resize(100);  // truncated
+    image_pub_.publish(bad);
+    labeled_pub_.publish(labeledFrame(t_ += 0.1, false));
+    labeled_pub_.publish(labeledFrame(t_ += 0.1, true, kFloat32));
+    sensor_msgs::PointCloud2Ptr trunc = labeledFrame(t_ += 0.1);
+    trunc->data.resize(7);
+    labeled_pub_.publish(trunc);
+    PixelBoxArray boxes;
+    PixelBox b;
+    b.x = 1e9f, b.y = 5, b.width = 10, b.height = 10;  // outside the lattice
+    boxes.boxes.push_back(b);
+    b.x = std::nanf(""), b.y = 5;
+    boxes.boxes.push_back(b);
+    boxes_pub_.publish(boxes);
+    visualization_msgs::MarkerArray markers;
+    visualization_msgs::Marker m;
+    m.type = visualization_msgs::Marker::CUBE;
+    m.header.frame_id = "livox";
+    m.pose.position.x = std::numeric_limits<double>::infinity();
+    m.pose.orientation.w = 1.0;
+    m.scale.x = m.scale.y = m.scale.z = 1.0;
+    markers.markers.push_back(m);
+    m.pose.position.x = -10.0;  // behind the sensor
+    markers.markers.push_back(m);
+    markers_pub_.publish(markers);
+    ros::WallDuration(0.1).sleep();
+  }
+  // Still alive and still right.
+  ASSERT_TRUE(feedUntilOutput());
+  const float* d = reinterpret_cast<const float*>(out_.get()->data.data());
+  EXPECT_NEAR(d[160 * kProj.width() + 165], 20.f, 0.5f);
+}
+
+TEST_F(InterpolatorNodelet, ExternalDetectionsAreRemovedToo)
+{
+  // A second object at 5 m, never foreground, reported by a detector as a pixel box.
+  cv::Mat img(kProj.height(), kProj.width(), CV_32F, cv::Scalar(20.f));
+  img(cv::Rect(40, 150, 20, 20)).setTo(5.f);
+  std_msgs::Header h;
+  h.frame_id = "livox";
+  PixelBoxArray boxes;
+  PixelBox b;
+  b.x = 40, b.y = 150, b.width = 20, b.height = 20;
+  boxes.boxes.push_back(b);
+  const size_t before = out_.n();
+  ASSERT_TRUE(waitFor([&] {
+    labeled_pub_.publish(labeledFrame(t_ += 0.1));
+    boxes_pub_.publish(boxes);
+    image_pub_.publish(toImageMsg(img, h));
+    ros::WallDuration(0.05).sleep();
+    const auto o = out_.get();
+    return out_.n() > before + 1 &&
+           std::fabs(reinterpret_cast<const float*>(o->data.data())[160 * kProj.width() + 50] - 20.f) < 0.5f;
+  }, 10.0));
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "background_interpolator_test");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
