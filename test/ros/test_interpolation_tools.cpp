@@ -1,0 +1,191 @@
+// The offline tools of job 3 end to end: interpolate_background on TIFF/PNG files (good and bad), the evaluation and the benchmark.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../core/temp_dir.h"
+#include "livox_surveillance/background_interpolation.h"
+
+using namespace livox_surveillance;
+using livox_surveillance_test::TempDir;
+
+namespace
+{
+std::string toolPath(const std::string& tool)
+{
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  std::string self(buf, n > 0 ? n : 0);
+  return self.substr(0, self.rfind('/') + 1) + tool;
+}
+
+// Runs a command; returns its exit status and its stdout + stderr in @p out.
+int run(const std::string& cmd, std::string* out)
+{
+  out->clear();
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  char line[4096];
+  while (p && std::fgets(line, sizeof line, p))
+    *out += line;
+  const int st = p ? ::pclose(p) : -1;
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+class InterpolateTool : public testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    range_ = cv::Mat(60, 80, CV_32F, cv::Scalar(12.f));
+    range_(cv::Rect(0, 0, 80, 10)).setTo(std::nanf(""));
+    mask_ = cv::Mat::zeros(60, 80, CV_8U);
+    mask_(cv::Rect(30, 20, 10, 20)).setTo(255);
+    range_.setTo(4.f, mask_);
+    ASSERT_TRUE(cv::imwrite(dir_.file("in.tiff"), range_));
+    ASSERT_TRUE(cv::imwrite(dir_.file("objects.png"), mask_));
+  }
+  std::string cmd(const std::string& args) { return toolPath("interpolate_background") + " " + args; }
+
+  TempDir dir_{"interpolate_tool"};
+  cv::Mat range_, mask_;
+  std::string out_;
+};
+}  // namespace
+
+TEST_F(InterpolateTool, FillsAndKeepsEverythingElseBitIdentical)
+{
+  for (const char* method : {"border_vote", "binning_mode", "bounding_box", "telea", "ns", "nearest"})
+  {
+    ASSERT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("objects.png") + " " + dir_.file("out.tiff") +
+                      " --method " + method + " --polygons " + dir_.file("poly.png")),
+                  &out_),
+              0)
+        << out_;
+    const cv::Mat out = cv::imread(dir_.file("out.tiff"), cv::IMREAD_UNCHANGED);
+    const cv::Mat poly = cv::imread(dir_.file("poly.png"), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(out.type(), CV_32FC1);
+    ASSERT_EQ(poly.type(), CV_8UC1);
+    for (int y = 0; y < 60; ++y)
+      for (int x = 0; x < 80; ++x)
+      {
+        const float a = out.at<float>(y, x), b = range_.at<float>(y, x);
+        if (!poly.at<uint8_t>(y, x))
+        {
+          ASSERT_EQ(std::memcmp(&a, &b, 4), 0) << method << " " << x << "," << y;
+        }
+      }
+    EXPECT_NEAR(out.at<float>(30, 35), 12.f, 0.01f) << method;
+  }
+}
+
+TEST_F(InterpolateTool, ParamsFileIsReadAndCheckedByKey)
+{
+  std::ofstream(dir_.file("p.yaml")) << "method: nearest\nmargin: 0\nsensor: avia\n";
+  // avia is 600 x 660: the sensor disagrees with the 80 x 60 image.
+  EXPECT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("objects.png") + " " + dir_.file("o.tiff") + " --params " +
+                    dir_.file("p.yaml")),
+                &out_),
+            1);
+  EXPECT_NE(out_.find("lattice"), std::string::npos) << out_;
+  std::ofstream(dir_.file("p.yaml")) << "method: nearest\nmargin: -3\n";
+  EXPECT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("objects.png") + " " + dir_.file("o.tiff") + " --params " +
+                    dir_.file("p.yaml")),
+                &out_),
+            2);
+  EXPECT_NE(out_.find("margin"), std::string::npos) << out_;
+  std::ofstream(dir_.file("p.yaml")) << "min_area: lots\n";
+  EXPECT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("objects.png") + " " + dir_.file("o.tiff") + " --params " +
+                    dir_.file("p.yaml")),
+                &out_),
+            2);
+  EXPECT_NE(out_.find("min_area"), std::string::npos) << out_;
+  std::ofstream(dir_.file("p.yaml")) << "colour: blue\n";
+  EXPECT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("objects.png") + " " + dir_.file("o.tiff") + " --params " +
+                    dir_.file("p.yaml")),
+                &out_),
+            2);
+  EXPECT_NE(out_.find("unknown parameter 'colour'"), std::string::npos) << out_;
+}
+
+TEST_F(InterpolateTool, BadInputsAreRefusedWithAMessage)
+{
+  const std::string in = dir_.file("in.tiff"), obj = dir_.file("objects.png"), out = dir_.file("o.tiff");
+  // Command line: --help, unknown option, missing value, wrong count, unknown method.
+  EXPECT_EQ(run(cmd("--help"), &out_), 0);
+  EXPECT_NE(out_.find("usage"), std::string::npos);
+  EXPECT_EQ(run(cmd(in + " " + obj + " " + out + " --frobnicate"), &out_), 2);
+  EXPECT_NE(out_.find("unknown option --frobnicate"), std::string::npos) << out_;
+  EXPECT_EQ(run(cmd(in + " " + obj + " " + out + " --method"), &out_), 2);
+  EXPECT_EQ(run(cmd(in + " " + obj), &out_), 2);
+  EXPECT_EQ(run(cmd(in + " " + obj + " " + out + " --method bilinear"), &out_), 2);
+  EXPECT_NE(out_.find("unknown interpolation method 'bilinear'"), std::string::npos) << out_;
+  // Missing files and files that are not images.
+  EXPECT_EQ(run(cmd(dir_.file("missing.tiff") + " " + obj + " " + out), &out_), 1);
+  EXPECT_NE(out_.find("cannot read"), std::string::npos) << out_;
+  std::ofstream(dir_.file("text.tiff")) << "not an image\n";
+  EXPECT_EQ(run(cmd(dir_.file("text.tiff") + " " + obj + " " + out), &out_), 1);
+  // A TIFF that is not a range image: 8-bit grey, 16-bit, 3-channel float.
+  cv::imwrite(dir_.file("u8.tiff"), cv::Mat(60, 80, CV_8U, cv::Scalar(3)));
+  cv::imwrite(dir_.file("u16.tiff"), cv::Mat(60, 80, CV_16U, cv::Scalar(3)));
+  cv::imwrite(dir_.file("f3.tiff"), cv::Mat(60, 80, CV_32FC3, cv::Scalar(3, 3, 3)));
+  for (const char* f : {"u8.tiff", "u16.tiff", "f3.tiff"})
+  {
+    EXPECT_EQ(run(cmd(dir_.file(f) + " " + obj + " " + out), &out_), 1) << f;
+    EXPECT_NE(out_.find("not a range image"), std::string::npos) << f << ": " << out_;
+  }
+  // Masks of another size or type.
+  cv::imwrite(dir_.file("small.png"), cv::Mat::zeros(30, 80, CV_8U));
+  EXPECT_EQ(run(cmd(in + " " + dir_.file("small.png") + " " + out), &out_), 1);
+  EXPECT_NE(out_.find("30"), std::string::npos) << out_;
+  cv::imwrite(dir_.file("rgb.png"), cv::Mat::zeros(60, 80, CV_8UC3));
+  EXPECT_EQ(run(cmd(in + " " + dir_.file("rgb.png") + " " + out), &out_), 1);
+  EXPECT_NE(out_.find("8-bit single-channel"), std::string::npos) << out_;
+  // An unwritable output.
+  EXPECT_EQ(run(cmd(in + " " + obj + " " + dir_.file("no/such/dir/o.tiff")), &out_), 1);
+  EXPECT_NE(out_.find("cannot write"), std::string::npos) << out_;
+}
+
+TEST_F(InterpolateTool, WholeImageMaskWarnsAndWritesTheInputUnchanged)
+{
+  cv::imwrite(dir_.file("all.png"), cv::Mat(60, 80, CV_8U, cv::Scalar(255)));
+  ASSERT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("all.png") + " " + dir_.file("o.tiff")), &out_), 0);
+  EXPECT_NE(out_.find("warning: the removed region covers the whole image"), std::string::npos) << out_;
+  const cv::Mat o = cv::imread(dir_.file("o.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(o.type(), CV_32FC1);
+  EXPECT_EQ(std::memcmp(o.data, range_.data, range_.total() * 4), 0);
+}
+
+TEST(InterpolationEvaluation, RunsOnAScanAndWritesThePanels)
+{
+  TempDir dir("interpolation_eval");
+  std::string out;
+  const std::string pcd = std::string(LIVOX_DATA_DIR_DEFAULT) + "/mlcc_scene2_mid100middle_10.pcd";
+  ASSERT_EQ(run(toolPath("evaluate_interpolation") + " --no-sim --pcd " + pcd + " --png " + dir.path(), &out), 0)
+      << out;
+  EXPECT_NE(out.find("| mlcc_scene2_mid100middle_10 | border_vote |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| mlcc_scene2_mid100middle_10 | telea |"), std::string::npos) << out;
+  const cv::Mat png = cv::imread(dir.file("interpolation_mlcc_scene2_mid100middle_10.png"));
+  EXPECT_FALSE(png.empty());
+  EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --pcd-width 7", &out), 2);
+  EXPECT_NE(out.find("--pcd-width"), std::string::npos) << out;
+  EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --bogus", &out), 2);
+}
+
+TEST(InterpolationBenchmark, PrintsBothTimesAndChecksItsNumbers)
+{
+  std::string out;
+  ASSERT_EQ(run(toolPath("benchmark_interpolation") + " --runs 2", &out), 0) << out;
+  EXPECT_NE(out.find("border_vote fill"), std::string::npos) << out;
+  EXPECT_NE(out.find("TELEA"), std::string::npos) << out;
+  EXPECT_EQ(run(toolPath("benchmark_interpolation") + " --runs two", &out), 2);
+  EXPECT_NE(out.find("--runs"), std::string::npos) << out;
+  EXPECT_EQ(run(toolPath("benchmark_interpolation") + " --share 0.9", &out), 2);
+}
