@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -77,7 +78,21 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
   for (int y = 0; y < H; ++y)
   {
     const uint8_t* m = removed.ptr<uint8_t>(y);
-    for (int x = 0; x < W; ++x)
+    int x = 0;
+    for (; x + 8 <= W; x += 8)  // most of the lattice is kept: skip 8 kept pixels at a time
+    {
+      uint64_t word;
+      std::memcpy(&word, m + x, 8);
+      if (!word)
+        continue;
+      for (int k = x; k < x + 8; ++k)
+        if (m[k])
+        {
+          hole->push_back(y * W + k);
+          xy.push_back(static_cast<uint32_t>(k) | static_cast<uint32_t>(y) << 16);
+        }
+    }
+    for (; x < W; ++x)
       if (m[x])
       {
         hole->push_back(y * W + x);
@@ -192,6 +207,21 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
     {
       std::copy(near_cand, near_cand + nn, cand);
       nc = nn;
+    }
+    // Common case: every candidate on one surface (no sort, no grouping).
+    if (nc > 0)
+    {
+      float qmin = cand[0].q, qmax = cand[0].q, sw = 0.f, swq = 0.f;
+      for (int a = 0; a < nc; ++a)
+      {
+        qmin = std::min(qmin, cand[a].q), qmax = std::max(qmax, cand[a].q);
+        sw += cand[a].w, swq += cand[a].w * cand[a].q;
+      }
+      if (qmax - qmin <= tol * qmin)
+      {
+        fill[i] = sw > none_w ? sw / swq : kNaN;
+        continue;
+      }
     }
     for (int a = 1; a < nc; ++a)  // insertion sort of at most 8
       for (int b = a; b > 0 && cand[b].q < cand[b - 1].q; --b)
@@ -645,8 +675,18 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
   cv::polylines(*removed, kept, true, cv::Scalar(255));
   if (config.margin > 0)
   {
+    // Dilated box by box (each polygon's box already holds its margin): the union of the boxes'
+    // dilations is the dilation of the union, at a fraction of a pass over the whole lattice.
     const int k = 2 * config.margin + 1;
-    cv::dilate(*removed, *removed, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
+    const cv::Mat filled = removed->clone();
+    cv::Mat grown;
+    for (const auto& poly : out)
+    {
+      cv::dilate(filled(poly.box), grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      cv::Mat roi = (*removed)(poly.box);
+      roi |= grown;
+    }
   }
   for (auto& poly : out)
   {
