@@ -19,7 +19,7 @@ find_package(PCL REQUIRED COMPONENTS common kdtree octree search segmentation re
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg PixelBox.msg PixelBoxArray.msg)
+add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg PixelBox.msg PixelBoxArray.msg InterpolatorStats.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
 generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg cfg/BackgroundSegmenter.cfg cfg/BackgroundInterpolator.cfg)

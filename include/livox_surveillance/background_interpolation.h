@@ -153,20 +153,27 @@ FillScore scoreFill(const cv::Mat& filled, const cv::Mat& truth, const cv::Mat& 
 
 /// Per-pixel memory of where objects were: fed by the foreground pixels of every frame, a pixel
 /// stays an object for `memory` seconds after it was last foreground, so a car that parked and
-/// was absorbed into the background model is still removed.
+/// was absorbed into the background model is still removed. A pixel counts its foreground hits
+/// (restarted when it was not foreground for `memory` s), so that a single false-foreground point
+/// can be told from an object that was there frame after frame.
 class ObjectMemory
 {
 public:
   /// @throws std::invalid_argument for a non-positive size.
   ObjectMemory(int width, int height);
 
+  /// @brief Seconds after which a pixel's hits restart (the mask's memory; default 300 s).
+  void setMemory(double seconds) { memory_ = seconds; }
+  double memory() const { return memory_; }
+
   /// @brief Marks pixels (row * width + col) as object at time @p t (s); out-of-range indices are
   /// skipped and counted. A time before the last one (bag loop) restarts the memory.
-  /// @return the number of indices skipped.
+  /// @return the number of indices skipped (all of them for a NaN/Inf time).
   size_t add(const std::vector<int32_t>& pixels, double t);
 
-  /// @brief 255 where an object was seen within @p memory s before @p now, else 0 (CV_8UC1).
-  cv::Mat mask(double now, double memory) const;
+  /// @brief 255 where an object was seen at least @p min_hits times and last within memory()
+  /// s before @p now, else 0 (CV_8UC1).
+  cv::Mat mask(double now, int min_hits = 1) const;
   /// @brief Forgets everything.
   void reset();
   int width() const { return width_; }
@@ -174,8 +181,10 @@ public:
 
 private:
   int width_, height_;
+  double memory_ = 300.0;
   double last_t_ = -1e300;
   std::vector<double> last_seen_;  // s, -inf when never
+  std::vector<uint16_t> hits_;
 };
 
 }  // namespace livox_surveillance

@@ -932,6 +932,7 @@ void ObjectMemory::reset()
 {
   last_t_ = -std::numeric_limits<double>::infinity();
   last_seen_.assign(static_cast<size_t>(width_) * height_, -std::numeric_limits<double>::infinity());
+  hits_.assign(static_cast<size_t>(width_) * height_, 0);
 }
 
 size_t ObjectMemory::add(const std::vector<int32_t>& pixels, double t)
@@ -944,18 +945,24 @@ size_t ObjectMemory::add(const std::vector<int32_t>& pixels, double t)
   size_t skipped = 0;
   for (int32_t p : pixels)
     if (p >= 0 && p < width_ * height_)
+    {
+      if (t - last_seen_[p] > memory_)
+        hits_[p] = 0;
+      if (last_seen_[p] != t && hits_[p] < 65535)  // several points of one frame in a pixel: one hit
+        ++hits_[p];
       last_seen_[p] = t;
+    }
     else
       ++skipped;
   return skipped;
 }
 
-cv::Mat ObjectMemory::mask(double now, double memory) const
+cv::Mat ObjectMemory::mask(double now, int min_hits) const
 {
   cv::Mat m(height_, width_, CV_8UC1);
   uint8_t* d = m.ptr<uint8_t>();
   for (size_t p = 0; p < last_seen_.size(); ++p)
-    d[p] = (now - last_seen_[p] <= memory) ? 255 : 0;
+    d[p] = (now - last_seen_[p] <= memory_ && hits_[p] >= min_hits) ? 255 : 0;
   return m;
 }
 

@@ -138,8 +138,7 @@ BackgroundInterpolatorRos::BackgroundInterpolatorRos(ros::NodeHandle nh, ros::No
   auto connect = [this](const ros::SingleSubscriberPublisher&) {
     guard_.run("connection callback", [this] {
       std::lock_guard<std::mutex> lock(mutex_);
-      const bool want = image_pub_.getNumSubscribers() + cloud_pub_.getNumSubscribers() +
-                            polygons_pub_.getNumSubscribers() > 0;
+      const bool want = wanted();
       if (want && !image_sub_)
         image_sub_ = nh_.subscribe("background_image", 1, &BackgroundInterpolatorRos::imageCb, this);
       else if (!want && image_sub_)
@@ -149,6 +148,7 @@ BackgroundInterpolatorRos::BackgroundInterpolatorRos(ros::NodeHandle nh, ros::No
   image_pub_ = nh_.advertise<sensor_msgs::Image>("interpolated/background_image", 1, connect, connect);
   cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("interpolated/background_cloud", 1, connect, connect);
   polygons_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("interpolated/polygons", 1, connect, connect);
+  stats_pub_ = nh_.advertise<InterpolatorStats>("interpolated/stats", 5, connect, connect);
   labeled_sub_ = nh_.subscribe("labeled", 5, &BackgroundInterpolatorRos::labeledCb, this);
   boxes_sub_ = nh_.subscribe("detections/boxes", 5, &BackgroundInterpolatorRos::boxesCb, this);
   markers_sub_ = nh_.subscribe("detections/markers", 5, &BackgroundInterpolatorRos::markersCb, this);
@@ -192,6 +192,8 @@ void BackgroundInterpolatorRos::configCb(BackgroundInterpolatorConfig& c, uint32
   }
   config_ = next;
   object_memory_ = c.object_memory;
+  memory_.setMemory(object_memory_);
+  min_hits_ = c.min_hits;
   detection_timeout_ = c.detection_timeout;
   if (c.publish_rate != publish_rate_)
   {
@@ -284,9 +286,15 @@ void BackgroundInterpolatorRos::markersCb(const visualization_msgs::MarkerArray:
   });
 }
 
+bool BackgroundInterpolatorRos::wanted() const
+{
+  return image_pub_.getNumSubscribers() + cloud_pub_.getNumSubscribers() + polygons_pub_.getNumSubscribers() +
+             stats_pub_.getNumSubscribers() > 0;
+}
+
 void BackgroundInterpolatorRos::update()
 {
-  if (image_pub_.getNumSubscribers() + cloud_pub_.getNumSubscribers() + polygons_pub_.getNumSubscribers() == 0)
+  if (!wanted())
     return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!image_)
@@ -299,7 +307,7 @@ void BackgroundInterpolatorRos::update()
     image_.reset();
     return;
   }
-  cv::Mat mask = memory_.mask(last_time_, object_memory_);
+  cv::Mat mask = memory_.mask(last_time_, min_hits_);
   if (last_time_ - detections_time_ <= detection_timeout_)
     mask |= detections_;
   const auto t0 = std::chrono::steady_clock::now();
@@ -316,6 +324,19 @@ void BackgroundInterpolatorRos::update()
     cloud_pub_.publish(sensor_msgs::PointCloud2ConstPtr(rangeImageCloud(r.image, projection_, header)));
   if (polygons_pub_.getNumSubscribers() > 0)
     polygons_pub_.publish(visualization_msgs::MarkerArrayConstPtr(polygonMarkers(r.polygons, projection_, header)));
+  if (stats_pub_.getNumSubscribers() > 0)
+  {
+    InterpolatorStatsPtr st(new InterpolatorStats);
+    st->header = header;
+    st->method = fillMethodName(config_.method);
+    st->holes = static_cast<uint32_t>(r.polygons.size());
+    st->dropped_contours = static_cast<uint32_t>(r.dropped_contours);
+    st->removed_pixels = static_cast<uint32_t>(r.removed_pixels);
+    st->filled_pixels = static_cast<uint32_t>(r.filled_pixels);
+    st->no_return_pixels = static_cast<uint32_t>(r.no_return_pixels);
+    st->processing_time_ms = static_cast<float>(last_ms_);
+    stats_pub_.publish(InterpolatorStatsConstPtr(st));
+  }
   ++updates_;
   r.image.release();
   last_ = std::move(r);

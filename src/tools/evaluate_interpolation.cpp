@@ -27,7 +27,7 @@ const float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 void usage(std::ostream& o)
 {
-  o << "usage: evaluate_interpolation [--scenes DIR] [--scene NAME]... [--pcd FILE] [--pcd-width N] [--no-sim]\n"
+  o << "usage: evaluate_interpolation [--scenes DIR] [--scene NAME]... [--pcd FILE] [--pcd-width N] [--no-sim] [--crop]\n"
        "                              [--png DIR] [--ablation]\n"
        "                              [--params P.yaml]\n"
        "  Simulated scenes (default courtyard, city_center, street from DIR, default the package's scenes/):\n"
@@ -40,6 +40,7 @@ void usage(std::ostream& o)
        "  punched 1 m in front of it where it has returns.\n"
        "  --pcd-width N: the real scan's lattice is N x N over the mid40's 38.4 deg (default 163).\n"
        "  --no-sim: only the --pcd scan.\n"
+       "  --crop: the panels show only the removed region's bounding box plus 30 px.\n"
        "  --png DIR: writes DIR/interpolation_SCENE.png (truth, input with holes, each method).\n"
        "  --ablation: also border_vote without slope extrapolation, without the behind-object rule, and\n"
        "  without the vote (one surface: surface_tolerance 0.99).\n"
@@ -175,6 +176,7 @@ Case realCase(const std::string& pcd, int width)
     c.input.setTo(obj_r, one);
     ++placed;
   }
+  std::cerr << "real scan: " << placed << " objects punched (" << (placed + 1) / 3 << " cars)\n";
   return c;
 }
 
@@ -213,7 +215,7 @@ int main(int argc, char** argv)
   std::string pcd, png_dir, params;
   bool ablation = false;
   int pcd_width = 163;
-  bool no_sim = false;
+  bool no_sim = false, crop = false;
   for (int i = 1; i < argc; ++i)
   {
     const std::string s = argv[i];
@@ -247,6 +249,7 @@ int main(int argc, char** argv)
       pcd_width = static_cast<int>(w);
     }
     else if (s == "--no-sim") no_sim = true;
+    else if (s == "--crop") crop = true;
     else if (s == "--params") params = value();
     else if (s == "--ablation") ablation = true;
     else
@@ -318,6 +321,8 @@ int main(int argc, char** argv)
     cv::Mat holes = c.input.clone();
     holes.setTo(kNaN, region);
     panels.push_back(colourise(holes, lo, hi, "holes", region));
+    std::cerr << c.name << ": truth peak " << scoreFill(c.truth, c.truth, region).peak << " m, " << region.cols
+              << " x " << region.rows << " lattice\n";
     for (const Row& row : rows)
     {
       const auto t0 = std::chrono::steady_clock::now();
@@ -333,6 +338,24 @@ int main(int argc, char** argv)
     }
     if (!png_dir.empty())
     {
+      if (crop && cv::countNonZero(region) > 0)
+      {
+        const cv::Rect box = (cv::boundingRect(region) + cv::Point(-30, -30) + cv::Size(60, 60)) &
+                             cv::Rect(0, 0, region.cols, region.rows);
+        for (cv::Mat& p : panels)
+        {
+          p = p(box).clone();
+          cv::Mat label = p(cv::Rect(0, 0, p.cols, std::min(p.rows, 30)));
+          label.setTo(cv::Scalar(0, 0, 0));
+        }
+        // Labels again on the cropped panels.
+        std::vector<std::string> names = {c.name + ": truth", "holes"};
+        for (const Row& row : rows)
+          if (row.name.find('-') == std::string::npos)
+            names.push_back(row.name);
+        for (size_t i = 0; i < panels.size() && i < names.size(); ++i)
+          cv::putText(panels[i], names[i], cv::Point(4, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1);
+      }
       while (panels.size() % 4)
         panels.push_back(cv::Mat::zeros(panels[0].size(), CV_8UC3));
       std::vector<cv::Mat> lines;

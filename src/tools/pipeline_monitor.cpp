@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 
+#include "livox_surveillance/InterpolatorStats.h"
 #include "livox_surveillance/SegmenterStats.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/params.h"
@@ -95,6 +96,13 @@ public:
     total_.add(*s);
   }
 
+  // The background interpolator's last update (job 3): holes, filled pixels, time.
+  void interpolatorCb(const InterpolatorStats::ConstPtr& s)
+  {
+    interp_ = s;
+    ++interp_updates_;
+  }
+
   void print(bool final)
   {
     const double span = frames_ > 1 ? (last_ - first_).toSec() : 0.0;
@@ -110,6 +118,12 @@ public:
       window_.print("since the last line");
     if (final)
       total_.print("whole run");
+    if (interp_)
+      std::printf("        interpolator (%s, %lu updates): %u holes, %u px removed, %u filled, %u left as no return, "
+                  "%u noise contours dropped | %5.2f ms\n",
+                  interp_->method.c_str(), static_cast<unsigned long>(interp_updates_), interp_->holes,
+                  interp_->removed_pixels, interp_->filled_pixels, interp_->no_return_pixels,
+                  interp_->dropped_contours, interp_->processing_time_ms);
     if (final)
       std::printf("lattice %s %d x %d; points outside the field of view: %lu\n", projection_.spec().name.c_str(),
                   projection_.width(), projection_.height(), static_cast<unsigned long>(outside_));
@@ -125,6 +139,8 @@ private:
   std::vector<uint8_t> seen_;
   uint64_t frames_ = 0, points_ = 0, outside_ = 0;
   SegmenterTally window_, total_;  // window_: since the last print
+  InterpolatorStats::ConstPtr interp_;
+  uint64_t interp_updates_ = 0;
   double occupancy_sum_ = 0;
   ros::WallTime first_, last_;
 };
@@ -154,6 +170,7 @@ int main(int argc, char** argv)
   Monitor monitor(lattice);
   ros::Subscriber sub = nh.subscribe("frames", 20, &Monitor::frameCb, &monitor);
   ros::Subscriber stats = nh.subscribe("segmenter_stats", 20, &Monitor::statsCb, &monitor);
+  ros::Subscriber interp = nh.subscribe("interpolated/stats", 5, &Monitor::interpolatorCb, &monitor);
   std::printf("pipeline_monitor: watching %s for %.0f s\n", sub.getTopic().c_str(), duration);
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(duration);
   ros::WallTime next_print = ros::WallTime::now() + ros::WallDuration(5.0);

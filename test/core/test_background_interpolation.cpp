@@ -392,13 +392,28 @@ TEST(ObjectMemory, RemembersForTheMemoryTimeAndRestartsOnABackwardJump)
   ObjectMemory mem(10, 5);
   EXPECT_EQ(mem.add({0, 12, 49}, 100.0), 0u);
   EXPECT_EQ(mem.add({3, -1, 50, 1000}, 200.0), 3u);
-  cv::Mat m = mem.mask(350.0, 300.0);
+  cv::Mat m = mem.mask(350.0);
   EXPECT_EQ(cv::countNonZero(m), 4);
-  m = mem.mask(450.0, 300.0);  // pixel 3 only (seen at 200 s)
+  m = mem.mask(450.0);  // pixel 3 only (seen at 200 s)
   EXPECT_EQ(cv::countNonZero(m), 1);
   EXPECT_TRUE(m.at<uint8_t>(0, 3));
   EXPECT_EQ(mem.add({7}, 50.0), 0u);  // bag loop: forget
-  EXPECT_EQ(cv::countNonZero(mem.mask(50.0, 300.0)), 1);
+  EXPECT_EQ(cv::countNonZero(mem.mask(50.0)), 1);
   EXPECT_EQ(mem.add({7}, std::nan("")), 1u);
   EXPECT_THROW(ObjectMemory(0, 5), std::invalid_argument);
+}
+
+TEST(ObjectMemory, CountsHitsPerFrameAndRestartsThemAfterTheMemory)
+{
+  ObjectMemory mem(4, 4);
+  mem.setMemory(10.0);
+  mem.add({1, 1, 1, 2}, 1.0);  // three points of one frame in pixel 1: one hit
+  mem.add({1}, 2.0);
+  mem.add({1, 5}, 3.0);
+  EXPECT_EQ(cv::countNonZero(mem.mask(3.0, 3)), 1);  // pixel 1: 3 hits
+  EXPECT_EQ(cv::countNonZero(mem.mask(3.0, 1)), 3);
+  mem.add({2}, 20.0);  // 19 s after its last hit: counting restarts
+  mem.add({2}, 21.0);
+  EXPECT_EQ(cv::countNonZero(mem.mask(21.0, 2)), 1);
+  EXPECT_EQ(cv::countNonZero(mem.mask(21.0, 3)), 0);
 }

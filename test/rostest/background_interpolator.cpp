@@ -9,6 +9,7 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "livox_surveillance/InterpolatorStats.h"
 #include "livox_surveillance/PixelBoxArray.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/spherical_projection.h"
@@ -91,6 +92,7 @@ protected:
     out_sub_ = nh_.subscribe("interpolated/background_image", 5, &Latest<sensor_msgs::Image>::cb, &out_);
     cloud_sub_ = nh_.subscribe("interpolated/background_cloud", 5, &Latest<sensor_msgs::PointCloud2>::cb, &cloud_);
     poly_sub_ = nh_.subscribe("interpolated/polygons", 5, &Latest<visualization_msgs::MarkerArray>::cb, &poly_);
+    stats_sub_ = nh_.subscribe("interpolated/stats", 5, &Latest<InterpolatorStats>::cb, &stats_);
     ASSERT_TRUE(waitFor([&] {
       return labeled_pub_.getNumSubscribers() > 0 && image_pub_.getNumSubscribers() > 0 &&
              out_sub_.getNumPublishers() > 0;
@@ -111,7 +113,8 @@ protected:
 
   ros::NodeHandle nh_;
   ros::Publisher image_pub_, labeled_pub_, boxes_pub_, markers_pub_;
-  ros::Subscriber out_sub_, cloud_sub_, poly_sub_;
+  ros::Subscriber out_sub_, cloud_sub_, poly_sub_, stats_sub_;
+  Latest<InterpolatorStats> stats_;
   Latest<sensor_msgs::Image> out_;
   Latest<sensor_msgs::PointCloud2> cloud_;
   Latest<visualization_msgs::MarkerArray> poly_;
@@ -122,7 +125,12 @@ protected:
 TEST_F(InterpolatorNodelet, RemovesTheRememberedObjectAndPublishesAllOutputs)
 {
   ASSERT_TRUE(feedUntilOutput());
-  ASSERT_TRUE(waitFor([&] { return cloud_.n() > 0 && poly_.n() > 0; }, 5.0));
+  ASSERT_TRUE(waitFor([&] { return cloud_.n() > 0 && poly_.n() > 0 && stats_.n() > 0; }, 5.0));
+  const auto st = stats_.get();
+  EXPECT_EQ(st->method, "border_vote");
+  EXPECT_EQ(st->holes, 1u);
+  EXPECT_GE(st->removed_pixels, 30u * 40u);  // the object and its margin
+  EXPECT_EQ(st->filled_pixels + st->no_return_pixels, st->removed_pixels);
   const auto img = out_.get();
   ASSERT_EQ(img->encoding, "32FC1");
   ASSERT_EQ(static_cast<int>(img->width), kProj.width());

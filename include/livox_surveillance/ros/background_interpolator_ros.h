@@ -13,6 +13,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "livox_surveillance/BackgroundInterpolatorConfig.h"
+#include "livox_surveillance/InterpolatorStats.h"
 #include "livox_surveillance/PixelBoxArray.h"
 #include "livox_surveillance/background_interpolation.h"
 #include "livox_surveillance/ros/callback_guard.h"
@@ -40,7 +41,8 @@ visualization_msgs::MarkerArrayPtr polygonMarkers(const std::vector<ObjectPolygo
 /// labelled frames: foreground feeds the object memory), optionally `detections/boxes`
 /// (PixelBoxArray) and `detections/markers` (MarkerArray CUBEs in the sensor frame). At
 /// ~publish_rate, while someone listens, publishes `interpolated/background_image` (32FC1),
-/// `interpolated/background_cloud` and `interpolated/polygons` (MarkerArray). Diagnostics.
+/// `interpolated/background_cloud`, `interpolated/polygons` (MarkerArray) and `interpolated/stats`
+/// (one InterpolatorStats per update; a listener there also makes updates happen). Diagnostics.
 class BackgroundInterpolatorRos
 {
 public:
@@ -64,6 +66,7 @@ private:
   SphericalProjection projection_;
   InterpolationConfig config_;
   double object_memory_ = 300.0, detection_timeout_ = 2.0, publish_rate_ = 1.0;
+  int min_hits_ = 3;
   ObjectMemory memory_;
   cv::Mat detections_;          // CV_8UC1, painted external detections
   double detections_time_ = -1e300;
@@ -77,7 +80,8 @@ private:
   InterpolationResult last_;
   double last_ms_ = 0.0;
   ros::Subscriber image_sub_, labeled_sub_, boxes_sub_, markers_sub_;
-  ros::Publisher image_pub_, cloud_pub_, polygons_pub_;
+  ros::Publisher image_pub_, cloud_pub_, polygons_pub_, stats_pub_;
+  bool wanted() const;
   ros::WallTimer timer_;
   diagnostic_updater::Updater updater_;
   ros::WallTimer diag_timer_;
