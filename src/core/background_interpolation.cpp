@@ -645,11 +645,11 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
   std::vector<ObjectPolygon> out;
   if (dropped)
     *dropped = 0;
-  cv::Mat bin = object_mask != 0;
-  if (cv::countNonZero(bin) == 0)
+  if (cv::countNonZero(object_mask) == 0)
     return out;
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(bin, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  // findContours reads any nonzero pixel as 1 and (OpenCV >= 3.2) leaves its input unchanged.
+  cv::findContours(object_mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   std::vector<std::vector<cv::Point>> kept;
   for (const auto& c : contours)
   {
@@ -693,7 +693,7 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
     std::vector<float> v;
     for (int y = poly.box.y; y < poly.box.br().y; ++y)
       for (int x = poly.box.x; x < poly.box.br().x; ++x)
-        if (bin.at<uint8_t>(y, x) && isReturn(range.at<float>(y, x)))
+        if (object_mask.at<uint8_t>(y, x) && isReturn(range.at<float>(y, x)))
           v.push_back(range.at<float>(y, x));
     if (v.empty())
       poly.range = kNaN;
@@ -755,27 +755,41 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
     res.warnings.push_back("the removed region covers the whole image: nothing to fill from, output unchanged");
     return res;
   }
-  // Work on a copy where anything that is not a range (Inf, <= 0) reads as no return; pixels
-  // outside the removed region are then copied from the input itself, so they stay bit-identical.
-  cv::Mat work = range.clone();
+  // Anything that is not a range (Inf, <= 0) must read as no return: then the fill works on a
+  // sanitised copy and only the removed pixels are copied back, so the others stay bit-identical
+  // to the input. Without such values it fills the output in place (every method writes removed
+  // pixels only).
   size_t odd = 0, kept_returns = 0;
-  const size_t total = work.total();
+  const size_t total = range.total();
+  const float* in = range.ptr<float>();
+  const uint8_t* rm = res.removed.ptr<uint8_t>();
   for (size_t p = 0; p < total; ++p)
   {
-    float& r = work.ptr<float>()[p];
-    if (!std::isnan(r) && !isReturn(r))
-      r = kNaN, ++odd;
-    if (!res.removed.ptr<uint8_t>()[p] && isReturn(r))
-      ++kept_returns;
+    const float r = in[p];
+    const bool ret = isReturn(r);
+    odd += !ret && !std::isnan(r);
+    kept_returns += ret && !rm[p];
   }
+  cv::Mat work = res.image;
   if (odd)
+  {
     res.warnings.push_back(std::to_string(odd) + " pixel(s) of the range image are Inf or <= 0: read as no return");
+    work = range.clone();
+    for (size_t p = 0; p < total; ++p)
+    {
+      float& r = work.ptr<float>()[p];
+      if (!std::isnan(r) && !isReturn(r))
+        r = kNaN;
+    }
+  }
   if (kept_returns == 0)
     res.warnings.push_back("no kept pixel has a return: the removed region is left as no return");
   // The removed object's value per pixel: what the input holds there (the object's surface, or the
   // background itself on the margin's rim), else the polygon's range. Whatever the input shows at a
-  // pixel hides everything nearer, so the surface behind cannot be nearer than that.
-  cv::Mat object_range(range.size(), CV_32F, cv::Scalar(kNaN));
+  // pixel hides everything nearer, so the surface behind cannot be nearer than that. Only removed
+  // pixels are read, and all of them lie in the polygons' boxes: a per-thread buffer, not cleared.
+  thread_local cv::Mat object_range;
+  object_range.create(range.size(), CV_32F);
   for (const auto& poly : res.polygons)
   {
     cv::Mat roi = object_range(poly.box), mroi = res.removed(poly.box), wroi = work(poly.box);
@@ -788,11 +802,13 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
         }
   }
   fillHoles(&work, res.removed, object_range, proj, config);
+  float* outp = res.image.ptr<float>();
+  const float* wp = work.ptr<float>();
   for (size_t p = 0; p < total; ++p)
-    if (res.removed.ptr<uint8_t>()[p])
+    if (rm[p])
     {
-      const float r = work.ptr<float>()[p];
-      res.image.ptr<float>()[p] = r;
+      const float r = wp[p];
+      outp[p] = r;
       isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
     }
   return res;
