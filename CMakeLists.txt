@@ -21,15 +21,15 @@ set(ROS_COMPONENTS
   pcl_conversions cv_bridge visualization_msgs roslib rosgraph_msgs tf2_msgs)
 find_package(catkin REQUIRED COMPONENTS ${ROS_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo)
 find_package(PCL REQUIRED COMPONENTS common kdtree octree search segmentation registration filters)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg)
+add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg PixelBox.msg PixelBoxArray.msg InterpolatorStats.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
-generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg cfg/BackgroundSegmenter.cfg)
+generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg cfg/BackgroundSegmenter.cfg cfg/BackgroundInterpolator.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
