@@ -71,6 +71,11 @@ if(TARGET benchmark_segmenter)
   target_compile_definitions(benchmark_segmenter PRIVATE
     LIVOX_DATA_DIR_DEFAULT_TOOL="${TOOL_SOURCE_DIR}/../shared/data/livox")
 endif()
+# Registration (issue 10): the benchmark reads the real mlcc scene from the same folder.
+if(TARGET benchmark_registration)
+  target_compile_definitions(benchmark_registration PRIVATE
+    LIVOX_DATA_DIR_DEFAULT_TOOL="${TOOL_SOURCE_DIR}/../shared/data/livox")
+endif()
 
 install(TARGETS ${PROJECT_NAME}_core ${PROJECT_NAME}_ros ${PROJECT_NAME}_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -129,12 +129,14 @@ struct CloudRegistrationOptions
   RegistrationMethod method = RegistrationMethod::PyramidCeres;
   double max_correspondence_m = 1.0;  ///< pairs farther apart are not associated (finest level)
   int max_iterations = 50;            ///< per pyramid level, and for the PCL methods
-  double tolerance_rad = 1e-6;        ///< converged when the update is below both tolerances
-  double tolerance_m = 1e-5;
+  double tolerance_rad = 1e-5;        ///< converged when the update is below both tolerances
+  double tolerance_m = 1e-4;
   double mad_k = 3.0;                 ///< inlier gate: |r| <= median(|r|) + mad_k * 1.4826 MAD(|r|)
   double huber_m = 0.02;              ///< Huber scale of the Ceres finish (metres)
   int normal_neighbours = 12;         ///< k of the target's normal estimation
-  std::vector<double> pyramid_voxels_m{0.4, 0.2, 0.1};  ///< coarse to fine; 0 = full resolution
+  /// Coarse to fine (0 = full resolution). The finest level is a voxel grid on purpose: raw Livox points
+  /// lie on scan lines whose k-neighbour normals are ill-defined (measured: full resolution drifts).
+  std::vector<double> pyramid_voxels_m{0.4, 0.2, 0.1, 0.05};
   double min_fitness = 0.3;           ///< below: the clouds do not overlap (refused)
   double min_condition = 1e-4;        ///< below: the reference constrains too few directions (refused)
   size_t min_points = 30;
