@@ -19,10 +19,12 @@ find_package(PCL REQUIRED COMPONENTS common kdtree octree search segmentation re
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
-add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg)
-generate_messages(DEPENDENCIES std_msgs)
+add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg
+  RegistrationResult.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
-generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg cfg/BackgroundSegmenter.cfg)
+generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg cfg/BackgroundSegmenter.cfg
+  cfg/Registration.cfg)
 
 catkin_package(
   INCLUDE_DIRS include

@@ -11,4 +11,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Simulated Livox sensor (NRCS rosette or official pattern table) in a YAML scene: publishes livox/lidar as the driver does, with ground truth.</description>
   </class>
+  <class name="livox_surveillance/Registration" type="livox_surveillance::RegistrationNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Registers the lidar: camera &lt;- lidar by EPnP and Ceres from 2D-3D correspondences, reference &lt;- lidar by ICP of the dense background; tf2, result, overlay image.</description>
+  </class>
 </library>

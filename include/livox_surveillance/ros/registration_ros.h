@@ -1,0 +1,90 @@
+// ROS side of the registration (job 4): camera <- lidar by PnP, reference <- lidar by ICP, tf2, overlay.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include "livox_surveillance/RegistrationConfig.h"
+#include "livox_surveillance/RegistrationResult.h"
+#include "livox_surveillance/registration.h"
+#include "livox_surveillance/ros/callback_guard.h"
+
+namespace livox_surveillance
+{
+
+/// @brief xyz of a PointCloud2 with float32 x, y, z (non-finite and zero points dropped).
+/// @return false with @p error set when the message cannot be read as such.
+bool cloudFromMsg(const sensor_msgs::PointCloud2& msg, Cloud* out, std::string* error);
+
+/// @brief K and distortion of a CameraInfo (plumb_bob / rational_polynomial, or no model).
+/// @return false with @p error set when it is not a camera (validateCamera()) or the model is unknown.
+bool cameraFromMsg(const sensor_msgs::CameraInfo& msg, CameraIntrinsics* out, std::string* error);
+
+/// Static parameters: ~correspondences_file (solve_pnp's YAML), ~reference_file (PCD of the
+/// reference, in ~reference_frame, default "site"), ~camera_frame ("camera"), ~lidar_frame (""
+/// takes the first cloud's frame; a cloud in another frame is refused), ~initial_transform (16
+/// numbers, reference <- lidar, default identity). Subscribes `background_cloud` (the segmenter's
+/// dense background), `camera_info`, `image` and `foreground` (for the overlay). Publishes
+/// `registration_result` (latched), `overlay` (lazy) and static tf2 reference -> lidar and
+/// lidar -> camera (a frame has one parent; re-sent on each valid run). Service ~register (std_srvs/Trigger) re-runs both stages.
+/// A refused run keeps the previous transform and says why (result message, diagnostics).
+class RegistrationRos
+{
+public:
+  /// @throws std::invalid_argument / std::runtime_error on bad static parameters or files.
+  RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name);
+
+private:
+  void cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void foregroundCb(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void cameraInfoCb(const sensor_msgs::CameraInfo::ConstPtr& msg);
+  void imageCb(const sensor_msgs::Image::ConstPtr& msg);
+  bool registerCb(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  void configCb(RegistrationConfig& config, uint32_t level);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+
+  /// Both run under mutex_; they publish the result and, when valid, the transform.
+  RegistrationResult runCamera(const ros::Time& stamp);
+  RegistrationResult runReference(const ros::Time& stamp);
+  void publishTf(const std::string& parent, const Eigen::Isometry3d& parent_from_lidar, const ros::Time& stamp);
+
+  ros::NodeHandle nh_, pnh_;
+  std::string name_;
+  CallbackGuard guard_;
+  std::mutex mutex_;  // guards everything below
+
+  std::string reference_frame_, camera_frame_, lidar_frame_;
+  CorrespondenceFile correspondences_;
+  bool have_correspondences_ = false;
+  bool have_camera_ = false;
+  Cloud::Ptr reference_;
+  sensor_msgs::PointCloud2::ConstPtr last_cloud_, last_foreground_;
+  Eigen::Isometry3d initial_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d camera_from_lidar_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d reference_from_lidar_ = Eigen::Isometry3d::Identity();
+  bool camera_valid_ = false, reference_valid_ = false, reference_tried_ = false;
+  std::string last_error_;
+  PnpOptions pnp_options_;
+  CloudRegistrationOptions cloud_options_;
+
+  ros::Subscriber cloud_sub_, fg_sub_, info_sub_, image_sub_;
+  ros::Publisher result_pub_, overlay_pub_;
+  ros::ServiceServer register_srv_;
+  tf2_ros::StaticTransformBroadcaster tf_;
+  diagnostic_updater::Updater updater_;
+  ros::Timer diag_timer_;
+  boost::recursive_mutex config_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<RegistrationConfig>> reconfigure_;
+};
+
+}  // namespace livox_surveillance

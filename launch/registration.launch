@@ -1,0 +1,27 @@
+<launch>
+  <!-- The registration (job 4), loaded into an existing nodelet manager: camera <- lidar from
+       2D-3D correspondences, reference <- lidar by ICP of the segmenter's dense background. -->
+  <arg name="manager" default="livox_manager" doc="Name of the nodelet manager to load into (resolved in this namespace)"/>
+  <arg name="correspondences_file" default="" doc="solve_pnp's YAML (camera_matrix, distortion, correspondences [u, v, x, y, z]); empty: no camera stage"/>
+  <arg name="reference_file" default="" doc="PCD of the reference cloud (site survey, map) in reference_frame; empty: no reference stage"/>
+  <arg name="reference_frame" default="site" doc="tf2 frame of the reference cloud (parent of the lidar)"/>
+  <arg name="camera_frame" default="camera" doc="tf2 frame of the camera (parent of the lidar)"/>
+  <arg name="lidar_frame" default="" doc="Frame the background cloud must be in (empty: the first cloud's frame)"/>
+  <arg name="background_cloud" default="background_cloud" doc="Dense static background to register (the segmenter's background_cloud)"/>
+  <arg name="camera_info" default="camera_info" doc="sensor_msgs/CameraInfo of the camera (overrides the YAML's camera)"/>
+  <arg name="image" default="image" doc="Camera image the overlay is drawn on"/>
+  <arg name="method" default="pyramid_ceres" doc="Cloud method: pyramid_ceres (default), point_to_plane or point_to_point (PCL)"/>
+
+  <node pkg="nodelet" type="nodelet" name="registration"
+        args="load livox_surveillance/Registration $(arg manager)" output="screen">
+    <remap from="background_cloud" to="$(arg background_cloud)"/>
+    <remap from="camera_info" to="$(arg camera_info)"/>
+    <remap from="image" to="$(arg image)"/>
+    <param name="correspondences_file" value="$(arg correspondences_file)"/>
+    <param name="reference_file" value="$(arg reference_file)"/>
+    <param name="reference_frame" value="$(arg reference_frame)"/>
+    <param name="camera_frame" value="$(arg camera_frame)"/>
+    <param name="lidar_frame" value="$(arg lidar_frame)"/>
+    <param name="method" value="$(arg method)"/>
+  </node>
+</launch>

@@ -1,0 +1,383 @@
+// ROS adapter of the registration: parameters, topics, tf2, the ~register service, diagnostics.
+#include "livox_surveillance/ros/registration_ros.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <cv_bridge/cv_bridge.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <tf2_eigen/tf2_eigen.h>
+
+#include "livox_surveillance/ros/conversions.h"
+
+namespace livox_surveillance
+{
+
+bool cloudFromMsg(const sensor_msgs::PointCloud2& msg, Cloud* out, std::string* error)
+{
+  const std::string bad = validateCloud(shapeOf(msg));
+  if (!bad.empty())
+  {
+    *error = bad;
+    return false;
+  }
+  const PointLayout layout = layoutOf(msg);
+  const XyzOffsets o = xyzOffsets(layout);
+  std::vector<uint8_t> scratch;
+  const uint8_t* data = packedPoints(msg, &scratch);
+  const size_t n = static_cast<size_t>(msg.width) * msg.height;
+  out->clear();
+  out->reserve(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const uint8_t* p = data + i * msg.point_step;
+    const float x = readAt<float>(p, o.x), y = readAt<float>(p, o.y), z = readAt<float>(p, o.z);
+    if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && !(x == 0 && y == 0 && z == 0))
+      out->push_back(pcl::PointXYZ(x, y, z));
+  }
+  return true;
+}
+
+bool cameraFromMsg(const sensor_msgs::CameraInfo& msg, CameraIntrinsics* out, std::string* error)
+{
+  if (!msg.distortion_model.empty() && msg.distortion_model != "plumb_bob" &&
+      msg.distortion_model != "rational_polynomial")
+  {
+    *error = "distortion model '" + msg.distortion_model + "' is not OpenCV's (plumb_bob, rational_polynomial)";
+    return false;
+  }
+  CameraIntrinsics c;
+  for (int i = 0; i < 9; ++i)
+    c.K(i / 3, i % 3) = msg.K[i];
+  c.distortion = msg.D;
+  *error = validateCamera(c);
+  if (!error->empty())
+    return false;
+  *out = c;
+  return true;
+}
+
+namespace
+{
+void fillPose(const Eigen::Isometry3d& t, RegistrationResult* r)
+{
+  r->pose = tf2::toMsg(t);
+}
+}  // namespace
+
+RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+  : nh_(nh), pnh_(pnh), name_(name), guard_(name), updater_(nh, pnh, name)
+{
+  pnh_.param<std::string>("reference_frame", reference_frame_, "site");
+  pnh_.param<std::string>("camera_frame", camera_frame_, "camera");
+  pnh_.param<std::string>("lidar_frame", lidar_frame_, "");
+  if (reference_frame_.empty() || camera_frame_.empty())
+    throw std::invalid_argument("parameters " + pnh_.resolveName("reference_frame") + " and " +
+                                pnh_.resolveName("camera_frame") + " must not be empty");
+  std::string corr_file, ref_file;
+  pnh_.param<std::string>("correspondences_file", corr_file, "");
+  pnh_.param<std::string>("reference_file", ref_file, "");
+  if (!corr_file.empty())
+  {
+    correspondences_ = loadCorrespondences(corr_file);  // throws naming the file, key and entry
+    have_correspondences_ = have_camera_ = true;
+  }
+  if (!ref_file.empty())
+  {
+    reference_ = loadPcdCloud(ref_file);
+    if (reference_->size() < cloud_options_.min_points)
+      throw std::invalid_argument(pnh_.resolveName("reference_file") + ": " + ref_file + " holds " +
+                                  std::to_string(reference_->size()) + " finite points, a reference needs " +
+                                  std::to_string(cloud_options_.min_points));
+  }
+  std::vector<double> init;
+  if (pnh_.getParam("initial_transform", init))
+  {
+    if (init.size() != 16)
+      throw std::invalid_argument("parameter " + pnh_.resolveName("initial_transform") + ": 16 numbers, got " +
+                                  std::to_string(init.size()));
+    Eigen::Matrix4d m;
+    for (int i = 0; i < 16; ++i)
+      m(i / 4, i % 4) = init[i];
+    const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+    if (!m.allFinite() || (R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
+      throw std::invalid_argument("parameter " + pnh_.resolveName("initial_transform") + ": not a rigid transform");
+    initial_.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+    initial_.translation() = m.topRightCorner<3, 1>();
+  }
+  reference_from_lidar_ = initial_;
+
+  result_pub_ = nh_.advertise<RegistrationResult>("registration_result", 4, true);
+  overlay_pub_ = nh_.advertise<sensor_msgs::Image>("overlay", 1);
+  register_srv_ = pnh_.advertiseService("register", &RegistrationRos::registerCb, this);
+
+  reconfigure_.reset(new dynamic_reconfigure::Server<RegistrationConfig>(config_mutex_, pnh_));
+  reconfigure_->setCallback([this](RegistrationConfig& c, uint32_t level) {
+    guard_.run("reconfiguration", [&] { configCb(c, level); });
+  });
+
+  updater_.setHardwareID("livox");
+  updater_.add("registration", this, &RegistrationRos::diagnose);
+  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+    guard_.run("diagnostics", [this] { updater_.update(); });
+  });
+
+  cloud_sub_ = nh_.subscribe("background_cloud", 2, &RegistrationRos::cloudCb, this);
+  fg_sub_ = nh_.subscribe("foreground", 2, &RegistrationRos::foregroundCb, this);
+  info_sub_ = nh_.subscribe("camera_info", 2, &RegistrationRos::cameraInfoCb, this);
+  image_sub_ = nh_.subscribe("image", 2, &RegistrationRos::imageCb, this);
+
+  if (have_correspondences_)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    runCamera(ros::Time::now());
+  }
+  ROS_INFO_NAMED(name_, "%s: %zu correspondences, reference %s (%zu points) in '%s'", name_.c_str(),
+                 correspondences_.correspondences.size(), ref_file.empty() ? "none" : ref_file.c_str(),
+                 reference_ ? reference_->size() : 0, reference_frame_.c_str());
+}
+
+void RegistrationRos::configCb(RegistrationConfig& c, uint32_t)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  pnp_options_.ransac_threshold_px = c.ransac_threshold_px;
+  pnp_options_.huber_px = c.huber_px;
+  cloud_options_.method = methodFromName(c.method);
+  cloud_options_.max_correspondence_m = c.max_correspondence;
+  cloud_options_.max_iterations = c.max_iterations;
+  cloud_options_.mad_k = c.mad_k;
+  cloud_options_.huber_m = c.huber;
+  cloud_options_.min_fitness = c.min_fitness;
+}
+
+void RegistrationRos::publishTf(const std::string& parent, const Eigen::Isometry3d& parent_from_lidar,
+                                const ros::Time& stamp)
+{
+  if (lidar_frame_.empty())
+    return;  // no cloud seen yet: the lidar's frame name is not known
+  // A tf2 frame has one parent: the reference is the lidar's parent, and the camera hangs below the
+  // lidar (lidar -> camera, the inverse), so both camera <-> lidar and reference <-> camera resolve.
+  const bool camera = parent == camera_frame_;
+  geometry_msgs::TransformStamped t =
+      tf2::eigenToTransform(camera ? parent_from_lidar.inverse() : parent_from_lidar);
+  t.header.stamp = stamp;
+  t.header.frame_id = camera ? lidar_frame_ : parent;
+  t.child_frame_id = camera ? camera_frame_ : lidar_frame_;
+  tf_.sendTransform(t);
+}
+
+RegistrationResult RegistrationRos::runCamera(const ros::Time& stamp)
+{
+  RegistrationResult r;
+  r.header.stamp = stamp;
+  r.header.frame_id = camera_frame_;
+  r.child_frame_id = lidar_frame_;
+  r.stage = "camera";
+  r.method = "epnp_ceres";
+  r.inputs = correspondences_.correspondences.size();
+  const auto t0 = ros::WallTime::now();
+  const PnpResult p = solvePnp(correspondences_.correspondences, correspondences_.camera, pnp_options_);
+  r.time = (ros::WallTime::now() - t0).toSec();
+  r.ok = p.ok;
+  r.message = p.message;
+  if (p.ok)
+  {
+    camera_from_lidar_ = p.camera_from_lidar;
+    camera_valid_ = true;
+    r.rmse = p.rmse_px;
+    r.inliers = p.inliers;
+    for (int i = 0; i < 36; ++i)
+      r.covariance[i] = p.covariance(i / 6, i % 6);
+    publishTf(camera_frame_, camera_from_lidar_, stamp);
+  }
+  else
+  {
+    last_error_ = "camera: " + p.message;
+    ROS_WARN_STREAM_NAMED(name_, name_ << ": camera registration refused, previous transform kept: " << p.message);
+  }
+  fillPose(camera_from_lidar_, &r);
+  result_pub_.publish(r);
+  return r;
+}
+
+RegistrationResult RegistrationRos::runReference(const ros::Time& stamp)
+{
+  RegistrationResult r;
+  r.header.stamp = stamp;
+  r.header.frame_id = reference_frame_;
+  r.child_frame_id = lidar_frame_;
+  r.stage = "reference";
+  r.method = methodName(cloud_options_.method);
+  reference_tried_ = true;
+  Cloud source;
+  std::string error;
+  if (!last_cloud_)
+    error = "no background_cloud received yet";
+  else if (!cloudFromMsg(*last_cloud_, &source, &error))
+    error = "background_cloud: " + error;
+  CloudRegistrationResult c;
+  if (error.empty())
+  {
+    r.inputs = source.size();
+    c = registerClouds(source, *reference_, reference_from_lidar_, cloud_options_);
+    error = c.ok ? "" : c.message;
+  }
+  r.ok = error.empty();
+  r.message = r.ok ? c.message : error;
+  r.time = c.time_s;
+  if (r.ok)
+  {
+    reference_from_lidar_ = c.target_from_source;
+    reference_valid_ = true;
+    r.rmse = c.inlier_rmse;
+    r.fitness = c.fitness;
+    r.iterations = c.iterations;
+    for (int i = 0; i < 36; ++i)
+      r.covariance[i] = c.covariance(i / 6, i % 6);
+    publishTf(reference_frame_, reference_from_lidar_, stamp);
+  }
+  else
+  {
+    last_error_ = "reference: " + error;
+    ROS_WARN_STREAM_NAMED(name_, name_ << ": reference registration refused, previous transform kept: " << error);
+  }
+  fillPose(reference_from_lidar_, &r);
+  result_pub_.publish(r);
+  return r;
+}
+
+void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
+{
+  guard_.run("background_cloud", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (lidar_frame_.empty())
+    {
+      lidar_frame_ = msg->header.frame_id;
+      if (camera_valid_)
+        publishTf(camera_frame_, camera_from_lidar_, msg->header.stamp);
+    }
+    else if (msg->header.frame_id != lidar_frame_)
+    {
+      last_error_ = "background_cloud in frame '" + msg->header.frame_id + "', expected '" + lidar_frame_ + "'";
+      ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_ << "; ignored");
+      RegistrationResult r;
+      r.header.stamp = msg->header.stamp;
+      r.header.frame_id = reference_frame_;
+      r.child_frame_id = lidar_frame_;
+      r.stage = "reference";
+      r.message = last_error_;
+      fillPose(reference_from_lidar_, &r);
+      result_pub_.publish(r);
+      return;
+    }
+    last_cloud_ = msg;
+    // Registered once on the first usable cloud; again on ~register.
+    if (reference_ && !reference_tried_)
+      runReference(msg->header.stamp);
+  });
+}
+
+void RegistrationRos::foregroundCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
+{
+  guard_.run("foreground", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_foreground_ = msg;
+  });
+}
+
+void RegistrationRos::cameraInfoCb(const sensor_msgs::CameraInfo::ConstPtr& msg)
+{
+  guard_.run("camera_info", [&] {
+    CameraIntrinsics cam;
+    std::string error;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!cameraFromMsg(*msg, &cam, &error))
+    {
+      last_error_ = "camera_info: " + error;
+      ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_ << "; ignored");
+      return;
+    }
+    const bool changed = !have_camera_ || !cam.K.isApprox(correspondences_.camera.K) ||
+                         cam.distortion != correspondences_.camera.distortion;
+    correspondences_.camera = cam;
+    have_camera_ = true;
+    if (changed && have_correspondences_)
+      runCamera(msg->header.stamp);
+  });
+}
+
+void RegistrationRos::imageCb(const sensor_msgs::Image::ConstPtr& msg)
+{
+  guard_.run("image", [&] {
+    if (overlay_pub_.getNumSubscribers() == 0)
+      return;  // lazy: drawing costs only while someone looks
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!camera_valid_ || !have_camera_)
+      return;
+    cv_bridge::CvImagePtr img = cv_bridge::toCvCopy(msg, "bgr8");  // throws on an unknown encoding (guarded)
+    Cloud cloud;
+    std::string error;
+    std::vector<bool> highlight;
+    if (last_cloud_ && cloudFromMsg(*last_cloud_, &cloud, &error))
+      highlight.assign(cloud.size(), false);
+    Cloud fg;
+    if (last_foreground_ && cloudFromMsg(*last_foreground_, &fg, &error))
+    {
+      cloud += fg;
+      highlight.resize(cloud.size(), true);
+    }
+    drawLidarOverlay(&img->image, cloud, correspondences_.camera, camera_from_lidar_, 60.0, highlight);
+    overlay_pub_.publish(img->toImageMsg());
+  });
+}
+
+bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+{
+  res.success = false;
+  guard_.run("register", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::string msg;
+    bool ok = true;
+    if (have_correspondences_)
+    {
+      const RegistrationResult r = runCamera(ros::Time::now());
+      ok = ok && r.ok;
+      msg += "camera: " + r.message;
+    }
+    if (reference_)
+    {
+      const RegistrationResult r = runReference(last_cloud_ ? last_cloud_->header.stamp : ros::Time::now());
+      ok = ok && r.ok;
+      msg += std::string(msg.empty() ? "" : "; ") + "reference: " + r.message;
+    }
+    if (msg.empty())
+    {
+      ok = false;
+      msg = "nothing to register: neither ~correspondences_file nor ~reference_file is set";
+    }
+    res.success = ok;
+    res.message = msg;
+  });
+  if (res.message.empty())
+    res.message = "failed: " + guard_.last();
+  return true;
+}
+
+void RegistrationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (guard_.count() > 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "callback failed: " + guard_.last());
+  else if (!last_error_.empty())
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "last run refused (previous transform kept): " + last_error_);
+  else if ((have_correspondences_ && !camera_valid_) || (reference_ && !reference_valid_))
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "waiting for input");
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "registered");
+  stat.add("camera registered", camera_valid_);
+  stat.add("reference registered", reference_valid_);
+  stat.add("lidar frame", lidar_frame_);
+  stat.add("callback exceptions", guard_.count());
+}
+
+}  // namespace livox_surveillance

@@ -1,0 +1,259 @@
+// livox_surveillance/Registration under a real master: results, tf2, ~register, overlay, refused input.
+#include <cstring>
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "../core/temp_dir.h"
+#include "livox_surveillance/RegistrationResult.h"
+#include "livox_surveillance/registration.h"
+#include "ros_test_utils.h"
+
+using namespace livox_surveillance;
+using namespace livox_surveillance_test;
+
+namespace
+{
+Eigen::Isometry3d cameraTruth()
+{
+  Eigen::Matrix3d axes;
+  axes << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 0.5, 0.2).normalized()).toRotationMatrix() * axes;
+  t.translation() = Eigen::Vector3d(0.03, 0.04, 0.4);
+  return t;
+}
+
+Eigen::Isometry3d siteTruth()  // site <- lidar
+{
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(0.04, Eigen::Vector3d(0.1, 0.1, 1).normalized()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(0.3, -0.2, 0.1);
+  return t;
+}
+
+Cloud site(size_t n, unsigned seed, const Eigen::Isometry3d& t)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0, 1);
+  Cloud c;
+  while (c.size() < n)
+  {
+    Eigen::Vector3d p;
+    const double s = unit(rng), q = unit(rng);
+    switch (c.size() % 6)
+    {
+      case 0: p = {20 * s - 10, 20 * q - 10, 0}; break;
+      case 1: p = {10, 20 * s - 10, 4 * q}; break;
+      case 2: p = {20 * s - 10, 10, 4 * q}; break;
+      case 3: p = {2 + 2 * s, -3, 2 * q}; break;
+      case 4: p = {2, -3 + 2 * s, 2 * q}; break;
+      default: p = {-4 + 2 * s, 3 + 2 * q, 1.5}; break;
+    }
+    p = t * p;
+    c.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  }
+  return c;
+}
+
+sensor_msgs::PointCloud2 toMsg(const Cloud& c, const std::string& frame)
+{
+  sensor_msgs::PointCloud2 m;
+  m.header.frame_id = frame;
+  m.header.stamp = ros::Time::now();
+  m.height = 1;
+  m.width = c.size();
+  m.point_step = 12;
+  m.row_step = 12 * c.size();
+  for (const char* name : {"x", "y", "z"})
+  {
+    sensor_msgs::PointField f;
+    f.name = name;
+    f.offset = 4 * m.fields.size();
+    f.datatype = sensor_msgs::PointField::FLOAT32;
+    f.count = 1;
+    m.fields.push_back(f);
+  }
+  m.data.resize(m.row_step);
+  for (size_t i = 0; i < c.size(); ++i)
+    std::memcpy(&m.data[12 * i], &c[i], 12);
+  return m;
+}
+
+struct Fixture : testing::Test
+{
+  static void SetUpTestSuite()
+  {
+    dir.reset(new TempDir("registration_rostest"));
+    // Reference: the site in its own frame; correspondences: 60 exact ones for the camera truth.
+    std::ofstream pcd(dir->file("reference.pcd"));
+    const Cloud ref = site(30000, 1, Eigen::Isometry3d::Identity());
+    pcd << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << ref.size()
+        << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << ref.size() << "\nDATA ascii\n";
+    for (const auto& p : ref)
+      pcd << p.x << " " << p.y << " " << p.z << "\n";
+    pcd.close();
+    CameraIntrinsics cam;
+    cam.K << 950, 0, 640, 0, 950, 360, 0, 0, 1;
+    cam.distortion = {-0.1, 0.05, 0, 0};
+    const PinholeParams pin(cam);
+    std::ofstream y(dir->file("corr.yaml"));
+    y << "camera_matrix: [950, 0, 640, 0, 950, 360, 0, 0, 1]\ndistortion: [-0.1, 0.05, 0, 0]\ncorrespondences:\n";
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> r(4, 30), a(-0.5, 0.5), e(-0.2, 0.2);
+    for (int n = 0; n < 60;)
+    {
+      const double rr = r(rng), aa = a(rng), ee = e(rng);
+      const Eigen::Vector3d p(rr * std::cos(aa), rr * std::sin(aa), rr * std::sin(ee));
+      Eigen::Vector2d px;
+      if (!pin.project(cameraTruth() * p, &px))
+        continue;
+      y << "  - [" << px.x() << ", " << px.y() << ", " << p.x() << ", " << p.y() << ", " << p.z() << "]\n";
+      ++n;
+    }
+    y.close();
+    ros::param::set("/registration/reference_file", dir->file("reference.pcd"));
+    ros::param::set("/registration/correspondences_file", dir->file("corr.yaml"));
+    ros::param::set("/registration/reference_frame", "site");
+    ros::param::set("/registration/camera_frame", "camera");
+  }
+  static void TearDownTestSuite() { dir.reset(); }
+  static std::unique_ptr<TempDir> dir;
+};
+std::unique_ptr<TempDir> Fixture::dir;
+
+double rotErr(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double* trans)
+{
+  double rot = 0;
+  poseError(a, b, &rot, trans);
+  return rot;
+}
+}  // namespace
+
+TEST_F(Fixture, RegistersPublishesTfServesAndRefusesBadInput)
+{
+  ros::NodeHandle nh;
+  std::vector<RegistrationResult> results;
+  std::mutex m;
+  ros::Subscriber sub = nh.subscribe<RegistrationResult>("/registration_result", 20, [&](const RegistrationResult::ConstPtr& r) {
+    std::lock_guard<std::mutex> lock(m);
+    results.push_back(*r);
+  });
+  auto count = [&](const std::string& stage, bool ok) {
+    std::lock_guard<std::mutex> lock(m);
+    return std::count_if(results.begin(), results.end(),
+                         [&](const RegistrationResult& r) { return r.stage == stage && r.ok == ok; });
+  };
+  ASSERT_TRUE(ros::service::waitForService("/manager/load_nodelet", ros::Duration(20.0)));
+  ASSERT_TRUE(loadNodelet("/manager", "/registration", "livox_surveillance/Registration"));
+  // The camera stage runs at start (the result is latched).
+  ASSERT_TRUE(waitFor([&] { return count("camera", true) > 0; }, 20.0));
+
+  ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("/background_cloud", 2, true);
+  ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0; }, 10.0));
+  const Cloud lidar_view = site(20000, 2, siteTruth().inverse());  // site points seen from the lidar
+  cloud_pub.publish(toMsg(lidar_view, "livox_frame"));
+  ASSERT_TRUE(waitFor([&] { return count("reference", true) > 0; }, 30.0));
+  RegistrationResult ref;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    for (const auto& r : results)
+      if (r.stage == "reference" && r.ok)
+        ref = r;
+  }
+  EXPECT_EQ(ref.header.frame_id, "site");
+  EXPECT_EQ(ref.child_frame_id, "livox_frame");
+  Eigen::Isometry3d pose;
+  tf2::fromMsg(ref.pose, pose);
+  double trans = 0;
+  EXPECT_LT(rotErr(pose, siteTruth(), &trans), 0.1);
+  EXPECT_LT(trans, 0.01);
+  EXPECT_GT(ref.fitness, 0.9);
+  EXPECT_GT(ref.covariance[0], 0.0);
+
+  // tf2: site -> livox_frame and camera -> livox_frame.
+  tf2_ros::Buffer buffer;
+  tf2_ros::TransformListener listener(buffer);
+  ASSERT_TRUE(waitFor([&] { return buffer.canTransform("site", "livox_frame", ros::Time(0)); }, 10.0));
+  const Eigen::Isometry3d site_tf = tf2::transformToEigen(buffer.lookupTransform("site", "livox_frame", ros::Time(0)));
+  EXPECT_LT(rotErr(site_tf, siteTruth(), &trans), 0.1);
+  EXPECT_LT(trans, 0.01);
+  ASSERT_TRUE(waitFor([&] { return buffer.canTransform("camera", "livox_frame", ros::Time(0)); }, 10.0));
+  const Eigen::Isometry3d cam_tf = tf2::transformToEigen(buffer.lookupTransform("camera", "livox_frame", ros::Time(0)));
+  EXPECT_LT(rotErr(cam_tf, cameraTruth(), &trans), 0.01);
+  EXPECT_LT(trans, 0.001);
+
+  // ~register on a NaN-only cloud: refused with a message, the previous transform kept.
+  Cloud nan;
+  for (int i = 0; i < 500; ++i)
+    nan.push_back(pcl::PointXYZ(NAN, NAN, NAN));
+  cloud_pub.publish(toMsg(nan, "livox_frame"));
+  ros::WallDuration(0.5).sleep();
+  std_srvs::Trigger srv;
+  ASSERT_TRUE(ros::service::call("/registration/register", srv));
+  EXPECT_FALSE(srv.response.success);
+  EXPECT_NE(srv.response.message.find("0 finite points"), std::string::npos) << srv.response.message;
+  ASSERT_TRUE(waitFor([&] { return count("reference", false) > 0; }, 10.0));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    Eigen::Isometry3d kept;
+    tf2::fromMsg(results.back().pose, kept);
+    EXPECT_TRUE(kept.isApprox(pose, 1e-9)) << "a refused run must report the previous transform";
+  }
+  // A cloud in another frame than the first: refused, named.
+  const size_t before = count("reference", false);
+  cloud_pub.publish(toMsg(lidar_view, "other_frame"));
+  ASSERT_TRUE(waitFor([&] { return static_cast<size_t>(count("reference", false)) > before; }, 10.0));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_NE(results.back().message.find("other_frame"), std::string::npos) << results.back().message;
+  }
+  // ~register on the good cloud again succeeds.
+  cloud_pub.publish(toMsg(lidar_view, "livox_frame"));
+  ros::WallDuration(0.5).sleep();
+  ASSERT_TRUE(ros::service::call("/registration/register", srv));
+  EXPECT_TRUE(srv.response.success) << srv.response.message;
+
+  // A CameraInfo that is not a camera is ignored (the camera pose stays); the overlay is drawn.
+  ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>("/camera_info", 2, true);
+  sensor_msgs::CameraInfo bad_info;
+  bad_info.K = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  info_pub.publish(bad_info);
+  ros::Publisher image_pub = nh.advertise<sensor_msgs::Image>("/image", 2);
+  int overlays = 0;
+  ros::Subscriber ov = nh.subscribe<sensor_msgs::Image>("/overlay", 2, [&](const sensor_msgs::Image::ConstPtr& img) {
+    if (img->width == 1280 && img->height == 720)
+      ++overlays;
+  });
+  ASSERT_TRUE(waitFor([&] { return image_pub.getNumSubscribers() > 0 && ov.getNumPublishers() > 0; }, 10.0));
+  sensor_msgs::Image img;
+  img.width = 1280;
+  img.height = 720;
+  img.encoding = "bgr8";
+  img.step = 3 * 1280;
+  img.data.assign(img.step * img.height, 0);
+  EXPECT_TRUE(waitFor([&] {
+    image_pub.publish(img);
+    return overlays > 0;
+  }, 10.0));
+  // A broken image (wrong encoding) does not stop the nodelet.
+  img.encoding = "no_such_encoding";
+  image_pub.publish(img);
+  ros::WallDuration(0.3).sleep();
+  ASSERT_TRUE(ros::service::call("/registration/register", srv));
+  EXPECT_TRUE(srv.response.success) << srv.response.message;
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "registration_test");
+  return RUN_ALL_TESTS();
+}
