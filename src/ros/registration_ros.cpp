@@ -2,6 +2,7 @@
 #include "livox_surveillance/ros/registration_ros.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <cv_bridge/cv_bridge.h>
@@ -106,9 +107,24 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
     initial_.translation() = m.topRightCorner<3, 1>();
   }
   reference_from_lidar_ = initial_;
+  pnh_.param("monitor_interval", monitor_interval_, monitor_interval_);
+  pnh_.param("alarm_rotation_deg", alarm_rotation_deg_, alarm_rotation_deg_);
+  pnh_.param("alarm_translation_m", alarm_translation_m_, alarm_translation_m_);
+  pnh_.param<std::string>("reset_service", reset_service_, "");
+  if (!reset_service_.empty())
+    reset_service_ = nh_.resolveName(reset_service_);  // relative names: the nodelet's namespace
+  if (!(monitor_interval_ >= 0) || monitor_interval_ > 86400 || !(alarm_rotation_deg_ > 0) ||
+      !(alarm_translation_m_ > 0))
+    throw std::invalid_argument("parameters " + pnh_.resolveName("monitor_interval") +
+                                " (in [0, 86400] s), alarm_rotation_deg and alarm_translation_m (positive) are out of range");
 
   result_pub_ = nh_.advertise<RegistrationResult>("registration_result", 4, true);
   overlay_pub_ = nh_.advertise<sensor_msgs::Image>("overlay", 1);
+  event_pub_ = nh_.advertise<RegistrationResult>("mount_event", 4, true);
+  if (monitor_interval_ > 0)
+    monitor_timer_ = nh_.createTimer(ros::Duration(monitor_interval_), [this](const ros::TimerEvent&) {
+      guard_.run("mount monitor", [this] { monitorCb(); });
+    });
   register_srv_ = pnh_.advertiseService("register", &RegistrationRos::registerCb, this);
 
   reconfigure_.reset(new dynamic_reconfigure::Server<RegistrationConfig>(config_mutex_, pnh_));
@@ -271,6 +287,13 @@ void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
       return;
     }
     last_cloud_ = msg;
+    if (!mount_background_)
+    {
+      Cloud::Ptr c(new Cloud);
+      std::string error;
+      if (cloudFromMsg(*msg, c.get(), &error) && c->size() >= cloud_options_.min_points)
+        mount_background_ = c;
+    }
     // Registered once on the first usable cloud; again on ~register.
     if (reference_ && !reference_tried_)
       runReference(msg->header.stamp);
@@ -350,7 +373,18 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
       ok = ok && r.ok;
       msg += std::string(msg.empty() ? "" : "; ") + "reference: " + r.message;
     }
-    if (msg.empty())
+    // The operator re-registered: the current background becomes the mount's reference.
+    Cloud::Ptr c(new Cloud);
+    std::string error;
+    if (last_cloud_ && cloudFromMsg(*last_cloud_, c.get(), &error) && c->size() >= cloud_options_.min_points)
+    {
+      mount_background_ = c;
+      mount_alarm_ = false;
+      mount_message_.clear();
+    }
+    if (msg.empty() && mount_background_)
+      msg = "mount reference stored";
+    else if (msg.empty())
     {
       ok = false;
       msg = "nothing to register: neither ~correspondences_file nor ~reference_file is set";
@@ -366,7 +400,9 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
 void RegistrationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (guard_.count() > 0)
+  if (mount_alarm_)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, mount_message_);
+  else if (guard_.count() > 0)
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "callback failed: " + guard_.last());
   else if (!last_error_.empty())
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "last run refused (previous transform kept): " + last_error_);
@@ -378,6 +414,64 @@ void RegistrationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("reference registered", reference_valid_);
   stat.add("lidar frame", lidar_frame_);
   stat.add("callback exceptions", guard_.count());
+  stat.add("mount checks", monitor_runs_);
+}
+
+void RegistrationRos::monitorCb()
+{
+  std::string reset;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!mount_background_ || !last_cloud_ || mount_alarm_)
+      return;
+    Cloud current;
+    std::string error;
+    if (!cloudFromMsg(*last_cloud_, &current, &error))
+      return;
+    ++monitor_runs_;
+    const CloudRegistrationResult c =
+        registerClouds(current, *mount_background_, Eigen::Isometry3d::Identity(), cloud_options_);
+    if (!c.ok)
+    {
+      last_error_ = "mount monitor: " + c.message;
+      ROS_WARN_STREAM_THROTTLE_NAMED(30.0, name_, name_ << ": mount check refused: " << c.message);
+      return;
+    }
+    double rot = 0, trans = 0;
+    poseError(c.target_from_source, Eigen::Isometry3d::Identity(), &rot, &trans);
+    if (rot <= alarm_rotation_deg_ && trans <= alarm_translation_m_)
+      return;
+    char text[256];
+    std::snprintf(text, sizeof text, "mount moved: rotation %.3f deg, translation %.3f m (alarm at %.3g deg / %.3g m)",
+                  rot, trans, alarm_rotation_deg_, alarm_translation_m_);
+    mount_alarm_ = true;
+    mount_message_ = text;
+    RegistrationResult e;
+    e.header.stamp = last_cloud_->header.stamp;
+    e.header.frame_id = lidar_frame_;
+    e.child_frame_id = lidar_frame_;
+    e.stage = "monitor";
+    e.method = methodName(cloud_options_.method);
+    e.ok = true;
+    e.message = text;
+    fillPose(c.target_from_source, &e);
+    for (int i = 0; i < 36; ++i)
+      e.covariance[i] = c.covariance(i / 6, i % 6);
+    e.rmse = c.inlier_rmse;
+    e.fitness = c.fitness;
+    e.iterations = c.iterations;
+    e.inputs = current.size();
+    e.time = c.time_s;
+    event_pub_.publish(e);
+    ROS_ERROR_STREAM_NAMED(name_, name_ << ": " << text);
+    reset = reset_service_;
+  }
+  if (!reset.empty())  // outside the lock: the segmenter may take a moment
+  {
+    std_srvs::Trigger srv;
+    if (!ros::service::call(reset, srv) || !srv.response.success)
+      ROS_ERROR_STREAM_NAMED(name_, name_ << ": could not reset the background model through " << reset);
+  }
 }
 
 }  // namespace livox_surveillance

@@ -123,6 +123,7 @@ struct Fixture : testing::Test
     ros::param::set("/registration/correspondences_file", dir->file("corr.yaml"));
     ros::param::set("/registration/reference_frame", "site");
     ros::param::set("/registration/camera_frame", "camera");
+    ros::param::set("/registration/monitor_interval", 1.0);
   }
   static void TearDownTestSuite() { dir.reset(); }
   static std::unique_ptr<TempDir> dir;
@@ -177,6 +178,17 @@ TEST_F(Fixture, RegistersPublishesTfServesAndRefusesBadInput)
   EXPECT_LT(trans, 0.01);
   EXPECT_GT(ref.fitness, 0.9);
   EXPECT_GT(ref.covariance[0], 0.0);
+
+  // Mount monitor, unmoved: two periods pass without an alarm.
+  int events = 0;
+  std::string event_text;
+  ros::Subscriber ev = nh.subscribe<RegistrationResult>("/mount_event", 5, [&](const RegistrationResult::ConstPtr& e) {
+    ++events;
+    event_text = e->message;
+  });
+  ros::WallTime t_end = ros::WallTime::now() + ros::WallDuration(2.5);
+  waitFor([&] { return ros::WallTime::now() > t_end; }, 5.0);
+  EXPECT_EQ(events, 0) << event_text;
 
   // tf2: site -> livox_frame and camera -> livox_frame.
   tf2_ros::Buffer buffer;
@@ -243,12 +255,41 @@ TEST_F(Fixture, RegistersPublishesTfServesAndRefusesBadInput)
     image_pub.publish(img);
     return overlays > 0;
   }, 10.0));
+  // A knock: the lidar yaws by 1 deg. The alarm comes within one period (plus the registration).
+  Eigen::Isometry3d knock = Eigen::Isometry3d::Identity();
+  knock.linear() = Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  cloud_pub.publish(toMsg(site(20000, 2, (siteTruth() * knock).inverse()), "livox_frame"));
+  EXPECT_TRUE(waitFor([&] { return events > 0; }, 3.0));
+  EXPECT_NE(event_text.find("mount moved: rotation 1.0"), std::string::npos) << event_text;
+  // ~register accepts the new mount: the stored background is replaced and the alarm cleared.
+  ASSERT_TRUE(ros::service::call("/registration/register", srv));
+  EXPECT_TRUE(srv.response.success) << srv.response.message;
+  cloud_pub.publish(toMsg(lidar_view, "livox_frame"));
+
   // A broken image (wrong encoding) does not stop the nodelet.
   img.encoding = "no_such_encoding";
   image_pub.publish(img);
   ros::WallDuration(0.3).sleep();
   ASSERT_TRUE(ros::service::call("/registration/register", srv));
   EXPECT_TRUE(srv.response.success) << srv.response.message;
+}
+
+// Bad static parameters: a FATAL message naming the file or parameter; the manager keeps running.
+TEST(RegistrationBadParameters, FatalNamesTheProblem)
+{
+  ros::NodeHandle nh;
+  RosoutLog log(nh);
+  ASSERT_TRUE(ros::service::waitForService("/manager/load_nodelet", ros::Duration(20.0)));
+  ASSERT_TRUE(waitFor([&] { return log.connected(); }, 20.0));
+  ros::param::set("/registration_bad_corr/correspondences_file", "/nonexistent/corr.yaml");
+  ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_corr", "livox_surveillance/Registration"));
+  EXPECT_TRUE(log.waitFor("/nonexistent/corr.yaml: cannot open", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
+  ros::param::set("/registration_bad_interval/monitor_interval", -1.0);
+  ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_interval", "livox_surveillance/Registration"));
+  EXPECT_TRUE(log.waitFor("monitor_interval", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
+  ros::param::set("/registration_bad_init/initial_transform", std::vector<double>{1, 2, 3});
+  ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_init", "livox_surveillance/Registration"));
+  EXPECT_TRUE(log.waitFor("initial_transform: 16 numbers, got 3", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
 }
 
 int main(int argc, char** argv)

@@ -38,6 +38,12 @@ bool cameraFromMsg(const sensor_msgs::CameraInfo& msg, CameraIntrinsics* out, st
 /// `registration_result` (latched), `overlay` (lazy) and static tf2 reference -> lidar and
 /// lidar -> camera (a frame has one parent; re-sent on each valid run). Service ~register (std_srvs/Trigger) re-runs both stages.
 /// A refused run keeps the previous transform and says why (result message, diagnostics).
+/// Mount monitoring: every ~monitor_interval s (default 10, 0 off) the current background is
+/// registered to the background stored at the first cloud (and again at each ~register); beyond
+/// ~alarm_rotation_deg (0.2) or ~alarm_translation_m (0.02) it publishes a `mount_event`
+/// (RegistrationResult, stage "monitor", naming the motion), turns the diagnostics ERROR until the
+/// next ~register, and calls the Trigger service ~reset_service when set (the segmenter's
+/// reset_model, so it does not call the whole moved scene foreground).
 class RegistrationRos
 {
 public:
@@ -52,6 +58,7 @@ private:
   bool registerCb(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void configCb(RegistrationConfig& config, uint32_t level);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void monitorCb();
 
   /// Both run under mutex_; they publish the result and, when valid, the transform.
   RegistrationResult runCamera(const ros::Time& stamp);
@@ -76,6 +83,16 @@ private:
   std::string last_error_;
   PnpOptions pnp_options_;
   CloudRegistrationOptions cloud_options_;
+
+  // Mount monitoring.
+  double monitor_interval_ = 10.0, alarm_rotation_deg_ = 0.2, alarm_translation_m_ = 0.02;
+  std::string reset_service_;
+  Cloud::Ptr mount_background_;
+  bool mount_alarm_ = false;
+  std::string mount_message_;
+  uint64_t monitor_runs_ = 0;
+  ros::Publisher event_pub_;
+  ros::Timer monitor_timer_;
 
   ros::Subscriber cloud_sub_, fg_sub_, info_sub_, image_sub_;
   ros::Publisher result_pub_, overlay_pub_;
