@@ -19,6 +19,9 @@
   <arg name="integration_time" default="0.1" doc="Frame length in seconds"/>
   <arg name="model_path" default="" doc="Background model file of the segmenter: loaded at start, autosaved, saved on shutdown (empty: not persisted)"/>
   <arg name="absorb_time" default="30.0" doc="Seconds after which a stopped object becomes background"/>
+  <arg name="registration" default="false" doc="Run the registration (job 4) on the segmenter's background: mount monitoring, and camera / reference stages when their files are given"/>
+  <arg name="correspondences_file" default="" doc="Registration: solve_pnp's correspondences YAML (empty: no camera stage)"/>
+  <arg name="reference_file" default="" doc="Registration: PCD of the reference cloud in frame 'site' (empty: no reference stage)"/>
 
   <arg name="play" value="$(eval bag != '')"/>
   <arg name="simulate" value="$(eval sim and bag == '')"/>
@@ -62,6 +65,14 @@
       <arg name="sensor" value="$(arg sensor)"/>
       <arg name="model_path" value="$(arg model_path)"/>
       <arg name="absorb_time" value="$(arg absorb_time)"/>
+    </include>
+
+    <!-- Stage 3 (opt-in): registration and mount monitoring on the dense background. -->
+    <include file="$(find livox_surveillance)/launch/registration.launch" if="$(arg registration)">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="correspondences_file" value="$(arg correspondences_file)"/>
+      <arg name="reference_file" value="$(arg reference_file)"/>
+      <arg name="reset_service" value="background_segmenter/reset_model"/>
     </include>
 
     <node pkg="rviz" type="rviz" name="rviz" args="-d $(find livox_surveillance)/rviz/pipeline.rviz" if="$(arg gui)"/>

@@ -10,6 +10,8 @@
   <arg name="background_cloud" default="background_cloud" doc="Dense static background to register (the segmenter's background_cloud)"/>
   <arg name="camera_info" default="camera_info" doc="sensor_msgs/CameraInfo of the camera (overrides the YAML's camera)"/>
   <arg name="image" default="image" doc="Camera image the overlay is drawn on"/>
+  <arg name="monitor_interval" default="10.0" doc="Seconds between mount checks of the background against the stored one (0: off)"/>
+  <arg name="reset_service" default="" doc="std_srvs/Trigger called when the mount moved, e.g. background_segmenter/reset_model (empty: none)"/>
   <arg name="method" default="pyramid_ceres" doc="Cloud method: pyramid_ceres (default), point_to_plane or point_to_point (PCL)"/>
 
   <node pkg="nodelet" type="nodelet" name="registration"
@@ -23,5 +25,7 @@
     <param name="camera_frame" value="$(arg camera_frame)"/>
     <param name="lidar_frame" value="$(arg lidar_frame)"/>
     <param name="method" value="$(arg method)"/>
+    <param name="monitor_interval" value="$(arg monitor_interval)"/>
+    <param name="reset_service" value="$(arg reset_service)"/>
   </node>
 </launch>
