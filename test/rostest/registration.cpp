@@ -261,6 +261,7 @@ TEST_F(Fixture, RegistersPublishesTfServesAndRefusesBadInput)
   cloud_pub.publish(toMsg(site(20000, 2, (siteTruth() * knock).inverse()), "livox_frame"));
   EXPECT_TRUE(waitFor([&] { return events > 0; }, 3.0));
   EXPECT_NE(event_text.find("mount moved: rotation 1.0"), std::string::npos) << event_text;
+  std::printf("mount event: %s\n", event_text.c_str());
   // ~register accepts the new mount: the stored background is replaced and the alarm cleared.
   ASSERT_TRUE(ros::service::call("/registration/register", srv));
   EXPECT_TRUE(srv.response.success) << srv.response.message;
