@@ -379,7 +379,6 @@ CloudRegistrationResult registerPyramid(const Prepared& in, const Eigen::Isometr
       r.covariance_ok = r.covariance.allFinite();
     }
   }
-  (void)src_level;
   return r;
 }
 }  // namespace

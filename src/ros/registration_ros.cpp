@@ -200,6 +200,8 @@ RegistrationResult RegistrationRos::runCamera(const ros::Time& stamp)
   {
     camera_from_lidar_ = p.camera_from_lidar;
     camera_valid_ = true;
+    if (last_error_.rfind("camera: ", 0) == 0)
+      last_error_.clear();  // recovered: the diagnostics report the current state
     r.rmse = p.rmse_px;
     r.inliers = p.inliers;
     for (int i = 0; i < 36; ++i)
@@ -245,6 +247,8 @@ RegistrationResult RegistrationRos::runReference(const ros::Time& stamp)
   {
     reference_from_lidar_ = c.target_from_source;
     reference_valid_ = true;
+    if (last_error_.rfind("reference: ", 0) == 0 || last_error_.rfind("background_cloud in frame", 0) == 0)
+      last_error_.clear();
     r.rmse = c.inlier_rmse;
     r.fitness = c.fitness;
     r.iterations = c.iterations;

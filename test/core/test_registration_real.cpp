@@ -115,16 +115,19 @@ TEST(RealCalibration, PnpRecoversEverySensorsExtrinsic)
     const LivoxCameraConfig cfg = loadLivoxCameraConfig(lane("lidar" + std::to_string(s) + "_config.txt"));
     const Cloud::Ptr cloud = loadPcdCloud(lane("lidar" + std::to_string(s) + "_1589168946_0.pcd"));
     const cv::Size size = imageSize(s);
-    const auto corr = realCorrespondences(*cloud, cfg, size.width, size.height, 300, 2.0, 0.3, 100 + s);
-    ASSERT_GE(corr.size(), 300u) << "sensor " << s;
-    const PnpResult r = solvePnp(corr, cfg.camera);
-    ASSERT_TRUE(r.ok) << "sensor " << s << ": " << r.message;
-    double rot = 0, trans = 0;
-    poseError(r.camera_from_lidar, cfg.camera_from_lidar, &rot, &trans);
-    std::printf("sensor %d: %zu/%zu inliers, RMSE %.2f px, error %.4f deg %.4f m\n", s, r.inliers, corr.size(),
-                r.rmse_px, rot, trans);
-    EXPECT_LT(rot, 0.3) << "sensor " << s;
-    EXPECT_LT(trans, 0.03) << "sensor " << s;
+    for (unsigned draw = 0; draw < 5; ++draw)  // five independent draws of points, noise and wrong matches
+    {
+      const auto corr = realCorrespondences(*cloud, cfg, size.width, size.height, 300, 2.0, 0.3, 100 * draw + s);
+      ASSERT_GE(corr.size(), 300u) << "sensor " << s;
+      const PnpResult r = solvePnp(corr, cfg.camera);
+      ASSERT_TRUE(r.ok) << "sensor " << s << ": " << r.message;
+      double rot = 0, trans = 0;
+      poseError(r.camera_from_lidar, cfg.camera_from_lidar, &rot, &trans);
+      std::printf("sensor %d draw %u: %zu/%zu inliers, RMSE %.2f px, error %.4f deg %.4f m\n", s, draw, r.inliers,
+                  corr.size(), r.rmse_px, rot, trans);
+      EXPECT_LT(rot, 0.3) << "sensor " << s << " draw " << draw;
+      EXPECT_LT(trans, 0.03) << "sensor " << s << " draw " << draw;
+    }
   }
 }
 
