@@ -15,4 +15,8 @@
          base_class_type="nodelet::Nodelet">
     <description>Removes objects (remembered foreground, external detections) from the segmenter's dense background range image as polygons and fills the holes: a clean object-free background image, cloud and the polygons.</description>
   </class>
+  <class name="livox_surveillance/Registration" type="livox_surveillance::RegistrationNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Registers the lidar: camera &lt;- lidar by EPnP and Ceres from 2D-3D correspondences, reference &lt;- lidar by ICP of the dense background; tf2, result, overlay image.</description>
+  </class>
 </library>

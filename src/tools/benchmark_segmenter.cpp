@@ -17,6 +17,7 @@
 #include "livox_surveillance/pipeline_params.h"
 #include "livox_surveillance/ros/bag_input.h"
 #include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/data_dir.h"
 #include "livox_surveillance/ros/frame_assembler.h"
 #include "livox_surveillance/scan_pattern.h"
 #include "livox_surveillance/statistics.h"
@@ -95,24 +96,6 @@ double mog2Frame(Mog2Baseline& mog2, const SphericalProjection& proj, const Poin
 
 SegmenterConfig g_config;  // set once in main from --params
 
-// The real-data folder when --data is not given: $LIVOX_DATA_DIR, else ../shared/data/livox beside
-// the checkout the package was found in (its package.xml is a link to the checkout's). Looked up
-// at run time, so no path of the build machine is compiled in; "" when there is none.
-std::string defaultDataDir()
-{
-  const char* env = std::getenv("LIVOX_DATA_DIR");
-  if (env && *env)
-    return env;
-  const std::string pkg = ros::package::getPath("livox_surveillance");
-  std::error_code ec;
-  if (pkg.empty())
-    return "";
-  const std::filesystem::path xml = std::filesystem::canonical(pkg + "/package.xml", ec);
-  if (ec)
-    return "";
-  const std::filesystem::path dir = xml.parent_path().parent_path() / "shared" / "data" / "livox";
-  return std::filesystem::is_directory(dir, ec) ? dir.string() : "";
-}
 
 int benchmarkBag(const std::string& path)
 {
