@@ -29,7 +29,7 @@ IntegratorParams loadIntegratorParams(const ParamSource& params, const Integrato
 SegmenterConfig loadSegmenterConfig(const ParamSource& params, bool tunables);
 
 /// @brief Every name the pipeline's nodelets read from their private namespace (integrator,
-/// segmenter, simulator), sorted: the keys a parameter file may hold.
+/// segmenter, simulator, interpolator, registration), sorted: the keys a parameter file may hold.
 const std::vector<std::string>& pipelineParamNames();
 
 /// Everything an offline run of the pipeline needs (the nodelets read the same names as ~params);
@@ -44,8 +44,9 @@ struct PipelineParams : IntegratorParams
 /// @brief Reads a YAML map of the nodelets' parameter names (pipelineParamNames()): a nodelet's
 /// rosparam file works unchanged. Nested maps (for example a rosparam file with
 /// frame_integrator: and background_segmenter: sections) are read flat. Names a nodelet reads but
-/// an offline run has no use for (the simulator's, autosave_interval, background_cloud_rate,
-/// input_type, publish_frame_addresses) are accepted and ignored. An unknown key or a bad value
+/// an offline run has no use for (the simulator's, the interpolator's, the registration's,
+/// autosave_interval, background_cloud_rate, input_type, publish_frame_addresses) are accepted
+/// and ignored. An unknown key or a bad value
 /// throws std::invalid_argument naming the file and key.
 PipelineParams loadPipelineYaml(const std::string& path);
 

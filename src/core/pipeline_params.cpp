@@ -102,7 +102,14 @@ const std::vector<std::string>& pipelineParamNames()
         "filter_enabled",  // refinement_enabled before its rename
         // simulator
         "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
-        "scan_pattern", "speed", "duration", "publish_clock", "start_time"};
+        "scan_pattern", "speed", "duration", "publish_clock", "start_time",
+        // background interpolator (its tunables, cfg/BackgroundInterpolator.cfg)
+        "behind_object", "detection_timeout", "epsilon", "extrapolate", "inpaint_radius", "margin", "method",
+        "min_area", "min_hits", "object_memory", "object_tolerance", "publish_rate", "surface_tolerance",
+        // registration (static, then cfg/Registration.cfg)
+        "alarm_rotation_deg", "alarm_translation_m", "camera_frame", "correspondences_file", "initial_transform",
+        "lidar_frame", "monitor_interval", "reference_file", "reference_frame", "reset_service", "huber", "huber_px",
+        "mad_k", "max_correspondence", "max_iterations", "min_fitness", "ransac_threshold_px"};
     n.insert(n.end(), segmenterParamNames().begin(), segmenterParamNames().end());
     std::sort(n.begin(), n.end());
     n.erase(std::unique(n.begin(), n.end()), n.end());
