@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 
+#include "../core/temp_dir.h"
 #include "../rostest/test_helpers.h"
 #include "livox_surveillance/CustomMsg.h"
 #include "livox_surveillance/CustomPoint.h"
@@ -42,8 +43,7 @@ class DriverBag : public ::testing::TestWithParam<std::string>
 TEST_P(DriverBag, IsReadBackThroughTheIntegrator)
 {
   const std::string type = GetParam();
-  char path[] = "/tmp/livox_driver_bag_XXXXXX";
-  close(mkstemp(path));
+  const std::string path = livox_surveillance_test::scratchDir() + "/" + type.substr(0, type.find('/')) + ".bag";
   {
     rosbag::Bag bag(path, rosbag::bagmode::Write);
     for (int k = 0; k < 30; ++k)  // 30 packets of 10 ms (1000 points, 10 us apart) = 300 ms
@@ -80,7 +80,7 @@ TEST_P(DriverBag, IsReadBackThroughTheIntegrator)
     EXPECT_EQ(frames[f]->fields[3].name, "intensity");
     EXPECT_EQ(frames[f]->fields[6].name, "frame_time");
   }
-  std::remove(path);
+  std::remove(path.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(TypeNames, DriverBag,
@@ -90,8 +90,7 @@ INSTANTIATE_TEST_SUITE_P(TypeNames, DriverBag,
 TEST(BagInput, RefusesMissingBagsTopicsAndTypes)
 {
   EXPECT_THROW(LidarBagReader("/nonexistent.bag"), std::runtime_error);
-  char path[] = "/tmp/livox_bad_bag_XXXXXX";
-  close(mkstemp(path));
+  const std::string path = livox_surveillance_test::scratchDir() + "/bad.bag";
   {
     rosbag::Bag bag(path, rosbag::bagmode::Write);
     std_msgs::Header h;
@@ -116,7 +115,7 @@ TEST(BagInput, RefusesMissingBagsTopicsAndTypes)
     EXPECT_NE(std::string(e.what()).find("std_msgs/Header"), std::string::npos);
   }
   EXPECT_THROW(LidarBagReader(path, "/missing"), std::runtime_error);
-  std::remove(path);
+  std::remove(path.c_str());
 }
 
 TEST(Assembler, PointCloud2FieldsIncludingUnknownOnesSurvivePointByPoint)
