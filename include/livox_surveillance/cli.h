@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,11 +23,22 @@ public:
   /// @param description what the tool does, printed by --help above the options.
   CommandLine(std::string tool, std::string synopsis, std::string description);
 
+  /// Which ends of a number's range are allowed: kClosed [min, max], kOpenMin (min, max],
+  /// kOpen (min, max). A max of kUnbounded reads "> min" in messages: a positive number is
+  /// (0.0, kUnbounded, kOpenMin).
+  enum Interval
+  {
+    kClosed,
+    kOpenMin,
+    kOpen,
+  };
+  static constexpr double kUnbounded = std::numeric_limits<double>::max();
+
   void flag(const std::string& name, bool* value, const std::string& help);
   void option(const std::string& name, std::string* value, const std::string& meta, const std::string& help);
-  /// @brief A number in [min, max] (both inclusive).
+  /// @brief A number in [min, max] (both inclusive unless @p interval says otherwise).
   void option(const std::string& name, double* value, const std::string& meta, const std::string& help,
-              double min, double max);
+              double min, double max, Interval interval = kClosed);
   void option(const std::string& name, int* value, const std::string& meta, const std::string& help, int min,
               int max);
   /// @brief An option that may be given several times; each value is appended.
@@ -45,6 +57,15 @@ public:
   Outcome tryParse(int argc, const char* const* argv);
   /// @brief Parses; prints the help and exits 0 on --help, prints the error and exits 2 on a usage error.
   void parse(int argc, char** argv);
+
+  /// @brief Prints "TOOL: message" and "(see TOOL --help)" on stderr and exits 2: for the checks
+  /// after parse() (a method name, a list of numbers).
+  [[noreturn]] void fail(const std::string& message) const;
+
+  /// @brief The check of a number option, for values the tool splits itself (a comma list):
+  /// "" and *out set, or the error ("expected a number, got 'x'", "must be in [0, 10], got 11").
+  static std::string number(const std::string& text, double min, double max, double* out,
+                            Interval interval = kClosed);
 
   const std::string& message() const { return message_; }
   std::string help() const;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace livox_surveillance
@@ -47,19 +48,31 @@ void CommandLine::option(const std::string& name, std::string* value, const std:
                       }});
 }
 
-void CommandLine::option(const std::string& name, double* value, const std::string& meta, const std::string& help,
-                         double min, double max)
+std::string CommandLine::number(const std::string& text, double min, double max, double* out, Interval interval)
 {
-  options_.push_back({name, meta, help, true, [=](const std::string& v) {
-                        char* end = nullptr;
-                        const double d = std::strtod(v.c_str(), &end);
-                        if (v.empty() || *end != '\0' || !std::isfinite(d))
-                          return "expected a number, got '" + v + "'";
-                        if (d < min || d > max)
-                          return "must be in " + rangeText(min, max) + ", got " + v;
-                        *value = d;
-                        return std::string();
-                      }});
+  char* end = nullptr;
+  const double d = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(d))
+    return "expected a number, got '" + text + "'";
+  const bool open_min = interval != kClosed, open_max = interval == kOpen;
+  if (d < min || d > max || (open_min && d == min) || (open_max && d == max))
+  {
+    std::ostringstream range;
+    if (max == kUnbounded)
+      range << "must be " << (open_min ? "> " : ">= ") << min;
+    else
+      range << "must be in " << (open_min ? "(" : "[") << min << ", " << max << (open_max ? ")" : "]");
+    return range.str() + ", got " + text;
+  }
+  *out = d;
+  return std::string();
+}
+
+void CommandLine::option(const std::string& name, double* value, const std::string& meta, const std::string& help,
+                         double min, double max, Interval interval)
+{
+  options_.push_back({name, meta, help, true,
+                      [=](const std::string& v) { return number(v, min, max, value, interval); }});
 }
 
 void CommandLine::option(const std::string& name, int* value, const std::string& meta, const std::string& help,
@@ -185,6 +198,12 @@ CommandLine::Outcome CommandLine::tryParse(int argc, const char* const* argv)
   return kRun;
 }
 
+void CommandLine::fail(const std::string& message) const
+{
+  std::cerr << tool_ << ": " << message << "\n(see " << tool_ << " --help)\n";
+  std::exit(2);
+}
+
 void CommandLine::parse(int argc, char** argv)
 {
   switch (tryParse(argc, argv))
@@ -195,8 +214,7 @@ void CommandLine::parse(int argc, char** argv)
       std::cout << help();
       std::exit(0);
     case kUsage:
-      std::cerr << tool_ << ": " << message_ << "\n(see " << tool_ << " --help)\n";
-      std::exit(2);
+      fail(message_);
   }
 }
 

@@ -79,6 +79,36 @@ TEST(CommandLine, BadNumbersAreUsageErrorsNamingTheOption)
   }
 }
 
+// Open ends for the tools' "positive number" and "(0, 0.5)" options; number() for values a tool
+// splits itself (benchmark_registration --pyramid 0.4,0.1,0).
+TEST(CommandLine, OpenRangesAndNumbersOfAList)
+{
+  double positive = 1.0, share = 0.05;
+  CommandLine cli("tool", "[options]", "");
+  cli.option("--max-range", &positive, "M", "range", 0.0, CommandLine::kUnbounded,
+             CommandLine::kOpenMin);
+  cli.option("--share", &share, "F", "share", 0.0, 0.5, CommandLine::kOpen);
+  const auto parse = [&](std::vector<const char*> args) {
+    args.insert(args.begin(), "tool");
+    return cli.tryParse(static_cast<int>(args.size()), args.data());
+  };
+  EXPECT_EQ(parse({"--max-range", "0"}), CommandLine::kUsage);
+  EXPECT_EQ(cli.message(), "--max-range: must be > 0, got 0");
+  EXPECT_EQ(parse({"--max-range", "1e-9", "--share", "0.49"}), CommandLine::kRun);
+  EXPECT_DOUBLE_EQ(positive, 1e-9);
+  EXPECT_DOUBLE_EQ(share, 0.49);
+  EXPECT_EQ(parse({"--share", "0.5"}), CommandLine::kUsage);
+  EXPECT_EQ(cli.message(), "--share: must be in (0, 0.5), got 0.5");
+  EXPECT_EQ(parse({"--share", "0"}), CommandLine::kUsage);
+
+  double v = -1.0;
+  EXPECT_EQ(CommandLine::number("0.25", 0, 10, &v), "");
+  EXPECT_DOUBLE_EQ(v, 0.25);
+  EXPECT_EQ(CommandLine::number("11", 0, 10, &v), "must be in [0, 10], got 11");
+  EXPECT_EQ(CommandLine::number("", 0, 10, &v), "expected a number, got ''");
+  EXPECT_DOUBLE_EQ(v, 0.25);
+}
+
 TEST(CommandLine, UnknownOptionsMissingValuesAndArgumentCounts)
 {
   Tool t;
