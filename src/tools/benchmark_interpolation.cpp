@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "livox_surveillance/background_interpolation.h"
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/statistics.h"
 
 using namespace livox_surveillance;
@@ -28,78 +29,20 @@ double threadCpuMs()
 }
 }  // namespace
 
-namespace
-{
-void usage(std::ostream& o)
-{
-  o << "usage: benchmark_interpolation [--runs N] [--share F]\n"
-       "  A 600 x 660 (Avia lattice) background: ground plane 4 m below, facades at 30 m and +-20 m, sky\n"
-       "  above; person- and car-sized objects drawn until F (default 0.05) of the pixels are removed\n"
-       "  (after the polygons' margin). Prints the median over N runs (default 50) of the default method\n"
-       "  (border_vote): the fill alone (fillHoles) and the whole call (polygons + fill), and of\n"
-       "  cv::inpaint TELEA (radius 3) on the same holes, single-threaded (cv::setNumThreads(1)); run it\n"
-       "  under 'taskset -c 0' for one core.\n";
-}
-
-double number(const std::string& opt, const char* text)
-{
-  size_t used = 0;
-  double v = 0;
-  try
-  {
-    v = std::stod(text, &used);
-  }
-  catch (const std::exception&)
-  {
-    used = 0;
-  }
-  if (used == 0 || text[used] != '\0' || !std::isfinite(v))
-  {
-    std::cerr << "benchmark_interpolation: " << opt << " needs a number, got '" << text << "'\n";
-    std::exit(2);
-  }
-  return v;
-}
-}  // namespace
-
 int main(int argc, char** argv)
 {
   int runs = 50;
   double share = 0.05;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string s = argv[i];
-    if (s == "-h" || s == "--help")
-    {
-      usage(std::cout);
-      return 0;
-    }
-    if ((s == "--runs" || s == "--share") && i + 1 < argc)
-    {
-      const double v = number(s, argv[++i]);
-      if (s == "--runs")
-      {
-        if (v < 1 || v > 100000 || v != std::floor(v))
-        {
-          std::cerr << "benchmark_interpolation: --runs must be an integer in [1, 100000]\n";
-          return 2;
-        }
-        runs = static_cast<int>(v);
-      }
-      else
-      {
-        if (!(v > 0 && v < 0.5))
-        {
-          std::cerr << "benchmark_interpolation: --share must be in (0, 0.5)\n";
-          return 2;
-        }
-        share = v;
-      }
-      continue;
-    }
-    std::cerr << "benchmark_interpolation: unknown or incomplete argument " << s << " (see --help)\n";
-    return 2;
-  }
+  CommandLine cli("benchmark_interpolation", "[--runs N] [--share F]",
+                  "A 600 x 660 (Avia lattice) background: ground plane 4 m below, facades at 30 m and +-20 m, sky\n"
+                  "above; person- and car-sized objects drawn until F of the pixels are removed (after the\n"
+                  "polygons' margin). Prints the median over N runs of the default method (border_vote): the fill\n"
+                  "alone (fillHoles) and the whole call (polygons + fill), and of cv::inpaint TELEA (radius 3) on\n"
+                  "the same holes, single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.");
+  cli.option("--runs", &runs, "N", "runs (default 50)", 1, 100000);
+  cli.option("--share", &share, "F", "share of the pixels removed, in (0, 0.5) (default 0.05)", 0.0, 0.5,
+             CommandLine::kOpen);
+  cli.parse(argc, argv);
   cv::setNumThreads(1);
   const SphericalProjection proj(latticePreset("avia"));
   cv::Mat range(proj.height(), proj.width(), CV_32F);
@@ -137,8 +80,10 @@ int main(int argc, char** argv)
   cv::Mat object_range(range.size(), CV_32F, cv::Scalar(3.f));
   InterpolationConfig telea = config;
   telea.method = FillMethod::kTelea;
+  ProgressBar bar("benchmark_interpolation");
   for (int r = 0; r < runs; ++r)
   {
+    bar.update(static_cast<double>(r) / runs, std::to_string(r) + " of " + std::to_string(runs) + " runs");
     cv::Mat img = input.clone();
     auto t0 = Clock::now();
     double c0 = threadCpuMs();
@@ -157,6 +102,7 @@ int main(int argc, char** argv)
     telea_cpu.push_back(threadCpuMs() - c0);
     telea_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
+  bar.finish();
   std::cout << "image " << proj.width() << " x " << proj.height() << ", " << n << " objects, " << removed_px
             << " px removed (" << 100.0 * removed_px / range.total() << " %), " << runs << " runs\n";
   std::cout << "median ms (wall / thread CPU):\n";

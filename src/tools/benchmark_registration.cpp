@@ -8,117 +8,52 @@
 #include <vector>
 
 #include "livox_surveillance/ros/data_dir.h"
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/registration.h"
 
 using namespace livox_surveillance;
 
-namespace
-{
-constexpr const char* kUsage =
-    "usage: benchmark_registration [--data DIR] [--runs N] [--rotation DEG] [--translation M]\n"
-    "                              [--pyramid V1,V2,...]\n"
-    "Splits the real mlcc scene (DIR/mlcc_scene2_mid100middle_10.pcd) into its even and odd points (two\n"
-    "rosette samplings of one real scene), moves the odd half by a known rotation (default 3 deg) and\n"
-    "translation (default 0.3 m), and registers it back with PCL point-to-point ICP, PCL point-to-plane\n"
-    "ICP and the default (pyramid_ceres), all on the same input in the same run, N times each (default 3):\n"
-    "prints the median time and the rotation / translation errors. DIR defaults to the real-data folder\n"
-    "beside the checkout. --pyramid: the default's voxel sizes in m, coarse to fine (0 = full resolution).\n";
-
-bool number(const std::string& opt, const std::string& v, double lo, double hi, double* out)
-{
-  size_t used = 0;
-  double x = 0;
-  try
-  {
-    x = std::stod(v, &used);
-  }
-  catch (const std::exception&)
-  {
-    used = 0;
-  }
-  if (used != v.size() || !(x >= lo && x <= hi))
-  {
-    std::cerr << "benchmark_registration: " << opt << " must be a number in [" << lo << ", " << hi << "], got '" << v
-              << "'\n";
-    return false;
-  }
-  *out = x;
-  return true;
-}
-
-struct Args
+int main(int argc, char** argv)
 {
   std::string data = defaultDataDir();  // $LIVOX_DATA_DIR, else beside the checkout, found at run time
   int runs = 3;
   double rotation_deg = 3.0, translation_m = 0.3;
+  std::vector<std::string> pyramid_lists;
+  CommandLine cli("benchmark_registration",
+                  "[--data DIR] [--runs N] [--rotation DEG] [--translation M]\n"
+                  "                              [--pyramid V1,V2,...]",
+                  "Splits the real mlcc scene (DIR/mlcc_scene2_mid100middle_10.pcd) into its even and odd points (two\n"
+                  "rosette samplings of one real scene), moves the odd half by a known rotation and translation, and\n"
+                  "registers it back with PCL point-to-point ICP, PCL point-to-plane ICP and the default\n"
+                  "(pyramid_ceres), all on the same input in the same run, N times each: prints the median time and\n"
+                  "the rotation / translation errors.");
+  cli.option("--data", &data, "DIR", "the real-data folder (default: beside the checkout)");
+  cli.option("--runs", &runs, "N", "runs of each method, in [1, 100] (default 3)", 1, 100);
+  cli.option("--rotation", &rotation_deg, "DEG", "rotation of the odd half, in [0, 30] (default 3)", 0.0, 30.0);
+  cli.option("--translation", &translation_m, "M", "translation of the odd half, in [0, 5] (default 0.3)", 0.0,
+             5.0);
+  cli.repeated("--pyramid", &pyramid_lists, "V1,V2,...",
+             "the default's voxel sizes in m, coarse to fine, each in [0, 10] (0 = full resolution)");
+  cli.parse(argc, argv);
   std::vector<double> pyramid = CloudRegistrationOptions().pyramid_voxels_m;
-};
-
-int parseArgs(int argc, char** argv, Args* a)
-{
-  for (int i = 1; i < argc; ++i)
+  if (!pyramid_lists.empty())  // the last one given
   {
-    const std::string s = argv[i];
-    if (s == "--help" || s == "-h")
+    pyramid.clear();
+    std::string item;
+    std::istringstream list(pyramid_lists.back());
+    while (std::getline(list, item, ','))
     {
-      std::cout << kUsage;
-      return 0;
+      double v = 0;
+      const std::string bad = CommandLine::number(item, 0, 10, &v);
+      if (!bad.empty())
+        cli.fail("--pyramid: " + bad);
+      pyramid.push_back(v);
     }
-    if ((s == "--data" || s == "--runs" || s == "--rotation" || s == "--translation" || s == "--pyramid") &&
-        i + 1 < argc)
-    {
-      const std::string v = argv[++i];
-      double x = 0;
-      if (s == "--pyramid")
-      {
-        a->pyramid.clear();
-        std::string item;
-        std::istringstream list(v);
-        while (std::getline(list, item, ','))
-        {
-          if (!number(s, item, 0, 10, &x))
-            return 2;
-          a->pyramid.push_back(x);
-        }
-        if (a->pyramid.empty())
-        {
-          std::cerr << "benchmark_registration: --pyramid needs at least one voxel size\n";
-          return 2;
-        }
-      }
-      else if (s == "--data")
-        a->data = v;
-      else if (s == "--runs")
-      {
-        if (!number(s, v, 1, 100, &x) || x != std::floor(x))
-          return 2;
-        a->runs = static_cast<int>(x);
-      }
-      else if (!number(s, v, 0, s == "--rotation" ? 30 : 5, &x))
-        return 2;
-      else if (s == "--rotation")
-        a->rotation_deg = x;
-      else
-        a->translation_m = x;
-    }
-    else
-    {
-      std::cerr << "benchmark_registration: unknown or incomplete option " << s << "\n" << kUsage;
-      return 2;
-    }
+    if (pyramid.empty())
+      cli.fail("--pyramid needs at least one voxel size");
   }
-  return -1;
-}
-}  // namespace
-
-int main(int argc, char** argv)
-{
-  Args args;
-  const int rc = parseArgs(argc, argv, &args);
-  if (rc >= 0)
-    return rc;
   Cloud::Ptr all;
-  const std::string path = args.data + "/mlcc_scene2_mid100middle_10.pcd";
+  const std::string path = data + "/mlcc_scene2_mid100middle_10.pcd";
   try
   {
     all = loadPcdCloud(path);
@@ -129,9 +64,9 @@ int main(int argc, char** argv)
     return 1;
   }
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();  // target <- source
-  truth.linear() = Eigen::AngleAxisd(args.rotation_deg * M_PI / 180, Eigen::Vector3d(0.1, 0.2, 1).normalized())
+  truth.linear() = Eigen::AngleAxisd(rotation_deg * M_PI / 180, Eigen::Vector3d(0.1, 0.2, 1).normalized())
                        .toRotationMatrix();
-  truth.translation() = Eigen::Vector3d(0.25, -0.15, 0.1).normalized() * args.translation_m;
+  truth.translation() = Eigen::Vector3d(0.25, -0.15, 0.1).normalized() * translation_m;
   const Eigen::Isometry3d inv = truth.inverse();
   Cloud source, target;
   for (size_t i = 0; i < all->size(); ++i)
@@ -146,7 +81,7 @@ int main(int argc, char** argv)
     }
   }
   std::printf("mlcc split: source %zu points (odd), target %zu points (even), moved by %.2f deg / %.3f m; %d runs\n",
-              source.size(), target.size(), args.rotation_deg, args.translation_m, args.runs);
+              source.size(), target.size(), rotation_deg, translation_m, runs);
   std::printf("%-16s %10s %12s %12s %8s %10s %10s\n", "method", "time_s", "rot_err_deg", "trans_err_m", "iters",
               "fitness", "ok");
   for (auto m : {RegistrationMethod::PclPointToPoint, RegistrationMethod::PclPointToPlane,
@@ -154,10 +89,10 @@ int main(int argc, char** argv)
   {
     CloudRegistrationOptions opt;
     opt.method = m;
-    opt.pyramid_voxels_m = args.pyramid;
+    opt.pyramid_voxels_m = pyramid;
     std::vector<double> times;
     CloudRegistrationResult r;
-    for (int k = 0; k < args.runs; ++k)
+    for (int k = 0; k < runs; ++k)
     {
       r = registerClouds(source, target, Eigen::Isometry3d::Identity(), opt);
       times.push_back(r.time_s);

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "livox_surveillance/background_interpolation.h"
+#include "livox_surveillance/cli.h"
 #include "livox_surveillance/pcd_io.h"
 #include "livox_surveillance/ros/simulator_messages.h"
 #include "livox_surveillance/scan_pattern.h"
@@ -25,28 +26,6 @@ namespace fs = std::filesystem;
 namespace
 {
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-void usage(std::ostream& o)
-{
-  o << "usage: evaluate_interpolation [--scenes DIR] [--scene NAME]... [--pcd FILE] [--pcd-width N] [--no-sim] [--crop]\n"
-       "                              [--png DIR] [--ablation]\n"
-       "                              [--params P.yaml]\n"
-       "  Simulated scenes (default courtyard, city_center, street from DIR, default the package's scenes/):\n"
-       "  the objects' pixels of three 0.3 s windows (t = 10, 20, 30 s) of simulated points, closed by 5x5,\n"
-       "  are pasted at the objects' range into the simulator's true object-free background image; that\n"
-       "  image with its object mask goes through every method, scored on the removed region against the\n"
-       "  true background.\n"
-       "  --pcd: a real static scan (e.g. ../shared/data/livox/mlcc_scene2_mid100middle_10.pcd) projected\n"
-       "  into a mid40 range image is the truth; 12 people and 6 cars (silhouettes at a fixed seed) are\n"
-       "  punched 1 m in front of it where it has returns.\n"
-       "  --pcd-width N: the real scan's lattice is N x N over the mid40's 38.4 deg (default 163).\n"
-       "  --no-sim: only the --pcd scan.\n"
-       "  --crop: the panels show only the removed region's bounding box plus 30 px.\n"
-       "  --png DIR: writes DIR/interpolation_SCENE.png (truth, input with holes, each method).\n"
-       "  --ablation: also border_vote without slope extrapolation, without the behind-object rule, and\n"
-       "  without the vote (one surface: surface_tolerance 0.99).\n"
-       "  --params: the tunables (as interpolate_background) for every row.\n";
-}
 
 struct Case
 {
@@ -217,48 +196,31 @@ int main(int argc, char** argv)
   bool ablation = false;
   int pcd_width = 163;
   bool no_sim = false, crop = false;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string s = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-      {
-        std::cerr << "evaluate_interpolation: option " << s << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (s == "-h" || s == "--help")
-    {
-      usage(std::cout);
-      return 0;
-    }
-    else if (s == "--scenes") scenes_dir = value();
-    else if (s == "--scene") scenes.push_back(value());
-    else if (s == "--pcd") pcd = value();
-    else if (s == "--png") png_dir = value();
-    else if (s == "--pcd-width")
-    {
-      const std::string v = value();
-      char* end = nullptr;
-      const long w = std::strtol(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end || w < 32 || w > 2000)
-      {
-        std::cerr << "evaluate_interpolation: --pcd-width needs an integer in [32, 2000], got '" << v << "'\n";
-        return 2;
-      }
-      pcd_width = static_cast<int>(w);
-    }
-    else if (s == "--no-sim") no_sim = true;
-    else if (s == "--crop") crop = true;
-    else if (s == "--params") params = value();
-    else if (s == "--ablation") ablation = true;
-    else
-    {
-      std::cerr << "evaluate_interpolation: unknown argument " << s << " (see --help)\n";
-      return 2;
-    }
-  }
+  CommandLine cli(
+      "evaluate_interpolation",
+      "[--scenes DIR] [--scene NAME]... [--pcd FILE] [--pcd-width N] [--no-sim] [--crop] [--png DIR] [--ablation]\n"
+      "                              [--params P.yaml]",
+      "Simulated scenes (default courtyard, city_center, street from DIR, default the package's scenes/):\n"
+      "the objects' pixels of three 0.3 s windows (t = 10, 20, 30 s) of simulated points, closed by 5x5,\n"
+      "are pasted at the objects' range into the simulator's true object-free background image; that\n"
+      "image with its object mask goes through every method, scored on the removed region against the\n"
+      "true background.\n"
+      "--pcd: a real static scan (e.g. ../shared/data/livox/mlcc_scene2_mid100middle_10.pcd) projected\n"
+      "into a mid40 range image is the truth; 12 people and 6 cars (silhouettes at a fixed seed) are\n"
+      "punched 1 m in front of it where it has returns.\n"
+      "--ablation: also border_vote without slope extrapolation, without the behind-object rule, and\n"
+      "without the vote (one surface: surface_tolerance 0.99).");
+  cli.option("--scenes", &scenes_dir, "DIR", "folder of the scene YAMLs (default: the package's scenes/)");
+  cli.repeated("--scene", &scenes, "NAME", "a scene of DIR (repeat; default courtyard, city_center, street)");
+  cli.option("--pcd", &pcd, "FILE", "a real static scan (above)");
+  cli.option("--pcd-width", &pcd_width, "N", "the real scan's lattice is N x N over the mid40's 38.4 deg (default 163)",
+             32, 2000);
+  cli.flag("--no-sim", &no_sim, "only the --pcd scan");
+  cli.flag("--crop", &crop, "the panels show only the removed region's bounding box plus 30 px");
+  cli.option("--png", &png_dir, "DIR", "writes DIR/interpolation_SCENE.png (truth, input with holes, each method)");
+  cli.flag("--ablation", &ablation, "also the ablations of border_vote (above)");
+  cli.option("--params", &params, "P.yaml", "the tunables (as interpolate_background) for every row");
+  cli.parse(argc, argv);
   if (scenes.empty() && !no_sim)
     scenes = {"courtyard", "city_center", "street"};
   InterpolationConfig base;
@@ -269,8 +231,7 @@ int main(int argc, char** argv)
   }
   catch (const std::exception& e)
   {
-    std::cerr << "evaluate_interpolation: " << e.what() << "\n";
-    return 2;
+    cli.fail(e.what());
   }
   std::vector<Row> rows;
   for (FillMethod m : allFillMethods())

@@ -257,7 +257,7 @@ TEST(RegisterCloudsTool, BadInput)
   const std::vector<std::tuple<std::string, int, std::string>> cases = {
       {tool + " " + a, 2, "needs SOURCE.pcd and TARGET.pcd"},
       {tool + " " + a + " " + a + " --method gicp", 2, "unknown registration method 'gicp'"},
-      {tool + " " + a + " " + a + " --max-distance -1", 2, "--max-distance must be a positive number"},
+      {tool + " " + a + " " + a + " --max-distance -1", 2, "--max-distance: must be > 0, got -1"},
       {tool + " " + a + " " + a + " --max-iterations 2.5", 2, "--max-iterations"},
       {tool + " " + a + " " + a + " --frobnicate", 2, "unknown option --frobnicate"},
       {tool + " " + dir.file("missing.pcd") + " " + a, 1, "missing.pcd"},

@@ -83,7 +83,21 @@ TEST(ToolCommandLines, HelpUnknownOptionsAndBadNumbers)
                                    {"evaluate", "x.bag --median-frames 1.5"},
                                    {"benchmark_segmenter", "--seconds ten"},
                                    {"benchmark_integrator", "p.npy --runs 0"},
-                                   {"benchmark_simulator", "--runs 2.5"}};
+                                   {"benchmark_simulator", "--runs 2.5"},
+                                   // issue 9's and issue 10's tools
+                                   {"interpolate_background", ""},  // no number option
+                                   {"evaluate_interpolation", "--pcd-width abc"},
+                                   {"benchmark_interpolation", "--runs abc"},
+                                   {"benchmark_interpolation", "--share 0.5"},
+                                   {"solve_pnp", "c.yaml --ransac-threshold abc"},
+                                   {"solve_pnp", "c.yaml --ransac-threshold 0"},
+                                   {"register_clouds", "a.pcd b.pcd --max-distance abc"},
+                                   {"register_clouds", "a.pcd b.pcd --max-iterations 2.5"},
+                                   {"register_clouds", "a.pcd b.pcd --method gicp"},
+                                   {"overlay_lidar", "c.txt a.pcd i.jpg o.png --max-range abc"},
+                                   {"benchmark_registration", "--runs abc"},
+                                   {"benchmark_registration", "--rotation 45"},
+                                   {"benchmark_registration", "--pyramid 0.4,x"}};
   for (const Case& c : cases)
   {
     int status = 0;
@@ -93,6 +107,8 @@ TEST(ToolCommandLines, HelpUnknownOptionsAndBadNumbers)
     out = run(toolPath(c.tool) + " --no-such-option", &status);
     EXPECT_EQ(WEXITSTATUS(status), 2) << c.tool << ": " << out;
     EXPECT_NE(out.find(c.tool + ": unknown option --no-such-option"), std::string::npos) << out;
+    if (c.bad_number.empty())
+      continue;
     out = run(toolPath(c.tool) + " " + c.bad_number, &status);
     EXPECT_EQ(WEXITSTATUS(status), 2) << c.tool << " " << c.bad_number << ": " << out;
     const std::string option = c.bad_number.substr(c.bad_number.find("--"));
