@@ -119,4 +119,8 @@ inline bool isReturn(float x, float y, float z)
   return std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && !(x == 0.f && y == 0.f && z == 0.f);
 }
 
+/// @brief The same for a pixel of a range image (metres; NaN or 0 = no return): a finite,
+/// positive range. The one test of it for the interpolation and its nodelet.
+inline bool isReturn(float range) { return std::isfinite(range) && range > 0.f; }
+
 }  // namespace livox_surveillance

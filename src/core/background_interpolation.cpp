@@ -14,13 +14,13 @@
 #include <opencv2/photo.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "livox_surveillance/point_buffer.h"
+
 namespace livox_surveillance
 {
 namespace
 {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-bool isReturn(float r) { return std::isfinite(r) && r > 0.f; }
 
 // The 8 walking directions of border_vote: (dx, dy), the first four looking up / left (computed in
 // the top-down sweep), the last four their opposites (bottom-up sweep).

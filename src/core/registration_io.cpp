@@ -251,11 +251,12 @@ Cloud::Ptr loadPcdCloud(const std::string& path)
   for (size_t i = 0; i < buf.size(); ++i)
   {
     const uint8_t* p = buf.point(i);
-    const double x = readAsDouble(p, buf.layout.fields[fx]), y = readAsDouble(p, buf.layout.fields[fy]),
-                 z = readAsDouble(p, buf.layout.fields[fz]);
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0 && y == 0 && z == 0))
-      continue;
-    cloud->push_back(pcl::PointXYZ(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)));
+    // The cloud holds floats: the return test is the one of what is stored.
+    const float x = static_cast<float>(readAsDouble(p, buf.layout.fields[fx])),
+                y = static_cast<float>(readAsDouble(p, buf.layout.fields[fy])),
+                z = static_cast<float>(readAsDouble(p, buf.layout.fields[fz]));
+    if (isReturn(x, y, z))
+      cloud->push_back(pcl::PointXYZ(x, y, z));
   }
   return cloud;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "livox_surveillance/point_buffer.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/params.h"
 
@@ -72,7 +73,7 @@ sensor_msgs::PointCloud2Ptr rangeImageCloud(const cv::Mat& range, const Spherica
     for (int x = 0; x < range.cols; ++x)
     {
       const float r = range.at<float>(y, x);
-      if (!(std::isfinite(r) && r > 0.f))
+      if (!isReturn(r))
         continue;
       const Eigen::Vector3f p = (proj.pixelDirection(x, y) * r).cast<float>();
       const size_t at = b.data.size();

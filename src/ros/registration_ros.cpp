@@ -9,6 +9,7 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2_eigen/tf2_eigen.h>
 
+#include "livox_surveillance/point_buffer.h"
 #include "livox_surveillance/ros/conversions.h"
 
 namespace livox_surveillance
@@ -33,7 +34,7 @@ bool cloudFromMsg(const sensor_msgs::PointCloud2& msg, Cloud* out, std::string* 
   {
     const uint8_t* p = data + i * msg.point_step;
     const float x = readAt<float>(p, o.x), y = readAt<float>(p, o.y), z = readAt<float>(p, o.z);
-    if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && !(x == 0 && y == 0 && z == 0))
+    if (isReturn(x, y, z))
       out->push_back(pcl::PointXYZ(x, y, z));
   }
   return true;
