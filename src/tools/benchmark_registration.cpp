@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "livox_surveillance/ros/data_dir.h"
 #include "livox_surveillance/cli.h"
+#include "livox_surveillance/ros/data_dir.h"
 #include "livox_surveillance/registration.h"
 
 using namespace livox_surveillance;
@@ -33,7 +33,7 @@ int main(int argc, char** argv)
   cli.option("--translation", &translation_m, "M", "translation of the odd half, in [0, 5] (default 0.3)", 0.0,
              5.0);
   cli.repeated("--pyramid", &pyramid_lists, "V1,V2,...",
-             "the default's voxel sizes in m, coarse to fine, each in [0, 10] (0 = full resolution)");
+               "the default's voxel sizes in m, coarse to fine, each in [0, 10] (0 = full resolution)");
   cli.parse(argc, argv);
   std::vector<double> pyramid = CloudRegistrationOptions().pyramid_voxels_m;
   if (!pyramid_lists.empty())  // the last one given
