@@ -124,6 +124,16 @@ protected:
 
 TEST_F(InterpolatorNodelet, RemovesTheRememberedObjectAndPublishesAllOutputs)
 {
+  // The object memory counts an object after min_hits (3) labelled frames, and the first updates
+  // (5 Hz here) can come before that: feed until an update has removed it, then take the outputs
+  // of the next one (the memory holds the object for object_memory, 300 s).
+  ASSERT_TRUE(waitFor([&] {
+    labeled_pub_.publish(labeledFrame(t_ += 0.1));
+    image_pub_.publish(backgroundImage());
+    ros::WallDuration(0.05).sleep();
+    const auto s = stats_.get();
+    return s && s->holes > 0;
+  }, 15.0)) << "no update removed the remembered object";
   ASSERT_TRUE(feedUntilOutput());
   ASSERT_TRUE(waitFor([&] { return cloud_.n() > 0 && poly_.n() > 0 && stats_.n() > 0; }, 5.0));
   const auto st = stats_.get();
