@@ -7,20 +7,10 @@
 #include <gtest/gtest.h>
 
 #include "../core/temp_dir.h"
+#include "tool_runner.h"
 
-namespace
-{
-std::string run(const std::string& cmd, int* status)
-{
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  char line[4096];
-  while (p && std::fgets(line, sizeof line, p))
-    out += line;
-  *status = p ? ::pclose(p) : -1;
-  return out;
-}
-}  // namespace
+using livox_surveillance_test::run;
+using livox_surveillance_test::toolPath;
 
 TEST(Install, PipelineRunsFromTheInstallSpaceAlone)
 {

@@ -12,31 +12,22 @@
 #include <opencv2/imgproc.hpp>
 
 #include "../core/temp_dir.h"
+#include "tool_runner.h"
 #include "livox_surveillance/background_interpolation.h"
 
 using namespace livox_surveillance;
 using livox_surveillance_test::TempDir;
 
+using livox_surveillance_test::toolPath;
+
 namespace
 {
-std::string toolPath(const std::string& tool)
-{
-  char buf[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  std::string self(buf, n > 0 ? n : 0);
-  return self.substr(0, self.rfind('/') + 1) + tool;
-}
-
-// Runs a command; returns its exit status and its stdout + stderr in @p out.
+// Runs a command; returns its exit code and its stdout + stderr in @p out.
 int run(const std::string& cmd, std::string* out)
 {
-  out->clear();
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  char line[4096];
-  while (p && std::fgets(line, sizeof line, p))
-    *out += line;
-  const int st = p ? ::pclose(p) : -1;
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  int status = 0;
+  *out = livox_surveillance_test::run(cmd, &status);
+  return livox_surveillance_test::exitCode(status);
 }
 
 class InterpolateTool : public testing::Test

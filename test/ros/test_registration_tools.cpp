@@ -10,32 +10,23 @@
 #include <gtest/gtest.h>
 
 #include "../core/temp_dir.h"
+#include "tool_runner.h"
 #include "../core/test_data.h"
 #include "livox_surveillance/registration.h"
 
 using namespace livox_surveillance;
 using livox_surveillance_test::TempDir;
 
+using livox_surveillance_test::toolPath;
+
 namespace
 {
-// The tools are built beside this test binary (devel/lib/livox_surveillance).
-std::string toolPath(const std::string& tool)
-{
-  char buf[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  std::string self(buf, n > 0 ? n : 0);
-  return self.substr(0, self.rfind('/') + 1) + tool;
-}
-
+// Output of @p cmd, and its exit code in @p exit_code.
 std::string run(const std::string& cmd, int* exit_code)
 {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  char line[4096];
-  while (p && std::fgets(line, sizeof line, p))
-    out += line;
-  const int status = p ? ::pclose(p) : -1;
-  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  int status = 0;
+  std::string out = livox_surveillance_test::run(cmd, &status);
+  *exit_code = livox_surveillance_test::exitCode(status);
   return out;
 }
 

@@ -9,29 +9,10 @@
 #include <gtest/gtest.h>
 
 #include "../core/temp_dir.h"
+#include "tool_runner.h"
 
-namespace
-{
-// The tools are built beside this test binary (devel/lib/livox_surveillance).
-std::string toolPath(const std::string& tool)
-{
-  char buf[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  std::string self(buf, n > 0 ? n : 0);
-  return self.substr(0, self.rfind('/') + 1) + tool;
-}
-
-std::string run(const std::string& cmd, int* status)
-{
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  char line[4096];
-  while (p && std::fgets(line, sizeof line, p))
-    out += line;
-  *status = p ? ::pclose(p) : -1;
-  return out;
-}
-}  // namespace
+using livox_surveillance_test::run;
+using livox_surveillance_test::toolPath;
 
 TEST(ToolParams, NodeletRosparamFileIsAcceptedByProcessBagAndEvaluate)
 {
