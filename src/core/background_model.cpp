@@ -399,8 +399,12 @@ std::string BackgroundModel::save(const std::string& path) const
 
   // Write beside the target and rename: a crash at any point leaves either the old file or the
   // new one, never a half-written model under the real name.
+  // The temporary name is made anew (O_EXCL) and never followed if it is a link (O_NOFOLLOW): a
+  // link planted at that name in a shared folder cannot redirect the write to another file. A
+  // leftover of a crashed save of this pid is removed first (unlink removes a link, not its target).
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::unlink(tmp.c_str());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW, 0644);
   if (fd < 0)
     return "cannot create " + tmp + ": " + errnoText();
   bool ok = writeAll(fd, &h, sizeof h) && writeAll(fd, weight_.data(), weight_.size() * sizeof(float)) &&

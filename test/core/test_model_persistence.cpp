@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <glob.h>
+#include <iterator>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -68,6 +69,25 @@ TEST(ModelPersistence, RoundTripIsExact)
   EXPECT_EQ(b.load(path), "");
   EXPECT_TRUE(a == b);
   EXPECT_TRUE(matching(dir + "/*.tmp.*").empty());
+}
+
+// A link planted at the temporary name (a shared folder, another user) must not redirect the
+// save into the file it points at.
+TEST(ModelPersistence, SaveNeverWritesThroughALinkAtItsTemporaryName)
+{
+  const TempDir tmp("livox_mog_test");
+  const std::string path = tmp.path() + "/model.bin", victim = tmp.path() + "/victim.txt";
+  std::ofstream(victim) << "keep me";
+  ASSERT_EQ(::symlink(victim.c_str(), (path + ".tmp." + std::to_string(::getpid())).c_str()), 0);
+  BackgroundModel a(kLattice, BackgroundModelConfig()), b(kLattice, BackgroundModelConfig());
+  train(&a, 1, 2000);
+  ASSERT_EQ(a.save(path), "");
+  std::ifstream in(victim);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(text == "keep me") << "the file behind the link now holds " << text.size() << " bytes";
+  EXPECT_EQ(b.load(path), "");
+  EXPECT_TRUE(a == b);
+  EXPECT_TRUE(matching(tmp.path() + "/*.tmp.*").empty());
 }
 
 TEST(ModelPersistence, MissingFileStartsFresh)
