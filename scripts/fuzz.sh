@@ -50,7 +50,9 @@ for h in pcd npy csv scene model cloud custom; do
   [ -d "$ROOT/test/fuzz/regressions/$h" ] && cp "$ROOT/test/fuzz/regressions/$h/"* "$corpus/" 2>/dev/null
   [ "$h" = scene ] && cp "$ROOT"/scenes/*.yaml "$corpus/"
   # Allocations over 1 GiB count as findings: a size taken from the input reached malloc.
-  "$BUILD/fuzz_$h" -max_total_time="$PER" -timeout=10 -rss_limit_mb=3072 -malloc_limit_mb=1024 \
+  # TMPDIR inside the run's folder: the harnesses' scratch files go where this script removes them,
+  # also when a harness dies without running its destructors.
+  TMPDIR="$OUT/$h" "$BUILD/fuzz_$h" -max_total_time="$PER" -timeout=10 -rss_limit_mb=3072 -malloc_limit_mb=1024 \
     -print_final_stats=1 -artifact_prefix="$OUT/$h/crashes/" "$corpus" >"$OUT/$h/log" 2>&1
   status=$?
   execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$OUT/$h/log" | awk '{print $2}' | tail -1)
