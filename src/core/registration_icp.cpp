@@ -19,6 +19,7 @@
 #include <pcl/registration/icp.h>
 
 #include "livox_surveillance/registration.h"
+#include "livox_surveillance/statistics.h"
 
 namespace livox_surveillance
 {
@@ -30,15 +31,6 @@ using Se3Manifold = ceres::ProductManifold<ceres::EigenQuaternionManifold, ceres
 
 // Two threads at most: the machine's cores are shared and the benchmark compares like with like.
 constexpr unsigned kNormalThreads = 2;
-
-double median(std::vector<double> v)
-{
-  if (v.empty())
-    return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
 
 Cloud::Ptr finiteOnly(const Cloud& in)
 {

@@ -13,20 +13,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "livox_surveillance/registration.h"
+#include "livox_surveillance/statistics.h"
 
 namespace livox_surveillance
 {
 namespace
 {
-double median(std::vector<double> v)
-{
-  if (v.empty())
-    return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
-
 // Pixel residual of one correspondence for a pose stored as qx qy qz qw tx ty tz (Eigen order).
 struct ReprojectionCost
 {
@@ -230,9 +222,10 @@ PnpResult solvePnp(const std::vector<Correspondence2D3D>& corr, const CameraIntr
                   std::to_string(ransac_inliers.size()) + " RANSAC inliers): no valid pose");
   }
 
+  // The reprojection problem over the correspondences in mask, solved in place on pose; robust
+  // (Huber) while inliers are being sorted out, plain for the final solve and its covariance.
   std::unique_ptr<ceres::Problem> problem;
-  for (int round = 0; round < 3; ++round)
-  {
+  auto solveOverMask = [&](bool robust, int iterations) {
     ceres::Problem::Options po;
     po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
     problem = std::make_unique<ceres::Problem>(po);
@@ -241,15 +234,20 @@ PnpResult solvePnp(const std::vector<Correspondence2D3D>& corr, const CameraIntr
       if (mask[i])
         problem->AddResidualBlock(
             new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 7>(new ReprojectionCost(pin, corr[i])),
-            new ceres::HuberLoss(opt.huber_px), pose.data());
+            robust ? new ceres::HuberLoss(opt.huber_px) : nullptr, pose.data());
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = 50;
+    so.max_num_iterations = iterations;
     so.num_threads = 1;
     ceres::Solver::Summary summary;
     ceres::Solve(so, problem.get(), &summary);
-    if (!summary.IsSolutionUsable())
-      return fail("the Ceres refinement failed: " + summary.message);
+    return summary.IsSolutionUsable() ? std::string() : "the Ceres refinement failed: " + summary.message;
+  };
+  for (int round = 0; round < 3; ++round)
+  {
+    const std::string err = solveOverMask(true, 50);
+    if (!err.empty())
+      return fail(err);
     // Re-gate every correspondence against the distribution of the inliers' residuals.
     std::vector<double> res;
     size_t behind = 0;
@@ -279,21 +277,9 @@ PnpResult solvePnp(const std::vector<Correspondence2D3D>& corr, const CameraIntr
   }
   // Final problem on the final inlier set for the covariance and RMSE.
   {
-    ceres::Problem::Options po;
-    problem = std::make_unique<ceres::Problem>(po);
-    problem->AddParameterBlock(pose.data(), 7, new Se3Manifold());
-    for (size_t i = 0; i < corr.size(); ++i)
-      if (mask[i])
-        problem->AddResidualBlock(
-            new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 7>(new ReprojectionCost(pin, corr[i])), nullptr,
-            pose.data());
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = 20;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, problem.get(), &summary);
-    if (!summary.IsSolutionUsable())
-      return fail("the Ceres refinement failed: " + summary.message);
+    const std::string err = solveOverMask(false, 20);
+    if (!err.empty())
+      return fail(err);
   }
   std::vector<double> res;
   size_t behind = 0;
