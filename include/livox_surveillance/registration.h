@@ -174,6 +174,13 @@ CloudRegistrationResult registerClouds(const Cloud& source, const Cloud& target,
 /// @brief Rotation angle (deg) and translation norm (m) of a * b^-1.
 void poseError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double* rot_deg, double* trans_m);
 
+/// @brief Two samplings of one scene with a known motion between them: the even-indexed points
+/// of @p all become @p target, the odd-indexed ones, moved by target_from_source^-1, @p source
+/// (so that registering source to target should give target_from_source). On a Livox cloud in
+/// firing order the two halves are two different rosette samplings.
+void splitAlternatePoints(const Cloud& all, const Eigen::Isometry3d& target_from_source, Cloud* source,
+                          Cloud* target);
+
 /// @brief 4 lines of 4 numbers.
 std::string formatMatrix(const Eigen::Isometry3d& t);
 

@@ -94,6 +94,25 @@ std::vector<double> yamlNumbers(const std::string& path, const YAML::Node& node,
 }
 }  // namespace
 
+void splitAlternatePoints(const Cloud& all, const Eigen::Isometry3d& target_from_source, Cloud* source,
+                          Cloud* target)
+{
+  const Eigen::Isometry3d inv = target_from_source.inverse();
+  source->clear();
+  target->clear();
+  for (size_t i = 0; i < all.size(); ++i)
+  {
+    const auto& p = all[i];
+    if (i % 2 == 0)
+      target->push_back(p);
+    else
+    {
+      const Eigen::Vector3d q = inv * p.getVector3fMap().cast<double>();
+      source->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
+    }
+  }
+}
+
 void poseError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double* rot_deg, double* trans_m)
 {
   const Eigen::Isometry3d d = a * b.inverse();

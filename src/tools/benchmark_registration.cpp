@@ -67,19 +67,8 @@ int main(int argc, char** argv)
   truth.linear() = Eigen::AngleAxisd(rotation_deg * M_PI / 180, Eigen::Vector3d(0.1, 0.2, 1).normalized())
                        .toRotationMatrix();
   truth.translation() = Eigen::Vector3d(0.25, -0.15, 0.1).normalized() * translation_m;
-  const Eigen::Isometry3d inv = truth.inverse();
   Cloud source, target;
-  for (size_t i = 0; i < all->size(); ++i)
-  {
-    const auto& p = (*all)[i];
-    if (i % 2 == 0)
-      target.push_back(p);
-    else
-    {
-      const Eigen::Vector3d q = inv * p.getVector3fMap().cast<double>();
-      source.push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
-    }
-  }
+  splitAlternatePoints(*all, truth, &source, &target);
   std::printf("mlcc split: source %zu points (odd), target %zu points (even), moved by %.2f deg / %.3f m; %d runs\n",
               source.size(), target.size(), rotation_deg, translation_m, runs);
   std::printf("%-16s %10s %12s %12s %8s %10s %10s\n", "method", "time_s", "rot_err_deg", "trans_err_m", "iters",

@@ -139,19 +139,8 @@ TEST(RealCloud, MlccSplitWithinTenthOfADegreeAndOneCentimetre)
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();  // target <- source
   truth.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(0.1, 0.2, 1).normalized()).toRotationMatrix();
   truth.translation() = Eigen::Vector3d(0.25, -0.15, 0.1);
-  const Eigen::Isometry3d inv = truth.inverse();
   Cloud source, target;
-  for (size_t i = 0; i < all->size(); ++i)
-  {
-    const auto& p = (*all)[i];
-    if (i % 2 == 0)
-      target.push_back(p);
-    else
-    {
-      const Eigen::Vector3d q = inv * p.getVector3fMap().cast<double>();
-      source.push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
-    }
-  }
+  splitAlternatePoints(*all, truth, &source, &target);
   const CloudRegistrationResult r = registerClouds(source, target, Eigen::Isometry3d::Identity());
   ASSERT_TRUE(r.ok) << r.message;
   double rot = 0, trans = 0;
