@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../core/synthetic_site.h"
 #include "../core/temp_dir.h"
 #include "tool_runner.h"
 #include "../core/test_data.h"
@@ -16,6 +17,7 @@
 
 using namespace livox_surveillance;
 using livox_surveillance_test::TempDir;
+using livox_surveillance_test::site;
 
 using livox_surveillance_test::toolPath;
 
@@ -90,30 +92,6 @@ void writeAsciiPcd(const std::string& path, const Cloud& c)
     out << p.x << " " << p.y << " " << p.z << "\n";
 }
 
-// Floor, two walls and two boxes, sampled at random.
-Cloud site(size_t n, unsigned seed, const Eigen::Isometry3d& t)
-{
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(0, 1);
-  Cloud c;
-  while (c.size() < n)
-  {
-    Eigen::Vector3d p;
-    const double s = unit(rng), q = unit(rng);
-    switch (c.size() % 6)
-    {
-      case 0: p = {20 * s - 10, 20 * q - 10, 0}; break;
-      case 1: p = {10, 20 * s - 10, 4 * q}; break;
-      case 2: p = {20 * s - 10, 10, 4 * q}; break;
-      case 3: p = {2 + 2 * s, -3, 2 * q}; break;
-      case 4: p = {2, -3 + 2 * s, 2 * q}; break;
-      default: p = {-4 + 2 * s, 3 + 2 * q, 1.5}; break;
-    }
-    p = t * p;
-    c.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  }
-  return c;
-}
 }  // namespace
 
 TEST(SolvePnpTool, PrintsTheTransformAndWritesIt)

@@ -11,6 +11,7 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "../core/synthetic_site.h"
 #include "../core/temp_dir.h"
 #include "livox_surveillance/RegistrationResult.h"
 #include "livox_surveillance/registration.h"
@@ -37,30 +38,6 @@ Eigen::Isometry3d siteTruth()  // site <- lidar
   t.linear() = Eigen::AngleAxisd(0.04, Eigen::Vector3d(0.1, 0.1, 1).normalized()).toRotationMatrix();
   t.translation() = Eigen::Vector3d(0.3, -0.2, 0.1);
   return t;
-}
-
-Cloud site(size_t n, unsigned seed, const Eigen::Isometry3d& t)
-{
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(0, 1);
-  Cloud c;
-  while (c.size() < n)
-  {
-    Eigen::Vector3d p;
-    const double s = unit(rng), q = unit(rng);
-    switch (c.size() % 6)
-    {
-      case 0: p = {20 * s - 10, 20 * q - 10, 0}; break;
-      case 1: p = {10, 20 * s - 10, 4 * q}; break;
-      case 2: p = {20 * s - 10, 10, 4 * q}; break;
-      case 3: p = {2 + 2 * s, -3, 2 * q}; break;
-      case 4: p = {2, -3 + 2 * s, 2 * q}; break;
-      default: p = {-4 + 2 * s, 3 + 2 * q, 1.5}; break;
-    }
-    p = t * p;
-    c.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  }
-  return c;
 }
 
 sensor_msgs::PointCloud2 toMsg(const Cloud& c, const std::string& frame)
