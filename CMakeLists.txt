@@ -27,7 +27,7 @@ find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg PixelBox.msg PixelBoxArray.msg
-  InterpolatorStats.msg RegistrationResult.msg)
+  InterpolatorStats.msg RegistrationResult.msg Correspondence.msg Correspondences.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 generate_dynamic_reconfigure_options(cfg/FrameIntegrator.cfg cfg/BackgroundSegmenter.cfg

@@ -45,6 +45,23 @@ objects:
         reflectivity: 0.3
         sway: {amplitude: 0.15, frequency: 0.4, porosity: 0.3, depth: 0.6}
 
+  # --- calibration targets: retro-reflective boards (Livox reflectivity 151-255) facing the sensor; their centres give the camera registration's correspondences
+  - {name: target_1, target: true, shape: plane, size: [1, 1], position: [13, 2, 1], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_2, target: true, shape: plane, size: [1, 1], position: [13, -3, 2.5], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_3, target: true, shape: plane, size: [1, 1], position: [15, 5, 1.5], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_4, target: true, shape: plane, size: [1, 1], position: [16, -6, 1], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_5, target: true, shape: plane, size: [1, 1], position: [18, 0, 2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_6, target: true, shape: plane, size: [1, 1], position: [20, 8, 1.2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_7, target: true, shape: plane, size: [1, 1], position: [21, -2, 1], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_8, target: true, shape: plane, size: [1, 1], position: [23, -7, 2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_9, target: true, shape: plane, size: [1, 1], position: [26, 2, 3], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_10, target: true, shape: plane, size: [1, 1], position: [28, -5, 1.2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_11, target: true, shape: plane, size: [1, 1], position: [30, 9, 2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_12, target: true, shape: plane, size: [1, 1], position: [33, -1, 2.5], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_13, target: true, shape: plane, size: [1, 1], position: [36, -8, 1.5], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_14, target: true, shape: plane, size: [1, 1], position: [38, 5, 1], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_15, target: true, shape: plane, size: [1, 1], position: [42, 0, 3], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_16, target: true, shape: plane, size: [1, 1], position: [45, -6, 2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
   # --- traffic: dynamic objects (ground-truth foreground) -----------------------------------
   # Street A runs along y at x = 60 (tram and cars); street B along x at y = -22 (cars).
   - name: tram

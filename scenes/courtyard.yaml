@@ -51,6 +51,21 @@ objects:
   - {name: bench_2, shape: box, size: [1.8, 0.5, 0.45], position: [31.0, -6.8, 0.225], reflectivity: 0.3}
   - {name: bin_1, shape: cylinder, radius: 0.3, height: 0.9, position: [6.5, 6.9, 0.45], reflectivity: 0.2}
   - {name: lamp_post, shape: cylinder, radius: 0.08, height: 4.5, position: [21.0, -6.5, 2.25], reflectivity: 0.3}
+  # --- calibration targets: retro-reflective boards (Livox reflectivity 151-255) facing the sensor; their centres give the camera registration's correspondences
+  - {name: target_1, target: true, shape: plane, size: [0.6, 0.6], position: [6, 2.5, 1], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_2, target: true, shape: plane, size: [0.6, 0.6], position: [6, -2, 2.6], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_3, target: true, shape: plane, size: [0.6, 0.6], position: [9, 0.5, 0.6], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_4, target: true, shape: plane, size: [0.6, 0.6], position: [10, -4, 1.8], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_5, target: true, shape: plane, size: [0.6, 0.6], position: [12, 3, 3], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_6, target: true, shape: plane, size: [0.6, 0.6], position: [14, -1, 1.2], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_7, target: true, shape: plane, size: [0.6, 0.6], position: [16, 4.6, 1.4], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_8, target: true, shape: plane, size: [0.6, 0.6], position: [18, -5, 3.5], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_9, target: true, shape: plane, size: [0.6, 0.6], position: [20, 1.5, 2.2], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_10, target: true, shape: plane, size: [0.6, 0.6], position: [24, -2.5, 0.8], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_11, target: true, shape: plane, size: [0.6, 0.6], position: [27, 4, 4.5], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_12, target: true, shape: plane, size: [0.6, 0.6], position: [30, -4.5, 2], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_13, target: true, shape: plane, size: [0.6, 0.6], position: [34, 0, 5.5], rpy_deg: [0, 90, 0], reflectivity: 0.9}
+  - {name: target_14, target: true, shape: plane, size: [0.6, 0.6], position: [39.97, -3, 3], rpy_deg: [0, 90, 0], reflectivity: 0.9}
   # --- vegetation: background that moves (canopies sway, rays pass through gaps) --------------
   - name: tree_1
     position: [15.0, -5.0, 0]

@@ -42,6 +42,19 @@ objects:
     parts:
       - {shape: box, size: [4.5, 1.8, 0.8], offset: [0, 0, 0.65]}
       - {shape: box, size: [2.4, 1.6, 0.55], offset: [-0.1, 0, 1.33], reflectivity: 0.1}
+  # --- calibration targets: retro-reflective boards (Livox reflectivity 151-255) facing the sensor; their centres give the camera registration's correspondences
+  - {name: target_1, target: true, shape: plane, size: [0.6, 0.6], position: [14.4, -0.5, 2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_2, target: true, shape: plane, size: [0.6, 0.6], position: [14.4, 7, 2.2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_3, target: true, shape: plane, size: [0.6, 0.6], position: [14.4, -6.5, 2.8], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_4, target: true, shape: plane, size: [0.6, 0.6], position: [11.6, 3.5, 1.5], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_5, target: true, shape: plane, size: [0.6, 0.6], position: [11.6, -2.5, 2.4], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_6, target: true, shape: plane, size: [0.6, 0.6], position: [9, 5, 0.8], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_7, target: true, shape: plane, size: [0.6, 0.6], position: [8, -4, 1.2], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_8, target: true, shape: plane, size: [0.6, 0.6], position: [6.5, 1, 0.6], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_9, target: true, shape: plane, size: [0.6, 0.6], position: [4.5, 3, 1], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_10, target: true, shape: plane, size: [0.6, 0.6], position: [4.5, -2, 0.5], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_11, target: true, shape: plane, size: [0.6, 0.6], position: [5.5, 0, 1.8], rpy_deg: [0, 110, 0], reflectivity: 0.9}
+  - {name: target_12, target: true, shape: plane, size: [0.6, 0.6], position: [12.6, 5, 1], rpy_deg: [0, 110, 0], reflectivity: 0.9}
   # --- vegetation: street trees on the far sidewalk, a planter on the near one ---------------
   - name: street_tree_1
     position: [12.0, 0.0, 0]

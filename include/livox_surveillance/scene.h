@@ -1,6 +1,7 @@
 // Simulator scenes: analytic primitives with materials, moving along waypoints or swaying, read from YAML.
 #pragma once
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -75,7 +76,36 @@ struct SceneObject
   std::vector<Waypoint> path;  ///< empty: the object stays at position
   bool loop = false;           ///< after the last waypoint, walk back to the first and repeat
   double start_time = 0.0;     ///< s the object waits at the first waypoint before its path starts
+  /// A retro-reflective calibration target (static, one primitive): its returns read 151..255 on
+  /// the Livox scale (151 + 104 x reflectivity) and its centre gives a 2D-3D correspondence.
+  bool target = false;
   int line = 0;                ///< line in the scene file, for messages
+};
+
+/// The simulated camera (scene key `camera`), the truth of the camera registration: a pinhole
+/// with OpenCV distortion (k1 k2 p1 p2 k3) at a pose in the world. The body frame is the sensor's
+/// convention (x forward along the optical axis, y left, z up); see sim_camera.h for the optical frame.
+struct SceneCamera
+{
+  int width = 1280, height = 720;
+  double fx = 1000.0, fy = 1000.0, cx = 640.0, cy = 360.0;
+  std::vector<double> distortion{-0.12, 0.03, 0.0005, -0.0003, 0.0};
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< world
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;           ///< rad, body -> world
+  bool given = false;  ///< false: placed beside the sensor (0.3 m left, 0.15 m below, turned 3 deg yaw, 2 deg pitch)
+};
+
+/// The reference survey (scene key `reference`): a site frame and a survey scanner that sees the
+/// static scene from its own pose, so its cloud overlaps the lidar's view only in part.
+struct SceneReference
+{
+  Eigen::Vector3d site_origin = Eigen::Vector3d(5.0, -3.0, 0.0);  ///< world position of the site frame's origin
+  double site_yaw = 20.0 * M_PI / 180.0;                          ///< rad, site axes turned about the world's z
+  Eigen::Vector3d survey_position = Eigen::Vector3d::Zero();      ///< world
+  double survey_roll = 0.0, survey_pitch = 0.0, survey_yaw = 0.0;  ///< rad, scanner -> world (sensor convention)
+  double fov_azimuth_deg = 70.0, fov_elevation_deg = 77.0;        ///< the scanner's window
+  double step_deg = 0.15;                                         ///< angular step of the survey grid
+  bool given = false;  ///< false: the scanner 0.5 m right of the sensor, turned 35 deg yaw (about half the view shared)
 };
 
 /// Where an object is at a time.
@@ -98,6 +128,8 @@ struct Scene
   Eigen::Vector3d sensor_position = Eigen::Vector3d::Zero();
   double sensor_roll = 0.0, sensor_pitch = 0.0, sensor_yaw = 0.0;  ///< rad
   std::vector<SceneObject> objects;
+  SceneCamera camera;
+  SceneReference reference;
 
   /// @brief sensor -> world transform.
   Eigen::Isometry3d sensorPose() const;

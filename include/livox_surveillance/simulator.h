@@ -24,6 +24,10 @@ struct SimulatorOptions
   double min_range = 0.1;               ///< m, closer surfaces give no return
   double dropout = 0.001;               ///< probability of a no-return on any surface
   double time_slice = 0.001;            ///< s, object poses are updated this often (1.5 mm at walking speed)
+  /// A knock on the mount: from scene time knock_time (s; negative: never) the sensor is turned
+  /// by knock_yaw_deg about the world's vertical through its origin (sensorPoseAt() is the truth).
+  double knock_time = -1.0;
+  double knock_yaw_deg = 1.0;
 
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;
@@ -68,6 +72,10 @@ public:
   /// @param[out] object when not null, the index of the scene object hit, -1 for none.
   double backgroundRange(const Eigen::Vector3d& dir_sensor, int* object = nullptr) const;
 
+  /// @brief sensor -> world at scene time @p t (s): the scene's mounting, turned by the knock once
+  /// it has happened.
+  Eigen::Isometry3d sensorPoseAt(double t) const;
+
   /// @brief Poses of all objects at scene time @p t (s), indexed like scene().objects.
   std::vector<ObjectPose> poses(double t) const;
 
@@ -86,6 +94,8 @@ private:
   ScanSource scan_;
   SimulatorOptions options_;
   Eigen::Matrix3d sensor_rotation_;
+  Eigen::Matrix3d knocked_rotation_;  // sensor_rotation_ after the knock
+  uint64_t knock_index_;              // first point fired after the knock (max: never)
   Eigen::Vector3d sensor_origin_;
   uint64_t slice_points_;
   std::vector<Eigen::Vector2d> sway_phase_;  // per object part, flattened, for deterministic phases

@@ -249,7 +249,7 @@ Part readPart(const Reader& r, double default_reflectivity, bool has_default, bo
 SceneObject readObject(const Reader& r)
 {
   r.allowOnly({"name", "dynamic", "position", "rpy_deg", "reflectivity", "parts", "path", "shape", "size", "radius",
-               "height", "radii", "sway"});
+               "height", "radii", "sway", "target"});
   SceneObject o;
   o.name = r.text("name");
   o.line = r.node().Mark().line + 1;
@@ -306,6 +306,9 @@ SceneObject readObject(const Reader& r)
   }
   else
     o.position = r.vector("position", 3, -kBig, kBig, nullptr);
+  o.target = r.flag("target", false);
+  if (o.target && (o.dynamic || o.parts.size() != 1))
+    r.fail("target", "a calibration target must be static and a single primitive (its centre is the correspondence)");
   if (o.dynamic)
     for (size_t i = 0; i < o.parts.size(); ++i)
       if (o.parts[i].sway.active())
@@ -401,6 +404,85 @@ int Scene::dynamicCount() const
   return static_cast<int>(std::count_if(objects.begin(), objects.end(), [](const SceneObject& o) { return o.dynamic; }));
 }
 
+namespace
+{
+// The camera: given, or beside the sensor looking the same way (a CCTV camera on the same mount).
+void readCamera(const Reader& r, Scene* scene)
+{
+  SceneCamera& c = scene->camera;
+  const Eigen::Isometry3d sensor = scene->sensorPose();
+  c.position = sensor * Eigen::Vector3d(0.0, 0.3, -0.15);
+  c.roll = scene->sensor_roll;
+  c.pitch = scene->sensor_pitch + 2.0 * kDeg;
+  c.yaw = scene->sensor_yaw + 3.0 * kDeg;
+  if (!r.has("camera"))
+    return;
+  const Reader cr = r.child("camera");
+  cr.allowOnly({"position", "rpy_deg", "size", "focal", "principal", "distortion"});
+  c.given = true;
+  c.position = cr.vector("position", 3, -kBig, kBig, c.position);
+  if (cr.has("rpy_deg"))
+  {
+    const Eigen::Vector3d rpy = rpyDeg(cr);
+    c.roll = rpy.x();
+    c.pitch = rpy.y();
+    c.yaw = rpy.z();
+  }
+  const Eigen::Vector3d size = cr.vector("size", 2, 16, 10000, Eigen::Vector3d(c.width, c.height, 0));
+  if (size.x() != std::floor(size.x()) || size.y() != std::floor(size.y()))
+    cr.failAt("size", "must be whole pixels");
+  c.width = static_cast<int>(size.x());
+  c.height = static_cast<int>(size.y());
+  const Eigen::Vector3d f = cr.vector("focal", 2, 1.0, 1e5, Eigen::Vector3d(c.fx, c.fy, 0));
+  c.fx = f.x();
+  c.fy = f.y();
+  const Eigen::Vector3d pp = cr.vector("principal", 2, 0.0, 10000, Eigen::Vector3d(0.5 * c.width, 0.5 * c.height, 0));
+  c.cx = pp.x();
+  c.cy = pp.y();
+  if (c.cx > c.width || c.cy > c.height)
+    cr.failAt("principal", "must lie inside the image");
+  if (cr.has("distortion"))
+  {
+    const YAML::Node d = cr.need("distortion");
+    if (!d.IsSequence() || d.size() != 5)
+      cr.fail("distortion", "must be a list of 5 numbers: k1 k2 p1 p2 k3 (OpenCV's order)", &d);
+    c.distortion.clear();
+    for (size_t i = 0; i < 5; ++i)
+      c.distortion.push_back(cr.checkNumber("distortion[" + std::to_string(i) + "]", d[i], -10.0, 10.0));
+  }
+}
+
+// The site frame and the survey scanner: given, or a scanner beside the sensor turned 35 deg.
+void readReference(const Reader& r, Scene* scene)
+{
+  SceneReference& s = scene->reference;
+  const Eigen::Isometry3d sensor = scene->sensorPose();
+  s.survey_position = sensor * Eigen::Vector3d(0.0, -0.5, 0.0);
+  s.survey_roll = scene->sensor_roll;
+  s.survey_pitch = scene->sensor_pitch;
+  s.survey_yaw = scene->sensor_yaw + 35.0 * kDeg;
+  if (!r.has("reference"))
+    return;
+  const Reader rr = r.child("reference");
+  rr.allowOnly({"site_origin", "site_yaw_deg", "survey_position", "survey_rpy_deg", "fov_deg", "step_deg"});
+  s.given = true;
+  s.site_origin = rr.vector("site_origin", 3, -kBig, kBig, s.site_origin);
+  s.site_yaw = rr.number("site_yaw_deg", -360.0, 360.0, s.site_yaw / kDeg) * kDeg;
+  s.survey_position = rr.vector("survey_position", 3, -kBig, kBig, s.survey_position);
+  if (rr.has("survey_rpy_deg"))
+  {
+    const Eigen::Vector3d rpy = rr.vector("survey_rpy_deg", 3, -360.0, 360.0, nullptr) * kDeg;
+    s.survey_roll = rpy.x();
+    s.survey_pitch = rpy.y();
+    s.survey_yaw = rpy.z();
+  }
+  const Eigen::Vector3d fov = rr.vector("fov_deg", 2, 1.0, 179.0, Eigen::Vector3d(s.fov_azimuth_deg, s.fov_elevation_deg, 0));
+  s.fov_azimuth_deg = fov.x();
+  s.fov_elevation_deg = fov.y();
+  s.step_deg = rr.number("step_deg", 0.01, 5.0, s.step_deg);
+}
+}  // namespace
+
 Scene parseScene(const std::string& text, const std::string& source)
 {
   YAML::Node root;
@@ -415,7 +497,7 @@ Scene parseScene(const std::string& text, const std::string& source)
   if (!root.IsMap())
     throw SceneError(source + ": the scene must be a YAML map with keys 'name', 'sensor' and 'objects'");
   const Reader r(source, root, "");
-  r.allowOnly({"name", "description", "sensor", "objects"});
+  r.allowOnly({"name", "description", "sensor", "objects", "camera", "reference"});
   Scene scene;
   scene.source = source;
   scene.name = r.text("name");
@@ -449,6 +531,8 @@ Scene parseScene(const std::string& text, const std::string& source)
   }
   if (instance > 65535)
     throw SceneError(source + ": more than 65535 dynamic objects");
+  readCamera(r, &scene);
+  readReference(r, &scene);
   return scene;
 }
 

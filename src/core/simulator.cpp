@@ -196,6 +196,10 @@ std::string SimulatorOptions::validate() const
     err << "dropout must be in [0, 1), got " << dropout;
   else if (!std::isfinite(time_slice) || time_slice <= 0.0 || time_slice > 0.1)
     err << "time_slice must be in (0, 0.1] s, got " << time_slice;
+  else if (!std::isfinite(knock_time) || knock_time > 1e9)
+    err << "knock_time must be finite and at most 1e9 s (negative: no knock), got " << knock_time;
+  else if (!std::isfinite(knock_yaw_deg) || std::abs(knock_yaw_deg) > 180.0)
+    err << "knock_yaw_deg must be in [-180, 180], got " << knock_yaw_deg;
   return err.str();
 }
 
@@ -209,6 +213,9 @@ Simulator::Simulator(Scene scene, ScanSource scan, const SimulatorOptions& optio
   sensor_rotation_ = sensor.linear();
   sensor_origin_ = sensor.translation();
   slice_points_ = std::max<uint64_t>(1, static_cast<uint64_t>(options_.time_slice * scan_.pointRate()));
+  knocked_rotation_ = sensorPoseAt(std::max(options_.knock_time, 0.0) + 1.0).linear();
+  knock_index_ = options_.knock_time < 0.0 ? std::numeric_limits<uint64_t>::max()
+                                            : firstIndexAt(static_cast<int64_t>(std::llround(options_.knock_time * 1e9)));
   // Each canopy sways with its own phases, fixed by the seed and its place in the scene.
   for (size_t i = 0; i < scene_.objects.size(); ++i)
     for (size_t j = 0; j < scene_.objects[i].parts.size(); ++j)
@@ -233,6 +240,14 @@ uint64_t Simulator::firstIndexAt(int64_t t_ns) const
   while (pointTimeNs(i) < t_ns)
     ++i;
   return i;
+}
+
+Eigen::Isometry3d Simulator::sensorPoseAt(double t) const
+{
+  Eigen::Isometry3d pose = scene_.sensorPose();
+  if (options_.knock_time >= 0.0 && t >= options_.knock_time)
+    pose.linear() = Eigen::AngleAxisd(options_.knock_yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * pose.linear();
+  return pose;
 }
 
 std::vector<ObjectPose> Simulator::poses(double t) const
@@ -362,7 +377,7 @@ void Simulator::simulate(uint64_t first, size_t count, std::vector<SimPoint>* ou
     const double e = el + options_.angular_jitter * rng.normal();
     const double ce = std::cos(e);
     const Eigen::Vector3d dir_s(ce * std::cos(a), ce * std::sin(a), std::sin(e));
-    const Eigen::Vector3d dir_w = sensor_rotation_ * dir_s;
+    const Eigen::Vector3d dir_w = (index >= knock_index_ ? knocked_rotation_ : sensor_rotation_) * dir_s;
     int object = -1;
     double rho = 0.0, cosi = 1.0;
     const double r = cast(states, dir_w, mix(index ^ mix(options_.seed + 0x1EAF1EAFull)), &object, &rho, &cosi);
@@ -381,11 +396,12 @@ void Simulator::simulate(uint64_t first, size_t count, std::vector<SimPoint>* ou
     p.x = static_cast<float>(dir_s.x() * range);
     p.y = static_cast<float>(dir_s.y() * range);
     p.z = static_cast<float>(dir_s.z() * range);
-    const double refl = 150.0 * rho * (0.7 + 0.3 * cosi) + 1.5 * rng.normal();
-    p.reflectivity = static_cast<uint8_t>(std::clamp(std::lround(refl), 0L, 150L));
+    const SceneObject& o = scene_.objects[object];
+    // Retro-reflective targets read on Livox's 151..255 scale, diffuse surfaces on 0..150.
+    const double refl = (o.target ? 151.0 + 104.0 * rho : 150.0 * rho * (0.7 + 0.3 * cosi)) + 1.5 * rng.normal();
+    p.reflectivity = static_cast<uint8_t>(std::clamp(std::lround(refl), o.target ? 151L : 0L, o.target ? 255L : 150L));
     p.tag = fade > 0.0 ? 0x08 : 0x00;
     p.object = static_cast<int16_t>(object);
-    const SceneObject& o = scene_.objects[object];
     p.label = o.dynamic ? 1 : 0;
     p.instance = static_cast<uint16_t>(o.instance);
   }

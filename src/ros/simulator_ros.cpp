@@ -36,6 +36,8 @@ SimulationSpec SimulatorRos::loadSpec(const ros::NodeHandle& pnh)
   pnh.param("range_noise", s.options.range_noise, s.options.range_noise);
   pnh.param("angular_jitter", s.options.angular_jitter, s.options.angular_jitter);
   pnh.param("dropout", s.options.dropout, s.options.dropout);
+  pnh.param("knock_time", s.options.knock_time, s.options.knock_time);
+  pnh.param("knock_yaw_deg", s.options.knock_yaw_deg, s.options.knock_yaw_deg);
   // One file as a string (several .npy parts separated by spaces, as a roslaunch arg can only
   // carry one string), or the parts of a table as a list.
   XmlRpc::XmlRpcValue pattern;
@@ -109,6 +111,8 @@ SimulatorRos::SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   header.frame_id = spec_.frame_id;
   image_pub_.publish(toImageMsg(sim_->backgroundImage(lattice), header));
   tf_broadcaster_.sendTransform(sensorTransform(*sim_, spec_.start_ns, spec_.world_frame, spec_.frame_id));
+  // What the registration needs, with its truth: camera, target correspondences, survey reference.
+  camera_.reset(new SimCameraRos(nh_, pnh_, *sim_, spec_.start_ns, spec_.frame_id, spec_.world_frame, &tf_broadcaster_));
 
   ROS_INFO_NAMED(name_, "%s: simulating scene '%s' (%s, %zu objects, %d dynamic), %s on %s at %.1f Hz, %.2fx real time%s",
                  name_.c_str(), sim_->scene().name.c_str(), sim_->scene().source.c_str(), sim_->scene().objects.size(),
@@ -159,6 +163,7 @@ void SimulatorRos::run()
     if (stop_ || !ros::ok())
       break;
     guard_.run("packet", [&] { publishPacket(schedule, k, &points); });
+    guard_.run("camera", [&] { camera_->tick(ready_ns); });
     const double lag = (ros::WallTime::now() - wall0).toSec() - ready_ns * 1e-9 / speed_;
     if (lag > 0.5)
       ROS_WARN_THROTTLE_NAMED(5.0, name_, "%s: %.2f s behind schedule at %.2fx real time; lower ~speed", name_.c_str(),

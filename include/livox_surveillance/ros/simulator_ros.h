@@ -10,6 +10,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include "livox_surveillance/ros/callback_guard.h"
+#include "livox_surveillance/ros/sim_camera_ros.h"
 #include "livox_surveillance/ros/simulator_messages.h"
 
 namespace livox_surveillance
@@ -19,7 +20,8 @@ namespace livox_surveillance
 /// with ~format:=pointcloud2) in packets at ~publish_freq, in real time or ~speed times faster,
 /// plus the ground truth: `livox/ground_truth` (aligned with each CustomMsg), the latched
 /// `livox/background_range_image`, `livox/ground_truth_objects`, the static TF, and `/clock`
-/// when ~publish_clock is true.
+/// when ~publish_clock is true; and for the registration (SimCameraRos) a camera, target
+/// correspondences, a survey reference and their truth. ~knock_time / ~knock_yaw_deg turn the sensor.
 class SimulatorRos
 {
 public:
@@ -40,6 +42,7 @@ private:
   CallbackGuard guard_;  // the publishing thread and every packet run inside it
   SimulationSpec spec_;
   std::unique_ptr<Simulator> sim_;
+  std::unique_ptr<SimCameraRos> camera_;  // after sim_: it refers to it
   double speed_ = 1.0;
   double duration_ = 0.0;
   bool publish_clock_ = false;
