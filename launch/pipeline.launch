@@ -20,7 +20,10 @@
   <arg name="integration_time" default="0.1" doc="Frame length in seconds"/>
   <arg name="model_path" default="" doc="Background model file of the segmenter: loaded at start, autosaved, saved on shutdown (empty: not persisted)"/>
   <arg name="absorb_time" default="30.0" doc="Seconds after which a stopped object becomes background"/>
-  <arg name="registration" default="false" doc="Run the registration (job 4) on the segmenter's background: mount monitoring, and camera / reference stages when their files are given"/>
+  <arg name="registration" default="true" doc="Run the registration (job 4) on the segmenter's background: mount monitoring always; on the simulator the camera stage (its correspondences, camera_info) and the reference stage (its survey cloud, started from reference &lt;- camera &lt;- lidar); else the camera / reference stages when their files are given"/>
+  <arg name="monitor_interval" default="10.0" doc="Registration: seconds between mount checks (0: off)"/>
+  <arg name="knock_time" default="-1.0" doc="Simulator: scene time (s) of a knock on the mount (negative: none)"/>
+  <arg name="knock_yaw_deg" default="1.0" doc="Simulator: yaw of the knock, degrees"/>
   <arg name="correspondences_file" default="" doc="Registration: solve_pnp's correspondences YAML (empty: no camera stage)"/>
   <arg name="reference_file" default="" doc="Registration: PCD of the reference cloud in frame 'site' (empty: no reference stage)"/>
 
@@ -41,6 +44,8 @@
       <arg name="speed" value="$(arg speed)"/>
       <arg name="scan_pattern" value="$(arg scan_pattern)"/>
       <arg name="format" value="$(arg format)"/>
+      <arg name="knock_time" value="$(arg knock_time)"/>
+      <arg name="knock_yaw_deg" value="$(arg knock_yaw_deg)"/>
     </include>
     <node pkg="rosbag" type="play" name="bag_player" args="--clock --quiet --rate $(arg bag_rate) $(arg bag)"
           if="$(arg play)" required="true">
@@ -79,12 +84,21 @@
       <arg name="sensor" value="$(arg sensor)"/>
     </include>
 
-    <!-- Stage 4 (opt-in): registration and mount monitoring on the dense background. -->
+    <!-- Stage 4: registration and mount monitoring on the dense background. On the simulator it
+         takes the simulated camera, its target correspondences and the survey reference, and the
+         camera's surveyed pose from tf for the coarse chain; the lidar keeps the simulator's world
+         as its tf parent (the reference hangs below it). -->
     <include file="$(find livox_surveillance)/launch/registration.launch" if="$(arg registration)">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="correspondences_file" value="$(arg correspondences_file)"/>
       <arg name="reference_file" value="$(arg reference_file)"/>
       <arg name="reset_service" value="background_segmenter/reset_model"/>
+      <arg name="monitor_interval" value="$(arg monitor_interval)"/>
+      <arg name="correspondences" value="$(eval 'camera/correspondences' if simulate else 'correspondences')"/>
+      <arg name="camera_info" value="$(eval 'camera/camera_info' if simulate else 'camera_info')"/>
+      <arg name="image" value="$(eval 'camera/image' if simulate else 'image')"/>
+      <arg name="camera_pose_frame" value="$(eval 'camera_surveyed' if simulate else '')"/>
+      <arg name="reference_as_child" value="$(arg simulate)"/>
     </include>
 
     <node pkg="rviz" type="rviz" name="rviz" args="-d $(find livox_surveillance)/rviz/pipeline.rviz" if="$(arg gui)"/>

@@ -12,6 +12,11 @@
   <arg name="image" default="image" doc="Camera image the overlay is drawn on"/>
   <arg name="monitor_interval" default="10.0" doc="Seconds between mount checks of the background against the stored one (0: off)"/>
   <arg name="reset_service" default="" doc="std_srvs/Trigger called when the mount moved, e.g. background_segmenter/reset_model (empty: none)"/>
+  <arg name="correspondences" default="correspondences" doc="livox_surveillance/Correspondences topic (e.g. the simulator's camera/correspondences)"/>
+  <arg name="reference_cloud" default="reference_cloud" doc="Latched PointCloud2 of the reference in reference_frame (e.g. the simulator's survey)"/>
+  <arg name="monitor_cloud" default="frames" doc="Live cloud the mount monitor registers against the stored background (the integrator's frames)"/>
+  <arg name="camera_pose_frame" default="" doc="tf frame of the camera's surveyed pose in reference_frame: the fine stage then starts from reference &lt;- camera &lt;- lidar (empty: ~initial_transform)"/>
+  <arg name="reference_as_child" default="false" doc="Publish lidar -> reference (for a lidar frame that already has a tf parent, e.g. the simulator's world)"/>
   <arg name="method" default="pyramid_ceres" doc="Cloud method: pyramid_ceres (default), point_to_plane or point_to_point (PCL)"/>
 
   <node pkg="nodelet" type="nodelet" name="registration"
@@ -19,6 +24,9 @@
     <remap from="background_cloud" to="$(arg background_cloud)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
     <remap from="image" to="$(arg image)"/>
+    <remap from="correspondences" to="$(arg correspondences)"/>
+    <remap from="reference_cloud" to="$(arg reference_cloud)"/>
+    <remap from="monitor_cloud" to="$(arg monitor_cloud)"/>
     <param name="correspondences_file" value="$(arg correspondences_file)"/>
     <param name="reference_file" value="$(arg reference_file)"/>
     <param name="reference_frame" value="$(arg reference_frame)"/>
@@ -27,5 +35,7 @@
     <param name="method" value="$(arg method)"/>
     <param name="monitor_interval" value="$(arg monitor_interval)"/>
     <param name="reset_service" value="$(arg reset_service)"/>
+    <param name="camera_pose_frame" value="$(arg camera_pose_frame)"/>
+    <param name="reference_as_child" value="$(arg reference_as_child)"/>
   </node>
 </launch>

@@ -13,6 +13,12 @@
   <arg name="scan_pattern" default="" doc="Official pattern table: a .csv, or .npy parts separated by spaces; empty: the built-in Avia rosette"/>
   <arg name="frame_id" default="livox_frame" doc="Sensor frame of the published points (the driver's livox_frame)"/>
 
+  <arg name="knock_time" default="-1.0" doc="Scene time (s) at which the mount is knocked (the sensor turns by knock_yaw_deg); negative: never"/>
+  <arg name="knock_yaw_deg" default="1.0" doc="Yaw of the knock, degrees about the vertical"/>
+  <arg name="pixel_noise" default="1.0" doc="Camera: noise of the target pixels, px (1 sigma)"/>
+  <arg name="wrong_matches" default="0.2" doc="Camera: share of target correspondences given a wrong pixel"/>
+  <arg name="reference_noise" default="0.01" doc="Survey reference cloud: noise, m (1 sigma per axis)"/>
+
   <node pkg="nodelet" type="nodelet" name="livox_simulator" args="load livox_surveillance/LivoxSimulator $(arg manager)" respawn="$(arg respawn)"
         output="screen">
     <param name="scene" value="$(arg scene)"/>
@@ -24,5 +30,10 @@
     <param name="duration" value="$(arg duration)"/>
     <param name="scan_pattern" value="$(arg scan_pattern)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
+    <param name="knock_time" value="$(arg knock_time)"/>
+    <param name="knock_yaw_deg" value="$(arg knock_yaw_deg)"/>
+    <param name="pixel_noise" value="$(arg pixel_noise)"/>
+    <param name="wrong_matches" value="$(arg wrong_matches)"/>
+    <param name="reference_noise" value="$(arg reference_noise)"/>
   </node>
 </launch>

@@ -102,13 +102,17 @@ const std::vector<std::string>& pipelineParamNames()
         "filter_enabled",  // refinement_enabled before its rename
         // simulator
         "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
-        "scan_pattern", "speed", "duration", "publish_clock", "start_time",
+        "scan_pattern", "speed", "duration", "publish_clock", "start_time", "knock_time", "knock_yaw_deg",
+        // simulator: camera, targets and survey reference for the registration (sim_camera_ros.h)
+        "camera", "camera_rate", "pixel_noise", "wrong_matches", "target_time", "reference", "site_frame",
+        "reference_noise", "camera_pose_frame",
         // background interpolator (its tunables, cfg/BackgroundInterpolator.cfg)
         "behind_object", "detection_timeout", "epsilon", "extrapolate", "inpaint_radius", "margin", "method",
         "min_area", "min_hits", "object_memory", "object_tolerance", "publish_rate", "surface_tolerance",
         // registration (static, then cfg/Registration.cfg)
         "alarm_rotation_deg", "alarm_translation_m", "camera_frame", "correspondences_file", "initial_transform",
         "lidar_frame", "monitor_interval", "reference_file", "reference_frame", "reset_service", "huber", "huber_px",
+        "reference_from_camera", "reference_as_child",
         "mad_k", "max_correspondence", "max_iterations", "min_fitness", "ransac_threshold_px"};
     n.insert(n.end(), segmenterParamNames().begin(), segmenterParamNames().end());
     std::sort(n.begin(), n.end());

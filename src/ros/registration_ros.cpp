@@ -59,11 +59,62 @@ bool cameraFromMsg(const sensor_msgs::CameraInfo& msg, CameraIntrinsics* out, st
   return true;
 }
 
+bool correspondencesFromMsg(const Correspondences& msg, std::vector<Correspondence2D3D>* out, std::string* error)
+{
+  if (msg.correspondences.size() > 100000)
+  {
+    *error = std::to_string(msg.correspondences.size()) + " correspondences, at most 100000 are accepted";
+    return false;
+  }
+  std::vector<Correspondence2D3D> c;
+  c.reserve(msg.correspondences.size());
+  for (size_t i = 0; i < msg.correspondences.size(); ++i)
+  {
+    const auto& m = msg.correspondences[i];
+    Correspondence2D3D k;
+    k.pixel = Eigen::Vector2d(m.u, m.v);
+    k.point = Eigen::Vector3d(m.point.x, m.point.y, m.point.z);
+    if (!k.pixel.allFinite() || !k.point.allFinite())
+    {
+      *error = "correspondence " + std::to_string(i) + " holds a non-finite value";
+      return false;
+    }
+    c.push_back(k);
+  }
+  *out = std::move(c);
+  return true;
+}
+
 namespace
 {
 void fillPose(const Eigen::Isometry3d& t, RegistrationResult* r)
 {
   r->pose = tf2::toMsg(t);
+}
+
+/// A rigid transform from 16 numbers (row-major) of parameter @p name, when it is set.
+bool rigidParam(const ros::NodeHandle& pnh, const std::string& name, Eigen::Isometry3d* out)
+{
+  std::vector<double> v;
+  if (!pnh.getParam(name, v))
+  {
+    if (pnh.hasParam(name))
+      throw std::invalid_argument("parameter " + pnh.resolveName(name) + ": a list of 16 numbers expected");
+    return false;
+  }
+  if (v.size() != 16)
+    throw std::invalid_argument("parameter " + pnh.resolveName(name) + ": 16 numbers, got " + std::to_string(v.size()));
+  Eigen::Matrix4d m;
+  for (int i = 0; i < 16; ++i)
+    m(i / 4, i % 4) = v[i];
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if (!m.allFinite() || (R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0 ||
+      (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+    throw std::invalid_argument("parameter " + pnh.resolveName(name) + ": not a rigid transform");
+  out->setIdentity();
+  out->linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+  out->translation() = m.topRightCorner<3, 1>();
+  return true;
 }
 }  // namespace
 
@@ -92,21 +143,18 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
                                   std::to_string(reference_->size()) + " finite points, a reference needs " +
                                   std::to_string(cloud_options_.min_points));
   }
-  std::vector<double> init;
-  if (pnh_.getParam("initial_transform", init))
+  rigidParam(pnh_, "initial_transform", &initial_);
+  have_reference_from_camera_ = rigidParam(pnh_, "reference_from_camera", &reference_from_camera_);
+  pnh_.param<std::string>("camera_pose_frame", camera_pose_frame_, "");
+  if (have_reference_from_camera_ && !camera_pose_frame_.empty())
+    throw std::invalid_argument("parameters " + pnh_.resolveName("reference_from_camera") + " and " +
+                                pnh_.resolveName("camera_pose_frame") + ": give the camera's pose one way, not both");
+  if (!camera_pose_frame_.empty())
   {
-    if (init.size() != 16)
-      throw std::invalid_argument("parameter " + pnh_.resolveName("initial_transform") + ": 16 numbers, got " +
-                                  std::to_string(init.size()));
-    Eigen::Matrix4d m;
-    for (int i = 0; i < 16; ++i)
-      m(i / 4, i % 4) = init[i];
-    const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-    if (!m.allFinite() || (R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
-      throw std::invalid_argument("parameter " + pnh_.resolveName("initial_transform") + ": not a rigid transform");
-    initial_.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
-    initial_.translation() = m.topRightCorner<3, 1>();
+    tf_buffer_.reset(new tf2_ros::Buffer);
+    tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_, nh_));
   }
+  pnh_.param("reference_as_child", reference_as_child_, reference_as_child_);
   reference_from_lidar_ = initial_;
   pnh_.param("monitor_interval", monitor_interval_, monitor_interval_);
   pnh_.param("alarm_rotation_deg", alarm_rotation_deg_, alarm_rotation_deg_);
@@ -143,6 +191,9 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   fg_sub_ = nh_.subscribe("foreground", 2, &RegistrationRos::foregroundCb, this);
   info_sub_ = nh_.subscribe("camera_info", 2, &RegistrationRos::cameraInfoCb, this);
   image_sub_ = nh_.subscribe("image", 2, &RegistrationRos::imageCb, this);
+  corr_sub_ = nh_.subscribe("correspondences", 2, &RegistrationRos::correspondencesCb, this);
+  ref_sub_ = nh_.subscribe("reference_cloud", 1, &RegistrationRos::referenceCb, this);
+  monitor_sub_ = nh_.subscribe("monitor_cloud", 2, &RegistrationRos::monitorCloudCb, this);
 
   if (have_correspondences_)
   {
@@ -174,12 +225,13 @@ void RegistrationRos::publishTf(const std::string& parent, const Eigen::Isometry
     return;  // no cloud seen yet: the lidar's frame name is not known
   // A tf2 frame has one parent: the reference is the lidar's parent, and the camera hangs below the
   // lidar (lidar -> camera, the inverse), so both camera <-> lidar and reference <-> camera resolve.
-  const bool camera = parent == camera_frame_;
+  // With ~reference_as_child the reference hangs below the lidar too (the lidar keeps its own parent).
+  const bool below = parent == camera_frame_ || reference_as_child_;
   geometry_msgs::TransformStamped t =
-      tf2::eigenToTransform(camera ? parent_from_lidar.inverse() : parent_from_lidar);
+      tf2::eigenToTransform(below ? parent_from_lidar.inverse() : parent_from_lidar);
   t.header.stamp = stamp;
-  t.header.frame_id = camera ? lidar_frame_ : parent;
-  t.child_frame_id = camera ? camera_frame_ : lidar_frame_;
+  t.header.frame_id = below ? lidar_frame_ : parent;
+  t.child_frame_id = below ? parent : lidar_frame_;
   tf_.sendTransform(t);
 }
 
@@ -235,10 +287,13 @@ RegistrationResult RegistrationRos::runReference(const ros::Time& stamp)
   else if (!cloudFromMsg(*last_cloud_, &source, &error))
     error = "background_cloud: " + error;
   CloudRegistrationResult c;
+  Eigen::Isometry3d init = reference_from_lidar_;
+  if (error.empty() && !reference_valid_)
+    fineStart(&init, &error);
   if (error.empty())
   {
     r.inputs = source.size();
-    c = registerClouds(source, *reference_, reference_from_lidar_, cloud_options_);
+    c = registerClouds(source, *reference_, init, cloud_options_);
     error = c.ok ? "" : c.message;
   }
   r.ok = error.empty();
@@ -299,8 +354,11 @@ void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
       if (cloudFromMsg(*msg, c.get(), &error) && c->size() >= cloud_options_.min_points)
         mount_background_ = c;
     }
-    // Registered once on the first usable cloud; again on ~register.
-    if (reference_ && !reference_tried_)
+    // Registered once on the first usable cloud (once the coarse chain, when configured, is
+    // there); again on ~register and on a new reference.
+    Eigen::Isometry3d init;
+    std::string wait;
+    if (reference_ && !reference_tried_ && (reference_valid_ || fineStart(&init, &wait)))
       runReference(msg->header.stamp);
   });
 }
@@ -356,6 +414,119 @@ void RegistrationRos::imageCb(const sensor_msgs::Image::ConstPtr& msg)
     }
     drawLidarOverlay(&img->image, cloud, correspondences_.camera, camera_from_lidar_, 60.0, highlight);
     overlay_pub_.publish(img->toImageMsg());
+  });
+}
+
+bool RegistrationRos::fineStart(Eigen::Isometry3d* init, std::string* why)
+{
+  if (!chainConfigured())
+  {
+    *init = initial_;
+    return true;
+  }
+  if (!camera_valid_)
+  {
+    *why = "waiting for the camera stage: the fine stage starts from reference <- camera <- lidar";
+    return false;
+  }
+  Eigen::Isometry3d reference_from_camera = reference_from_camera_;
+  if (!camera_pose_frame_.empty())
+  {
+    try
+    {
+      reference_from_camera =
+          tf2::transformToEigen(tf_buffer_->lookupTransform(reference_frame_, camera_pose_frame_, ros::Time(0)));
+    }
+    catch (const tf2::TransformException& e)
+    {
+      *why = "waiting for the camera's pose " + reference_frame_ + " <- " + camera_pose_frame_ + " in tf: " + e.what();
+      return false;
+    }
+  }
+  *init = reference_from_camera * camera_from_lidar_;
+  return true;
+}
+
+void RegistrationRos::refuseReference(const std::string& error, const ros::Time& stamp)
+{
+  last_error_ = error;
+  ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << error);
+  RegistrationResult r;
+  r.header.stamp = stamp;
+  r.header.frame_id = reference_frame_;
+  r.child_frame_id = lidar_frame_;
+  r.stage = "reference";
+  r.method = methodName(cloud_options_.method);
+  r.message = error;
+  fillPose(reference_from_lidar_, &r);
+  result_pub_.publish(r);
+}
+
+void RegistrationRos::correspondencesCb(const Correspondences::ConstPtr& msg)
+{
+  guard_.run("correspondences", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<Correspondence2D3D> c;
+    std::string error;
+    if (!correspondencesFromMsg(*msg, &c, &error))
+      error = "correspondences: " + error;
+    else if (!lidar_frame_.empty() && msg->header.frame_id != lidar_frame_)
+      error = "correspondences: points in frame '" + msg->header.frame_id + "', expected the lidar's '" + lidar_frame_ + "'";
+    if (!error.empty())
+    {
+      last_error_ = "camera: " + error + "; ignored, previous transform kept";
+      ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_);
+      return;
+    }
+    correspondences_.correspondences = std::move(c);
+    have_correspondences_ = true;
+    if (have_camera_)
+      runCamera(msg->header.stamp);
+  });
+}
+
+void RegistrationRos::referenceCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
+{
+  guard_.run("reference_cloud", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (msg->header.frame_id != reference_frame_)
+    {
+      refuseReference("reference_cloud in frame '" + msg->header.frame_id + "', declared '" + reference_frame_ +
+                          "' (~reference_frame): ignored, previous reference and transform kept",
+                      msg->header.stamp);
+      return;
+    }
+    Cloud::Ptr c(new Cloud);
+    std::string error;
+    if (!cloudFromMsg(*msg, c.get(), &error))
+      error = "reference_cloud: " + error;
+    else if (c->size() < cloud_options_.min_points)
+      error = "reference_cloud holds " + std::to_string(c->size()) + " finite points, a reference needs " +
+              std::to_string(cloud_options_.min_points);
+    if (!error.empty())
+    {
+      refuseReference(error + "; ignored, previous reference and transform kept", msg->header.stamp);
+      return;
+    }
+    reference_ = c;
+    reference_tried_ = false;  // registered on the next background cloud
+    if (last_error_.rfind("reference_cloud", 0) == 0)
+      last_error_.clear();
+    ROS_INFO_STREAM_NAMED(name_, name_ << ": reference of " << c->size() << " points in '" << reference_frame_ << "'");
+  });
+}
+
+void RegistrationRos::monitorCloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
+{
+  guard_.run("monitor_cloud", [&] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!lidar_frame_.empty() && msg->header.frame_id != lidar_frame_)
+    {
+      last_error_ = "monitor_cloud in frame '" + msg->header.frame_id + "', expected '" + lidar_frame_ + "'";
+      ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_ << "; ignored");
+      return;
+    }
+    last_monitor_cloud_ = msg;
   });
 }
 
@@ -427,12 +598,16 @@ void RegistrationRos::monitorCb()
   std::string reset;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!mount_background_ || !last_cloud_ || mount_alarm_)
+    const sensor_msgs::PointCloud2::ConstPtr live = last_monitor_cloud_ ? last_monitor_cloud_ : last_cloud_;
+    if (!mount_background_ || !live || mount_alarm_)
       return;
     Cloud current;
     std::string error;
-    if (!cloudFromMsg(*last_cloud_, &current, &error))
+    if (!cloudFromMsg(*live, &current, &error))
+    {
+      last_error_ = "mount monitor: " + error;
       return;
+    }
     ++monitor_runs_;
     const CloudRegistrationResult c =
         registerClouds(current, *mount_background_, Eigen::Isometry3d::Identity(), cloud_options_);
@@ -452,7 +627,7 @@ void RegistrationRos::monitorCb()
     mount_alarm_ = true;
     mount_message_ = text;
     RegistrationResult e;
-    e.header.stamp = last_cloud_->header.stamp;
+    e.header.stamp = live->header.stamp;
     e.header.frame_id = lidar_frame_;
     e.child_frame_id = lidar_frame_;
     e.stage = "monitor";

@@ -5,10 +5,14 @@
 #include <cstdio>
 #include <vector>
 
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <tf2_eigen/tf2_eigen.h>
 
 #include "livox_surveillance/InterpolatorStats.h"
+#include "livox_surveillance/RegistrationResult.h"
+#include "livox_surveillance/registration.h"
 #include "livox_surveillance/SegmenterStats.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/params.h"
@@ -58,6 +62,72 @@ struct SegmenterTally
                 used ? double(objects) / used : 0.0, max_objects, median(ms),
                 model_coverage);
   }
+};
+
+/// The registration's results against the simulator's truth (truth/camera_from_lidar,
+/// truth/site_from_lidar, re-published at a knock: each result is compared with the truth valid
+/// at its stamp).
+class RegistrationTally
+{
+public:
+  void resultCb(const RegistrationResult::ConstPtr& r)
+  {
+    (r->stage == "camera" ? camera_ : reference_) = r;
+    ++results_;
+  }
+  void eventCb(const RegistrationResult::ConstPtr& e)
+  {
+    events_.push_back(e);
+  }
+  void truthCameraCb(const geometry_msgs::TransformStamped::ConstPtr& t) { truth_camera_.push_back(t); }
+  void truthSiteCb(const geometry_msgs::TransformStamped::ConstPtr& t) { truth_site_.push_back(t); }
+
+  void print() const
+  {
+    if (results_ == 0 && events_.empty())
+    {
+      std::printf("        registration: no registration_result\n");
+      return;
+    }
+    line("camera    (camera <- lidar)", camera_, truth_camera_, "px");
+    line("reference (site <- lidar)  ", reference_, truth_site_, "m");
+    for (const RegistrationResult::ConstPtr& e : events_)
+      std::printf("        registration: MOUNT EVENT at %.2f s: %s\n", e->header.stamp.toSec(), e->message.c_str());
+  }
+
+private:
+  static void line(const char* what, const RegistrationResult::ConstPtr& r,
+                   const std::vector<geometry_msgs::TransformStamped::ConstPtr>& truth, const char* unit)
+  {
+    if (!r)
+    {
+      std::printf("        registration %s: no result\n", what);
+      return;
+    }
+    std::printf("        registration %s: %s %s, %u inputs, %u inliers, %u iterations, RMSE %.3g %s, %.2f s", what,
+                r->method.c_str(), r->ok ? "ok" : "REFUSED", r->inputs, r->inliers, r->iterations, r->rmse, unit,
+                r->time);
+    geometry_msgs::TransformStamped::ConstPtr t;
+    for (const auto& c : truth)
+      if (c->header.stamp <= r->header.stamp || !t)
+        t = c;
+    if (r->ok && t)
+    {
+      Eigen::Isometry3d pose;
+      tf2::fromMsg(r->pose, pose);
+      double rot = 0, trans = 0;
+      poseError(pose, tf2::transformToEigen(*t), &rot, &trans);
+      std::printf(" | error vs the simulator's truth: %.3f deg, %.2f cm", rot, 100 * trans);
+    }
+    else if (!r->ok)
+      std::printf(" | %s", r->message.c_str());
+    std::printf("\n");
+  }
+
+  RegistrationResult::ConstPtr camera_, reference_;
+  std::vector<RegistrationResult::ConstPtr> events_;
+  std::vector<geometry_msgs::TransformStamped::ConstPtr> truth_camera_, truth_site_;
+  uint64_t results_ = 0;
 };
 
 /// Accumulates what the pipeline's `frames` topic carries.
@@ -183,6 +253,12 @@ int main(int argc, char** argv)
   ros::Subscriber sub = nh.subscribe("frames", 20, &Monitor::frameCb, &monitor);
   ros::Subscriber stats = nh.subscribe("segmenter_stats", 20, &Monitor::statsCb, &monitor);
   ros::Subscriber interp = nh.subscribe("interpolated/stats", 5, &Monitor::interpolatorCb, &monitor);
+  RegistrationTally registration;
+  ros::Subscriber reg = nh.subscribe("registration_result", 20, &RegistrationTally::resultCb, &registration);
+  ros::Subscriber events = nh.subscribe("mount_event", 20, &RegistrationTally::eventCb, &registration);
+  ros::Subscriber truth_camera =
+      nh.subscribe("truth/camera_from_lidar", 5, &RegistrationTally::truthCameraCb, &registration);
+  ros::Subscriber truth_site = nh.subscribe("truth/site_from_lidar", 5, &RegistrationTally::truthSiteCb, &registration);
   std::printf("pipeline_monitor: watching %s for %.0f s\n", sub.getTopic().c_str(), duration);
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(duration);
   ros::WallTime next_print = ros::WallTime::now() + ros::WallDuration(5.0);
@@ -197,6 +273,8 @@ int main(int argc, char** argv)
     }
   }
   monitor.print(true);
+  registration.print();
+  std::fflush(stdout);
   if (monitor.frames() == 0)
   {
     std::fprintf(stderr, "pipeline_monitor: no frame arrived on %s\n", sub.getTopic().c_str());

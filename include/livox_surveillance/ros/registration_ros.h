@@ -12,7 +12,11 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
 #include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "livox_surveillance/Correspondences.h"
 
 #include "livox_surveillance/RegistrationConfig.h"
 #include "livox_surveillance/RegistrationResult.h"
@@ -30,6 +34,10 @@ bool cloudFromMsg(const sensor_msgs::PointCloud2& msg, Cloud* out, std::string* 
 /// @return false with @p error set when it is not a camera (validateCamera()) or the model is unknown.
 bool cameraFromMsg(const sensor_msgs::CameraInfo& msg, CameraIntrinsics* out, std::string* error);
 
+/// @brief The correspondences of a Correspondences message.
+/// @return false with @p error set for non-finite values or more than 100000 entries.
+bool correspondencesFromMsg(const Correspondences& msg, std::vector<Correspondence2D3D>* out, std::string* error);
+
 /// Static parameters: ~correspondences_file (solve_pnp's YAML), ~reference_file (PCD of the
 /// reference, in ~reference_frame, default "site"), ~camera_frame ("camera"), ~lidar_frame (""
 /// takes the first cloud's frame; a cloud in another frame is refused), ~initial_transform (16
@@ -38,6 +46,15 @@ bool cameraFromMsg(const sensor_msgs::CameraInfo& msg, CameraIntrinsics* out, st
 /// `registration_result` (latched), `overlay` (lazy) and static tf2 reference -> lidar and
 /// lidar -> camera (a frame has one parent; re-sent on each valid run). Service ~register (std_srvs/Trigger) re-runs both stages.
 /// A refused run keeps the previous transform and says why (result message, diagnostics).
+/// Live inputs: `correspondences` (Correspondences, e.g. the simulator's camera/correspondences),
+/// `camera_info`, `reference_cloud` (PointCloud2, latched; a cloud whose frame_id is not
+/// ~reference_frame is refused, the previous reference and transform kept). The fine stage starts
+/// from the coarse chain reference <- camera <- lidar when the camera's pose in the reference is
+/// given (~reference_from_camera, 16 numbers, or ~camera_pose_frame looked up in tf), else from
+/// ~initial_transform; later runs start from the last valid result. ~reference_as_child (false)
+/// publishes lidar -> reference instead, for a lidar whose frame already has a parent (the
+/// simulator's world). `monitor_cloud` (the live frames), when it arrives, is what the mount
+/// monitor registers against the stored background: the segmenter's model adapts only slowly.
 /// Mount monitoring: every ~monitor_interval s (default 10, 0 off) the current background is
 /// registered to the background stored at the first cloud (and again at each ~register); beyond
 /// ~alarm_rotation_deg (0.2) or ~alarm_translation_m (0.02) it publishes a `mount_event`
@@ -55,6 +72,13 @@ private:
   void foregroundCb(const sensor_msgs::PointCloud2::ConstPtr& msg);
   void cameraInfoCb(const sensor_msgs::CameraInfo::ConstPtr& msg);
   void imageCb(const sensor_msgs::Image::ConstPtr& msg);
+  void correspondencesCb(const Correspondences::ConstPtr& msg);
+  void referenceCb(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void monitorCloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  /// Start of the fine stage; false (with why) while the coarse chain it needs is not there yet.
+  bool fineStart(Eigen::Isometry3d* init, std::string* why);
+  bool chainConfigured() const { return have_reference_from_camera_ || !camera_pose_frame_.empty(); }
+  void refuseReference(const std::string& error, const ros::Time& stamp);
   bool registerCb(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void configCb(RegistrationConfig& config, uint32_t level);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -75,7 +99,12 @@ private:
   bool have_correspondences_ = false;
   bool have_camera_ = false;
   Cloud::Ptr reference_;
-  sensor_msgs::PointCloud2::ConstPtr last_cloud_, last_foreground_;
+  sensor_msgs::PointCloud2::ConstPtr last_cloud_, last_foreground_, last_monitor_cloud_;
+  bool have_reference_from_camera_ = false, reference_as_child_ = false;
+  Eigen::Isometry3d reference_from_camera_ = Eigen::Isometry3d::Identity();
+  std::string camera_pose_frame_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   Eigen::Isometry3d initial_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d camera_from_lidar_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d reference_from_lidar_ = Eigen::Isometry3d::Identity();
@@ -94,7 +123,7 @@ private:
   ros::Publisher event_pub_;
   ros::Timer monitor_timer_;
 
-  ros::Subscriber cloud_sub_, fg_sub_, info_sub_, image_sub_;
+  ros::Subscriber cloud_sub_, fg_sub_, info_sub_, image_sub_, corr_sub_, ref_sub_, monitor_sub_;
   ros::Publisher result_pub_, overlay_pub_;
   ros::ServiceServer register_srv_;
   tf2_ros::StaticTransformBroadcaster tf_;
