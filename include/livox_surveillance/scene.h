@@ -104,7 +104,7 @@ struct SceneReference
   Eigen::Vector3d survey_position = Eigen::Vector3d::Zero();      ///< world
   double survey_roll = 0.0, survey_pitch = 0.0, survey_yaw = 0.0;  ///< rad, scanner -> world (sensor convention)
   double fov_azimuth_deg = 70.0, fov_elevation_deg = 77.0;        ///< the scanner's window
-  double step_deg = 0.15;                                         ///< angular step of the survey grid
+  double step_deg = 0.2;                                          ///< angular step of the survey grid
   bool given = false;  ///< false: the scanner 0.5 m right of the sensor, turned 35 deg yaw (about half the view shared)
 };
 
