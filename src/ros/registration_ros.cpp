@@ -476,6 +476,16 @@ void RegistrationRos::correspondencesCb(const Correspondences::ConstPtr& msg)
     {
       last_error_ = "camera: " + error + "; ignored, previous transform kept";
       ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_);
+      RegistrationResult r;
+      r.header.stamp = msg->header.stamp;
+      r.header.frame_id = camera_frame_;
+      r.child_frame_id = lidar_frame_;
+      r.stage = "camera";
+      r.method = "epnp_ceres";
+      r.message = last_error_;
+      r.inputs = msg->correspondences.size();
+      fillPose(camera_from_lidar_, &r);
+      result_pub_.publish(r);
       return;
     }
     correspondences_.correspondences = std::move(c);

@@ -13,6 +13,7 @@
 
 #include "../core/synthetic_site.h"
 #include "../core/temp_dir.h"
+#include "livox_surveillance/Correspondences.h"
 #include "livox_surveillance/RegistrationResult.h"
 #include "livox_surveillance/registration.h"
 #include "ros_test_utils.h"
@@ -252,6 +253,115 @@ TEST_F(Fixture, RegistersPublishesTfServesAndRefusesBadInput)
   EXPECT_TRUE(srv.response.success) << srv.response.message;
 }
 
+
+// Live inputs: correspondences and CameraInfo from topics, the reference from a latched topic
+// (refused in another frame than declared, the previous transform kept), the fine stage started
+// from the coarse chain reference <- camera <- lidar (~reference_from_camera).
+TEST_F(Fixture, LiveInputsAndTheCoarseChain)
+{
+  ros::NodeHandle nh("/live");
+  std::vector<RegistrationResult> results;
+  std::mutex m;
+  ros::Subscriber sub = nh.subscribe<RegistrationResult>("registration_result", 20, [&](const RegistrationResult::ConstPtr& r) {
+    std::lock_guard<std::mutex> lock(m);
+    results.push_back(*r);
+  });
+  auto last = [&](const std::string& stage, bool ok, RegistrationResult* out) {
+    std::lock_guard<std::mutex> lock(m);
+    int n = 0;
+    for (const auto& r : results)
+      if (r.stage == stage && r.ok == ok)
+      {
+        *out = r;
+        ++n;
+      }
+    return n;
+  };
+  const Eigen::Isometry3d site_from_camera = siteTruth() * cameraTruth().inverse();
+  std::vector<double> chain;
+  for (int i = 0; i < 16; ++i)
+    chain.push_back(site_from_camera.matrix()(i / 4, i % 4));
+  ros::param::set("/live/registration/reference_from_camera", chain);
+  ros::param::set("/live/registration/monitor_interval", 0.0);
+  ASSERT_TRUE(ros::service::waitForService("/manager/load_nodelet", ros::Duration(20.0)));
+  ASSERT_TRUE(loadNodelet("/manager", "/live/registration", "livox_surveillance/Registration"));
+
+  // Camera: CameraInfo + correspondences on topics.
+  ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>("camera_info", 1, true);
+  ros::Publisher corr_pub = nh.advertise<Correspondences>("correspondences", 1, true);
+  sensor_msgs::CameraInfo info;
+  info.distortion_model = "plumb_bob";
+  info.K = {950, 0, 640, 0, 950, 360, 0, 0, 1};
+  info.D = {-0.1, 0.05, 0, 0};
+  info_pub.publish(info);
+  const CorrespondenceFile file = loadCorrespondences(dir->file("corr.yaml"));
+  Correspondences corr;
+  corr.header.frame_id = "livox_frame";
+  for (const Correspondence2D3D& c : file.correspondences)
+  {
+    Correspondence k;
+    k.u = c.pixel.x();
+    k.v = c.pixel.y();
+    k.point.x = c.point.x();
+    k.point.y = c.point.y();
+    k.point.z = c.point.z();
+    corr.correspondences.push_back(k);
+  }
+  ASSERT_TRUE(waitFor([&] { return corr_pub.getNumSubscribers() > 0 && info_pub.getNumSubscribers() > 0; }, 10.0));
+  corr_pub.publish(corr);
+  RegistrationResult cam;
+  ASSERT_TRUE(waitFor([&] { return last("camera", true, &cam) > 0; }, 20.0));
+  Eigen::Isometry3d pose;
+  tf2::fromMsg(cam.pose, pose);
+  double trans = 0;
+  EXPECT_LT(rotErr(pose, cameraTruth(), &trans), 0.01);
+  EXPECT_LT(trans, 0.001);
+
+  // Correspondences with a NaN: refused, named, the camera pose kept.
+  Correspondences bad = corr;
+  bad.correspondences[3].point.y = NAN;
+  corr_pub.publish(bad);
+  RegistrationResult refused;
+  ASSERT_TRUE(waitFor([&] { return last("camera", false, &refused) > 0; }, 10.0));
+  EXPECT_NE(refused.message.find("correspondence 3 holds a non-finite value"), std::string::npos) << refused.message;
+  Eigen::Isometry3d kept;
+  tf2::fromMsg(refused.pose, kept);
+  EXPECT_TRUE(kept.isApprox(pose, 1e-9));
+
+  // Reference in another frame than declared: refused, named.
+  ros::Publisher ref_pub = nh.advertise<sensor_msgs::PointCloud2>("reference_cloud", 1, true);
+  ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("background_cloud", 2, true);
+  ASSERT_TRUE(waitFor([&] { return ref_pub.getNumSubscribers() > 0 && cloud_pub.getNumSubscribers() > 0; }, 10.0));
+  const Cloud reference = site(30000, 1, Eigen::Isometry3d::Identity());
+  ref_pub.publish(toMsg(reference, "map"));
+  RegistrationResult ref;
+  ASSERT_TRUE(waitFor([&] { return last("reference", false, &ref) > 0; }, 10.0));
+  EXPECT_NE(ref.message.find("reference_cloud in frame 'map', declared 'site'"), std::string::npos) << ref.message;
+  EXPECT_NE(ref.message.find("previous reference and transform kept"), std::string::npos) << ref.message;
+
+  // The right frame: registered from the coarse chain on the next background cloud.
+  ref_pub.publish(toMsg(reference, "site"));
+  ros::WallDuration(0.5).sleep();
+  cloud_pub.publish(toMsg(site(20000, 2, siteTruth().inverse()), "livox_frame"));
+  ASSERT_TRUE(waitFor([&] { return last("reference", true, &ref) > 0; }, 30.0));
+  tf2::fromMsg(ref.pose, pose);
+  EXPECT_LT(rotErr(pose, siteTruth(), &trans), 0.1);
+  EXPECT_LT(trans, 0.01);
+
+  // Another reference in the wrong frame, and one too small: refused, the transform kept.
+  const int refused_before = last("reference", false, &refused);
+  ref_pub.publish(toMsg(reference, "other"));
+  ASSERT_TRUE(waitFor([&] { return last("reference", false, &refused) > refused_before; }, 10.0));
+  tf2::fromMsg(refused.pose, kept);
+  EXPECT_TRUE(kept.isApprox(pose, 1e-9)) << "a refused reference must keep the previous transform";
+  Cloud tiny;
+  for (int i = 0; i < 5; ++i)
+    tiny.push_back(pcl::PointXYZ(i, 1, 2));
+  ref_pub.publish(toMsg(tiny, "site"));
+  ASSERT_TRUE(waitFor([&] { return last("reference", false, &refused) > refused_before + 1; }, 10.0));
+  EXPECT_NE(refused.message.find("5 finite points"), std::string::npos) << refused.message;
+}
+
 // Bad static parameters: a FATAL message naming the file or parameter; the manager keeps running.
 TEST(RegistrationBadParameters, FatalNamesTheProblem)
 {
@@ -268,6 +378,21 @@ TEST(RegistrationBadParameters, FatalNamesTheProblem)
   ros::param::set("/registration_bad_init/initial_transform", std::vector<double>{1, 2, 3});
   ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_init", "livox_surveillance/Registration"));
   EXPECT_TRUE(log.waitFor("initial_transform: 16 numbers, got 3", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
+  ros::param::set("/registration_bad_chain/reference_from_camera", std::vector<double>{1, 0, 0, 0, 0, 1});
+  ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_chain", "livox_surveillance/Registration"));
+  EXPECT_TRUE(log.waitFor("reference_from_camera: 16 numbers, got 6", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
+  std::vector<double> skew(16, 0.0);
+  skew[0] = skew[5] = skew[10] = skew[15] = 1.0;
+  skew[1] = 0.5;
+  ros::param::set("/registration_bad_rigid/reference_from_camera", skew);
+  ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_rigid", "livox_surveillance/Registration"));
+  EXPECT_TRUE(log.waitFor("reference_from_camera: not a rigid transform", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
+  std::vector<double> eye(16, 0.0);
+  eye[0] = eye[5] = eye[10] = eye[15] = 1.0;
+  ros::param::set("/registration_bad_both/reference_from_camera", eye);
+  ros::param::set("/registration_bad_both/camera_pose_frame", "camera_surveyed");
+  ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_both", "livox_surveillance/Registration"));
+  EXPECT_TRUE(log.waitFor("one way, not both", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
 }
 
 int main(int argc, char** argv)
