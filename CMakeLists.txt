@@ -22,7 +22,7 @@ set(ROS_COMPONENTS
 find_package(catkin REQUIRED COMPONENTS ${ROS_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo)
-find_package(PCL REQUIRED COMPONENTS common kdtree octree search segmentation registration filters)
+find_package(PCL REQUIRED COMPONENTS common io kdtree octree search segmentation registration filters)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
