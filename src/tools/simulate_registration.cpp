@@ -35,7 +35,8 @@ int main(int argc, char** argv)
                   "  camera.png             the camera's rendered image\n"
                   "  truth_camera_from_lidar.txt, truth_site_from_lidar.txt, truth_site_from_camera.txt\n"
                   "  init_site_from_lidar.txt  the truth moved by --start-rotation / --start-translation\n"
-                  "--evaluate then runs solve_pnp's and register_clouds' core on them and prints the errors.");
+                  "--evaluate then runs solve_pnp's and register_clouds' core on them, prints the errors and writes\n"
+                  "overlay.png (the lidar drawn into camera.png with the solved pose).");
   cli.option("--scene", &spec.scene, "NAME|FILE", "shipped scene or a scene .yaml (default courtyard)");
   cli.option("--seed", &seed, "N", "random seed (default 1)", 0.0, 4294967295.0);
   cli.option("--pixel-noise", &targets.pixel_noise, "PX", "target pixel noise, 1 sigma (default 1)", 0.0, 100.0);
@@ -80,7 +81,8 @@ int main(int argc, char** argv)
     if (pcl::io::savePCDFileBinary((dir / "lidar.pcd").string(), lidar) != 0 ||
         pcl::io::savePCDFileBinary((dir / "reference.pcd").string(), reference) != 0)
       throw std::runtime_error(dir.string() + ": cannot write the PCD files");
-    if (!cv::imwrite((dir / "camera.png").string(), renderCameraImage(*sim, 2)))
+    const cv::Mat image = renderCameraImage(*sim, 2);
+    if (!cv::imwrite((dir / "camera.png").string(), image))
       throw std::runtime_error((dir / "camera.png").string() + ": cannot write");
     saveTransform((dir / "truth_camera_from_lidar.txt").string(), truth.camera_from_lidar);
     saveTransform((dir / "truth_site_from_lidar.txt").string(), truth.site_from_lidar);
@@ -104,6 +106,10 @@ int main(int argc, char** argv)
       poseError(p.camera_from_lidar, truth.camera_from_lidar, &rot, &trans);
       std::printf("camera    (EPnP + Ceres): %zu inliers of %zu, RMSE %.2f px | error %.3f deg, %.2f cm\n", p.inliers,
                   corr.size(), p.rmse_px, rot, 100 * trans);
+      cv::Mat overlay = image.clone();  // the lidar drawn into the camera with the solved pose
+      drawLidarOverlay(&overlay, lidar, cam, p.camera_from_lidar, 40.0);
+      if (!cv::imwrite((dir / "overlay.png").string(), overlay))
+        throw std::runtime_error((dir / "overlay.png").string() + ": cannot write");
     }
     else
       std::printf("camera    (EPnP + Ceres): refused: %s\n", p.message.c_str());
