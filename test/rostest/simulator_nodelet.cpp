@@ -9,6 +9,10 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <geometry_msgs/TransformStamped.h>
+#include <sensor_msgs/CameraInfo.h>
+
+#include "livox_surveillance/Correspondences.h"
 #include "livox_surveillance/CustomMsg.h"
 
 namespace
@@ -112,6 +116,59 @@ TEST(LivoxSimulator, BadSceneStartsNothing)
   ros::WallDuration(5.0).sleep();
   EXPECT_EQ(s.getNumPublishers(), 0u) << "a simulator with a missing scene must not advertise";
   EXPECT_EQ(lidar.size(), 0u);
+}
+
+// What the registration needs, latched: the camera, its image, target correspondences, the survey
+// reference in its own frame, the truth.
+TEST(LivoxSimulator, CameraCorrespondencesReferenceAndTruth)
+{
+  ros::NodeHandle nh("sim");
+  Collector<sensor_msgs::CameraInfo> info;
+  Collector<sensor_msgs::Image> image;
+  Collector<livox_surveillance::Correspondences> corr;
+  Collector<sensor_msgs::PointCloud2> ref;
+  Collector<geometry_msgs::TransformStamped> truth;
+  ros::Subscriber a = nh.subscribe("camera/camera_info", 2, &Collector<sensor_msgs::CameraInfo>::cb, &info);
+  ros::Subscriber b = nh.subscribe("camera/image", 2, &Collector<sensor_msgs::Image>::cb, &image);
+  ros::Subscriber c =
+      nh.subscribe("camera/correspondences", 2, &Collector<livox_surveillance::Correspondences>::cb, &corr);
+  ros::Subscriber d = nh.subscribe("reference_cloud", 2, &Collector<sensor_msgs::PointCloud2>::cb, &ref);
+  ros::Subscriber e = nh.subscribe("truth/camera_from_lidar", 2, &Collector<geometry_msgs::TransformStamped>::cb, &truth);
+  ASSERT_TRUE(waitFor([&] { return info.size() && image.size() && corr.size() && ref.size() && truth.size(); }, 30.0))
+      << info.size() << " " << image.size() << " " << corr.size() << " " << ref.size() << " " << truth.size();
+  const auto& i = *info.messages.front();
+  EXPECT_EQ(i.distortion_model, "plumb_bob");
+  EXPECT_EQ(i.D.size(), 5u);
+  EXPECT_EQ(i.width, 1280u);
+  EXPECT_EQ(i.header.frame_id, "camera");
+  const auto& img = *image.messages.front();
+  EXPECT_EQ(img.width, i.width);
+  EXPECT_EQ(img.encoding, "bgr8");
+  const auto& k = *corr.messages.front();
+  EXPECT_GE(k.correspondences.size(), 10u);
+  EXPECT_EQ(k.header.frame_id, "livox_frame");
+  EXPECT_EQ(k.camera_frame, "camera");
+  const auto& r = *ref.messages.front();
+  EXPECT_EQ(r.header.frame_id, "site");
+  EXPECT_GT(static_cast<size_t>(r.width) * r.height, 50000u);
+  EXPECT_EQ(truth.messages.front()->header.frame_id, "camera");
+  EXPECT_EQ(truth.messages.front()->child_frame_id, "livox_frame");
+}
+
+// Bad camera, target or knock parameters: the simulator refuses to start (nothing advertised).
+TEST(LivoxSimulator, BadRegistrationParametersStartNothing)
+{
+  for (const char* ns : {"bad_matches", "bad_knock"})
+  {
+    ros::NodeHandle nh(ns);
+    ros::Subscriber s = nh.subscribe("livox/lidar", 10, &Collector<livox_surveillance::CustomMsg>::cb,
+                                     new Collector<livox_surveillance::CustomMsg>);
+    ros::Subscriber r = nh.subscribe("reference_cloud", 1, &Collector<sensor_msgs::PointCloud2>::cb,
+                                     new Collector<sensor_msgs::PointCloud2>);
+    ros::WallDuration(3.0).sleep();
+    EXPECT_EQ(s.getNumPublishers(), 0u) << ns << ": a simulator with bad parameters must not advertise";
+    EXPECT_EQ(r.getNumPublishers(), 0u) << ns;
+  }
 }
 
 int main(int argc, char** argv)
