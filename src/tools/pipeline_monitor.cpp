@@ -104,9 +104,13 @@ private:
       std::printf("        registration %s: no result\n", what);
       return;
     }
-    std::printf("        registration %s: %s %s, %u inputs, %u inliers, %u iterations, RMSE %.3g %s, %.2f s", what,
-                r->method.c_str(), r->ok ? "ok" : "REFUSED", r->inputs, r->inliers, r->iterations, r->rmse, unit,
-                r->time);
+    if (r->stage == "camera")
+      std::printf("        registration %s: %s %s, %u correspondences, %u inliers, RMSE %.3g %s, %.2f s", what,
+                  r->method.c_str(), r->ok ? "ok" : "REFUSED", r->inputs, r->inliers, r->rmse, unit, r->time);
+    else
+      std::printf("        registration %s: %s %s, %u points, fitness %.2f, %u iterations, RMSE %.3g %s, %.2f s", what,
+                  r->method.c_str(), r->ok ? "ok" : "REFUSED", r->inputs, r->fitness, r->iterations, r->rmse, unit,
+                  r->time);
     geometry_msgs::TransformStamped::ConstPtr t;
     for (const auto& c : truth)
       if (c->header.stamp <= r->header.stamp || !t)
