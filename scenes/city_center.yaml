@@ -197,3 +197,8 @@ objects:
       waypoints:
         - {position: [48, 6, 0], pause: 12.0}
         - {position: [72, 6, 0], pause: 6.0}
+
+# The survey scanner beside the sensor turned 35 deg to the right (to the left, the square's
+# ground alone gave the fine stage too little to converge on from 5 deg / 0.5 m off).
+reference:
+  survey_rpy_deg: [0, 25, -35]
