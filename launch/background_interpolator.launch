@@ -5,7 +5,7 @@
   <arg name="sensor" default="avia" doc="Lattice preset (must match the segmenter): avia, horizon, mid40, mid70, mid360, hap"/>
   <arg name="background_image" default="background_image" doc="The segmenter's dense background range image (32FC1)"/>
   <arg name="labeled" default="labeled" doc="The segmenter's labelled frames (their foreground feeds the object memory)"/>
-  <arg name="method" default="border_vote" doc="Hole fill: border_vote, binning_mode, bounding_box, telea, ns, nearest"/>
+  <arg name="method" default="border_vote" doc="Hole fill: border_vote, binning_mode, bounding_box, bounding_box_binning, telea, ns, nearest"/>
   <arg name="object_memory" default="300.0" doc="Seconds a pixel stays an object after it was last foreground"/>
   <arg name="publish_rate" default="1.0" doc="Updates per second of the interpolated outputs (only while someone listens)"/>
 

@@ -18,6 +18,7 @@ enum class FillMethod
   kBorderVote,   ///< default (ours): rays from the hole border in 8 directions, vote between surfaces, planes kept
   kBinningMode,  ///< the source paper's binning-based mode interpolation, raster scan
   kBoundingBox,  ///< baseline: the objects' bounding boxes removed, filled linearly from the box border
+  kBoundingBoxBinning,  ///< the paper's comparison: bounding boxes removed, filled by binning_mode
   kTelea,        ///< baseline: cv::inpaint INPAINT_TELEA on the range image
   kNs,           ///< baseline: cv::inpaint INPAINT_NS on the range image
   kNearest       ///< baseline: nearest valid (non-removed) pixel, by cv::distanceTransform labels

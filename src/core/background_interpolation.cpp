@@ -469,6 +469,7 @@ std::string fillMethodName(FillMethod m)
     case FillMethod::kBorderVote: return "border_vote";
     case FillMethod::kBinningMode: return "binning_mode";
     case FillMethod::kBoundingBox: return "bounding_box";
+    case FillMethod::kBoundingBoxBinning: return "bounding_box_binning";
     case FillMethod::kTelea: return "telea";
     case FillMethod::kNs: return "ns";
     case FillMethod::kNearest: return "nearest";
@@ -479,7 +480,7 @@ std::string fillMethodName(FillMethod m)
 std::vector<FillMethod> allFillMethods()
 {
   return {FillMethod::kBorderVote, FillMethod::kBinningMode, FillMethod::kBoundingBox,
-          FillMethod::kTelea,      FillMethod::kNs,          FillMethod::kNearest};
+          FillMethod::kBoundingBoxBinning, FillMethod::kTelea, FillMethod::kNs, FillMethod::kNearest};
 }
 
 FillMethod parseFillMethod(const std::string& name)
@@ -679,12 +680,17 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
     // dilations is the dilation of the union, at a fraction of a pass over the whole lattice.
     const int k = 2 * config.margin + 1;
     const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
-    const cv::Mat filled = removed->clone();
+    // Each box's undilated content is copied before any box is dilated (boxes may overlap): no
+    // copy of the whole lattice.
+    thread_local std::vector<cv::Mat> filled;
+    filled.resize(out.size());
+    for (size_t i = 0; i < out.size(); ++i)
+      (*removed)(out[i].box).copyTo(filled[i]);
     cv::Mat grown;
-    for (const auto& poly : out)
+    for (size_t i = 0; i < out.size(); ++i)
     {
-      cv::dilate(filled(poly.box), grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-      cv::Mat roi = (*removed)(poly.box);
+      cv::dilate(filled[i], grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      cv::Mat roi = (*removed)(out[i].box);
       roi |= grown;
     }
   }
@@ -714,6 +720,8 @@ void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_ran
     case FillMethod::kBorderVote: fillBorderVote(image, removed, object_range, config); break;
     case FillMethod::kBinningMode: fillBinningMode(image, removed, object_range); break;
     case FillMethod::kBoundingBox: fillBoundingBox(image, removed); break;
+    // The paper's comparison: the same binning-based mode interpolation, on the boxes' holes.
+    case FillMethod::kBoundingBoxBinning: fillBinningMode(image, removed, object_range); break;
     case FillMethod::kTelea: fillInpaint(image, removed, config.inpaint_radius, cv::INPAINT_TELEA); break;
     case FillMethod::kNs: fillInpaint(image, removed, config.inpaint_radius, cv::INPAINT_NS); break;
     case FillMethod::kNearest: fillNearest(image, removed); break;
@@ -741,7 +749,7 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
                                 " x " + std::to_string(range.rows));
   res.image = range.clone();
   res.polygons = objectPolygons(range, object_mask, config, &res.removed, &res.dropped_contours);
-  if (config.method == FillMethod::kBoundingBox)
+  if (config.method == FillMethod::kBoundingBox || config.method == FillMethod::kBoundingBoxBinning)
   {
     res.removed.setTo(0);
     for (const auto& poly : res.polygons)
@@ -759,17 +767,18 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
   // sanitised copy and only the removed pixels are copied back, so the others stay bit-identical
   // to the input. Without such values it fills the output in place (every method writes removed
   // pixels only).
-  size_t odd = 0, kept_returns = 0;
   const size_t total = range.total();
   const float* in = range.ptr<float>();
   const uint8_t* rm = res.removed.ptr<uint8_t>();
+  // Branch-free so that the compiler vectorises this one pass over the lattice: a value that is
+  // neither NaN nor a return is <= 0 or +Inf (NaN fails both comparisons).
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  size_t odd = 0;
   for (size_t p = 0; p < total; ++p)
-  {
-    const float r = in[p];
-    const bool ret = isReturn(r);
-    odd += !ret && !std::isnan(r);
-    kept_returns += ret && !rm[p];
-  }
+    odd += static_cast<size_t>((in[p] <= 0.f) | (in[p] == kInf));
+  bool kept_returns = false;  // nearly always found within the first pixels
+  for (size_t p = 0; p < total && !kept_returns; ++p)
+    kept_returns = !rm[p] && isReturn(in[p]);
   cv::Mat work = res.image;
   if (odd)
   {
@@ -782,7 +791,7 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
         r = kNaN;
     }
   }
-  if (kept_returns == 0)
+  if (!kept_returns)
     res.warnings.push_back("no kept pixel has a return: the removed region is left as no return");
   // The removed object's value per pixel: what the input holds there (the object's surface, or the
   // background itself on the margin's rim), else the polygon's range. Whatever the input shows at a
@@ -802,9 +811,26 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
         }
   }
   fillHoles(&work, res.removed, object_range, proj, config);
+  // Back into the output (a no-op copy when the fill worked in place) and counted: removed pixels
+  // only, skipping 8 kept pixels at a time (most of the lattice).
   float* outp = res.image.ptr<float>();
   const float* wp = work.ptr<float>();
-  for (size_t p = 0; p < total; ++p)
+  size_t p = 0;
+  for (; p + 8 <= total; p += 8)
+  {
+    uint64_t word;
+    std::memcpy(&word, rm + p, 8);
+    if (!word)
+      continue;
+    for (size_t q = p; q < p + 8; ++q)
+      if (rm[q])
+      {
+        const float r = wp[q];
+        outp[q] = r;
+        isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
+      }
+  }
+  for (; p < total; ++p)
     if (rm[p])
     {
       const float r = wp[p];

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <tf2_eigen/tf2_eigen.h>
+
 #include "livox_surveillance/point_buffer.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/params.h"
@@ -124,33 +126,43 @@ BackgroundInterpolatorRos::BackgroundInterpolatorRos(ros::NodeHandle nh, ros::No
   , pnh_(pnh)
   , name_(name)
   , guard_(name)
-  , projection_(loadLattice(pnh))
-  , memory_(projection_.width(), projection_.height())
-  , detections_(cv::Mat::zeros(projection_.height(), projection_.width(), CV_8UC1))
+  , core_(loadLattice(pnh))
   , updater_(nh, pnh, name)
 {
+  tf_listener_.reset(new tf2_ros::TransformListener(tf_buffer_, nh_));
   reconfigure_.reset(new dynamic_reconfigure::Server<BackgroundInterpolatorConfig>(config_mutex_, pnh_));
   reconfigure_->setCallback([this](BackgroundInterpolatorConfig& c, uint32_t level) {
     guard_.run("reconfiguration", [&] { configCb(c, level); });
   });
 
-  // The dense model costs the segmenter a pass over the lattice per frame: it is asked for only
-  // while someone listens to an output here. The labelled frames feed the object memory always.
+  // The dense model costs the segmenter a pass over the lattice per frame and the labelled cloud a
+  // copy of every frame: both are asked for only while someone listens to an output here (lazy,
+  // as image_proc does). The object memory therefore learns only while someone listens; it keeps
+  // what it learnt (for object_memory s) across listeners.
   auto connect = [this](const ros::SingleSubscriberPublisher&) {
     guard_.run("connection callback", [this] {
-      std::lock_guard<std::mutex> lock(mutex_);
+      // Its own mutex, not mutex_: a subscriber's shutdown can wait for its running callback, which
+      // may be waiting for mutex_.
+      std::lock_guard<std::mutex> lock(connect_mutex_);
       const bool want = wanted();
       if (want && !image_sub_)
+      {
         image_sub_ = nh_.subscribe("background_image", 1, &BackgroundInterpolatorRos::imageCb, this);
+        labeled_sub_ = nh_.subscribe("labeled", 5, &BackgroundInterpolatorRos::labeledCb, this);
+      }
       else if (!want && image_sub_)
-        image_sub_.shutdown(), image_.reset();
+      {
+        image_sub_.shutdown();
+        labeled_sub_.shutdown();
+        std::lock_guard<std::mutex> data_lock(mutex_);
+        image_.reset();
+      }
     });
   };
   image_pub_ = nh_.advertise<sensor_msgs::Image>("interpolated/background_image", 1, connect, connect);
   cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("interpolated/background_cloud", 1, connect, connect);
   polygons_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("interpolated/polygons", 1, connect, connect);
   stats_pub_ = nh_.advertise<InterpolatorStats>("interpolated/stats", 5, connect, connect);
-  labeled_sub_ = nh_.subscribe("labeled", 5, &BackgroundInterpolatorRos::labeledCb, this);
   boxes_sub_ = nh_.subscribe("detections/boxes", 5, &BackgroundInterpolatorRos::boxesCb, this);
   markers_sub_ = nh_.subscribe("detections/markers", 5, &BackgroundInterpolatorRos::markersCb, this);
 
@@ -167,35 +179,33 @@ BackgroundInterpolatorRos::BackgroundInterpolatorRos(ros::NodeHandle nh, ros::No
 void BackgroundInterpolatorRos::configCb(BackgroundInterpolatorConfig& c, uint32_t)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  InterpolationConfig next = config_;
+  InterpolatorSettings next = core_.settings();
   try
   {
-    next.method = parseFillMethod(c.method);
+    next.config.method = parseFillMethod(c.method);
   }
   catch (const std::invalid_argument& e)
   {
     ROS_ERROR_STREAM_NAMED(name_, name_ << ": rejected reconfiguration: " << e.what());
-    c.method = fillMethodName(config_.method);
+    c.method = fillMethodName(next.config.method);
   }
-  next.min_area = c.min_area;
-  next.margin = c.margin;
-  next.epsilon = c.epsilon;
-  next.inpaint_radius = c.inpaint_radius;
-  next.surface_tolerance = c.surface_tolerance;
-  next.object_tolerance = c.object_tolerance;
-  next.extrapolate = c.extrapolate;
-  next.behind_object = c.behind_object;
-  const std::string err = next.validate();
+  next.config.min_area = c.min_area;
+  next.config.margin = c.margin;
+  next.config.epsilon = c.epsilon;
+  next.config.inpaint_radius = c.inpaint_radius;
+  next.config.surface_tolerance = c.surface_tolerance;
+  next.config.object_tolerance = c.object_tolerance;
+  next.config.extrapolate = c.extrapolate;
+  next.config.behind_object = c.behind_object;
+  next.object_memory = c.object_memory;
+  next.min_hits = c.min_hits;
+  next.detection_timeout = c.detection_timeout;
+  const std::string err = core_.configure(next);
   if (!err.empty())
   {
     ROS_ERROR_STREAM_NAMED(name_, name_ << ": rejected reconfiguration: " << err);
     return;
   }
-  config_ = next;
-  object_memory_ = c.object_memory;
-  memory_.setMemory(object_memory_);
-  min_hits_ = c.min_hits;
-  detection_timeout_ = c.detection_timeout;
   if (c.publish_rate != publish_rate_)
   {
     publish_rate_ = c.publish_rate;
@@ -215,11 +225,12 @@ void BackgroundInterpolatorRos::imageCb(const sensor_msgs::Image::ConstPtr& msg)
 {
   guard_.run("background image callback", [&] {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (msg->encoding != "32FC1" || static_cast<int>(msg->width) != projection_.width() ||
-        static_cast<int>(msg->height) != projection_.height())
+    const SphericalProjection& proj = core_.projection();
+    if (msg->encoding != "32FC1" || static_cast<int>(msg->width) != proj.width() ||
+        static_cast<int>(msg->height) != proj.height())
     {
       cv::Mat unused;
-      refuse("a background image on " + image_sub_.getTopic() + ": " + rangeImageFromMsg(*msg, projection_, &unused));
+      refuse("a background image on " + nh_.resolveName("background_image") + ": " + rangeImageFromMsg(*msg, proj, &unused));
       return;
     }
     image_ = msg;  // converted (and checked in full) when an update needs it
@@ -229,18 +240,10 @@ void BackgroundInterpolatorRos::imageCb(const sensor_msgs::Image::ConstPtr& msg)
 void BackgroundInterpolatorRos::labeledCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
 {
   guard_.run("labelled frame callback", [&] {
-    std::vector<int32_t> pixels;
-    const std::string err = foregroundPixels(*msg, projection_, &pixels);
     std::lock_guard<std::mutex> lock(mutex_);
+    const std::string err = core_.addLabeled(*msg);
     if (!err.empty())
-    {
-      refuse("a labelled frame on " + labeled_sub_.getTopic() + ": " + err);
-      return;
-    }
-    last_time_ = msg->header.stamp.toSec();
-    if (!msg->header.frame_id.empty())
-      frame_id_ = msg->header.frame_id;
-    memory_.add(pixels, last_time_);
+      refuse("a labelled frame on " + nh_.resolveName("labeled") + ": " + err);
   });
 }
 
@@ -248,15 +251,7 @@ void BackgroundInterpolatorRos::boxesCb(const PixelBoxArray::ConstPtr& msg)
 {
   guard_.run("pixel boxes callback", [&] {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (last_time_ - detections_time_ > detection_timeout_)
-      detections_.setTo(0);
-    detections_time_ = last_time_;
-    for (const PixelBox& b : msg->boxes)
-    {
-      const std::string why = paintPixelBox(LatticeBox{b.x, b.y, b.width, b.height}, &detections_);
-      if (!why.empty())
-        ++refused_detections_, last_error_ = "pixel box: " + why;
-    }
+    refused_detections_ += core_.addBoxes(*msg, &last_error_);
   });
 }
 
@@ -264,25 +259,30 @@ void BackgroundInterpolatorRos::markersCb(const visualization_msgs::MarkerArray:
 {
   guard_.run("marker detections callback", [&] {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (last_time_ - detections_time_ > detection_timeout_)
-      detections_.setTo(0);
-    detections_time_ = last_time_;
-    for (const visualization_msgs::Marker& m : msg->markers)
-    {
-      if (m.type != visualization_msgs::Marker::CUBE || m.action != visualization_msgs::Marker::ADD)
-        continue;
-      if (!m.header.frame_id.empty() && m.header.frame_id != frame_id_)
+    // sensor <- marker frame by tf2 at the marker's stamp (the latest for a zero stamp), without
+    // waiting: a callback never blocks on tf2.
+    const std::string sensor = core_.frameId();
+    auto lookup = [&](const std::string& frame, const ros::Time& stamp, Eigen::Isometry3d* t, std::string* err) {
+      try
       {
-        ++refused_detections_, last_error_ = "cube marker in frame '" + m.header.frame_id + "', expected '" +
-                                             frame_id_ + "' (the sensor frame)";
-        continue;
+        *t = tf2::transformToEigen(tf_buffer_.lookupTransform(sensor, frame, stamp, ros::Duration(0.0)));
+        return true;
       }
-      const double c[3] = {m.pose.position.x, m.pose.position.y, m.pose.position.z};
-      const double s[3] = {m.scale.x, m.scale.y, m.scale.z};
-      const double q[4] = {m.pose.orientation.w, m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z};
-      const std::string why = paintBox3d(projection_, c, s, q, &detections_);
-      if (!why.empty())
-        ++refused_detections_, last_error_ = why;
+      catch (const tf2::TransformException& e)
+      {
+        *err = e.what();
+        return false;
+      }
+    };
+    const DetectionRefusals r = core_.addMarkers(*msg, lookup);
+    refused_detections_ += r.refused;
+    if (!r.last.empty())
+      last_error_ = r.last;
+    if (r.untransformed)
+    {
+      untransformed_detections_ += r.untransformed;
+      ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << r.untransformed
+                                                       << " cube detection(s) skipped: " << r.last);
     }
   });
 }
@@ -300,47 +300,35 @@ void BackgroundInterpolatorRos::update()
   std::lock_guard<std::mutex> lock(mutex_);
   if (!image_)
     return;
-  cv::Mat range;
-  const std::string err = rangeImageFromMsg(*image_, projection_, &range);
+  InterpolatorWants wants;
+  wants.image = image_pub_.getNumSubscribers() > 0;
+  wants.cloud = cloud_pub_.getNumSubscribers() > 0;
+  wants.polygons = polygons_pub_.getNumSubscribers() > 0;
+  wants.stats = stats_pub_.getNumSubscribers() > 0;
+  InterpolatorOutputs out;
+  const std::string err = core_.update(*image_, wants, &out);
   if (!err.empty())
   {
     refuse("a background image: " + err);
     image_.reset();
     return;
   }
-  cv::Mat mask = memory_.mask(last_time_, min_hits_);
-  if (last_time_ - detections_time_ <= detection_timeout_)
-    mask |= detections_;
-  const auto t0 = std::chrono::steady_clock::now();
-  InterpolationResult r = interpolateBackground(range, mask, projection_, config_);
-  last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  for (const std::string& w : r.warnings)
+  for (const std::string& w : out.result.warnings)
     ROS_WARN_STREAM_THROTTLE_NAMED(10.0, name_, name_ << ": " << w);
-  std_msgs::Header header = image_->header;
-  if (header.frame_id.empty())
-    header.frame_id = frame_id_;
-  if (image_pub_.getNumSubscribers() > 0 && !r.image.empty())
-    image_pub_.publish(sensor_msgs::ImageConstPtr(toImageMsg(r.image, header)));
-  if (cloud_pub_.getNumSubscribers() > 0 && !r.image.empty())
-    cloud_pub_.publish(sensor_msgs::PointCloud2ConstPtr(rangeImageCloud(r.image, projection_, header)));
-  if (polygons_pub_.getNumSubscribers() > 0)
-    polygons_pub_.publish(visualization_msgs::MarkerArrayConstPtr(polygonMarkers(r.polygons, projection_, header)));
-  if (stats_pub_.getNumSubscribers() > 0)
-  {
-    InterpolatorStatsPtr st(new InterpolatorStats);
-    st->header = header;
-    st->method = fillMethodName(config_.method);
-    st->holes = static_cast<uint32_t>(r.polygons.size());
-    st->dropped_contours = static_cast<uint32_t>(r.dropped_contours);
-    st->removed_pixels = static_cast<uint32_t>(r.removed_pixels);
-    st->filled_pixels = static_cast<uint32_t>(r.filled_pixels);
-    st->no_return_pixels = static_cast<uint32_t>(r.no_return_pixels);
-    st->processing_time_ms = static_cast<float>(last_ms_);
-    stats_pub_.publish(InterpolatorStatsConstPtr(st));
-  }
+  // Shared pointers, never touched after publishing.
+  if (out.image)
+    image_pub_.publish(sensor_msgs::ImageConstPtr(out.image));
+  if (out.cloud)
+    cloud_pub_.publish(sensor_msgs::PointCloud2ConstPtr(out.cloud));
+  if (out.polygons)
+    polygons_pub_.publish(visualization_msgs::MarkerArrayConstPtr(out.polygons));
+  if (out.stats)
+    stats_pub_.publish(InterpolatorStatsConstPtr(out.stats));
   ++updates_;
-  r.image.release();
-  last_ = std::move(r);
+  out.result.image.release();
+  out.result.removed.release();
+  out.image.reset(), out.cloud.reset(), out.polygons.reset(), out.stats.reset();
+  last_ = std::move(out);
 }
 
 void BackgroundInterpolatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
@@ -351,20 +339,21 @@ void BackgroundInterpolatorRos::diagnose(diagnostic_updater::DiagnosticStatusWra
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "callback failed: " + guard_.last());
   else if (!last_error_.empty())
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "refused input: " + last_error_);
-  else if (!last_.warnings.empty())
-    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_.warnings.front());
+  else if (!last_.result.warnings.empty())
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_.result.warnings.front());
   else
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, updates_ ? "interpolating" : "waiting for listeners or input");
-  stat.add("method", fillMethodName(config_.method));
+  stat.add("method", fillMethodName(core_.settings().config.method));
   stat.add("updates", updates_);
-  stat.add("holes (polygons, last update)", last_.polygons.size());
-  stat.add("removed pixels (last update)", last_.removed_pixels);
-  stat.add("filled pixels (last update)", last_.filled_pixels);
-  stat.add("left as no return (last update)", last_.no_return_pixels);
-  stat.add("noise contours dropped (last update)", last_.dropped_contours);
-  stat.add("update time ms (last)", last_ms_);
+  stat.add("holes (polygons, last update)", last_.result.polygons.size());
+  stat.add("removed pixels (last update)", last_.result.removed_pixels);
+  stat.add("filled pixels (last update)", last_.result.filled_pixels);
+  stat.add("left as no return (last update)", last_.result.no_return_pixels);
+  stat.add("noise contours dropped (last update)", last_.result.dropped_contours);
+  stat.add("update time ms (last)", last_.ms);
   stat.add("refused messages", refused_);
   stat.add("refused detections", refused_detections_);
+  stat.add("detections skipped (no transform)", untransformed_detections_);
   stat.add("callback exceptions", caught);
   caught_reported_ = caught;
   last_error_.clear();

@@ -18,6 +18,7 @@
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/pipeline_params.h"
 #include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/interpolated_bag_score.h"
 
 using namespace livox_surveillance;
 
@@ -261,6 +262,7 @@ int main(int argc, char** argv)
       std::cout << "  threshold " << std::setprecision(5) << thresholds[k] << " /m: precision " << std::setprecision(3)
                 << c.precision() << " recall " << c.recall() << " F1 " << c.f1() << "\n";
     }
+    printInterpolatedScores(scoreInterpolatedBags(bags), std::cout);
     return 0;
   }
   catch (const std::exception& e)

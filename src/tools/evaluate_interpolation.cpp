@@ -1,6 +1,9 @@
 // evaluate_interpolation: every fill method on object-shaped holes with known truth (simulated scenes, a real scan).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -14,6 +17,7 @@
 #include "livox_surveillance/background_interpolation.h"
 #include "livox_surveillance/cli.h"
 #include "livox_surveillance/pcd_io.h"
+#include "livox_surveillance/point_buffer.h"
 #include "livox_surveillance/ros/simulator_messages.h"
 #include "livox_surveillance/scan_pattern.h"
 #include "livox_surveillance/scene.h"
@@ -34,18 +38,53 @@ struct Case
   LatticeSpec lattice;
 };
 
-Case simulatedCase(const std::string& path)
+// The three 0.3 s windows whose objects make the holes: t = 10, 20, 30 s (the in-sample set the
+// defaults were chosen on), or, for a held-out seed, three other times drawn from it in [5, 55] s
+// (other object placements, so other masks) with the simulator's noise stream keyed by it too.
+std::vector<double> windowTimes(uint64_t seed)
+{
+  if (seed == 0)
+    return {10.0, 20.0, 30.0};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(5.0, 55.0);
+  std::vector<double> t;
+  while (t.size() < 3)
+  {
+    const double v = std::round(u(rng) * 10.0) / 10.0;
+    bool apart = true;  // windows 2 s apart at least: not the same placement twice
+    for (double w : t)
+      apart = apart && std::fabs(w - v) >= 2.0;
+    if (apart)
+      t.push_back(v);
+  }
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
+Case simulatedCase(const std::string& path, uint64_t seed)
 {
   const Scene scene = loadScene(path);
-  const Simulator sim(scene, ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  SimulatorOptions options;
+  if (seed)
+    options.seed = seed;
+  const Simulator sim(scene, ScanSource::fromModel(RosetteModel::avia()), options);
   Case c;
   c.name = scene.name;
+  const std::vector<double> times = windowTimes(seed);
+  if (seed)
+  {
+    c.name += " (seed " + std::to_string(seed) + ")";
+    std::cerr << scene.name << ", seed " << seed << ": windows at t =";
+    for (double t : times)
+      std::cerr << " " << t;
+    std::cerr << " s\n";
+  }
   c.lattice = latticePreset(scene.sensor);
   const SphericalProjection proj(c.lattice);
   c.truth = sim.backgroundImage(c.lattice);
   cv::Mat obj_range(c.lattice.height, c.lattice.width, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
   std::vector<SimPoint> pts;
-  for (double t : {10.0, 20.0, 30.0})
+  for (double t : times)
   {
     const uint64_t first = sim.firstIndexAt(static_cast<int64_t>(t * 1e9));
     const uint64_t last = sim.firstIndexAt(static_cast<int64_t>((t + 0.3) * 1e9));
@@ -107,25 +146,77 @@ void drawObject(cv::Mat* mask, cv::Point foot, double px_per_m, bool car)
   }
 }
 
-Case realCase(const std::string& pcd, int width)
+// The lattice a real scan is projected into, from SPEC: "PRESET" (the preset as it is),
+// "PRESET@WxH" (the preset's field of view on a W x H lattice) or "cloud@P" (the field of view the
+// cloud's own returns span, P px/deg). A lattice coarse enough that one frame's points leave few
+// empty pixels makes the frame a dense truth.
+LatticeSpec realLattice(const std::string& spec, const PointBuffer& cloud)
+{
+  const size_t at = spec.find('@');
+  const std::string name = spec.substr(0, at);
+  const std::string arg = at == std::string::npos ? "" : spec.substr(at + 1);
+  constexpr double kDegree = M_PI / 180.0;
+  if (name == "cloud")
+  {
+    char* end = nullptr;
+    const double ppd = std::strtod(arg.c_str(), &end);
+    if (arg.empty() || *end || !(ppd > 0.05 && ppd <= 50.0))
+      throw std::invalid_argument("lattice '" + spec + "': cloud@P needs P px/deg in (0.05, 50]");
+    const XyzOffsets o = xyzOffsets(cloud.layout);
+    double az0 = 1e9, az1 = -1e9, el0 = 1e9, el1 = -1e9;
+    for (size_t i = 0; i < cloud.size(); ++i)
+    {
+      const uint8_t* p = cloud.point(i);
+      const float x = readAt<float>(p, o.x), y = readAt<float>(p, o.y), z = readAt<float>(p, o.z);
+      if (!isReturn(x, y, z) || x <= 0.f)
+        continue;
+      const double az = std::atan2(y, x) / kDegree, el = std::atan2(z, std::hypot(x, y)) / kDegree;
+      az0 = std::min(az0, az), az1 = std::max(az1, az), el0 = std::min(el0, el), el1 = std::max(el1, el);
+    }
+    if (az1 <= az0 || el1 <= el0)
+      throw std::invalid_argument("lattice '" + spec + "': the cloud has no return in front of the sensor");
+    const int w = std::max(8, static_cast<int>(std::ceil((az1 - az0) * ppd)));
+    const int h = std::max(8, static_cast<int>(std::ceil((el1 - el0) * ppd)));
+    return makeLattice("cloud", w / ppd, h / ppd, w, h, 0.5 * (az0 + az1), 0.5 * (el0 + el1));
+  }
+  const LatticeSpec preset = latticePreset(name);  // throws naming the presets
+  if (arg.empty())
+    return preset;
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(arg.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 || h < 16 || w > 4000 ||
+      h > 4000)
+    throw std::invalid_argument("lattice '" + spec + "': PRESET@WxH needs W, H in [16, 4000]");
+  // Degrees rounded to 1e-6: the preset's own figures (38.4 deg, not 38.400000000000006).
+  auto deg = [](double rad) { return std::round(rad / kDegree * 1e6) / 1e6; };
+  return makeLattice(name, deg(preset.azimuth_max - preset.azimuth_min), deg(preset.elevation_max - preset.elevation_min),
+                     w, h, deg(0.5 * (preset.azimuth_max + preset.azimuth_min)),
+                     deg(0.5 * (preset.elevation_max + preset.elevation_min)));
+}
+
+Case realCase(const std::string& pcd, const std::string& lattice)
 {
   Case c;
   c.name = fs::path(pcd).stem().string();
-  // The mid40 field of view at half the preset's resolution (163 x 163, 4.25 px/deg): at the
-  // preset's 326 x 326 the 10 s scan leaves gaps between its rosette lines that are not "no return".
-  c.lattice = makeLattice("mid40", 38.4, 38.4, width, width);
-  const SphericalProjection proj(c.lattice);
   const PointBuffer cloud = loadPcd(pcd);
+  c.lattice = realLattice(lattice, cloud);
+  const SphericalProjection proj(c.lattice);
   RangeImage img;
   projectCloud(proj, cloud, &img);
   c.truth = img.range;
-  size_t disc = 0, hit = 0;
-  for (int y = 0; y < width; ++y)
+  const int width = c.lattice.width, height = c.lattice.height;
+  size_t disc = 0, hit = 0, all_hit = 0;
+  for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x)
-      if (std::hypot(x - width / 2.0 + 0.5, y - width / 2.0 + 0.5) < width / 2.0 - 1)
-        ++disc, hit += std::isfinite(c.truth.at<float>(y, x));
-  std::cerr << "real scan " << pcd << ": " << cloud.size() << " points, " << width << " x " << width << " lattice, "
-            << 100.0 * hit / disc << " % of the field of view's disc has a return\n";
+    {
+      const bool ret = std::isfinite(c.truth.at<float>(y, x));
+      all_hit += ret;
+      if (std::hypot(x - width / 2.0 + 0.5, y - height / 2.0 + 0.5) < std::min(width, height) / 2.0 - 1)
+        ++disc, hit += ret;
+    }
+  std::cerr << "real scan " << pcd << ": " << cloud.size() << " points, " << lattice << " lattice " << width << " x "
+            << height << ", " << 100.0 * all_hit / c.truth.total() << " % of the lattice and " << 100.0 * hit / disc
+            << " % of its inscribed disc have a return\n";
   c.objects = cv::Mat::zeros(c.truth.size(), CV_8U);
   c.input = c.truth.clone();
   std::mt19937 rng(7);
@@ -192,28 +283,36 @@ int main(int argc, char** argv)
 {
   std::string scenes_dir;  // empty: the package's shipped scenes, found at run time
   std::vector<std::string> scenes;
-  std::string pcd, png_dir, params;
+  std::vector<std::string> pcds, pcd_lattices;
+  std::string png_dir, params;
+  int seed = 0;
   bool ablation = false;
   int pcd_width = 163;
   bool no_sim = false, crop = false;
   CommandLine cli(
       "evaluate_interpolation",
-      "[--scenes DIR] [--scene NAME]... [--pcd FILE] [--pcd-width N] [--no-sim] [--crop] [--png DIR] [--ablation]\n"
-      "                              [--params P.yaml]",
+      "[--scenes DIR] [--scene NAME]... [--seed N] [--pcd FILE]... [--pcd-lattice SPEC]... [--pcd-width N]\n"
+      "                              [--no-sim] [--crop] [--png DIR] [--ablation] [--params P.yaml]",
       "Simulated scenes (default courtyard, city_center, street from DIR, default the package's scenes/):\n"
       "the objects' pixels of three 0.3 s windows (t = 10, 20, 30 s) of simulated points, closed by 5x5,\n"
       "are pasted at the objects' range into the simulator's true object-free background image; that\n"
       "image with its object mask goes through every method, scored on the removed region against the\n"
       "true background.\n"
-      "--pcd: a real static scan (e.g. ../shared/data/livox/mlcc_scene2_mid100middle_10.pcd) projected\n"
-      "into a mid40 range image is the truth; 12 people and 6 cars (silhouettes at a fixed seed) are\n"
-      "punched 1 m in front of it where it has returns.\n"
+      "--seed N (held out): the windows at three other times drawn from N and the simulator seeded by N.\n"
+      "--pcd: a real scan (e.g. ../shared/data/livox/mlcc_scene2_mid100middle_10.pcd; repeat for more)\n"
+      "projected into a range image is the truth; up to 12 people and 6 cars (silhouettes at a fixed\n"
+      "seed) are punched 1 m in front of it where >= 80 % of their pixels have a return.\n"
+      "--pcd-lattice SPEC (the i-th for the i-th --pcd, the last one for the rest): PRESET, PRESET@WxH or\n"
+      "cloud@P (the cloud's own field of view at P px/deg); default mid40@NxN with N from --pcd-width.\n"
       "--ablation: also border_vote without slope extrapolation, without the behind-object rule, and\n"
       "without the vote (one surface: surface_tolerance 0.99).");
   cli.option("--scenes", &scenes_dir, "DIR", "folder of the scene YAMLs (default: the package's scenes/)");
   cli.repeated("--scene", &scenes, "NAME", "a scene of DIR (repeat; default courtyard, city_center, street)");
-  cli.option("--pcd", &pcd, "FILE", "a real static scan (above)");
-  cli.option("--pcd-width", &pcd_width, "N", "the real scan's lattice is N x N over the mid40's 38.4 deg (default 163)",
+  cli.option("--seed", &seed, "N", "held-out object placements and noise (above; 0: the t = 10, 20, 30 s windows)", 0,
+             1000000);
+  cli.repeated("--pcd", &pcds, "FILE", "a real scan (above; repeat)");
+  cli.repeated("--pcd-lattice", &pcd_lattices, "SPEC", "the real scans' lattices (above; repeat)");
+  cli.option("--pcd-width", &pcd_width, "N", "default lattice: N x N over the mid40's 38.4 deg (default 163)",
              32, 2000);
   cli.flag("--no-sim", &no_sim, "only the --pcd scan");
   cli.flag("--crop", &crop, "the panels show only the removed region's bounding box plus 30 px");
@@ -252,9 +351,13 @@ int main(int argc, char** argv)
   try
   {
     for (const std::string& s : scenes)
-      cases.push_back(simulatedCase(scenes_dir.empty() ? resolveScenePath(s) : scenes_dir + "/" + s + ".yaml"));
-    if (!pcd.empty())
-      cases.push_back(realCase(pcd, pcd_width));
+      cases.push_back(
+          simulatedCase(scenes_dir.empty() ? resolveScenePath(s) : scenes_dir + "/" + s + ".yaml", seed));
+    const std::string default_lattice = "mid40@" + std::to_string(pcd_width) + "x" + std::to_string(pcd_width);
+    for (size_t i = 0; i < pcds.size(); ++i)
+      cases.push_back(realCase(pcds[i], pcd_lattices.empty()          ? default_lattice
+                                        : i < pcd_lattices.size() ? pcd_lattices[i]
+                                                                  : pcd_lattices.back()));
   }
   catch (const std::exception& e)
   {

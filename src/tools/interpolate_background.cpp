@@ -24,7 +24,7 @@ int main(int argc, char** argv)
       "surface_tolerance, object_tolerance, extrapolate, behind_object) and optionally sensor (lattice\n"
       "preset; default: the preset of the image's size, else 8.5 px/deg).\n"
       "Exit status: 0 done (warnings on stderr), 1 bad input file, 2 bad command line.");
-  cli.option("--method", &method, "NAME", "border_vote (default), binning_mode, bounding_box, telea, ns, nearest");
+  cli.option("--method", &method, "NAME", "border_vote (default), binning_mode, bounding_box, bounding_box_binning, telea, ns, nearest");
   cli.option("--params", &params, "P.yaml", "the tunables and optionally sensor (above)");
   cli.option("--polygons", &polygons, "OUT.png", "writes the removed region as an 8-bit PNG (255 = removed)");
   cli.positional(&files, "IN.tiff OBJECTS.png OUT.tiff", 3, 3);

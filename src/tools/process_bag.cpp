@@ -1,6 +1,7 @@
 // process_bag: runs frame integration and MoG segmentation over a bag without a ROS master.
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -15,12 +16,28 @@
 #include "livox_surveillance/ros/bag_input.h"
 #include "livox_surveillance/ros/conversions.h"
 #include "livox_surveillance/ros/frame_assembler.h"
+#include "livox_surveillance/ros/interpolator_updater.h"
 
 using namespace livox_surveillance;
 
 namespace
 {
 constexpr size_t kNamedRefusals = 20;
+
+// The removed region as a mono8 image (255 = removed), for evaluate.
+sensor_msgs::ImagePtr toMono8Msg(const cv::Mat& mask, const std_msgs::Header& header)
+{
+  sensor_msgs::ImagePtr m(new sensor_msgs::Image);
+  m->header = header;
+  m->height = static_cast<uint32_t>(mask.rows);
+  m->width = static_cast<uint32_t>(mask.cols);
+  m->encoding = "mono8";
+  m->step = m->width;
+  m->data.resize(static_cast<size_t>(m->step) * m->height);
+  for (int y = 0; y < mask.rows; ++y)
+    std::memcpy(m->data.data() + static_cast<size_t>(y) * m->step, mask.ptr<uint8_t>(y), m->width);
+  return m;
+}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -28,11 +45,16 @@ int main(int argc, char** argv)
   std::vector<std::string> pos;
   std::string topic, params_path, model_path, gt_topic = "auto";
   bool no_copy = false, quiet = false;
+  double interp_rate = -1.0;
   CommandLine cli("process_bag", "IN.bag OUT.bag [options]",
                   "Integrates the lidar topic of IN.bag into frames and segments them with the MoG background\n"
                   "model, as the FrameIntegrator and BackgroundSegmenter nodelets would, and writes frames,\n"
-                  "labeled, foreground, background and segmenter_stats to OUT.bag. Bad messages are named,\n"
-                  "counted and skipped; the rest of the bag is processed.");
+                  "labeled, foreground, background and segmenter_stats to OUT.bag. The BackgroundInterpolator's\n"
+                  "code (object memory from the labelled frames, polygons, fill) runs on the segmenter's dense\n"
+                  "model at its publish_rate in bag time and writes interpolated/background_image (32FC1),\n"
+                  "interpolated/background_cloud, interpolated/polygons, interpolated/stats, and for evaluate\n"
+                  "background_image (its input) and interpolated/removed (mono8, 255 = removed). Bad messages\n"
+                  "are named, counted and skipped; the rest of the bag is processed.");
   cli.option("--topic", &topic, "TOPIC",
              "lidar topic (livox_ros_driver[2]/CustomMsg or PointCloud2; default: the CustomMsg topic, else a "
              "PointCloud2 topic named .../lidar, else the first PointCloud2 topic)");
@@ -42,6 +64,9 @@ int main(int argc, char** argv)
              "for a CustomMsg lidar topic: the PointCloud2 companion aligned point by point whose fields (the "
              "simulator's gt_label, gt_instance) are joined into the points, so that evaluate can score the output "
              "(default: /livox/ground_truth beside /livox/lidar when the bag has it; none: do not join)");
+  cli.option("--interpolator-rate", &interp_rate, "HZ",
+             "interpolator updates per second of bag time (default: publish_rate of --params, else 1; 0: none)", 0.0,
+             30.0);
   cli.flag("--no-copy", &no_copy, "do not copy the other topics of IN.bag (ground truth companions) to OUT.bag");
   cli.flag("--quiet", &quiet, "no progress bar (it is drawn only on a terminal anyway)");
   cli.positional(&pos, "IN.bag OUT.bag", 2, 2);
@@ -59,6 +84,20 @@ int main(int argc, char** argv)
       if (!msg.empty())
         std::cerr << "process_bag: " << msg << "\n";
     }
+    double publish_rate = 1.0;
+    const InterpolatorSettings interp_settings =
+        params_path.empty() ? InterpolatorSettings() : loadInterpolatorSettingsYaml(params_path, &publish_rate);
+    if (interp_rate < 0.0)
+      interp_rate = publish_rate;
+    InterpolatorUpdater interpolator(params.lattice);
+    {
+      const std::string err = interpolator.configure(interp_settings);
+      if (!err.empty())
+        throw std::invalid_argument("interpolator: " + err);
+    }
+    double next_update = -1.0;  // s of bag time, the first update comes with the first frame
+    size_t updates = 0;
+    double interp_ms = 0.0;
     LidarBagReader reader(pos[0], topic);
     std::unique_ptr<CompanionJoiner> joiner;
     if (reader.isCustom() && gt_topic != "none")
@@ -102,6 +141,43 @@ int main(int argc, char** argv)
         if (sf.background) out.write("background", t, *sf.background);
         out.write("segmenter_stats", t, *sf.stats);
         ++frames;
+        // The interpolator as the nodelet runs it: every labelled frame feeds its object memory,
+        // and at its rate (here in bag time) the dense model goes through the same update.
+        if (interp_rate > 0.0 && sf.labeled)
+        {
+          const std::string err = interpolator.addLabeled(*sf.labeled);
+          if (!err.empty() && warned.insert("interpolator: " + err.substr(0, 40)).second)
+            std::cerr << nl << "process_bag: interpolator: labelled frame " << frames << ": " << err << "\n";
+          const double now = f->header.stamp.toSec();
+          if (now < next_update - 1.0 / interp_rate)  // the bag's time jumped back
+            next_update = now;
+          if (now >= next_update)
+          {
+            next_update = (next_update < 0.0 ? now : next_update) + 1.0 / interp_rate;
+            if (next_update <= now)
+              next_update = now + 1.0 / interp_rate;
+            cv::Mat model;
+            segmenter.model().backgroundImage(&model);
+            const sensor_msgs::ImagePtr input = toImageMsg(model, f->header);
+            InterpolatorOutputs o;
+            const std::string uerr = interpolator.update(*input, InterpolatorWants(), &o);
+            if (!uerr.empty() || !o.image || !o.cloud)
+              std::cerr << nl << "process_bag: interpolator: " << (uerr.empty() ? "no output image" : uerr) << "\n";
+            else
+            {
+              out.write("background_image", t, *input);
+              out.write("interpolated/background_image", t, *o.image);
+              out.write("interpolated/background_cloud", t, *o.cloud);
+              out.write("interpolated/polygons", t, *o.polygons);
+              out.write("interpolated/stats", t, *o.stats);
+              const cv::Mat removed =
+                  o.result.removed.empty() ? cv::Mat::zeros(model.size(), CV_8UC1) : o.result.removed;
+              out.write("interpolated/removed", t, *toMono8Msg(removed, input->header));
+              interp_ms += o.ms;
+              ++updates;
+            }
+          }
+        }
       }
     };
     const auto t0 = std::chrono::steady_clock::now();
@@ -184,6 +260,10 @@ int main(int argc, char** argv)
     std::cerr << "process_bag: " << frames << " frames (" << skipped << " skipped, " << malformed
               << " malformed) in " << wall << " s; segmenter " << (frames ? 1e3 * seg_seconds / frames : 0.0)
               << " ms/frame; model coverage " << 100.0 * segmenter.model().coverage() << " %\n";
+    if (interp_rate > 0.0)
+      std::cerr << "process_bag: interpolator (" << fillMethodName(interp_settings.config.method) << "): " << updates
+                << " updates at " << interp_rate << " Hz of bag time, " << (updates ? interp_ms / updates : 0.0)
+                << " ms each\n";
     std::cerr << "process_bag: " << done << " messages read, " << refused << " refused (" << assembler.rejectedForTime()
               << " for their times)\n";
     if (!unreadable.empty())

@@ -203,6 +203,39 @@ TEST(BackgroundInterpolation, BinningModeUsesTheMostFrequentSet)
 }
 
 TEST(BackgroundInterpolation, NearestTakesTheClosestKeptPixel)
+TEST(BackgroundInterpolation, BoundingBoxBinningRemovesTheBoxAndFillsItByBinningMode)
+{
+  // The paper's comparison: the L-shaped object's whole bounding box goes (its empty corner too),
+  // and that region is filled by exactly the binning-mode fill, not linearly.
+  cv::Mat range = wallWithSky(80, 60);
+  cv::Mat mask = cv::Mat::zeros(60, 80, CV_8U);
+  mask(cv::Rect(20, 20, 5, 30)).setTo(255);
+  mask(cv::Rect(20, 45, 30, 5)).setTo(255);
+  range.setTo(4.f, mask);
+  InterpolationConfig c = method(FillMethod::kBoundingBoxBinning);
+  c.margin = 1;
+  const InterpolationResult r = interpolateBackground(range, mask, proj(80, 60), c);
+  ASSERT_EQ(r.polygons.size(), 1u);
+  EXPECT_EQ(r.removed_pixels, static_cast<size_t>(r.polygons[0].box.area()));
+  EXPECT_TRUE(r.removed.at<uint8_t>(25, 40));  // the L's empty corner is removed too
+  const InterpolationResult lin = interpolateBackground(range, mask, proj(80, 60), method(FillMethod::kBoundingBox));
+  EXPECT_EQ(cv::countNonZero(lin.removed != r.removed), 0);  // the same region as the linear box fill
+  // The same fill as binning_mode run by hand on that region.
+  cv::Mat img = range.clone(), object_range = range.clone();
+  fillHoles(&img, r.removed, object_range, proj(80, 60), method(FillMethod::kBinningMode));
+  size_t differ = 0;
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 80; ++x)
+      differ += !bitIdentical(img.at<float>(y, x), r.image.at<float>(y, x));
+  EXPECT_EQ(differ, 0u);
+  // And not the linear fill: binning_mode's mean of a set differs from the linear ramp somewhere.
+  size_t same_as_linear = 0;
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 80; ++x)
+      same_as_linear += r.removed.at<uint8_t>(y, x) && bitIdentical(lin.image.at<float>(y, x), r.image.at<float>(y, x));
+  EXPECT_LT(same_as_linear, r.removed_pixels);
+}
+
 {
   cv::Mat range(20, 20, CV_32F);
   for (int p = 0; p < 400; ++p)

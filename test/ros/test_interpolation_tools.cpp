@@ -53,7 +53,7 @@ protected:
 
 TEST_F(InterpolateTool, FillsAndKeepsEverythingElseBitIdentical)
 {
-  for (const char* method : {"border_vote", "binning_mode", "bounding_box", "telea", "ns", "nearest"})
+  for (const char* method : {"border_vote", "binning_mode", "bounding_box", "bounding_box_binning", "telea", "ns", "nearest"})
   {
     ASSERT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("objects.png") + " " + dir_.file("out.tiff") +
                       " --method " + method + " --polygons " + dir_.file("poly.png")),

@@ -1,7 +1,13 @@
-// rostest of the BackgroundInterpolator nodelet: outputs, detections, malformed input.
+// rostest of the BackgroundInterpolator nodelet: lazy subscription, outputs, detections (tf2), malformed input.
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <mutex>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/master.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -80,6 +86,51 @@ sensor_msgs::PointCloud2Ptr labeledFrame(double t, bool with_label = true, uint8
   return toCloudMsg(std::move(b), h);
 }
 
+// The interpolator's latest diagnostics values.
+struct Diagnostics
+{
+  std::mutex m;
+  std::map<std::string, std::string> values;
+  size_t arrays = 0;
+  ros::Subscriber sub;
+  explicit Diagnostics(ros::NodeHandle& nh)
+  {
+    sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 20, [this](const diagnostic_msgs::DiagnosticArrayConstPtr& a) {
+          std::lock_guard<std::mutex> lock(m);
+          for (const auto& st : a->status)
+            if (st.name.find("background interpolator") != std::string::npos)
+            {
+              for (const auto& kv : st.values)
+                values[kv.key] = kv.value;
+              ++arrays;
+            }
+        });
+  }
+  // -1 until the key was seen.
+  long long get(const std::string& key)
+  {
+    std::lock_guard<std::mutex> lock(m);
+    auto it = values.find(key);
+    return it == values.end() ? -1 : std::stoll(it->second);
+  }
+  size_t seen()
+  {
+    std::lock_guard<std::mutex> lock(m);
+    return arrays;
+  }
+};
+
+bool advertised(const std::string& topic)
+{
+  ros::master::V_TopicInfo topics;
+  ros::master::getTopics(topics);
+  for (const auto& t : topics)
+    if (t.name == topic)
+      return true;
+  return false;
+}
+
 class InterpolatorNodelet : public testing::Test
 {
 protected:
@@ -121,6 +172,69 @@ protected:
   double t_ = 0.0;
 };
 }  // namespace
+
+// Runs first (before any fixture subscribes): lazy while nobody listens, the configured rate (5 Hz,
+// background_interpolator.test) while someone does, idle again when the listener leaves.
+TEST(InterpolatorLazy, NoSubscriptionNorWorkWithoutListenersAndTheRateWithOne)
+{
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  ros::Publisher image_pub = nh.advertise<sensor_msgs::Image>("background_image", 5);
+  ros::Publisher labeled_pub = nh.advertise<sensor_msgs::PointCloud2>("labeled", 5);
+  const std::string stats_topic = nh.resolveName("interpolated/stats");
+  ASSERT_TRUE(waitFor([&] { return advertised(stats_topic) && diag.get("updates") >= 0; }, 30.0))
+      << "the interpolator nodelet did not come up";
+  double t = 0.0;
+  auto feed = [&] {
+    labeled_pub.publish(labeledFrame(t += 0.1));
+    image_pub.publish(backgroundImage());
+  };
+  // Nobody listens: 3 s of input, no subscription to the segmenter's outputs, no update.
+  const size_t diag_before = diag.seen();
+  ASSERT_FALSE(waitFor([&] {
+    feed();
+    ros::WallDuration(0.05).sleep();
+    return image_pub.getNumSubscribers() > 0 || labeled_pub.getNumSubscribers() > 0;
+  }, 3.0)) << "subscribed the segmenter's outputs while nobody listens";
+  ASSERT_TRUE(waitFor([&] { return diag.seen() > diag_before + 1; }, 5.0));
+  EXPECT_EQ(diag.get("updates"), 0) << "worked while nobody listens";
+
+  // A listener comes: both inputs are subscribed and updates come at the configured rate.
+  Latest<InterpolatorStats> stats;
+  ros::Subscriber sub = nh.subscribe("interpolated/stats", 50, &Latest<InterpolatorStats>::cb, &stats);
+  ASSERT_TRUE(waitFor([&] { return image_pub.getNumSubscribers() > 0 && labeled_pub.getNumSubscribers() > 0; }, 10.0))
+      << "a listener did not make the interpolator subscribe its inputs";
+  ASSERT_TRUE(waitFor([&] {
+    feed();
+    ros::WallDuration(0.05).sleep();
+    return stats.n() > 0;
+  }, 10.0)) << "no update with a listener";
+  const size_t n0 = stats.n();
+  const ros::WallTime w0 = ros::WallTime::now();
+  while (ros::WallTime::now() - w0 < ros::WallDuration(4.0))
+  {
+    feed();
+    ros::WallDuration(0.05).sleep();
+  }
+  const double rate = (stats.n() - n0) / (ros::WallTime::now() - w0).toSec();
+  EXPECT_GT(rate, 3.0) << "configured 5 Hz";
+  EXPECT_LT(rate, 6.5) << "configured 5 Hz";
+
+  // The listener leaves: the subscriptions go and the updates stop.
+  sub.shutdown();
+  ASSERT_TRUE(waitFor([&] { return image_pub.getNumSubscribers() == 0 && labeled_pub.getNumSubscribers() == 0; }, 10.0))
+      << "the interpolator kept its inputs after the last listener left";
+  ros::WallDuration(1.5).sleep();  // a diagnostics cycle after the last update
+  const long long updates = diag.get("updates");
+  EXPECT_GT(updates, 0);
+  const size_t seen = diag.seen();
+  ASSERT_TRUE(waitFor([&] {
+    feed();
+    ros::WallDuration(0.05).sleep();
+    return diag.seen() > seen + 2;
+  }, 10.0));
+  EXPECT_EQ(diag.get("updates"), updates) << "still updating without a listener";
+}
 
 TEST_F(InterpolatorNodelet, RemovesTheRememberedObjectAndPublishesAllOutputs)
 {
@@ -222,6 +336,53 @@ TEST_F(InterpolatorNodelet, ExternalDetectionsAreRemovedToo)
     return out_.n() > before + 1 &&
            std::fabs(reinterpret_cast<const float*>(o->data.data())[160 * kProj.width() + 50] - 20.f) < 0.5f;
   }, 10.0));
+}
+
+TEST_F(InterpolatorNodelet, CubesInAnotherFrameAreTransformedByTf2AndMissingTransformsCounted)
+{
+  // A detector's frame: 2 m ahead of the sensor, turned 90 deg about z (the sensor's y is its -x).
+  tf2_ros::StaticTransformBroadcaster broadcaster;
+  geometry_msgs::TransformStamped tf;
+  tf.header.stamp = ros::Time::now();
+  tf.header.frame_id = "livox";
+  tf.child_frame_id = "detector";
+  tf.transform.translation.x = 2.0;
+  tf.transform.rotation.z = std::sqrt(0.5);
+  tf.transform.rotation.w = std::sqrt(0.5);
+  broadcaster.sendTransform(tf);
+  Diagnostics diag(nh_);
+  // A second object at 5 m, never foreground, at pixel (50, 160): in the sensor frame P; in the
+  // detector's frame R^-1 (P - t) with R^-1 (x, y) = (y, -x).
+  cv::Mat img(kProj.height(), kProj.width(), CV_32F, cv::Scalar(20.f));
+  img(cv::Rect(40, 150, 20, 20)).setTo(5.f);
+  std_msgs::Header h;
+  h.frame_id = "livox";
+  const Eigen::Vector3d P = kProj.pixelDirection(50, 160) * 5.0;
+  visualization_msgs::MarkerArray markers;
+  visualization_msgs::Marker m;
+  m.type = visualization_msgs::Marker::CUBE;
+  m.action = visualization_msgs::Marker::ADD;
+  m.header.frame_id = "detector";
+  m.pose.position.x = P.y();
+  m.pose.position.y = -(P.x() - 2.0);
+  m.pose.position.z = P.z();
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = m.scale.z = 0.3;
+  markers.markers.push_back(m);
+  m.header.frame_id = "no_such_frame";  // no transform: skipped and counted
+  markers.markers.push_back(m);
+  const size_t before = out_.n();
+  ASSERT_TRUE(waitFor([&] {
+    labeled_pub_.publish(labeledFrame(t_ += 0.1));
+    markers_pub_.publish(markers);
+    image_pub_.publish(toImageMsg(img, h));
+    ros::WallDuration(0.05).sleep();
+    const auto o = out_.get();
+    return out_.n() > before + 1 &&
+           std::fabs(reinterpret_cast<const float*>(o->data.data())[160 * kProj.width() + 50] - 20.f) < 0.5f;
+  }, 15.0)) << "the transformed cube was not removed";
+  EXPECT_TRUE(waitFor([&] { return diag.get("detections skipped (no transform)") > 0; }, 5.0))
+      << "the cube without a transform was not counted";
 }
 
 int main(int argc, char** argv)

@@ -10,6 +10,8 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include "livox_surveillance/BackgroundInterpolatorConfig.h"
@@ -17,29 +19,15 @@
 #include "livox_surveillance/PixelBoxArray.h"
 #include "livox_surveillance/background_interpolation.h"
 #include "livox_surveillance/ros/callback_guard.h"
+#include "livox_surveillance/ros/interpolator_updater.h"
 
 namespace livox_surveillance
 {
 
-/// @brief Lattice pixels (row * width + col) of the foreground points (uint8 label == 1) of a
-/// labelled cloud. @return empty when usable, else what is wrong with the message.
-std::string foregroundPixels(const sensor_msgs::PointCloud2& labeled, const SphericalProjection& proj,
-                             std::vector<int32_t>* pixels);
-
-/// @brief A 32FC1 image of the lattice's size as a cv::Mat (copied). @return empty or the problem.
-std::string rangeImageFromMsg(const sensor_msgs::Image& msg, const SphericalProjection& proj, cv::Mat* out);
-
-/// @brief Dense cloud (float32 x y z) of every pixel with a return, along the pixel's direction.
-sensor_msgs::PointCloud2Ptr rangeImageCloud(const cv::Mat& range, const SphericalProjection& proj,
-                                            const std_msgs::Header& header);
-
-/// @brief The removed polygons as LINE_STRIP markers at the object's range (10 m when unknown).
-visualization_msgs::MarkerArrayPtr polygonMarkers(const std::vector<ObjectPolygon>& polygons,
-                                                  const SphericalProjection& proj, const std_msgs::Header& header);
-
 /// Subscribes `background_image` (32FC1, the segmenter's dense model) and `labeled` (the segmenter's
 /// labelled frames: foreground feeds the object memory), optionally `detections/boxes`
-/// (PixelBoxArray) and `detections/markers` (MarkerArray CUBEs in the sensor frame). At
+/// (PixelBoxArray) and `detections/markers` (MarkerArray CUBEs in any frame tf2 can transform into
+/// the sensor's: cubes whose transform is missing are skipped and counted). At
 /// ~publish_rate, while someone listens, publishes `interpolated/background_image` (32FC1),
 /// `interpolated/background_cloud`, `interpolated/polygons` (MarkerArray) and `interpolated/stats`
 /// (one InterpolatorStats per update; a listener there also makes updates happen). Diagnostics.
@@ -62,24 +50,20 @@ private:
   ros::NodeHandle nh_, pnh_;
   std::string name_;
   CallbackGuard guard_;
-  std::mutex mutex_;  // everything below
-  SphericalProjection projection_;
-  InterpolationConfig config_;
-  double object_memory_ = 300.0, detection_timeout_ = 2.0, publish_rate_ = 1.0;
-  int min_hits_ = 3;
-  ObjectMemory memory_;
-  cv::Mat detections_;          // CV_8UC1, painted external detections
-  double detections_time_ = -1e300;
-  double last_time_ = 0.0;      // s, stamp of the latest labelled frame
+  std::mutex connect_mutex_;  // the lazy subscriptions image_sub_, labeled_sub_
+  std::mutex mutex_;  // everything below but those
+  InterpolatorUpdater core_;  // object memory, detections and the update (shared with process_bag)
+  double publish_rate_ = 1.0;
   sensor_msgs::Image::ConstPtr image_;
-  std::string frame_id_ = "livox";
   // Figures for diagnostics.
-  uint64_t updates_ = 0, refused_ = 0, refused_detections_ = 0;
+  uint64_t updates_ = 0, refused_ = 0, refused_detections_ = 0, untransformed_detections_ = 0;
   std::string last_error_;
   uint64_t caught_reported_ = 0;
-  InterpolationResult last_;
-  double last_ms_ = 0.0;
+  InterpolatorOutputs last_;
   ros::Subscriber image_sub_, labeled_sub_, boxes_sub_, markers_sub_;
+  // Cube detections in another frame than the sensor's are brought into it with tf2.
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher image_pub_, cloud_pub_, polygons_pub_, stats_pub_;
   bool wanted() const;
   ros::WallTimer timer_;
