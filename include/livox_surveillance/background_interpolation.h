@@ -100,6 +100,11 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
 /// @throws std::invalid_argument for an invalid configuration or a projection of another size.
 InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask,
                                           const SphericalProjection& proj, const InterpolationConfig& config);
+/// @brief The same into @p out, whose image and removed buffers are overwritten in place when their
+/// size and type fit (no lattice-sized allocation per call: for callers that run it again and
+/// again, such as the nodelet and the benchmark). Do not pass a result whose image is shared.
+void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, const SphericalProjection& proj,
+                           const InterpolationConfig& config, InterpolationResult* out);
 
 /// @brief Fills the pixels of @p removed (nonzero) in @p image in place with @p method; the other
 /// pixels are read only. @p object_range is per removed pixel (CV_32FC1, the object's range, NaN

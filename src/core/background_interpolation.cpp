@@ -73,7 +73,8 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
 {
   const int W = removed.cols, H = removed.rows;
   hole->clear();
-  thread_local std::vector<uint32_t> xy;  // x | y << 16: no divisions in the sweeps
+  thread_local std::vector<uint32_t> xy_tl;  // x | y << 16: no divisions in the sweeps
+  std::vector<uint32_t>& xy = xy_tl;         // one TLS lookup, not one per use
   xy.clear();
   for (int y = 0; y < H; ++y)
   {
@@ -103,7 +104,8 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
   rays->resize(8 * n);
   // Pixel -> removed-pixel number, only read at removed pixels; kept per thread so that a call
   // does not pay the page faults of a fresh lattice-sized block.
-  thread_local std::vector<int32_t> index;
+  thread_local std::vector<int32_t> index_tl;
+  std::vector<int32_t>& index = index_tl;
   if (index.size() < static_cast<size_t>(W) * H)
     index.resize(static_cast<size_t>(W) * H);
   for (size_t i = 0; i < n; ++i)
@@ -111,21 +113,25 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
   const uint8_t* m = removed.ptr<uint8_t>();
   const float* I = img.ptr<float>();
   Ray* R = rays->data();
+  // Plain pointers: every use of a thread_local in a shared library is a __tls_get_addr call.
+  const uint32_t* XY = xy.data();
+  const int32_t* IDX = index.data();
+  const int32_t* HOLE = hole->data();
   auto step = [&](size_t i, int k) {
-    const int x = static_cast<int>(xy[i] & 0xffff) + kDx[k], y = static_cast<int>(xy[i] >> 16) + kDy[k];
+    const int x = static_cast<int>(XY[i] & 0xffff) + kDx[k], y = static_cast<int>(XY[i] >> 16) + kDy[k];
     Ray& r = R[8 * i + k];
     if (x < 0 || y < 0 || x >= W || y >= H)
     {
       r = Ray{-1.f, 0.f, 0};
       return;
     }
-    const int q = (*hole)[i] + kDy[k] * W + kDx[k];
+    const int q = HOLE[i] + kDy[k] * W + kDx[k];
     if (!m[q])
     {
       r = borderRay(I, m, W, H, q, x, y, k, tol, extrapolate);
       return;
     }
-    r = R[8 * static_cast<size_t>(index[q]) + k];
+    r = R[8 * static_cast<size_t>(IDX[q]) + k];
     if (r.q >= 0.f && r.steps < 65535)
       ++r.steps;
   };
@@ -152,15 +158,23 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
 void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range, const InterpolationConfig& c)
 {
   const float tol = static_cast<float>(c.surface_tolerance);
-  thread_local std::vector<int32_t> hole;
-  thread_local std::vector<Ray> rays;
-  thread_local std::vector<float> fill;
+  thread_local std::vector<int32_t> hole_tl;
+  thread_local std::vector<Ray> rays_tl;
+  thread_local std::vector<float> fill_tl;
+  // Plain references: every use of a thread_local in a shared library is a __tls_get_addr call.
+  std::vector<int32_t>& hole = hole_tl;
+  std::vector<Ray>& rays = rays_tl;
+  std::vector<float>& fill_v = fill_tl;
   castRays(*img, removed, tol, c.extrapolate, &hole, &rays);
   float* I = img->ptr<float>();
   const float* O = object_range.empty() ? nullptr : object_range.ptr<float>();
   const float obj_tol = static_cast<float>(c.object_tolerance);
   const float kInvDiag = 1.f / std::sqrt(2.f);
-  fill.resize(hole.size());
+  fill_v.resize(hole.size());
+  float* fill = fill_v.data();
+  const int32_t* HOLE = hole.data();
+  const Ray* RAYS = rays.data();
+  const size_t n_hole = hole.size();
   float inv_steps[256];  // 1 / steps without a division for the common short walks
   for (int t = 1; t < 256; ++t)
     inv_steps[t] = 1.f / t;
@@ -169,16 +183,16 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
     float q;  // inverse range
     float w;
   };
-  for (size_t i = 0; i < hole.size(); ++i)
+  for (size_t i = 0; i < n_hole; ++i)
   {
-    const float obj = O ? O[hole[i]] : kNaN;
+    const float obj = O ? O[HOLE[i]] : kNaN;
     // The largest inverse range a candidate may have: 1 / (object's value - tolerance).
     const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol) ? 1.f / (obj - obj_tol)
                                                                                   : std::numeric_limits<float>::max();
     Cand cand[8], near_cand[8];
     int nc = 0, nn = 0;
     float none_w = 0.f;  // evidence of no return
-    const Ray* R = &rays[8 * i];
+    const Ray* R = RAYS + 8 * i;
     for (int k = 0; k < 8; ++k)
     {
       const Ray& r = R[k];
@@ -246,8 +260,8 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
     }
     fill[i] = best_q > 0.f ? 1.f / best_q : kNaN;
   }
-  for (size_t i = 0; i < hole.size(); ++i)
-    I[hole[i]] = fill[i];
+  for (size_t i = 0; i < n_hole; ++i)
+    I[HOLE[i]] = fill[i];
 }
 
 // --- binning_mode (the source paper, written by hand) -----------------------------------------
@@ -642,15 +656,19 @@ std::string validateInterpolationInput(const cv::Mat& range, const cv::Mat& obje
 std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& object_mask,
                                           const InterpolationConfig& config, cv::Mat* removed, size_t* dropped)
 {
-  *removed = cv::Mat::zeros(object_mask.size(), CV_8UC1);
+  removed->create(object_mask.size(), CV_8UC1);  // reused when it has the size
+  removed->setTo(0);
   std::vector<ObjectPolygon> out;
   if (dropped)
     *dropped = 0;
-  if (cv::countNonZero(object_mask) == 0)
+  // Contours only inside the objects' bounding rectangle (findContours copies its input with a
+  // border first): the same contours, shifted back by the offset.
+  const cv::Rect objects = cv::boundingRect(object_mask);
+  if (objects.area() == 0)
     return out;
   std::vector<std::vector<cv::Point>> contours;
   // findContours reads any nonzero pixel as 1 and (OpenCV >= 3.2) leaves its input unchanged.
-  cv::findContours(object_mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::findContours(object_mask(objects), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, objects.tl());
   std::vector<std::vector<cv::Point>> kept;
   for (const auto& c : contours)
   {
@@ -682,7 +700,8 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
     const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
     // Each box's undilated content is copied before any box is dilated (boxes may overlap): no
     // copy of the whole lattice.
-    thread_local std::vector<cv::Mat> filled;
+    thread_local std::vector<cv::Mat> filled_tl;
+    std::vector<cv::Mat>& filled = filled_tl;
     filled.resize(out.size());
     for (size_t i = 0; i < out.size(); ++i)
       (*removed)(out[i].box).copyTo(filled[i]);
@@ -731,23 +750,39 @@ void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_ran
 InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask,
                                           const SphericalProjection& proj, const InterpolationConfig& config)
 {
+  InterpolationResult res;
+  interpolateBackground(range, object_mask, proj, config, &res);
+  return res;
+}
+
+void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, const SphericalProjection& proj,
+                           const InterpolationConfig& config, InterpolationResult* out)
+{
   const std::string bad_config = config.validate();
   if (!bad_config.empty())
     throw std::invalid_argument("interpolation: " + bad_config);
-  InterpolationResult res;
+  // The image and mask buffers are kept (reused when the size fits: no lattice-sized allocation,
+  // no fresh pages to fault in); everything else starts anew.
+  InterpolationResult& res = *out;
+  res.polygons.clear();
+  res.removed_pixels = res.filled_pixels = res.no_return_pixels = res.dropped_contours = 0;
+  res.warnings.clear();
   const std::string bad = validateInterpolationInput(range, object_mask);
   if (!bad.empty())
   {
     if (!range.empty() && range.type() == CV_32FC1)
-      res.image = range.clone();
+      range.copyTo(res.image);
+    else
+      res.image.release();
+    res.removed.release();
     res.warnings.push_back(bad + ": output unchanged");
-    return res;
+    return;
   }
   if (proj.width() != range.cols || proj.height() != range.rows)
     throw std::invalid_argument("interpolation: the lattice is " + std::to_string(proj.width()) + " x " +
                                 std::to_string(proj.height()) + " but the image " + std::to_string(range.cols) +
                                 " x " + std::to_string(range.rows));
-  res.image = range.clone();
+  range.copyTo(res.image);
   res.polygons = objectPolygons(range, object_mask, config, &res.removed, &res.dropped_contours);
   if (config.method == FillMethod::kBoundingBox || config.method == FillMethod::kBoundingBoxBinning)
   {
@@ -757,11 +792,11 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
   }
   res.removed_pixels = static_cast<size_t>(cv::countNonZero(res.removed));
   if (res.removed_pixels == 0)
-    return res;
+    return;
   if (res.removed_pixels == range.total())
   {
     res.warnings.push_back("the removed region covers the whole image: nothing to fill from, output unchanged");
-    return res;
+    return;
   }
   // Anything that is not a range (Inf, <= 0) must read as no return: then the fill works on a
   // sanitised copy and only the removed pixels are copied back, so the others stay bit-identical
@@ -773,12 +808,30 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
   // Branch-free so that the compiler vectorises this one pass over the lattice: a value that is
   // neither NaN nor a return is <= 0 or +Inf (NaN fails both comparisons).
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  size_t odd = 0;
+  uint32_t odd = 0, nan = 0;  // 32-bit counters: twice the lanes of size_t ones (images < 2^28 px)
   for (size_t p = 0; p < total; ++p)
-    odd += static_cast<size_t>((in[p] <= 0.f) | (in[p] == kInf));
-  bool kept_returns = false;  // nearly always found within the first pixels
-  for (size_t p = 0; p < total && !kept_returns; ++p)
-    kept_returns = !rm[p] && isReturn(in[p]);
+  {
+    const float r = in[p];
+    odd += static_cast<uint32_t>((r <= 0.f) | (r == kInf));
+    nan += static_cast<uint32_t>(r != r);
+  }
+  // Kept pixels with a return: all returns less those in the removed region (removed pixels
+  // only, 8 kept ones skipped at a time).
+  size_t removed_returns = 0;
+  {
+    size_t p = 0;
+    for (; p + 8 <= total; p += 8)
+    {
+      uint64_t word;
+      std::memcpy(&word, rm + p, 8);
+      if (word)
+        for (size_t q = p; q < p + 8; ++q)
+          removed_returns += rm[q] && isReturn(in[q]);
+    }
+    for (; p < total; ++p)
+      removed_returns += rm[p] && isReturn(in[p]);
+  }
+  const bool kept_returns = total - odd - nan > removed_returns;
   cv::Mat work = res.image;
   if (odd)
   {
@@ -797,7 +850,8 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
   // background itself on the margin's rim), else the polygon's range. Whatever the input shows at a
   // pixel hides everything nearer, so the surface behind cannot be nearer than that. Only removed
   // pixels are read, and all of them lie in the polygons' boxes: a per-thread buffer, not cleared.
-  thread_local cv::Mat object_range;
+  thread_local cv::Mat object_range_tl;
+  cv::Mat& object_range = object_range_tl;
   object_range.create(range.size(), CV_32F);
   for (const auto& poly : res.polygons)
   {
@@ -837,7 +891,6 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
       outp[p] = r;
       isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
     }
-  return res;
 }
 
 LatticeSpec latticeForImage(int width, int height)

@@ -80,6 +80,7 @@ int main(int argc, char** argv)
   cv::Mat object_range(range.size(), CV_32F, cv::Scalar(3.f));
   InterpolationConfig telea = config;
   telea.method = FillMethod::kTelea;
+  InterpolationResult res;
   ProgressBar bar("benchmark_interpolation");
   for (int r = 0; r < runs; ++r)
   {
@@ -92,7 +93,7 @@ int main(int argc, char** argv)
     fill_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     t0 = Clock::now();
     c0 = threadCpuMs();
-    const InterpolationResult res = interpolateBackground(input, objects, proj, config);
+    interpolateBackground(input, objects, proj, config, &res);  // the nodelet's form: buffers reused
     full_cpu.push_back(threadCpuMs() - c0);
     full_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     cv::Mat img2 = input.clone();
@@ -109,5 +110,10 @@ int main(int argc, char** argv)
   std::cout << "  border_vote fill (fillHoles):               " << median(fill_ms) << " / " << median(fill_cpu) << "\n";
   std::cout << "  border_vote whole call (polygons + fill):   " << median(full_ms) << " / " << median(full_cpu) << "\n";
   std::cout << "  cv::inpaint TELEA (range + validity, r 3):  " << median(telea_ms) << " / " << median(telea_cpu) << "\n";
+  const double whole = median(full_ms), whole_cpu = median(full_cpu);
+  std::cout << "TELEA / border_vote whole call: " << median(telea_ms) / whole << "x (wall), "
+            << median(telea_cpu) / whole_cpu << "x (thread CPU)\n";
+  std::cout << "target (whole call median <= 2 ms on one core): " << (whole <= 2.0 ? "met" : "NOT met") << " (wall), "
+            << (whole_cpu <= 2.0 ? "met" : "NOT met") << " (thread CPU)\n";
   return 0;
 }

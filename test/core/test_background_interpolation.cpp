@@ -202,7 +202,6 @@ TEST(BackgroundInterpolation, BinningModeUsesTheMostFrequentSet)
   EXPECT_FLOAT_EQ(img.at<float>(1, 2), 10.f);
 }
 
-TEST(BackgroundInterpolation, NearestTakesTheClosestKeptPixel)
 TEST(BackgroundInterpolation, BoundingBoxBinningRemovesTheBoxAndFillsItByBinningMode)
 {
   // The paper's comparison: the L-shaped object's whole bounding box goes (its empty corner too),
@@ -218,7 +217,9 @@ TEST(BackgroundInterpolation, BoundingBoxBinningRemovesTheBoxAndFillsItByBinning
   ASSERT_EQ(r.polygons.size(), 1u);
   EXPECT_EQ(r.removed_pixels, static_cast<size_t>(r.polygons[0].box.area()));
   EXPECT_TRUE(r.removed.at<uint8_t>(25, 40));  // the L's empty corner is removed too
-  const InterpolationResult lin = interpolateBackground(range, mask, proj(80, 60), method(FillMethod::kBoundingBox));
+  InterpolationConfig lc = method(FillMethod::kBoundingBox);
+  lc.margin = 1;
+  const InterpolationResult lin = interpolateBackground(range, mask, proj(80, 60), lc);
   EXPECT_EQ(cv::countNonZero(lin.removed != r.removed), 0);  // the same region as the linear box fill
   // The same fill as binning_mode run by hand on that region.
   cv::Mat img = range.clone(), object_range = range.clone();
@@ -236,6 +237,7 @@ TEST(BackgroundInterpolation, BoundingBoxBinningRemovesTheBoxAndFillsItByBinning
   EXPECT_LT(same_as_linear, r.removed_pixels);
 }
 
+TEST(BackgroundInterpolation, NearestTakesTheClosestKeptPixel)
 {
   cv::Mat range(20, 20, CV_32F);
   for (int p = 0; p < 400; ++p)
