@@ -6,8 +6,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/Image.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -168,6 +172,117 @@ TEST(InterpolationEvaluation, RunsOnAScanAndWritesThePanels)
   EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --pcd-width 7", &out), 2);
   EXPECT_NE(out.find("--pcd-width"), std::string::npos) << out;
   EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --bogus", &out), 2);
+}
+
+TEST(InterpolationEvaluation, HeldOutScansTakeTheirOwnLatticesAndBadLatticesAreRefused)
+{
+  TempDir dir("interpolation_heldout");
+  std::string out;
+  const std::string lane = std::string(LIVOX_DATA_DIR_DEFAULT) + "/livox_lane_detection_test_data/";
+  ASSERT_EQ(run(toolPath("evaluate_interpolation") + " --no-sim --pcd " + lane + "lidar1_1589168946_0.pcd --pcd " + lane +
+                    "lidar6_1589168946_0.pcd --pcd-lattice horizon@126x44 --pcd-lattice cloud@4",
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("horizon@126x44 lattice 126 x 44"), std::string::npos) << out;
+  EXPECT_NE(out.find("cloud@4 lattice"), std::string::npos) << out;
+  EXPECT_NE(out.find("| lidar1_1589168946_0 | border_vote |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| lidar6_1589168946_0 | bounding_box_binning |"), std::string::npos) << out;
+  for (const char* bad : {"nosuch", "horizon@12x44", "horizon@126", "cloud@0", "cloud@x", "mid40@20x20x"})
+  {
+    EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --no-sim --pcd " + lane + "lidar1_1589168946_0.pcd --pcd-lattice " +
+                      bad,
+                  &out),
+              1)
+        << bad << ": " << out;
+    EXPECT_NE(out.find(std::string(bad).find('@') == std::string::npos ? "unknown sensor preset" : "lattice '"),
+              std::string::npos)
+        << bad << ": " << out;
+  }
+  EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --seed -1", &out), 2);
+  EXPECT_NE(out.find("--seed"), std::string::npos) << out;
+}
+
+TEST(InterpolationBag, ProcessBagWritesTheInterpolatorTopicsAndEvaluateScoresThem)
+{
+  TempDir dir("interpolation_bag");
+  std::string out;
+  ASSERT_EQ(run(toolPath("simulate_bag") + " --quiet --scene street --duration 6 " + dir.file("sim.bag"), &out), 0)
+      << out;
+  ASSERT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("out.bag") +
+                    " --quiet --interpolator-rate 1",
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("interpolator (border_vote): "), std::string::npos) << out;
+  {
+    rosbag::Bag bag(dir.file("out.bag"), rosbag::bagmode::Read);
+    std::map<std::string, size_t> n;
+    for (const rosbag::MessageInstance& m : rosbag::View(bag))
+      ++n[m.getTopic()];
+    // One update per second of bag time, the first with the first frame.
+    EXPECT_GE(n["interpolated/background_image"], 5u);
+    EXPECT_LE(n["interpolated/background_image"], 7u);
+    for (const char* t : {"interpolated/background_cloud", "interpolated/polygons", "interpolated/stats",
+                          "interpolated/removed", "background_image"})
+      EXPECT_EQ(n[t], n["interpolated/background_image"]) << t;
+    rosbag::View images(bag, rosbag::TopicQuery("interpolated/background_image"));
+    const sensor_msgs::Image::ConstPtr img = images.begin()->instantiate<sensor_msgs::Image>();
+    ASSERT_TRUE(img);
+    EXPECT_EQ(img->encoding, "32FC1");
+    EXPECT_EQ(img->width, 600u);
+    EXPECT_EQ(img->height, 660u);
+  }
+  ASSERT_EQ(run(toolPath("evaluate") + " " + dir.file("out.bag") + " --warmup 1 --median-frames 10 --plots " +
+                    dir.file("e"),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("| out | interpolated |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| out | segmenter model, unfilled |"), std::string::npos) << out;
+  EXPECT_NE(out.find("PSNR peak"), std::string::npos) << out;
+
+  // Without the simulator's truth (other topics not copied) or without the interpolator: said, not scored.
+  ASSERT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("nocopy.bag") + " --quiet --no-copy",
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(run(toolPath("evaluate") + " " + dir.file("nocopy.bag") + " --warmup 1 --median-frames 10 --plots " +
+                    dir.file("n"),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("| nocopy | not scored: no 32FC1 true background"), std::string::npos) << out;
+  ASSERT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("off.bag") +
+                    " --quiet --interpolator-rate 0",
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(out.find("interpolator ("), std::string::npos) << out;
+  ASSERT_EQ(run(toolPath("evaluate") + " " + dir.file("off.bag") + " --warmup 1 --median-frames 10 --plots " +
+                    dir.file("o"),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("| off | not scored: no interpolated/background_image"), std::string::npos) << out;
+
+  // Bad interpolator options and parameters: a message naming them.
+  EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --interpolator-rate -1",
+                &out),
+            2);
+  EXPECT_NE(out.find("--interpolator-rate"), std::string::npos) << out;
+  std::ofstream(dir.file("bad.yaml")) << "method: bogus\n";
+  EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --params " +
+                    dir.file("bad.yaml"),
+                &out),
+            1);
+  EXPECT_NE(out.find("key 'method'"), std::string::npos) << out;
+  std::ofstream(dir.file("bad2.yaml")) << "min_hits: 0.5\n";
+  EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --params " +
+                    dir.file("bad2.yaml"),
+                &out),
+            1);
+  EXPECT_NE(out.find("min_hits"), std::string::npos) << out;
 }
 
 TEST(InterpolationBenchmark, PrintsBothTimesAndChecksItsNumbers)
