@@ -68,8 +68,10 @@ Ray borderRay(const float* I, const uint8_t* m, int W, int H, int b, int bx, int
 // Two sweeps over the removed pixels (raster order, then reversed), each direction taking over the
 // ray of the neighbour it steps to, so the cost is 8 lookups per removed pixel whatever the hole's
 // size, and each border pixel's surface is read once per direction.
+// @p done(i) is called for each removed pixel i once its 8 rays are known (in the second sweep).
+template <class Done>
 void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrapolate, std::vector<int32_t>* hole,
-              std::vector<Ray>* rays)
+              std::vector<Ray>* rays, Done&& done)
 {
   const int W = removed.cols, H = removed.rows;
   hole->clear();
@@ -139,8 +141,11 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
     for (int k = 0; k < 4; ++k)
       step(i, k);
   for (size_t i = n; i-- > 0;)
+  {
     for (int k = 4; k < 8; ++k)
       step(i, k);
+    done(i);
+  }
 }
 
 // --- border_vote (ours, written by hand: no OpenCV routine does this) --------------------------
@@ -160,21 +165,13 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
   const float tol = static_cast<float>(c.surface_tolerance);
   thread_local std::vector<int32_t> hole_tl;
   thread_local std::vector<Ray> rays_tl;
-  thread_local std::vector<float> fill_tl;
   // Plain references: every use of a thread_local in a shared library is a __tls_get_addr call.
   std::vector<int32_t>& hole = hole_tl;
   std::vector<Ray>& rays = rays_tl;
-  std::vector<float>& fill_v = fill_tl;
-  castRays(*img, removed, tol, c.extrapolate, &hole, &rays);
   float* I = img->ptr<float>();
   const float* O = object_range.empty() ? nullptr : object_range.ptr<float>();
   const float obj_tol = static_cast<float>(c.object_tolerance);
   const float kInvDiag = 1.f / std::sqrt(2.f);
-  fill_v.resize(hole.size());
-  float* fill = fill_v.data();
-  const int32_t* HOLE = hole.data();
-  const Ray* RAYS = rays.data();
-  const size_t n_hole = hole.size();
   float inv_steps[256];  // 1 / steps without a division for the common short walks
   for (int t = 1; t < 256; ++t)
     inv_steps[t] = 1.f / t;
@@ -183,8 +180,12 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
     float q;  // inverse range
     float w;
   };
-  for (size_t i = 0; i < n_hole; ++i)
-  {
+  // The vote of removed pixel i, done in the second sweep as soon as its 8 rays are known (no
+  // second pass over the rays). Writing the fill into the image there is safe: the sweeps read
+  // the image at kept pixels only.
+  const int32_t* HOLE = nullptr;
+  const Ray* RAYS = nullptr;
+  auto vote = [&](size_t i) -> float {
     const float obj = O ? O[HOLE[i]] : kNaN;
     // The largest inverse range a candidate may have: 1 / (object's value - tolerance).
     const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol) ? 1.f / (obj - obj_tol)
@@ -233,8 +234,7 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
       }
       if (qmax - qmin <= tol * qmin)
       {
-        fill[i] = sw > none_w ? sw / swq : kNaN;
-        continue;
+        return sw > none_w ? sw / swq : kNaN;
       }
     }
     for (int a = 1; a < nc; ++a)  // insertion sort of at most 8
@@ -258,10 +258,13 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
       }
       a = e;
     }
-    fill[i] = best_q > 0.f ? 1.f / best_q : kNaN;
-  }
-  for (size_t i = 0; i < n_hole; ++i)
-    I[HOLE[i]] = fill[i];
+    return best_q > 0.f ? 1.f / best_q : kNaN;
+  };
+  castRays(*img, removed, tol, c.extrapolate, &hole, &rays, [&](size_t i) {
+    if (!HOLE)  // the hole's pixels and rays are laid out before the sweeps start
+      HOLE = hole.data(), RAYS = rays.data();
+    I[HOLE[i]] = vote(i);
+  });
 }
 
 // --- binning_mode (the source paper, written by hand) -----------------------------------------
@@ -692,26 +695,22 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
   cv::fillPoly(*removed, kept, cv::Scalar(255));
   // The polygon's outline itself belongs to it (fillPoly may leave a one-pixel contour open).
   cv::polylines(*removed, kept, true, cv::Scalar(255));
-  if (config.margin > 0)
+  if (config.margin > 0 && !out.empty())
   {
-    // Dilated box by box (each polygon's box already holds its margin): the union of the boxes'
-    // dilations is the dilation of the union, at a fraction of a pass over the whole lattice.
     const int k = 2 * config.margin + 1;
     const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
-    // Each box's undilated content is copied before any box is dilated (boxes may overlap): no
-    // copy of the whole lattice.
-    thread_local std::vector<cv::Mat> filled_tl;
-    std::vector<cv::Mat>& filled = filled_tl;
-    filled.resize(out.size());
-    for (size_t i = 0; i < out.size(); ++i)
-      (*removed)(out[i].box).copyTo(filled[i]);
-    cv::Mat grown;
-    for (size_t i = 0; i < out.size(); ++i)
-    {
-      cv::dilate(filled[i], grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-      cv::Mat roi = (*removed)(out[i].box);
-      roi |= grown;
-    }
+    // One dilation over the union rectangle of the boxes (each box holds its polygon and margin,
+    // so every pixel the dilation sets lies in a box): not a pass over the whole lattice, and one
+    // call instead of one per polygon.
+    cv::Rect all = out.front().box;
+    for (const auto& poly : out)
+      all |= poly.box;
+    thread_local cv::Mat filled_tl, grown_tl;
+    cv::Mat& filled = filled_tl;
+    cv::Mat& grown = grown_tl;
+    (*removed)(all).copyTo(filled);
+    cv::dilate(filled, grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    grown.copyTo((*removed)(all));
   }
   for (auto& poly : out)
   {
@@ -782,7 +781,24 @@ void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, con
     throw std::invalid_argument("interpolation: the lattice is " + std::to_string(proj.width()) + " x " +
                                 std::to_string(proj.height()) + " but the image " + std::to_string(range.cols) +
                                 " x " + std::to_string(range.rows));
-  range.copyTo(res.image);
+  // The output starts as a copy of the input; the same pass counts what is not a range (branch
+  // free, so that the compiler vectorises it): a value that is neither NaN nor a return is <= 0 or
+  // +Inf (NaN fails both comparisons). 32-bit counters: images are < 2^28 px.
+  res.image.create(range.size(), CV_32FC1);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  uint32_t odd = 0, nan = 0;
+  for (int y = 0; y < range.rows; ++y)
+  {
+    const float* src = range.ptr<float>(y);
+    float* dst = res.image.ptr<float>(y);
+    for (int x = 0; x < range.cols; ++x)
+    {
+      const float r = src[x];
+      dst[x] = r;
+      odd += static_cast<uint32_t>((r <= 0.f) | (r == kInf));
+      nan += static_cast<uint32_t>(r != r);
+    }
+  }
   res.polygons = objectPolygons(range, object_mask, config, &res.removed, &res.dropped_contours);
   if (config.method == FillMethod::kBoundingBox || config.method == FillMethod::kBoundingBoxBinning)
   {
@@ -805,16 +821,6 @@ void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, con
   const size_t total = range.total();
   const float* in = range.ptr<float>();
   const uint8_t* rm = res.removed.ptr<uint8_t>();
-  // Branch-free so that the compiler vectorises this one pass over the lattice: a value that is
-  // neither NaN nor a return is <= 0 or +Inf (NaN fails both comparisons).
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  uint32_t odd = 0, nan = 0;  // 32-bit counters: twice the lanes of size_t ones (images < 2^28 px)
-  for (size_t p = 0; p < total; ++p)
-  {
-    const float r = in[p];
-    odd += static_cast<uint32_t>((r <= 0.f) | (r == kInf));
-    nan += static_cast<uint32_t>(r != r);
-  }
   // Kept pixels with a return: all returns less those in the removed region (removed pixels
   // only, 8 kept ones skipped at a time).
   size_t removed_returns = 0;

@@ -82,23 +82,34 @@ int main(int argc, char** argv)
   telea.method = FillMethod::kTelea;
   InterpolationResult res;
   ProgressBar bar("benchmark_interpolation");
+  // Each method in its own loop of runs (the steady state of a caller that runs it again and
+  // again, as the nodelet does): interleaving them would time each one on caches the others
+  // (TELEA's 50 ms above all) have just emptied.
   for (int r = 0; r < runs; ++r)
   {
-    bar.update(static_cast<double>(r) / runs, std::to_string(r) + " of " + std::to_string(runs) + " runs");
+    bar.update(static_cast<double>(r) / (3 * runs), "fill, run " + std::to_string(r));
     cv::Mat img = input.clone();
-    auto t0 = Clock::now();
-    double c0 = threadCpuMs();
+    const auto t0 = Clock::now();
+    const double c0 = threadCpuMs();
     fillHoles(&img, removed, object_range, proj, config);
     fill_cpu.push_back(threadCpuMs() - c0);
     fill_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    t0 = Clock::now();
-    c0 = threadCpuMs();
+  }
+  for (int r = 0; r < runs; ++r)
+  {
+    bar.update(static_cast<double>(runs + r) / (3 * runs), "whole call, run " + std::to_string(r));
+    const auto t0 = Clock::now();
+    const double c0 = threadCpuMs();
     interpolateBackground(input, objects, proj, config, &res);  // the nodelet's form: buffers reused
     full_cpu.push_back(threadCpuMs() - c0);
     full_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  for (int r = 0; r < runs; ++r)
+  {
+    bar.update(static_cast<double>(2 * runs + r) / (3 * runs), "TELEA, run " + std::to_string(r));
     cv::Mat img2 = input.clone();
-    t0 = Clock::now();
-    c0 = threadCpuMs();
+    const auto t0 = Clock::now();
+    const double c0 = threadCpuMs();
     fillHoles(&img2, removed, object_range, proj, telea);
     telea_cpu.push_back(threadCpuMs() - c0);
     telea_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
