@@ -18,6 +18,8 @@
 #include "../core/temp_dir.h"
 #include "tool_runner.h"
 #include "livox_surveillance/background_interpolation.h"
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/interpolated_bag_score.h"
 
 using namespace livox_surveillance;
 using livox_surveillance_test::TempDir;
@@ -283,6 +285,62 @@ TEST(InterpolationBag, ProcessBagWritesTheInterpolatorTopicsAndEvaluateScoresThe
                 &out),
             1);
   EXPECT_NE(out.find("min_hits"), std::string::npos) << out;
+}
+
+// The scorer behind evaluate's interpolation table, on a hand-made bag: exact figures, and updates
+// whose images are of another encoding, size or truncated are skipped and counted, not scored.
+TEST(InterpolationBag, ScorerPoolsUpdatesAndSkipsMalformedImages)
+{
+  TempDir dir("interpolation_score");
+  const cv::Mat truth(10, 10, CV_32F, cv::Scalar(10.f));
+  cv::Mat removed = cv::Mat::zeros(10, 10, CV_8U);
+  removed(cv::Rect(2, 2, 4, 5)).setTo(255);  // 20 px
+  std_msgs::Header h;
+  h.frame_id = "livox";
+  auto mono8 = [&](const cv::Mat& m, const std_msgs::Header& hh) {
+    sensor_msgs::Image img;
+    img.header = hh, img.height = m.rows, img.width = m.cols, img.encoding = "mono8", img.step = m.cols;
+    img.data.assign(m.datastart, m.dataend);
+    return img;
+  };
+  {
+    rosbag::Bag bag(dir.file("hand.bag"), rosbag::bagmode::Write);
+    h.stamp = ros::Time(100.0);
+    bag.write("/livox/background_range_image", h.stamp, *toImageMsg(truth, h));
+    for (int u = 0; u < 4; ++u)
+    {
+      h.stamp = ros::Time(101.0 + u);
+      cv::Mat filled = truth.clone(), model = truth.clone();
+      filled.setTo(10.5f, removed);  // 0.5 m off on the region
+      model.setTo(12.f, removed);    // 2 m off
+      sensor_msgs::Image f = *toImageMsg(filled, h);
+      if (u == 2)
+        f.encoding = "16UC1";  // not a range image: skipped
+      if (u == 3)
+        f.data.resize(17);  // truncated: skipped
+      bag.write("interpolated/background_image", h.stamp, f);
+      bag.write("interpolated/removed", h.stamp, mono8(removed, h));
+      bag.write("background_image", h.stamp, *toImageMsg(model, h));
+    }
+  }
+  const InterpolatedBagScore s = scoreInterpolatedBag(dir.file("hand.bag"));
+  EXPECT_EQ(s.missing, "");
+  EXPECT_EQ(s.updates, 2u);
+  EXPECT_EQ(s.skipped, 2u);
+  EXPECT_EQ(s.interpolated.pixels, 40u);
+  EXPECT_NEAR(s.interpolated.mae, 0.5, 1e-6);
+  EXPECT_NEAR(s.interpolated.psnr, 20.0 * std::log10(10.0 / 0.5), 1e-6);
+  EXPECT_NEAR(s.model.mae, 2.0, 1e-6);
+  EXPECT_DOUBLE_EQ(s.interpolated.return_agreement, 1.0);
+  EXPECT_DOUBLE_EQ(s.interpolated.within_5cm, 0.0);
+  // No truth in the bag: said, not scored.
+  {
+    rosbag::Bag bag(dir.file("notruth.bag"), rosbag::bagmode::Write);
+    h.stamp = ros::Time(101.0);
+    bag.write("interpolated/background_image", h.stamp, *toImageMsg(truth, h));
+  }
+  EXPECT_NE(scoreInterpolatedBag(dir.file("notruth.bag")).missing.find("no 32FC1 true background"), std::string::npos);
+  EXPECT_THROW(scoreInterpolatedBag(dir.file("missing.bag")), std::exception);
 }
 
 TEST(InterpolationBenchmark, PrintsBothTimesAndChecksItsNumbers)
