@@ -35,7 +35,8 @@ for run in defaults neighbourhood0 absorb10 warmup86400 norefinement; do
   fi
   outs=()
   for s in "${SCENES[@]}"; do
-    "$BIN/process_bag" "${params[@]}" "$OUT/$s.bag" "$OUT/${s}_out.bag" >/dev/null 2>&1 </dev/null
+    # The segmenter's figures only: the interpolator (on by default in process_bag) is not needed.
+    "$BIN/process_bag" "${params[@]}" --interpolator-rate 0 "$OUT/$s.bag" "$OUT/${s}_out.bag" >/dev/null 2>&1 </dev/null
     outs+=("$OUT/${s}_out.bag")
   done
   "$BIN/evaluate" "${outs[@]}" --plots "$OUT/$run" >"$OUT/eval_$run.txt" 2>&1
