@@ -161,7 +161,10 @@ FillScore scoreFill(const cv::Mat& filled, const cv::Mat& truth, const cv::Mat& 
 /// stays an object for `memory` seconds after it was last foreground, so a car that parked and
 /// was absorbed into the background model is still removed. A pixel counts its foreground hits
 /// (restarted when it was not foreground for `memory` s), so that a single false-foreground point
-/// can be told from an object that was there frame after frame.
+/// can be told from an object that was there frame after frame, and keeps the range of its latest
+/// foreground hit: when the background model shows a surface clearly behind that range, the model
+/// has seen the background again where the object was (a walker's or a car's trail, an object
+/// that left and was unlearnt), so there is nothing of the object left in the model to remove.
 class ObjectMemory
 {
 public:
@@ -176,21 +179,37 @@ public:
   /// skipped and counted. A time before the last one (bag loop) restarts the memory.
   /// @return the number of indices skipped (all of them for a NaN/Inf time).
   size_t add(const std::vector<int32_t>& pixels, double t);
+  /// @brief As add(pixels, t), with the range (m) of each foreground point (same size as
+  /// @p pixels, else std::invalid_argument): the pixel keeps the nearest range of its latest frame.
+  /// A NaN/Inf/non-positive range leaves the pixel's object range unknown (removed as before).
+  size_t add(const std::vector<int32_t>& pixels, const std::vector<float>& ranges, double t);
 
   /// @brief 255 where an object was seen at least @p min_hits times and last within memory()
   /// s before @p now, else 0 (CV_8UC1).
   cv::Mat mask(double now, int min_hits = 1) const;
+  /// @brief As mask(now, min_hits), but a pixel whose @p model (CV_32FC1 of the memory's size: the
+  /// background model the objects are removed from; NaN or <= 0 = no return) shows a return
+  /// farther than the pixel's latest object range by more than @p behind_tolerance (m) is not an
+  /// object any more: the model has the background behind it. Pixels without a known object range
+  /// or without a model return stay as in mask(now, min_hits).
+  /// @throws std::invalid_argument for a model of another type or size, or a negative / NaN tolerance.
+  cv::Mat mask(double now, int min_hits, const cv::Mat& model, double behind_tolerance) const;
+  /// @brief Range (m) of the pixel's latest foreground hit; NaN when unknown.
+  float objectRange(int pixel) const { return range_[pixel]; }
   /// @brief Forgets everything.
   void reset();
   int width() const { return width_; }
   int height() const { return height_; }
 
 private:
+  size_t addImpl(const std::vector<int32_t>& pixels, const float* ranges, double t);
+
   int width_, height_;
   double memory_ = 300.0;
   double last_t_ = -1e300;
   std::vector<double> last_seen_;  // s, -inf when never
   std::vector<uint16_t> hits_;
+  std::vector<float> range_;       // m, nearest range of the latest foreground frame; NaN when unknown
 };
 
 }  // namespace livox_surveillance

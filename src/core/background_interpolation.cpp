@@ -1034,27 +1034,52 @@ void ObjectMemory::reset()
   last_t_ = -std::numeric_limits<double>::infinity();
   last_seen_.assign(static_cast<size_t>(width_) * height_, -std::numeric_limits<double>::infinity());
   hits_.assign(static_cast<size_t>(width_) * height_, 0);
+  range_.assign(static_cast<size_t>(width_) * height_, std::numeric_limits<float>::quiet_NaN());
 }
 
 size_t ObjectMemory::add(const std::vector<int32_t>& pixels, double t)
+{
+  return addImpl(pixels, nullptr, t);
+}
+
+size_t ObjectMemory::add(const std::vector<int32_t>& pixels, const std::vector<float>& ranges, double t)
+{
+  if (ranges.size() != pixels.size())
+    throw std::invalid_argument("ObjectMemory::add: " + std::to_string(ranges.size()) + " ranges for " +
+                                std::to_string(pixels.size()) + " pixels");
+  return addImpl(pixels, ranges.data(), t);
+}
+
+size_t ObjectMemory::addImpl(const std::vector<int32_t>& pixels, const float* ranges, double t)
 {
   if (!std::isfinite(t))
     return pixels.size();
   if (t < last_t_)
     reset();
   last_t_ = t;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   size_t skipped = 0;
-  for (int32_t p : pixels)
-    if (p >= 0 && p < width_ * height_)
+  for (size_t i = 0; i < pixels.size(); ++i)
+  {
+    const int32_t p = pixels[i];
+    if (p < 0 || p >= width_ * height_)
     {
-      if (t - last_seen_[p] > memory_)
-        hits_[p] = 0;
-      if (last_seen_[p] != t && hits_[p] < 65535)  // several points of one frame in a pixel: one hit
-        ++hits_[p];
-      last_seen_[p] = t;
-    }
-    else
       ++skipped;
+      continue;
+    }
+    const float r = ranges && std::isfinite(ranges[i]) && ranges[i] > 0.0f ? ranges[i] : nan;
+    if (t - last_seen_[p] > memory_)
+      hits_[p] = 0;
+    if (last_seen_[p] != t)  // first point of this frame in the pixel: one hit, its range
+    {
+      if (hits_[p] < 65535)
+        ++hits_[p];
+      range_[p] = r;
+    }
+    else if (!std::isnan(r) && !(r >= range_[p]))  // several points of one frame: the nearest known
+      range_[p] = r;
+    last_seen_[p] = t;
+  }
   return skipped;
 }
 
@@ -1064,6 +1089,28 @@ cv::Mat ObjectMemory::mask(double now, int min_hits) const
   uint8_t* d = m.ptr<uint8_t>();
   for (size_t p = 0; p < last_seen_.size(); ++p)
     d[p] = (now - last_seen_[p] <= memory_ && hits_[p] >= min_hits) ? 255 : 0;
+  return m;
+}
+
+cv::Mat ObjectMemory::mask(double now, int min_hits, const cv::Mat& model, double behind_tolerance) const
+{
+  if (model.type() != CV_32FC1 || model.cols != width_ || model.rows != height_)
+    throw std::invalid_argument("ObjectMemory::mask: the model must be CV_32FC1 of " + std::to_string(width_) +
+                                " x " + std::to_string(height_));
+  if (!(behind_tolerance >= 0.0) || !std::isfinite(behind_tolerance))
+    throw std::invalid_argument("ObjectMemory::mask: behind_tolerance must be finite and >= 0");
+  cv::Mat m = mask(now, min_hits);
+  const float tol = static_cast<float>(behind_tolerance);
+  for (int y = 0; y < height_; ++y)
+  {
+    uint8_t* d = m.ptr<uint8_t>(y);
+    const float* b = model.ptr<float>(y);
+    const float* r = range_.data() + static_cast<size_t>(y) * width_;
+    for (int x = 0; x < width_; ++x)
+      // NaN model or range: the comparison is false, the pixel stays as it is.
+      if (d[x] && std::isfinite(b[x]) && b[x] > r[x] + tol)
+        d[x] = 0;
+  }
   return m;
 }
 

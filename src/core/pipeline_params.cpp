@@ -105,7 +105,7 @@ const std::vector<std::string>& pipelineParamNames()
         "scan_pattern", "speed", "duration", "publish_clock", "start_time",
         // background interpolator (its tunables, cfg/BackgroundInterpolator.cfg)
         "behind_object", "detection_timeout", "epsilon", "extrapolate", "inpaint_radius", "margin", "method",
-        "min_area", "min_hits", "object_memory", "object_tolerance", "publish_rate", "surface_tolerance",
+        "memory_behind_tolerance", "min_area", "min_hits", "object_memory", "object_tolerance", "publish_rate", "surface_tolerance",
         // registration (static, then cfg/Registration.cfg)
         "alarm_rotation_deg", "alarm_translation_m", "camera_frame", "correspondences_file", "initial_transform",
         "lidar_frame", "monitor_interval", "reference_file", "reference_frame", "reset_service", "huber", "huber_px",

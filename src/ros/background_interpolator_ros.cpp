@@ -15,9 +15,11 @@ namespace livox_surveillance
 {
 
 std::string foregroundPixels(const sensor_msgs::PointCloud2& labeled, const SphericalProjection& proj,
-                             std::vector<int32_t>* pixels)
+                             std::vector<int32_t>* pixels, std::vector<float>* ranges)
 {
   pixels->clear();
+  if (ranges)
+    ranges->clear();
   const CloudShape shape = shapeOf(labeled);
   std::string err = validateCloud(shape);
   if (!err.empty())
@@ -38,8 +40,13 @@ std::string foregroundPixels(const sensor_msgs::PointCloud2& labeled, const Sphe
     if (p[lf.offset] != 1)
       continue;
     int col, row;
-    if (proj.pointToPixel(readAt<float>(p, o.x), readAt<float>(p, o.y), readAt<float>(p, o.z), &col, &row))
+    const float x = readAt<float>(p, o.x), y = readAt<float>(p, o.y), z = readAt<float>(p, o.z);
+    if (proj.pointToPixel(x, y, z, &col, &row))
+    {
       pixels->push_back(row * proj.width() + col);
+      if (ranges)
+        ranges->push_back(std::sqrt(x * x + y * y + z * z));
+    }
   }
   return "";
 }
@@ -199,6 +206,7 @@ void BackgroundInterpolatorRos::configCb(BackgroundInterpolatorConfig& c, uint32
   next.config.behind_object = c.behind_object;
   next.object_memory = c.object_memory;
   next.min_hits = c.min_hits;
+  next.memory_behind_tolerance = c.memory_behind_tolerance;
   next.detection_timeout = c.detection_timeout;
   const std::string err = core_.configure(next);
   if (!err.empty())

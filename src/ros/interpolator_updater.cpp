@@ -28,6 +28,8 @@ std::string InterpolatorUpdater::configure(const InterpolatorSettings& s)
     err = "object_memory must be in [0, 86400] s (got " + std::to_string(s.object_memory) + ")";
   if (err.empty() && !(s.min_hits >= 1 && s.min_hits <= 65535))
     err = "min_hits must be in [1, 65535] (got " + std::to_string(s.min_hits) + ")";
+  if (err.empty() && !(s.memory_behind_tolerance >= 0.0 && s.memory_behind_tolerance <= 100.0))
+    err = "memory_behind_tolerance must be in [0, 100] m (got " + std::to_string(s.memory_behind_tolerance) + ")";
   if (err.empty() && !(s.detection_timeout >= 0.0 && s.detection_timeout <= 86400.0))
     err = "detection_timeout must be in [0, 86400] s (got " + std::to_string(s.detection_timeout) + ")";
   if (!err.empty())
@@ -40,13 +42,14 @@ std::string InterpolatorUpdater::configure(const InterpolatorSettings& s)
 std::string InterpolatorUpdater::addLabeled(const sensor_msgs::PointCloud2& msg)
 {
   std::vector<int32_t> pixels;
-  const std::string err = foregroundPixels(msg, projection_, &pixels);
+  std::vector<float> ranges;
+  const std::string err = foregroundPixels(msg, projection_, &pixels, &ranges);
   if (!err.empty())
     return err;
   last_time_ = msg.header.stamp.toSec();
   if (!msg.header.frame_id.empty())
     frame_id_ = msg.header.frame_id;
-  memory_.add(pixels, last_time_);
+  memory_.add(pixels, ranges, last_time_);
   return "";
 }
 
@@ -127,7 +130,8 @@ std::string InterpolatorUpdater::update(const sensor_msgs::Image& background, co
   const std::string err = rangeImageFromMsg(background, projection_, &range);
   if (!err.empty())
     return err;
-  cv::Mat mask = memory_.mask(last_time_, settings_.min_hits);
+  // What the model shows behind a remembered object is the background seen again: not removed.
+  cv::Mat mask = memory_.mask(last_time_, settings_.min_hits, range, settings_.memory_behind_tolerance);
   if (last_time_ - detections_time_ <= settings_.detection_timeout)
     mask |= detections_;
   const auto t0 = std::chrono::steady_clock::now();
@@ -221,6 +225,8 @@ InterpolatorSettings loadInterpolatorSettingsYaml(const std::string& path, doubl
         s.object_memory = number();
       else if (e.first == "detection_timeout")
         s.detection_timeout = number();
+      else if (e.first == "memory_behind_tolerance")
+        s.memory_behind_tolerance = number();
       else if (e.first == "min_hits")
       {
         const double h = number();

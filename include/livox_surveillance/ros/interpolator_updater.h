@@ -17,9 +17,9 @@ namespace livox_surveillance
 {
 
 /// @brief Lattice pixels (row * width + col) of the foreground points (uint8 label == 1) of a
-/// labelled cloud. @return empty when usable, else what is wrong with the message.
+/// labelled cloud and, when @p ranges is not null, their ranges (m). @return empty when usable, else what is wrong with the message.
 std::string foregroundPixels(const sensor_msgs::PointCloud2& labeled, const SphericalProjection& proj,
-                             std::vector<int32_t>* pixels);
+                             std::vector<int32_t>* pixels, std::vector<float>* ranges = nullptr);
 
 /// @brief A 32FC1 image of the lattice's size as a cv::Mat (copied). @return empty or the problem.
 std::string rangeImageFromMsg(const sensor_msgs::Image& msg, const SphericalProjection& proj, cv::Mat* out);
@@ -38,6 +38,7 @@ struct InterpolatorSettings
   InterpolationConfig config;
   double object_memory = 300.0;     ///< s a pixel stays an object after it was last foreground
   int min_hits = 3;                 ///< foreground frames before a pixel is an object
+  double memory_behind_tolerance = 0.5;  ///< m; a model return farther than the object by more: no object
   double detection_timeout = 2.0;   ///< s external detections are kept after their last message
 };
 
