@@ -452,3 +452,125 @@ TEST(ObjectMemory, CountsHitsPerFrameAndRestartsThemAfterTheMemory)
   EXPECT_EQ(cv::countNonZero(mem.mask(21.0, 2)), 1);
   EXPECT_EQ(cv::countNonZero(mem.mask(21.0, 3)), 0);
 }
+
+namespace
+{
+// Pixels (row * w + col) of a rectangle and their ranges taken from @p img.
+void rectPixels(const cv::Rect& r, int w, const cv::Mat& img, std::vector<int32_t>* px, std::vector<float>* rg)
+{
+  px->clear(), rg->clear();
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x)
+      px->push_back(y * w + x), rg->push_back(img.at<float>(y, x));
+}
+}  // namespace
+
+TEST(ObjectMemory, AParkedCarAbsorbedIntoTheModelIsRemovedAndFilledFromItsSurroundings)
+{
+  // A car 4 m in front of the wall parks at t = 0 and stays; the segmenter absorbs it after
+  // 30 s, so its last foreground frame is at 30 s and the model then holds the car.
+  const int w = 80, h = 60;
+  const cv::Mat truth = wallWithSky(w, h);
+  const cv::Rect car(30, 25, 14, 10);
+  cv::Mat model = truth.clone();
+  model(car) -= 4.f;
+  ObjectMemory mem(w, h);
+  std::vector<int32_t> px;
+  std::vector<float> rg;
+  rectPixels(car, w, model, &px, &rg);
+  for (int f = 0; f <= 300; ++f)  // 10 Hz for 30 s
+    EXPECT_EQ(mem.add(px, rg, f * 0.1), 0u);
+  // 200 s later the car is still there, in the model only: still removed.
+  const cv::Mat m = mem.mask(230.0, 3, model, 0.5);
+  EXPECT_EQ(cv::countNonZero(m), car.area());
+  EXPECT_EQ(cv::countNonZero(m(car)), car.area());
+  const InterpolationResult r = interpolateBackground(model, m, proj(w, h), InterpolationConfig());
+  const FillScore s = scoreFill(r.image, truth, r.removed);
+  EXPECT_GE(s.pixels, static_cast<size_t>(car.area()));
+  EXPECT_LT(s.mae, 0.05);  // the wall behind the car, from the car's surroundings
+  const FillScore unfilled = scoreFill(model, truth, r.removed);
+  EXPECT_GT(unfilled.mae, 1.0);
+  // The car leaves and the model learns the wall again: nothing is removed any more; while the
+  // model still shows the car (a ghost), it is removed.
+  cv::Mat relearnt = model.clone();
+  relearnt(cv::Rect(car.x, car.y, car.width / 2, car.height)) += 4.f;
+  const cv::Mat after = mem.mask(240.0, 3, relearnt, 0.5);
+  EXPECT_EQ(cv::countNonZero(after), car.area() - (car.width / 2) * car.height);
+  EXPECT_EQ(cv::countNonZero(after(cv::Rect(car.x, car.y, car.width / 2, car.height))), 0);
+}
+
+TEST(ObjectMemory, ATrailWhereTheModelSeesTheBackgroundBehindIsNotAnObject)
+{
+  // A walker (2 m in front of the wall) crosses the image: each column is foreground for 5
+  // frames. The model kept the wall all along: nothing of the walker to remove.
+  const int w = 80, h = 60;
+  const cv::Mat model = wallWithSky(w, h);
+  ObjectMemory mem(w, h);
+  std::vector<int32_t> px;
+  std::vector<float> rg;
+  for (int f = 0; f < 60; ++f)
+  {
+    rectPixels(cv::Rect(10 + f, 30, 4, 12), w, model, &px, &rg);
+    for (float& r : rg)
+      r -= 2.f;
+    mem.add(px, rg, f * 0.1);
+  }
+  const int trail = cv::countNonZero(mem.mask(6.0, 3));  // without the model: the whole trail
+  EXPECT_EQ(trail, 59 * 12);  // columns 12..70 were foreground in 3 frames or more
+  EXPECT_EQ(cv::countNonZero(mem.mask(6.0, 3, model, 0.5)), 0);
+  // Within the tolerance (a tolerance wider than the walker's gap) the trail stays an object.
+  EXPECT_EQ(cv::countNonZero(mem.mask(6.0, 3, model, 2.5)), trail);
+  // Where the walker now stands still in front of a model that absorbed it, it is removed.
+  cv::Mat absorbed = model.clone();
+  absorbed(cv::Rect(60, 30, 4, 12)) -= 2.f;
+  EXPECT_EQ(cv::countNonZero(mem.mask(6.0, 3, absorbed, 0.5)), 4 * 12);
+}
+
+TEST(ObjectMemory, KeepsTheNearestRangeOfTheLatestFrameAndTreatsUnknownRangesAsBefore)
+{
+  ObjectMemory mem(4, 4);
+  mem.add({1, 1, 2, 3}, {8.f, 5.f, kNaN, -1.f}, 1.0);
+  EXPECT_FLOAT_EQ(mem.objectRange(1), 5.f);  // nearest point of the frame
+  EXPECT_TRUE(std::isnan(mem.objectRange(2)));
+  EXPECT_TRUE(std::isnan(mem.objectRange(3)));  // non-positive: unknown
+  EXPECT_TRUE(std::isnan(mem.objectRange(0)));  // never seen
+  mem.add({1, 2}, {9.f, 7.f}, 2.0);  // a later object in pixel 1 (farther): its range now
+  EXPECT_FLOAT_EQ(mem.objectRange(1), 9.f);
+  EXPECT_FLOAT_EQ(mem.objectRange(2), 7.f);
+  mem.add({3}, 3.0);  // no ranges at all: unknown
+  EXPECT_TRUE(std::isnan(mem.objectRange(3)));
+  cv::Mat model(4, 4, CV_32F, cv::Scalar(20.f));
+  model.at<float>(0, 3) = kNaN;  // pixel 3: no model return
+  const cv::Mat m = mem.mask(3.0, 1, model, 0.5);
+  EXPECT_EQ(m.at<uint8_t>(0, 1), 0);    // 20 m behind 9 m: the background is seen
+  EXPECT_EQ(m.at<uint8_t>(0, 2), 0);
+  EXPECT_EQ(m.at<uint8_t>(0, 3), 255);  // unknown range and no model return: removed as before
+  model.at<float>(0, 1) = 9.3f;  // the model holds the object (within 0.5 m)
+  EXPECT_EQ(mem.mask(3.0, 1, model, 0.5).at<uint8_t>(0, 1), 255);
+  mem.add({2}, {std::numeric_limits<float>::infinity()}, 4.0);
+  EXPECT_TRUE(std::isnan(mem.objectRange(2)));
+  EXPECT_EQ(mem.mask(4.0, 1, model, 0.5).at<uint8_t>(0, 2), 255);
+}
+
+TEST(ObjectMemory, BadRangesModelsOrTolerancesAreRefusedByName)
+{
+  ObjectMemory mem(4, 4);
+  EXPECT_THROW(mem.add({1, 2}, {1.f}, 1.0), std::invalid_argument);
+  EXPECT_EQ(mem.add({1, 99}, {1.f, 2.f}, 1.0), 1u);  // out of range: skipped and counted
+  EXPECT_EQ(mem.add({1}, {1.f}, std::nan("")), 1u);
+  const cv::Mat model(4, 4, CV_32F, cv::Scalar(1.f));
+  EXPECT_THROW(mem.mask(1.0, 1, cv::Mat(4, 5, CV_32F), 0.5), std::invalid_argument);
+  EXPECT_THROW(mem.mask(1.0, 1, cv::Mat(4, 4, CV_64F), 0.5), std::invalid_argument);
+  EXPECT_THROW(mem.mask(1.0, 1, model, -1.0), std::invalid_argument);
+  EXPECT_THROW(mem.mask(1.0, 1, model, std::nan("")), std::invalid_argument);
+  try
+  {
+    mem.mask(1.0, 1, model, std::numeric_limits<double>::infinity());
+    FAIL() << "no throw";
+  }
+  catch (const std::invalid_argument& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("behind_tolerance"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(cv::countNonZero(mem.mask(1.0, 1, model, 0.5)), 1);
+}
