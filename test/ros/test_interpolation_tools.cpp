@@ -285,6 +285,16 @@ TEST(InterpolationBag, ProcessBagWritesTheInterpolatorTopicsAndEvaluateScoresThe
                 &out),
             1);
   EXPECT_NE(out.find("min_hits"), std::string::npos) << out;
+  for (const char* v : {"-0.5", "nan", "1000"})
+  {
+    std::ofstream(dir.file("bad3.yaml")) << "memory_behind_tolerance: " << v << "\n";
+    EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --params " +
+                      dir.file("bad3.yaml"),
+                  &out),
+              1)
+        << v;
+    EXPECT_NE(out.find("memory_behind_tolerance"), std::string::npos) << v << ": " << out;
+  }
 }
 
 // The scorer behind evaluate's interpolation table, on a hand-made bag: exact figures, and updates
