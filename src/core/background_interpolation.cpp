@@ -68,12 +68,15 @@ Ray borderRay(const float* I, const uint8_t* m, int W, int H, int b, int bx, int
 // Two sweeps over the removed pixels (raster order, then reversed), each direction taking over the
 // ray of the neighbour it steps to, so the cost is 8 lookups per removed pixel whatever the hole's
 // size, and each border pixel's surface is read once per direction.
+// @p done(i) is called for each removed pixel i once its 8 rays are known (in the second sweep).
+template <class Done>
 void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrapolate, std::vector<int32_t>* hole,
-              std::vector<Ray>* rays)
+              std::vector<Ray>* rays, Done&& done)
 {
   const int W = removed.cols, H = removed.rows;
   hole->clear();
-  thread_local std::vector<uint32_t> xy;  // x | y << 16: no divisions in the sweeps
+  thread_local std::vector<uint32_t> xy_tl;  // x | y << 16: no divisions in the sweeps
+  std::vector<uint32_t>& xy = xy_tl;         // one TLS lookup, not one per use
   xy.clear();
   for (int y = 0; y < H; ++y)
   {
@@ -103,7 +106,8 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
   rays->resize(8 * n);
   // Pixel -> removed-pixel number, only read at removed pixels; kept per thread so that a call
   // does not pay the page faults of a fresh lattice-sized block.
-  thread_local std::vector<int32_t> index;
+  thread_local std::vector<int32_t> index_tl;
+  std::vector<int32_t>& index = index_tl;
   if (index.size() < static_cast<size_t>(W) * H)
     index.resize(static_cast<size_t>(W) * H);
   for (size_t i = 0; i < n; ++i)
@@ -111,21 +115,25 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
   const uint8_t* m = removed.ptr<uint8_t>();
   const float* I = img.ptr<float>();
   Ray* R = rays->data();
+  // Plain pointers: every use of a thread_local in a shared library is a __tls_get_addr call.
+  const uint32_t* XY = xy.data();
+  const int32_t* IDX = index.data();
+  const int32_t* HOLE = hole->data();
   auto step = [&](size_t i, int k) {
-    const int x = static_cast<int>(xy[i] & 0xffff) + kDx[k], y = static_cast<int>(xy[i] >> 16) + kDy[k];
+    const int x = static_cast<int>(XY[i] & 0xffff) + kDx[k], y = static_cast<int>(XY[i] >> 16) + kDy[k];
     Ray& r = R[8 * i + k];
     if (x < 0 || y < 0 || x >= W || y >= H)
     {
       r = Ray{-1.f, 0.f, 0};
       return;
     }
-    const int q = (*hole)[i] + kDy[k] * W + kDx[k];
+    const int q = HOLE[i] + kDy[k] * W + kDx[k];
     if (!m[q])
     {
       r = borderRay(I, m, W, H, q, x, y, k, tol, extrapolate);
       return;
     }
-    r = R[8 * static_cast<size_t>(index[q]) + k];
+    r = R[8 * static_cast<size_t>(IDX[q]) + k];
     if (r.q >= 0.f && r.steps < 65535)
       ++r.steps;
   };
@@ -133,8 +141,11 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
     for (int k = 0; k < 4; ++k)
       step(i, k);
   for (size_t i = n; i-- > 0;)
+  {
     for (int k = 4; k < 8; ++k)
       step(i, k);
+    done(i);
+  }
 }
 
 // --- border_vote (ours, written by hand: no OpenCV routine does this) --------------------------
@@ -152,15 +163,15 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
 void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range, const InterpolationConfig& c)
 {
   const float tol = static_cast<float>(c.surface_tolerance);
-  thread_local std::vector<int32_t> hole;
-  thread_local std::vector<Ray> rays;
-  thread_local std::vector<float> fill;
-  castRays(*img, removed, tol, c.extrapolate, &hole, &rays);
+  thread_local std::vector<int32_t> hole_tl;
+  thread_local std::vector<Ray> rays_tl;
+  // Plain references: every use of a thread_local in a shared library is a __tls_get_addr call.
+  std::vector<int32_t>& hole = hole_tl;
+  std::vector<Ray>& rays = rays_tl;
   float* I = img->ptr<float>();
   const float* O = object_range.empty() ? nullptr : object_range.ptr<float>();
   const float obj_tol = static_cast<float>(c.object_tolerance);
   const float kInvDiag = 1.f / std::sqrt(2.f);
-  fill.resize(hole.size());
   float inv_steps[256];  // 1 / steps without a division for the common short walks
   for (int t = 1; t < 256; ++t)
     inv_steps[t] = 1.f / t;
@@ -169,16 +180,20 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
     float q;  // inverse range
     float w;
   };
-  for (size_t i = 0; i < hole.size(); ++i)
-  {
-    const float obj = O ? O[hole[i]] : kNaN;
+  // The vote of removed pixel i, done in the second sweep as soon as its 8 rays are known (no
+  // second pass over the rays). Writing the fill into the image there is safe: the sweeps read
+  // the image at kept pixels only.
+  const int32_t* HOLE = nullptr;
+  const Ray* RAYS = nullptr;
+  auto vote = [&](size_t i) -> float {
+    const float obj = O ? O[HOLE[i]] : kNaN;
     // The largest inverse range a candidate may have: 1 / (object's value - tolerance).
     const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol) ? 1.f / (obj - obj_tol)
                                                                                   : std::numeric_limits<float>::max();
     Cand cand[8], near_cand[8];
     int nc = 0, nn = 0;
     float none_w = 0.f;  // evidence of no return
-    const Ray* R = &rays[8 * i];
+    const Ray* R = RAYS + 8 * i;
     for (int k = 0; k < 8; ++k)
     {
       const Ray& r = R[k];
@@ -219,8 +234,7 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
       }
       if (qmax - qmin <= tol * qmin)
       {
-        fill[i] = sw > none_w ? sw / swq : kNaN;
-        continue;
+        return sw > none_w ? sw / swq : kNaN;
       }
     }
     for (int a = 1; a < nc; ++a)  // insertion sort of at most 8
@@ -244,10 +258,13 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
       }
       a = e;
     }
-    fill[i] = best_q > 0.f ? 1.f / best_q : kNaN;
-  }
-  for (size_t i = 0; i < hole.size(); ++i)
-    I[hole[i]] = fill[i];
+    return best_q > 0.f ? 1.f / best_q : kNaN;
+  };
+  castRays(*img, removed, tol, c.extrapolate, &hole, &rays, [&](size_t i) {
+    if (!HOLE)  // the hole's pixels and rays are laid out before the sweeps start
+      HOLE = hole.data(), RAYS = rays.data();
+    I[HOLE[i]] = vote(i);
+  });
 }
 
 // --- binning_mode (the source paper, written by hand) -----------------------------------------
@@ -469,6 +486,7 @@ std::string fillMethodName(FillMethod m)
     case FillMethod::kBorderVote: return "border_vote";
     case FillMethod::kBinningMode: return "binning_mode";
     case FillMethod::kBoundingBox: return "bounding_box";
+    case FillMethod::kBoundingBoxBinning: return "bounding_box_binning";
     case FillMethod::kTelea: return "telea";
     case FillMethod::kNs: return "ns";
     case FillMethod::kNearest: return "nearest";
@@ -479,7 +497,7 @@ std::string fillMethodName(FillMethod m)
 std::vector<FillMethod> allFillMethods()
 {
   return {FillMethod::kBorderVote, FillMethod::kBinningMode, FillMethod::kBoundingBox,
-          FillMethod::kTelea,      FillMethod::kNs,          FillMethod::kNearest};
+          FillMethod::kBoundingBoxBinning, FillMethod::kTelea, FillMethod::kNs, FillMethod::kNearest};
 }
 
 FillMethod parseFillMethod(const std::string& name)
@@ -641,15 +659,19 @@ std::string validateInterpolationInput(const cv::Mat& range, const cv::Mat& obje
 std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& object_mask,
                                           const InterpolationConfig& config, cv::Mat* removed, size_t* dropped)
 {
-  *removed = cv::Mat::zeros(object_mask.size(), CV_8UC1);
+  removed->create(object_mask.size(), CV_8UC1);  // reused when it has the size
+  removed->setTo(0);
   std::vector<ObjectPolygon> out;
   if (dropped)
     *dropped = 0;
-  if (cv::countNonZero(object_mask) == 0)
+  // Contours only inside the objects' bounding rectangle (findContours copies its input with a
+  // border first): the same contours, shifted back by the offset.
+  const cv::Rect objects = cv::boundingRect(object_mask);
+  if (objects.area() == 0)
     return out;
   std::vector<std::vector<cv::Point>> contours;
   // findContours reads any nonzero pixel as 1 and (OpenCV >= 3.2) leaves its input unchanged.
-  cv::findContours(object_mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::findContours(object_mask(objects), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, objects.tl());
   std::vector<std::vector<cv::Point>> kept;
   for (const auto& c : contours)
   {
@@ -673,20 +695,22 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
   cv::fillPoly(*removed, kept, cv::Scalar(255));
   // The polygon's outline itself belongs to it (fillPoly may leave a one-pixel contour open).
   cv::polylines(*removed, kept, true, cv::Scalar(255));
-  if (config.margin > 0)
+  if (config.margin > 0 && !out.empty())
   {
-    // Dilated box by box (each polygon's box already holds its margin): the union of the boxes'
-    // dilations is the dilation of the union, at a fraction of a pass over the whole lattice.
     const int k = 2 * config.margin + 1;
     const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
-    const cv::Mat filled = removed->clone();
-    cv::Mat grown;
+    // One dilation over the union rectangle of the boxes (each box holds its polygon and margin,
+    // so every pixel the dilation sets lies in a box): not a pass over the whole lattice, and one
+    // call instead of one per polygon.
+    cv::Rect all = out.front().box;
     for (const auto& poly : out)
-    {
-      cv::dilate(filled(poly.box), grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-      cv::Mat roi = (*removed)(poly.box);
-      roi |= grown;
-    }
+      all |= poly.box;
+    thread_local cv::Mat filled_tl, grown_tl;
+    cv::Mat& filled = filled_tl;
+    cv::Mat& grown = grown_tl;
+    (*removed)(all).copyTo(filled);
+    cv::dilate(filled, grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    grown.copyTo((*removed)(all));
   }
   for (auto& poly : out)
   {
@@ -714,6 +738,8 @@ void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_ran
     case FillMethod::kBorderVote: fillBorderVote(image, removed, object_range, config); break;
     case FillMethod::kBinningMode: fillBinningMode(image, removed, object_range); break;
     case FillMethod::kBoundingBox: fillBoundingBox(image, removed); break;
+    // The paper's comparison: the same binning-based mode interpolation, on the boxes' holes.
+    case FillMethod::kBoundingBoxBinning: fillBinningMode(image, removed, object_range); break;
     case FillMethod::kTelea: fillInpaint(image, removed, config.inpaint_radius, cv::INPAINT_TELEA); break;
     case FillMethod::kNs: fillInpaint(image, removed, config.inpaint_radius, cv::INPAINT_NS); break;
     case FillMethod::kNearest: fillNearest(image, removed); break;
@@ -723,25 +749,58 @@ void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_ran
 InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask,
                                           const SphericalProjection& proj, const InterpolationConfig& config)
 {
+  InterpolationResult res;
+  interpolateBackground(range, object_mask, proj, config, &res);
+  return res;
+}
+
+void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, const SphericalProjection& proj,
+                           const InterpolationConfig& config, InterpolationResult* out)
+{
   const std::string bad_config = config.validate();
   if (!bad_config.empty())
     throw std::invalid_argument("interpolation: " + bad_config);
-  InterpolationResult res;
+  // The image and mask buffers are kept (reused when the size fits: no lattice-sized allocation,
+  // no fresh pages to fault in); everything else starts anew.
+  InterpolationResult& res = *out;
+  res.polygons.clear();
+  res.removed_pixels = res.filled_pixels = res.no_return_pixels = res.dropped_contours = 0;
+  res.warnings.clear();
   const std::string bad = validateInterpolationInput(range, object_mask);
   if (!bad.empty())
   {
     if (!range.empty() && range.type() == CV_32FC1)
-      res.image = range.clone();
+      range.copyTo(res.image);
+    else
+      res.image.release();
+    res.removed.release();
     res.warnings.push_back(bad + ": output unchanged");
-    return res;
+    return;
   }
   if (proj.width() != range.cols || proj.height() != range.rows)
     throw std::invalid_argument("interpolation: the lattice is " + std::to_string(proj.width()) + " x " +
                                 std::to_string(proj.height()) + " but the image " + std::to_string(range.cols) +
                                 " x " + std::to_string(range.rows));
-  res.image = range.clone();
+  // The output starts as a copy of the input; the same pass counts what is not a range (branch
+  // free, so that the compiler vectorises it): a value that is neither NaN nor a return is <= 0 or
+  // +Inf (NaN fails both comparisons). 32-bit counters: images are < 2^28 px.
+  res.image.create(range.size(), CV_32FC1);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  uint32_t odd = 0, nan = 0;
+  for (int y = 0; y < range.rows; ++y)
+  {
+    const float* src = range.ptr<float>(y);
+    float* dst = res.image.ptr<float>(y);
+    for (int x = 0; x < range.cols; ++x)
+    {
+      const float r = src[x];
+      dst[x] = r;
+      odd += static_cast<uint32_t>((r <= 0.f) | (r == kInf));
+      nan += static_cast<uint32_t>(r != r);
+    }
+  }
   res.polygons = objectPolygons(range, object_mask, config, &res.removed, &res.dropped_contours);
-  if (config.method == FillMethod::kBoundingBox)
+  if (config.method == FillMethod::kBoundingBox || config.method == FillMethod::kBoundingBoxBinning)
   {
     res.removed.setTo(0);
     for (const auto& poly : res.polygons)
@@ -749,27 +808,36 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
   }
   res.removed_pixels = static_cast<size_t>(cv::countNonZero(res.removed));
   if (res.removed_pixels == 0)
-    return res;
+    return;
   if (res.removed_pixels == range.total())
   {
     res.warnings.push_back("the removed region covers the whole image: nothing to fill from, output unchanged");
-    return res;
+    return;
   }
   // Anything that is not a range (Inf, <= 0) must read as no return: then the fill works on a
   // sanitised copy and only the removed pixels are copied back, so the others stay bit-identical
   // to the input. Without such values it fills the output in place (every method writes removed
   // pixels only).
-  size_t odd = 0, kept_returns = 0;
   const size_t total = range.total();
   const float* in = range.ptr<float>();
   const uint8_t* rm = res.removed.ptr<uint8_t>();
-  for (size_t p = 0; p < total; ++p)
+  // Kept pixels with a return: all returns less those in the removed region (removed pixels
+  // only, 8 kept ones skipped at a time).
+  size_t removed_returns = 0;
   {
-    const float r = in[p];
-    const bool ret = isReturn(r);
-    odd += !ret && !std::isnan(r);
-    kept_returns += ret && !rm[p];
+    size_t p = 0;
+    for (; p + 8 <= total; p += 8)
+    {
+      uint64_t word;
+      std::memcpy(&word, rm + p, 8);
+      if (word)
+        for (size_t q = p; q < p + 8; ++q)
+          removed_returns += rm[q] && isReturn(in[q]);
+    }
+    for (; p < total; ++p)
+      removed_returns += rm[p] && isReturn(in[p]);
   }
+  const bool kept_returns = total - odd - nan > removed_returns;
   cv::Mat work = res.image;
   if (odd)
   {
@@ -782,13 +850,14 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
         r = kNaN;
     }
   }
-  if (kept_returns == 0)
+  if (!kept_returns)
     res.warnings.push_back("no kept pixel has a return: the removed region is left as no return");
   // The removed object's value per pixel: what the input holds there (the object's surface, or the
   // background itself on the margin's rim), else the polygon's range. Whatever the input shows at a
   // pixel hides everything nearer, so the surface behind cannot be nearer than that. Only removed
   // pixels are read, and all of them lie in the polygons' boxes: a per-thread buffer, not cleared.
-  thread_local cv::Mat object_range;
+  thread_local cv::Mat object_range_tl;
+  cv::Mat& object_range = object_range_tl;
   object_range.create(range.size(), CV_32F);
   for (const auto& poly : res.polygons)
   {
@@ -802,16 +871,32 @@ InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& o
         }
   }
   fillHoles(&work, res.removed, object_range, proj, config);
+  // Back into the output (a no-op copy when the fill worked in place) and counted: removed pixels
+  // only, skipping 8 kept pixels at a time (most of the lattice).
   float* outp = res.image.ptr<float>();
   const float* wp = work.ptr<float>();
-  for (size_t p = 0; p < total; ++p)
+  size_t p = 0;
+  for (; p + 8 <= total; p += 8)
+  {
+    uint64_t word;
+    std::memcpy(&word, rm + p, 8);
+    if (!word)
+      continue;
+    for (size_t q = p; q < p + 8; ++q)
+      if (rm[q])
+      {
+        const float r = wp[q];
+        outp[q] = r;
+        isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
+      }
+  }
+  for (; p < total; ++p)
     if (rm[p])
     {
       const float r = wp[p];
       outp[p] = r;
       isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
     }
-  return res;
 }
 
 LatticeSpec latticeForImage(int width, int height)
@@ -949,27 +1034,52 @@ void ObjectMemory::reset()
   last_t_ = -std::numeric_limits<double>::infinity();
   last_seen_.assign(static_cast<size_t>(width_) * height_, -std::numeric_limits<double>::infinity());
   hits_.assign(static_cast<size_t>(width_) * height_, 0);
+  range_.assign(static_cast<size_t>(width_) * height_, std::numeric_limits<float>::quiet_NaN());
 }
 
 size_t ObjectMemory::add(const std::vector<int32_t>& pixels, double t)
+{
+  return addImpl(pixels, nullptr, t);
+}
+
+size_t ObjectMemory::add(const std::vector<int32_t>& pixels, const std::vector<float>& ranges, double t)
+{
+  if (ranges.size() != pixels.size())
+    throw std::invalid_argument("ObjectMemory::add: " + std::to_string(ranges.size()) + " ranges for " +
+                                std::to_string(pixels.size()) + " pixels");
+  return addImpl(pixels, ranges.data(), t);
+}
+
+size_t ObjectMemory::addImpl(const std::vector<int32_t>& pixels, const float* ranges, double t)
 {
   if (!std::isfinite(t))
     return pixels.size();
   if (t < last_t_)
     reset();
   last_t_ = t;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   size_t skipped = 0;
-  for (int32_t p : pixels)
-    if (p >= 0 && p < width_ * height_)
+  for (size_t i = 0; i < pixels.size(); ++i)
+  {
+    const int32_t p = pixels[i];
+    if (p < 0 || p >= width_ * height_)
     {
-      if (t - last_seen_[p] > memory_)
-        hits_[p] = 0;
-      if (last_seen_[p] != t && hits_[p] < 65535)  // several points of one frame in a pixel: one hit
-        ++hits_[p];
-      last_seen_[p] = t;
-    }
-    else
       ++skipped;
+      continue;
+    }
+    const float r = ranges && std::isfinite(ranges[i]) && ranges[i] > 0.0f ? ranges[i] : nan;
+    if (t - last_seen_[p] > memory_)
+      hits_[p] = 0;
+    if (last_seen_[p] != t)  // first point of this frame in the pixel: one hit, its range
+    {
+      if (hits_[p] < 65535)
+        ++hits_[p];
+      range_[p] = r;
+    }
+    else if (!std::isnan(r) && !(r >= range_[p]))  // several points of one frame: the nearest known
+      range_[p] = r;
+    last_seen_[p] = t;
+  }
   return skipped;
 }
 
@@ -979,6 +1089,28 @@ cv::Mat ObjectMemory::mask(double now, int min_hits) const
   uint8_t* d = m.ptr<uint8_t>();
   for (size_t p = 0; p < last_seen_.size(); ++p)
     d[p] = (now - last_seen_[p] <= memory_ && hits_[p] >= min_hits) ? 255 : 0;
+  return m;
+}
+
+cv::Mat ObjectMemory::mask(double now, int min_hits, const cv::Mat& model, double behind_tolerance) const
+{
+  if (model.type() != CV_32FC1 || model.cols != width_ || model.rows != height_)
+    throw std::invalid_argument("ObjectMemory::mask: the model must be CV_32FC1 of " + std::to_string(width_) +
+                                " x " + std::to_string(height_));
+  if (!(behind_tolerance >= 0.0) || !std::isfinite(behind_tolerance))
+    throw std::invalid_argument("ObjectMemory::mask: behind_tolerance must be finite and >= 0");
+  cv::Mat m = mask(now, min_hits);
+  const float tol = static_cast<float>(behind_tolerance);
+  for (int y = 0; y < height_; ++y)
+  {
+    uint8_t* d = m.ptr<uint8_t>(y);
+    const float* b = model.ptr<float>(y);
+    const float* r = range_.data() + static_cast<size_t>(y) * width_;
+    for (int x = 0; x < width_; ++x)
+      // NaN model or range: the comparison is false, the pixel stays as it is.
+      if (d[x] && std::isfinite(b[x]) && b[x] > r[x] + tol)
+        d[x] = 0;
+  }
   return m;
 }
 

@@ -80,24 +80,36 @@ int main(int argc, char** argv)
   cv::Mat object_range(range.size(), CV_32F, cv::Scalar(3.f));
   InterpolationConfig telea = config;
   telea.method = FillMethod::kTelea;
+  InterpolationResult res;
   ProgressBar bar("benchmark_interpolation");
+  // Each method in its own loop of runs (the steady state of a caller that runs it again and
+  // again, as the nodelet does): interleaving them would time each one on caches the others
+  // (TELEA's 50 ms above all) have just emptied.
   for (int r = 0; r < runs; ++r)
   {
-    bar.update(static_cast<double>(r) / runs, std::to_string(r) + " of " + std::to_string(runs) + " runs");
+    bar.update(static_cast<double>(r) / (3 * runs), "fill, run " + std::to_string(r));
     cv::Mat img = input.clone();
-    auto t0 = Clock::now();
-    double c0 = threadCpuMs();
+    const auto t0 = Clock::now();
+    const double c0 = threadCpuMs();
     fillHoles(&img, removed, object_range, proj, config);
     fill_cpu.push_back(threadCpuMs() - c0);
     fill_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    t0 = Clock::now();
-    c0 = threadCpuMs();
-    const InterpolationResult res = interpolateBackground(input, objects, proj, config);
+  }
+  for (int r = 0; r < runs; ++r)
+  {
+    bar.update(static_cast<double>(runs + r) / (3 * runs), "whole call, run " + std::to_string(r));
+    const auto t0 = Clock::now();
+    const double c0 = threadCpuMs();
+    interpolateBackground(input, objects, proj, config, &res);  // the nodelet's form: buffers reused
     full_cpu.push_back(threadCpuMs() - c0);
     full_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  for (int r = 0; r < runs; ++r)
+  {
+    bar.update(static_cast<double>(2 * runs + r) / (3 * runs), "TELEA, run " + std::to_string(r));
     cv::Mat img2 = input.clone();
-    t0 = Clock::now();
-    c0 = threadCpuMs();
+    const auto t0 = Clock::now();
+    const double c0 = threadCpuMs();
     fillHoles(&img2, removed, object_range, proj, telea);
     telea_cpu.push_back(threadCpuMs() - c0);
     telea_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -109,5 +121,10 @@ int main(int argc, char** argv)
   std::cout << "  border_vote fill (fillHoles):               " << median(fill_ms) << " / " << median(fill_cpu) << "\n";
   std::cout << "  border_vote whole call (polygons + fill):   " << median(full_ms) << " / " << median(full_cpu) << "\n";
   std::cout << "  cv::inpaint TELEA (range + validity, r 3):  " << median(telea_ms) << " / " << median(telea_cpu) << "\n";
+  const double whole = median(full_ms), whole_cpu = median(full_cpu);
+  std::cout << "TELEA / border_vote whole call: " << median(telea_ms) / whole << "x (wall), "
+            << median(telea_cpu) / whole_cpu << "x (thread CPU)\n";
+  std::cout << "target (whole call median <= 2 ms on one core): " << (whole <= 2.0 ? "met" : "NOT met") << " (wall), "
+            << (whole_cpu <= 2.0 ? "met" : "NOT met") << " (thread CPU)\n";
   return 0;
 }

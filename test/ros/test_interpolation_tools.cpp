@@ -6,14 +6,20 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/Image.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "../core/temp_dir.h"
 #include "tool_runner.h"
 #include "livox_surveillance/background_interpolation.h"
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/ros/interpolated_bag_score.h"
 
 using namespace livox_surveillance;
 using livox_surveillance_test::TempDir;
@@ -53,7 +59,7 @@ protected:
 
 TEST_F(InterpolateTool, FillsAndKeepsEverythingElseBitIdentical)
 {
-  for (const char* method : {"border_vote", "binning_mode", "bounding_box", "telea", "ns", "nearest"})
+  for (const char* method : {"border_vote", "binning_mode", "bounding_box", "bounding_box_binning", "telea", "ns", "nearest"})
   {
     ASSERT_EQ(run(cmd(dir_.file("in.tiff") + " " + dir_.file("objects.png") + " " + dir_.file("out.tiff") +
                       " --method " + method + " --polygons " + dir_.file("poly.png")),
@@ -168,6 +174,183 @@ TEST(InterpolationEvaluation, RunsOnAScanAndWritesThePanels)
   EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --pcd-width 7", &out), 2);
   EXPECT_NE(out.find("--pcd-width"), std::string::npos) << out;
   EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --bogus", &out), 2);
+}
+
+TEST(InterpolationEvaluation, HeldOutScansTakeTheirOwnLatticesAndBadLatticesAreRefused)
+{
+  TempDir dir("interpolation_heldout");
+  std::string out;
+  const std::string lane = std::string(LIVOX_DATA_DIR_DEFAULT) + "/livox_lane_detection_test_data/";
+  ASSERT_EQ(run(toolPath("evaluate_interpolation") + " --no-sim --pcd " + lane + "lidar1_1589168946_0.pcd --pcd " + lane +
+                    "lidar6_1589168946_0.pcd --pcd-lattice horizon@126x44 --pcd-lattice cloud@4",
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("horizon@126x44 lattice 126 x 44"), std::string::npos) << out;
+  EXPECT_NE(out.find("cloud@4 lattice"), std::string::npos) << out;
+  EXPECT_NE(out.find("| lidar1_1589168946_0 | border_vote |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| lidar6_1589168946_0 | bounding_box_binning |"), std::string::npos) << out;
+  for (const char* bad : {"nosuch", "horizon@12x44", "horizon@126", "cloud@0", "cloud@x", "mid40@20x20x"})
+  {
+    EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --no-sim --pcd " + lane + "lidar1_1589168946_0.pcd --pcd-lattice " +
+                      bad,
+                  &out),
+              1)
+        << bad << ": " << out;
+    EXPECT_NE(out.find(std::string(bad).find('@') == std::string::npos ? "unknown sensor preset" : "lattice '"),
+              std::string::npos)
+        << bad << ": " << out;
+  }
+  EXPECT_EQ(run(toolPath("evaluate_interpolation") + " --seed -1", &out), 2);
+  EXPECT_NE(out.find("--seed"), std::string::npos) << out;
+}
+
+TEST(InterpolationBag, ProcessBagWritesTheInterpolatorTopicsAndEvaluateScoresThem)
+{
+  TempDir dir("interpolation_bag");
+  std::string out;
+  ASSERT_EQ(run(toolPath("simulate_bag") + " --quiet --scene street --duration 6 " + dir.file("sim.bag"), &out), 0)
+      << out;
+  ASSERT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("out.bag") +
+                    " --quiet --interpolator-rate 1",
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("interpolator (border_vote): "), std::string::npos) << out;
+  {
+    rosbag::Bag bag(dir.file("out.bag"), rosbag::bagmode::Read);
+    std::map<std::string, size_t> n;
+    for (const rosbag::MessageInstance& m : rosbag::View(bag))
+      ++n[m.getTopic()];
+    // One update per second of bag time, the first with the first frame.
+    EXPECT_GE(n["interpolated/background_image"], 5u);
+    EXPECT_LE(n["interpolated/background_image"], 7u);
+    for (const char* t : {"interpolated/background_cloud", "interpolated/polygons", "interpolated/stats",
+                          "interpolated/removed", "background_image"})
+      EXPECT_EQ(n[t], n["interpolated/background_image"]) << t;
+    rosbag::View images(bag, rosbag::TopicQuery("interpolated/background_image"));
+    const sensor_msgs::Image::ConstPtr img = images.begin()->instantiate<sensor_msgs::Image>();
+    ASSERT_TRUE(img);
+    EXPECT_EQ(img->encoding, "32FC1");
+    EXPECT_EQ(img->width, 600u);
+    EXPECT_EQ(img->height, 660u);
+  }
+  ASSERT_EQ(run(toolPath("evaluate") + " " + dir.file("out.bag") + " --warmup 1 --median-frames 10 --plots " +
+                    dir.file("e"),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("| out | interpolated |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| out | segmenter model, unfilled |"), std::string::npos) << out;
+  EXPECT_NE(out.find("PSNR peak"), std::string::npos) << out;
+
+  // Without the simulator's truth (other topics not copied) or without the interpolator: said, not scored.
+  ASSERT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("nocopy.bag") + " --quiet --no-copy",
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(run(toolPath("evaluate") + " " + dir.file("nocopy.bag") + " --warmup 1 --median-frames 10 --plots " +
+                    dir.file("n"),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("| nocopy | not scored: no 32FC1 true background"), std::string::npos) << out;
+  ASSERT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("off.bag") +
+                    " --quiet --interpolator-rate 0",
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(out.find("interpolator ("), std::string::npos) << out;
+  ASSERT_EQ(run(toolPath("evaluate") + " " + dir.file("off.bag") + " --warmup 1 --median-frames 10 --plots " +
+                    dir.file("o"),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("| off | not scored: no interpolated/background_image"), std::string::npos) << out;
+
+  // Bad interpolator options and parameters: a message naming them.
+  EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --interpolator-rate -1",
+                &out),
+            2);
+  EXPECT_NE(out.find("--interpolator-rate"), std::string::npos) << out;
+  std::ofstream(dir.file("bad.yaml")) << "method: bogus\n";
+  EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --params " +
+                    dir.file("bad.yaml"),
+                &out),
+            1);
+  EXPECT_NE(out.find("key 'method'"), std::string::npos) << out;
+  std::ofstream(dir.file("bad2.yaml")) << "min_hits: 0.5\n";
+  EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --params " +
+                    dir.file("bad2.yaml"),
+                &out),
+            1);
+  EXPECT_NE(out.find("min_hits"), std::string::npos) << out;
+  for (const char* v : {"-0.5", "nan", "1000"})
+  {
+    std::ofstream(dir.file("bad3.yaml")) << "memory_behind_tolerance: " << v << "\n";
+    EXPECT_EQ(run(toolPath("process_bag") + " " + dir.file("sim.bag") + " " + dir.file("x.bag") + " --params " +
+                      dir.file("bad3.yaml"),
+                  &out),
+              1)
+        << v;
+    EXPECT_NE(out.find("memory_behind_tolerance"), std::string::npos) << v << ": " << out;
+  }
+}
+
+// The scorer behind evaluate's interpolation table, on a hand-made bag: exact figures, and updates
+// whose images are of another encoding, size or truncated are skipped and counted, not scored.
+TEST(InterpolationBag, ScorerPoolsUpdatesAndSkipsMalformedImages)
+{
+  TempDir dir("interpolation_score");
+  const cv::Mat truth(10, 10, CV_32F, cv::Scalar(10.f));
+  cv::Mat removed = cv::Mat::zeros(10, 10, CV_8U);
+  removed(cv::Rect(2, 2, 4, 5)).setTo(255);  // 20 px
+  std_msgs::Header h;
+  h.frame_id = "livox";
+  auto mono8 = [&](const cv::Mat& m, const std_msgs::Header& hh) {
+    sensor_msgs::Image img;
+    img.header = hh, img.height = m.rows, img.width = m.cols, img.encoding = "mono8", img.step = m.cols;
+    img.data.assign(m.datastart, m.dataend);
+    return img;
+  };
+  {
+    rosbag::Bag bag(dir.file("hand.bag"), rosbag::bagmode::Write);
+    h.stamp = ros::Time(100.0);
+    bag.write("/livox/background_range_image", h.stamp, *toImageMsg(truth, h));
+    for (int u = 0; u < 4; ++u)
+    {
+      h.stamp = ros::Time(101.0 + u);
+      cv::Mat filled = truth.clone(), model = truth.clone();
+      filled.setTo(10.5f, removed);  // 0.5 m off on the region
+      model.setTo(12.f, removed);    // 2 m off
+      sensor_msgs::Image f = *toImageMsg(filled, h);
+      if (u == 2)
+        f.encoding = "16UC1";  // not a range image: skipped
+      if (u == 3)
+        f.data.resize(17);  // truncated: skipped
+      bag.write("interpolated/background_image", h.stamp, f);
+      bag.write("interpolated/removed", h.stamp, mono8(removed, h));
+      bag.write("background_image", h.stamp, *toImageMsg(model, h));
+    }
+  }
+  const InterpolatedBagScore s = scoreInterpolatedBag(dir.file("hand.bag"));
+  EXPECT_EQ(s.missing, "");
+  EXPECT_EQ(s.updates, 2u);
+  EXPECT_EQ(s.skipped, 2u);
+  EXPECT_EQ(s.interpolated.pixels, 40u);
+  EXPECT_NEAR(s.interpolated.mae, 0.5, 1e-6);
+  EXPECT_NEAR(s.interpolated.psnr, 20.0 * std::log10(10.0 / 0.5), 1e-6);
+  EXPECT_NEAR(s.model.mae, 2.0, 1e-6);
+  EXPECT_DOUBLE_EQ(s.interpolated.return_agreement, 1.0);
+  EXPECT_DOUBLE_EQ(s.interpolated.within_5cm, 0.0);
+  // No truth in the bag: said, not scored.
+  {
+    rosbag::Bag bag(dir.file("notruth.bag"), rosbag::bagmode::Write);
+    h.stamp = ros::Time(101.0);
+    bag.write("interpolated/background_image", h.stamp, *toImageMsg(truth, h));
+  }
+  EXPECT_NE(scoreInterpolatedBag(dir.file("notruth.bag")).missing.find("no 32FC1 true background"), std::string::npos);
+  EXPECT_THROW(scoreInterpolatedBag(dir.file("missing.bag")), std::exception);
 }
 
 TEST(InterpolationBenchmark, PrintsBothTimesAndChecksItsNumbers)
