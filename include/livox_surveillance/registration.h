@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -166,6 +167,27 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 /// overlap, an ICP that does not converge within max_iterations.
 CloudRegistrationResult registerClouds(const Cloud& source, const Cloud& target, const Eigen::Isometry3d& init,
                                        const CloudRegistrationOptions& options = CloudRegistrationOptions());
+
+/// The reference side of registerClouds() computed once (finite points, k-d trees, the pyramid
+/// levels with their normals, the 6-DOF condition), for a reference registered against many times
+/// (the mount monitor's stored background). Build it with prepareTarget().
+struct PreparedTarget;
+
+/// @brief Prepares @p target for registerClouds() with the pyramid, normal_neighbours, min_points
+/// and min_condition of @p options. Never throws for bad clouds: a target that cannot be registered
+/// against (too few points, too few constrained directions) is kept with its reason, and every
+/// registerClouds() on it is refused with that message.
+std::shared_ptr<const PreparedTarget> prepareTarget(const Cloud& target,
+                                                    const CloudRegistrationOptions& options = CloudRegistrationOptions());
+
+/// @brief registerClouds() against a prepared reference. When @p options' pyramid_voxels_m or
+/// normal_neighbours differ from the ones it was prepared with, the reference is prepared again for
+/// this call (same result, no saving).
+CloudRegistrationResult registerClouds(const Cloud& source, const PreparedTarget& target, const Eigen::Isometry3d& init,
+                                       const CloudRegistrationOptions& options = CloudRegistrationOptions());
+
+/// @brief Points in @p target (finite) of a prepared reference.
+size_t preparedSize(const PreparedTarget& target);
 
 // ---------------------------------------------------------------------------------------------
 // Helpers shared by the tools, tests and nodelet

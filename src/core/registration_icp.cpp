@@ -181,6 +181,30 @@ struct Prepared
   Cloud::Ptr source, target;
 };
 
+}  // namespace
+
+// One pyramid level of the reference: thinned points with normals, their xyz and k-d tree.
+struct PreparedLevel
+{
+  double voxel = 0.0;
+  NormalCloud::Ptr normals;
+  Cloud::Ptr xyz;
+  std::shared_ptr<pcl::KdTreeFLANN<pcl::PointXYZ>> tree;
+};
+
+struct PreparedTarget
+{
+  Cloud::Ptr cloud;                                        // finite points
+  std::shared_ptr<pcl::KdTreeFLANN<pcl::PointXYZ>> tree;  // on cloud, for the fitness
+  std::vector<PreparedLevel> levels;                       // pyramid_voxels_m in order ({0} when empty)
+  std::vector<double> voxels;
+  int normal_neighbours = 0;
+  std::string error;  // why it cannot be registered against (empty: it can)
+};
+
+namespace
+{
+
 CloudRegistrationResult registerPcl(const Prepared& in, const Eigen::Isometry3d& init,
                                     const CloudRegistrationOptions& opt)
 {
@@ -230,14 +254,12 @@ CloudRegistrationResult registerPcl(const Prepared& in, const Eigen::Isometry3d&
 }
 
 
-CloudRegistrationResult registerPyramid(const Prepared& in, const Eigen::Isometry3d& init,
-                                        const CloudRegistrationOptions& opt)
+CloudRegistrationResult registerPyramid(const Cloud::Ptr& source, const PreparedTarget& target,
+                                        const Eigen::Isometry3d& init, const CloudRegistrationOptions& opt)
 {
   CloudRegistrationResult r;
   const auto t0 = Clock::now();
-  std::vector<double> voxels = opt.pyramid_voxels_m;
-  if (voxels.empty())
-    voxels.push_back(0.0);
+  const std::vector<double>& voxels = target.voxels;
   const double finest = voxels.back();
   std::array<double, 7> x = arrayOf(init);
   // One loss for all residuals, declared before the problems that point to it (so it outlives them).
@@ -245,21 +267,18 @@ CloudRegistrationResult registerPyramid(const Prepared& in, const Eigen::Isometr
   std::unique_ptr<ceres::Problem> last_problem;
   std::vector<double> last_residuals;
   Cloud::Ptr src_level;
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   bool converged = false;
   for (size_t level = 0; level < voxels.size(); ++level)
   {
     const double v = voxels[level];
-    src_level = voxelDown(in.source, v);
-    const NormalCloud::Ptr tgt = withNormals(voxelDown(in.target, v), opt.normal_neighbours);
+    src_level = voxelDown(source, v);
+    const NormalCloud::Ptr& tgt = target.levels[level].normals;
     if (tgt->size() < 6 || src_level->size() < 6)
     {
       r.message = "too few points at the " + std::to_string(v) + " m pyramid level";
       return r;
     }
-    Cloud::Ptr tgt_xyz(new Cloud);
-    pcl::copyPointCloud(*tgt, *tgt_xyz);
-    tree.setInputCloud(tgt_xyz);
+    const pcl::KdTreeFLANN<pcl::PointXYZ>& tree = *target.levels[level].tree;
     // Coarser levels associate over proportionally larger distances (their points are sparser).
     const double gate_d = finest > 0 && v > finest ? opt.max_correspondence_m * v / finest : opt.max_correspondence_m;
     converged = false;
@@ -401,7 +420,53 @@ RegistrationMethod methodFromName(const std::string& name)
                               "' (known: pyramid_ceres, point_to_plane, point_to_point)");
 }
 
+std::shared_ptr<const PreparedTarget> prepareTarget(const Cloud& target, const CloudRegistrationOptions& opt)
+{
+  auto p = std::make_shared<PreparedTarget>();
+  p->cloud = finiteOnly(target);
+  p->voxels = opt.pyramid_voxels_m.empty() ? std::vector<double>{0.0} : opt.pyramid_voxels_m;
+  p->normal_neighbours = opt.normal_neighbours;
+  if (p->cloud->size() < opt.min_points)
+  {
+    p->error = "the reference has " + std::to_string(p->cloud->size()) + " finite points, needs " +
+               std::to_string(opt.min_points);
+    return p;
+  }
+  p->tree = std::make_shared<pcl::KdTreeFLANN<pcl::PointXYZ>>();
+  p->tree->setInputCloud(p->cloud);
+  for (double v : p->voxels)
+  {
+    PreparedLevel l;
+    l.voxel = v;
+    l.normals = withNormals(voxelDown(p->cloud, v), opt.normal_neighbours);
+    l.xyz.reset(new Cloud);
+    pcl::copyPointCloud(*l.normals, *l.xyz);
+    l.tree = std::make_shared<pcl::KdTreeFLANN<pcl::PointXYZ>>();
+    if (!l.xyz->empty())
+      l.tree->setInputCloud(l.xyz);
+    p->levels.push_back(l);
+  }
+  // The 6-DOF check on the coarsest level (the first), so it costs little.
+  const double cond = referenceCondition(*p->levels.front().normals);
+  if (cond < opt.min_condition)
+  {
+    std::ostringstream m;
+    m << "the reference constrains fewer than 6 degrees of freedom (condition " << cond << " < " << opt.min_condition
+      << "): a single plane or a corridor cannot fix the pose";
+    p->error = m.str();
+  }
+  return p;
+}
+
+size_t preparedSize(const PreparedTarget& target) { return target.cloud ? target.cloud->size() : 0; }
+
 CloudRegistrationResult registerClouds(const Cloud& source, const Cloud& target, const Eigen::Isometry3d& init,
+                                       const CloudRegistrationOptions& opt)
+{
+  return registerClouds(source, *prepareTarget(target, opt), init, opt);
+}
+
+CloudRegistrationResult registerClouds(const Cloud& source, const PreparedTarget& target, const Eigen::Isometry3d& init,
                                        const CloudRegistrationOptions& opt)
 {
   CloudRegistrationResult bad;
@@ -415,39 +480,32 @@ CloudRegistrationResult registerClouds(const Cloud& source, const Cloud& target,
     return fail("the initial transform is not finite");
   if (!(opt.max_correspondence_m > 0) || opt.max_iterations < 1)
     return fail("max_correspondence_m must be positive and max_iterations at least 1");
-  Prepared in;
-  in.source = finiteOnly(source);
-  in.target = finiteOnly(target);
-  if (in.source->size() < opt.min_points)
-    return fail("the source has " + std::to_string(in.source->size()) + " finite points, needs " +
+  const std::vector<double> voxels = opt.pyramid_voxels_m.empty() ? std::vector<double>{0.0} : opt.pyramid_voxels_m;
+  if (voxels != target.voxels || opt.normal_neighbours != target.normal_neighbours)
+    return registerClouds(source, *prepareTarget(*target.cloud, opt), init, opt);  // prepared for other options
+  const Cloud::Ptr src = finiteOnly(source);
+  if (src->size() < opt.min_points)
+    return fail("the source has " + std::to_string(src->size()) + " finite points, needs " +
                 std::to_string(opt.min_points));
-  if (in.target->size() < opt.min_points)
-    return fail("the reference has " + std::to_string(in.target->size()) + " finite points, needs " +
-                std::to_string(opt.min_points));
+  if (!target.error.empty())
+    return fail(target.error);
+  CloudRegistrationResult r;
+  if (opt.method == RegistrationMethod::PyramidCeres)
+    r = registerPyramid(src, target, init, opt);
+  else
   {
-    // Checked on a thinned reference so the check costs little; not counted in time_s.
-    const double leaf = opt.pyramid_voxels_m.empty() ? 0.0 : opt.pyramid_voxels_m.front();
-    const NormalCloud::Ptr ref = withNormals(voxelDown(in.target, leaf), opt.normal_neighbours);
-    const double cond = referenceCondition(*ref);
-    if (cond < opt.min_condition)
-    {
-      std::ostringstream m;
-      m << "the reference constrains fewer than 6 degrees of freedom (condition " << cond << " < "
-        << opt.min_condition << "): a single plane or a corridor cannot fix the pose";
-      return fail(m.str());
-    }
+    Prepared in;
+    in.source = src;
+    in.target = target.cloud;
+    r = registerPcl(in, init, opt);
   }
-  CloudRegistrationResult r = opt.method == RegistrationMethod::PyramidCeres ? registerPyramid(in, init, opt)
-                                                                             : registerPcl(in, init, opt);
   if (!r.message.empty())
     return fail(r.message);
   if (!r.target_from_source.matrix().allFinite())
     return fail("the registration produced a non-finite transform");
   // Fitness and (for the PCL methods) RMSE on the full-resolution source, same for every method.
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(in.target);
   double rmse = 0.0;
-  fitnessOf(*in.source, tree, r.target_from_source, opt.max_correspondence_m, &r.fitness, &rmse);
+  fitnessOf(*src, *target.tree, r.target_from_source, opt.max_correspondence_m, &r.fitness, &rmse);
   if (opt.method != RegistrationMethod::PyramidCeres)
     r.inlier_rmse = rmse;
   if (r.fitness < opt.min_fitness)

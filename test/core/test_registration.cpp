@@ -1,4 +1,5 @@
 // Registration core on synthetic data with known truth, and every refused input of issue 10.
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -300,6 +301,67 @@ TEST(RegisterClouds, PclMethodsRunOnTheSameInput)
     ASSERT_TRUE(r.ok) << methodName(m) << ": " << r.message;
     expectNear(r.target_from_source, truth, 0.5, 0.05);
   }
+}
+
+// The mount monitor's case: one stored reference, many registrations against it. Prepared once,
+// each registration gives exactly what registerClouds(source, target) gives, and costs less (the
+// reference's normals, trees and pyramid are not rebuilt); the times are printed, not asserted.
+TEST(RegisterClouds, PreparedTargetGivesTheSameResultForLess)
+{
+  const Cloud target = sampleSite(150000, -10.0, 10.0, 0.01, 31);
+  const auto prepared = prepareTarget(target);
+  EXPECT_EQ(preparedSize(*prepared), target.size());
+  double plain_s = 0.0, prepared_s = 0.0;
+  for (unsigned seed = 32; seed < 35; ++seed)
+  {
+    const Eigen::Isometry3d truth = offset(0.5 * (seed - 31), 0.02 * (seed - 31));
+    const Cloud source = transformed(sampleSite(30000, -10.0, 10.0, 0.01, seed), truth.inverse());
+    const auto t0 = std::chrono::steady_clock::now();
+    const CloudRegistrationResult a = registerClouds(source, target, Eigen::Isometry3d::Identity());
+    const auto t1 = std::chrono::steady_clock::now();
+    const CloudRegistrationResult b = registerClouds(source, *prepared, Eigen::Isometry3d::Identity());
+    const auto t2 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(a.ok) << a.message;
+    ASSERT_TRUE(b.ok) << b.message;
+    EXPECT_TRUE(a.target_from_source.isApprox(b.target_from_source, 1e-12));
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_DOUBLE_EQ(a.fitness, b.fitness);
+    expectNear(b.target_from_source, truth, 0.05, 0.01);
+    plain_s += std::chrono::duration<double>(t1 - t0).count();
+    prepared_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  std::printf("[ measured ] 3 registrations of 30000 points on a 150000-point reference: %.3f s from the cloud, "
+              "%.3f s prepared (ratio %.1f)\n", plain_s, prepared_s, plain_s / prepared_s);
+  // Other pyramid options than the prepared ones: prepared again for the call, same result.
+  CloudRegistrationOptions other;
+  other.pyramid_voxels_m = {0.3, 0.1};
+  const Cloud source = transformed(sampleSite(30000, -10.0, 10.0, 0.01, 40), offset(1.0, 0.05).inverse());
+  const CloudRegistrationResult a = registerClouds(source, target, Eigen::Isometry3d::Identity(), other);
+  const CloudRegistrationResult b = registerClouds(source, *prepared, Eigen::Isometry3d::Identity(), other);
+  ASSERT_TRUE(a.ok && b.ok) << a.message << " / " << b.message;
+  EXPECT_TRUE(a.target_from_source.isApprox(b.target_from_source, 1e-12));
+}
+
+TEST(RegisterCloudsRefuses, PreparedBadReferences)
+{
+  const Cloud source = sampleSite(5000, -10, 10, 0.0, 1);
+  const Eigen::Isometry3d init = offset(1.0, 0.1);
+  CloudRegistrationResult r = registerClouds(source, *prepareTarget(Cloud()), init);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("reference has 0 finite points"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.target_from_source.isApprox(init));
+  Cloud plane;
+  for (int i = 0; i < 20000; ++i)
+    plane.push_back(pcl::PointXYZ(0.001f * (i % 141), 0.001f * (i / 141), 0.0f));
+  r = registerClouds(source, *prepareTarget(plane), init);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("single plane"), std::string::npos) << r.message;
+  Cloud nan;
+  for (int i = 0; i < 100; ++i)
+    nan.push_back(pcl::PointXYZ(std::numeric_limits<float>::infinity(), 0, 0));
+  r = registerClouds(nan, *prepareTarget(sampleSite(5000, -10, 10, 0.0, 2)), init);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("source has 0 finite"), std::string::npos) << r.message;
 }
 
 TEST(RegisterClouds, MethodNames)
