@@ -11,6 +11,7 @@
   <arg name="camera_info" default="camera_info" doc="sensor_msgs/CameraInfo of the camera (overrides the YAML's camera)"/>
   <arg name="image" default="image" doc="Camera image the overlay is drawn on"/>
   <arg name="monitor_interval" default="10.0" doc="Seconds between mount checks of the background against the stored one (0: off)"/>
+  <arg name="monitor_window" default="1.0" doc="Seconds of live frames accumulated for one mount check (0: the newest frame alone)"/>
   <arg name="reset_service" default="" doc="std_srvs/Trigger called when the mount moved, e.g. background_segmenter/reset_model (empty: none)"/>
   <arg name="correspondences" default="correspondences" doc="livox_surveillance/Correspondences topic (e.g. the simulator's camera/correspondences)"/>
   <arg name="reference_cloud" default="reference_cloud" doc="Latched PointCloud2 of the reference in reference_frame (e.g. the simulator's survey)"/>
@@ -34,6 +35,7 @@
     <param name="lidar_frame" value="$(arg lidar_frame)"/>
     <param name="method" value="$(arg method)"/>
     <param name="monitor_interval" value="$(arg monitor_interval)"/>
+    <param name="monitor_window" value="$(arg monitor_window)"/>
     <param name="reset_service" value="$(arg reset_service)"/>
     <param name="camera_pose_frame" value="$(arg camera_pose_frame)"/>
     <param name="reference_as_child" value="$(arg reference_as_child)"/>

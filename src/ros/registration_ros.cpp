@@ -159,6 +159,7 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   pnh_.param("monitor_interval", monitor_interval_, monitor_interval_);
   pnh_.param("alarm_rotation_deg", alarm_rotation_deg_, alarm_rotation_deg_);
   pnh_.param("alarm_translation_m", alarm_translation_m_, alarm_translation_m_);
+  pnh_.param("monitor_window", monitor_window_, monitor_window_);
   pnh_.param<std::string>("reset_service", reset_service_, "");
   if (!reset_service_.empty())
     reset_service_ = nh_.resolveName(reset_service_);  // relative names: the nodelet's namespace
@@ -166,10 +167,14 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
       !(alarm_translation_m_ > 0))
     throw std::invalid_argument("parameters " + pnh_.resolveName("monitor_interval") +
                                 " (in [0, 86400] s), alarm_rotation_deg and alarm_translation_m (positive) are out of range");
+  if (!(monitor_window_ >= 0) || monitor_window_ > 10)
+    throw std::invalid_argument("parameter " + pnh_.resolveName("monitor_window") + ": in [0, 10] s, got " +
+                                std::to_string(monitor_window_));
 
   result_pub_ = nh_.advertise<RegistrationResult>("registration_result", 4, true);
   overlay_pub_ = nh_.advertise<sensor_msgs::Image>("overlay", 1);
   event_pub_ = nh_.advertise<RegistrationResult>("mount_event", 4, true);
+  check_pub_ = nh_.advertise<RegistrationResult>("mount_check", 10);
   if (monitor_interval_ > 0)
     monitor_timer_ = nh_.createTimer(ros::Duration(monitor_interval_), [this](const ros::TimerEvent&) {
       guard_.run("mount monitor", [this] { monitorCb(); });
@@ -348,12 +353,7 @@ void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
     }
     last_cloud_ = msg;
     if (!mount_background_)
-    {
-      Cloud::Ptr c(new Cloud);
-      std::string error;
-      if (cloudFromMsg(*msg, c.get(), &error) && c->size() >= cloud_options_.min_points)
-        mount_background_ = c;
-    }
+      storeMountBackground(*msg);
     // Registered once on the first usable cloud (once the coarse chain, when configured, is
     // there); again on ~register and on a new reference.
     Eigen::Isometry3d init;
@@ -537,7 +537,33 @@ void RegistrationRos::monitorCloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
       return;
     }
     last_monitor_cloud_ = msg;
+    Frame f{msg->header.stamp, Cloud::Ptr(new Cloud)};
+    std::string error;
+    if (!cloudFromMsg(*msg, f.cloud.get(), &error))
+    {
+      last_error_ = "monitor_cloud: " + error;
+      ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_ << "; ignored");
+      return;
+    }
+    if (!monitor_frames_.empty() && f.stamp < monitor_frames_.back().stamp)
+      monitor_frames_.clear();  // time went back (a bag restarted): the older frames are not the newest
+    monitor_frames_.push_back(f);
+    // Keep the newest frame and those within monitor_window_ of it (bounded: 200 frames at most).
+    while (monitor_frames_.size() > 1 &&
+           ((f.stamp - monitor_frames_.front().stamp).toSec() >= monitor_window_ || monitor_frames_.size() > 200))
+      monitor_frames_.pop_front();
   });
+}
+
+bool RegistrationRos::storeMountBackground(const sensor_msgs::PointCloud2& cloud)
+{
+  Cloud c;
+  std::string error;
+  if (!cloudFromMsg(cloud, &c, &error) || c.size() < cloud_options_.min_points)
+    return false;
+  // The reference side (normals, trees, pyramid) once, not at every check.
+  mount_background_ = prepareTarget(c, cloud_options_);
+  return true;
 }
 
 bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
@@ -560,13 +586,11 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
       msg += std::string(msg.empty() ? "" : "; ") + "reference: " + r.message;
     }
     // The operator re-registered: the current background becomes the mount's reference.
-    Cloud::Ptr c(new Cloud);
-    std::string error;
-    if (last_cloud_ && cloudFromMsg(*last_cloud_, c.get(), &error) && c->size() >= cloud_options_.min_points)
+    if (last_cloud_ && storeMountBackground(*last_cloud_))
     {
-      mount_background_ = c;
       mount_alarm_ = false;
       mount_message_.clear();
+      monitor_frames_.clear();  // frames of before the re-registration are not the new mount's
     }
     if (msg.empty() && mount_background_)
       msg = "mount reference stored";
@@ -601,6 +625,9 @@ void RegistrationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("lidar frame", lidar_frame_);
   stat.add("callback exceptions", guard_.count());
   stat.add("mount checks", monitor_runs_);
+  stat.add("last mount check (s)", last_check_time_);
+  stat.add("largest checked rotation (deg)", max_check_rotation_);
+  stat.add("largest checked translation (m)", max_check_translation_);
 }
 
 void RegistrationRos::monitorCb()
@@ -608,42 +635,42 @@ void RegistrationRos::monitorCb()
   std::string reset;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const sensor_msgs::PointCloud2::ConstPtr live = last_monitor_cloud_ ? last_monitor_cloud_ : last_cloud_;
-    if (!mount_background_ || !live || mount_alarm_)
+    if (!mount_background_ || mount_alarm_)
       return;
     Cloud current;
-    std::string error;
-    if (!cloudFromMsg(*live, &current, &error))
+    ros::Time newest, oldest;
+    if (!monitor_frames_.empty())
     {
-      last_error_ = "mount monitor: " + error;
-      return;
+      for (const Frame& f : monitor_frames_)
+        current += *f.cloud;
+      oldest = monitor_frames_.front().stamp;
+      newest = monitor_frames_.back().stamp;
     }
+    else if (!last_monitor_cloud_ && last_cloud_)  // no live frames: the background itself
+    {
+      std::string error;
+      if (!cloudFromMsg(*last_cloud_, &current, &error))
+      {
+        last_error_ = "mount monitor: " + error;
+        return;
+      }
+      oldest = newest = last_cloud_->header.stamp;
+    }
+    else
+      return;
     ++monitor_runs_;
+    const auto t0 = ros::WallTime::now();
     const CloudRegistrationResult c =
         registerClouds(current, *mount_background_, Eigen::Isometry3d::Identity(), cloud_options_);
-    if (!c.ok)
-    {
-      last_error_ = "mount monitor: " + c.message;
-      ROS_WARN_STREAM_THROTTLE_NAMED(30.0, name_, name_ << ": mount check refused: " << c.message);
-      return;
-    }
-    double rot = 0, trans = 0;
-    poseError(c.target_from_source, Eigen::Isometry3d::Identity(), &rot, &trans);
-    if (rot <= alarm_rotation_deg_ && trans <= alarm_translation_m_)
-      return;
-    char text[256];
-    std::snprintf(text, sizeof text, "mount moved: rotation %.3f deg, translation %.3f m (alarm at %.3g deg / %.3g m)",
-                  rot, trans, alarm_rotation_deg_, alarm_translation_m_);
-    mount_alarm_ = true;
-    mount_message_ = text;
+    last_check_time_ = (ros::WallTime::now() - t0).toSec();
     RegistrationResult e;
-    e.header.stamp = live->header.stamp;
+    e.header.stamp = newest;
+    e.window_start = oldest;
     e.header.frame_id = lidar_frame_;
     e.child_frame_id = lidar_frame_;
     e.stage = "monitor";
     e.method = methodName(cloud_options_.method);
-    e.ok = true;
-    e.message = text;
+    e.ok = c.ok;
     fillPose(c.target_from_source, &e);
     for (int i = 0; i < 36; ++i)
       e.covariance[i] = c.covariance(i / 6, i % 6);
@@ -651,7 +678,29 @@ void RegistrationRos::monitorCb()
     e.fitness = c.fitness;
     e.iterations = c.iterations;
     e.inputs = current.size();
-    e.time = c.time_s;
+    e.time = last_check_time_;
+    if (!c.ok)
+    {
+      last_error_ = "mount monitor: " + c.message;
+      e.message = c.message;
+      check_pub_.publish(e);
+      ROS_WARN_STREAM_THROTTLE_NAMED(30.0, name_, name_ << ": mount check refused: " << c.message);
+      return;
+    }
+    double rot = 0, trans = 0;
+    poseError(c.target_from_source, Eigen::Isometry3d::Identity(), &rot, &trans);
+    max_check_rotation_ = std::max(max_check_rotation_, rot);
+    max_check_translation_ = std::max(max_check_translation_, trans);
+    char text[256];
+    const bool moved = rot > alarm_rotation_deg_ || trans > alarm_translation_m_;
+    std::snprintf(text, sizeof text, "%s: rotation %.3f deg, translation %.3f m (alarm at %.3g deg / %.3g m)",
+                  moved ? "mount moved" : "mount unmoved", rot, trans, alarm_rotation_deg_, alarm_translation_m_);
+    e.message = text;
+    check_pub_.publish(e);
+    if (!moved)
+      return;
+    mount_alarm_ = true;
+    mount_message_ = text;
     event_pub_.publish(e);
     ROS_ERROR_STREAM_NAMED(name_, name_ << ": " << text);
     reset = reset_service_;

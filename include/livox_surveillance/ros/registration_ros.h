@@ -1,6 +1,7 @@
 // ROS side of the registration (job 4): camera <- lidar by PnP, reference <- lidar by ICP, tf2, overlay.
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -55,8 +56,11 @@ bool correspondencesFromMsg(const Correspondences& msg, std::vector<Corresponden
 /// publishes lidar -> reference instead, for a lidar whose frame already has a parent (the
 /// simulator's world). `monitor_cloud` (the live frames), when it arrives, is what the mount
 /// monitor registers against the stored background: the segmenter's model adapts only slowly.
-/// Mount monitoring: every ~monitor_interval s (default 10, 0 off) the current background is
-/// registered to the background stored at the first cloud (and again at each ~register); beyond
+/// Mount monitoring: every ~monitor_interval s (default 10, 0 off) the live frames of the last
+/// ~monitor_window s (default 1, accumulated: one 0.1 s frame is too sparse for a steady pose; 0:
+/// the newest frame alone) are registered to the background stored at the first cloud (and again at
+/// each ~register), prepared once when stored (prepareTarget()). Every check is published on
+/// `mount_check` (RegistrationResult, stage "monitor", pose: stored <- live, window_start); beyond
 /// ~alarm_rotation_deg (0.2) or ~alarm_translation_m (0.02) it publishes a `mount_event`
 /// (RegistrationResult, stage "monitor", naming the motion), turns the diagnostics ERROR until the
 /// next ~register, and calls the Trigger service ~reset_service when set (the segmenter's
@@ -116,11 +120,21 @@ private:
   // Mount monitoring.
   double monitor_interval_ = 10.0, alarm_rotation_deg_ = 0.2, alarm_translation_m_ = 0.02;
   std::string reset_service_;
-  Cloud::Ptr mount_background_;
+  double monitor_window_ = 1.0;
+  std::shared_ptr<const PreparedTarget> mount_background_;
+  struct Frame
+  {
+    ros::Time stamp;
+    Cloud::Ptr cloud;
+  };
+  std::deque<Frame> monitor_frames_;  // the live frames of the last monitor_window_ s
+  /// Stores @p cloud (lidar frame) as the mount's reference; false when it has too few points.
+  bool storeMountBackground(const sensor_msgs::PointCloud2& cloud);
   bool mount_alarm_ = false;
   std::string mount_message_;
   uint64_t monitor_runs_ = 0;
-  ros::Publisher event_pub_;
+  double last_check_time_ = 0.0, max_check_rotation_ = 0.0, max_check_translation_ = 0.0;
+  ros::Publisher event_pub_, check_pub_;
   ros::Timer monitor_timer_;
 
   ros::Subscriber cloud_sub_, fg_sub_, info_sub_, image_sub_, corr_sub_, ref_sub_, monitor_sub_;
