@@ -155,8 +155,8 @@ TEST(MountMonitor, AlarmWithinOnePeriodOfAKnockAndNoneWithout)
     EXPECT_NEAR((truth_stamps.back() - start).toSec(), knock_time, 1e-6);
     printMargin(before);
     std::printf("[ measured ] knock at %.2f s, alarm on the frames of %.2f-%.2f s, %.2f s after it (period %.1f s, "
-                "check %.2f s): %s\n", knock_time, (e.window_start - start).toSec(), at, at - knock_time, period,
-                e.time, e.message.c_str());
+                "check %.2f s on %u points): %s\n", knock_time, (e.window_start - start).toSec(), at, at - knock_time,
+                period, e.time, e.inputs, e.message.c_str());
   }
   else
   {
