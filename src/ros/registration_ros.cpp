@@ -2,6 +2,7 @@
 #include "livox_surveillance/ros/registration_ros.h"
 
 #include <cmath>
+#include <atomic>
 #include <cstdio>
 #include <stdexcept>
 
@@ -198,7 +199,7 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   image_sub_ = nh_.subscribe("image", 2, &RegistrationRos::imageCb, this);
   corr_sub_ = nh_.subscribe("correspondences", 2, &RegistrationRos::correspondencesCb, this);
   ref_sub_ = nh_.subscribe("reference_cloud", 1, &RegistrationRos::referenceCb, this);
-  monitor_sub_ = nh_.subscribe("monitor_cloud", 2, &RegistrationRos::monitorCloudCb, this);
+  monitor_sub_ = nh_.subscribe("monitor_cloud", 20, &RegistrationRos::monitorCloudCb, this);
 
   if (have_correspondences_)
   {
@@ -632,19 +633,34 @@ void RegistrationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
 
 void RegistrationRos::monitorCb()
 {
-  std::string reset;
+  bool expected = false;
+  if (!checking_.compare_exchange_strong(expected, true))
+    return;  // the previous check still runs (a loaded machine): this one is skipped
+  struct Done
+  {
+    std::atomic<bool>& flag;
+    ~Done() { flag = false; }
+  } done{checking_};
+  // Gathered under the lock, registered without it: the live frames keep arriving meanwhile (a
+  // check may take seconds on a loaded machine; holding the lock dropped frames and left the next
+  // check a thin window).
+  Cloud current;
+  ros::Time newest, oldest;
+  std::shared_ptr<const PreparedTarget> background;
+  CloudRegistrationOptions options;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!mount_background_ || mount_alarm_)
       return;
-    Cloud current;
-    ros::Time newest, oldest;
     if (!monitor_frames_.empty())
     {
-      for (const Frame& f : monitor_frames_)
-        current += *f.cloud;
       oldest = monitor_frames_.front().stamp;
       newest = monitor_frames_.back().stamp;
+      // At least half the window of frames (0.1 s frames: 1 s holds 10, spanning 0.9 s).
+      if ((newest - oldest).toSec() < 0.5 * monitor_window_)
+        return;
+      for (const Frame& f : monitor_frames_)
+        current += *f.cloud;
     }
     else if (!last_monitor_cloud_ && last_cloud_)  // no live frames: the background itself
     {
@@ -658,18 +674,26 @@ void RegistrationRos::monitorCb()
     }
     else
       return;
+    background = mount_background_;
+    options = cloud_options_;
+  }
+  const auto t0 = ros::WallTime::now();
+  const CloudRegistrationResult c = registerClouds(current, *background, Eigen::Isometry3d::Identity(), options);
+  const double check_time = (ros::WallTime::now() - t0).toSec();
+  std::string reset;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (background != mount_background_ || mount_alarm_)
+      return;  // re-registered (~register) meanwhile: this check is of the old mount
     ++monitor_runs_;
-    const auto t0 = ros::WallTime::now();
-    const CloudRegistrationResult c =
-        registerClouds(current, *mount_background_, Eigen::Isometry3d::Identity(), cloud_options_);
-    last_check_time_ = (ros::WallTime::now() - t0).toSec();
+    last_check_time_ = check_time;
     RegistrationResult e;
     e.header.stamp = newest;
     e.window_start = oldest;
     e.header.frame_id = lidar_frame_;
     e.child_frame_id = lidar_frame_;
     e.stage = "monitor";
-    e.method = methodName(cloud_options_.method);
+    e.method = methodName(options.method);
     e.ok = c.ok;
     fillPose(c.target_from_source, &e);
     for (int i = 0; i < 36; ++i)
@@ -678,7 +702,7 @@ void RegistrationRos::monitorCb()
     e.fitness = c.fitness;
     e.iterations = c.iterations;
     e.inputs = current.size();
-    e.time = last_check_time_;
+    e.time = check_time;
     if (!c.ok)
     {
       last_error_ = "mount monitor: " + c.message;

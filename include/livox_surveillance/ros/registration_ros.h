@@ -1,6 +1,7 @@
 // ROS side of the registration (job 4): camera <- lidar by PnP, reference <- lidar by ICP, tf2, overlay.
 #pragma once
 
+#include <atomic>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -133,6 +134,7 @@ private:
   bool mount_alarm_ = false;
   std::string mount_message_;
   uint64_t monitor_runs_ = 0;
+  std::atomic<bool> checking_{false};  // a mount check runs (outside mutex_)
   double last_check_time_ = 0.0, max_check_rotation_ = 0.0, max_check_translation_ = 0.0;
   ros::Publisher event_pub_, check_pub_;
   ros::Timer monitor_timer_;
