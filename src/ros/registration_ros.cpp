@@ -353,8 +353,8 @@ void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
       return;
     }
     last_cloud_ = msg;
-    if (!mount_background_)
-      storeMountBackground(*msg);
+    if (!mount_background_ && !last_monitor_cloud_)
+      storeMountBackground(*msg);  // no live frames (yet): the background is the mount's reference
     // Registered once on the first usable cloud (once the coarse chain, when configured, is
     // there); again on ~register and on a new reference.
     Eigen::Isometry3d init;
@@ -553,6 +553,21 @@ void RegistrationRos::monitorCloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
     while (monitor_frames_.size() > 1 &&
            ((f.stamp - monitor_frames_.front().stamp).toSec() >= monitor_window_ || monitor_frames_.size() > 200))
       monitor_frames_.pop_front();
+    // The first full window of live frames is the mount's reference: the checks register windows of
+    // the same density and coverage to it (the segmenter's first background is learnt from its
+    // first second and covered less than a 1 s window: measured, fitness 28 % < 30 %, refused).
+    if ((!mount_background_ || !mount_from_frames_) &&
+        (f.stamp - monitor_frames_.front().stamp).toSec() >= 0.85 * monitor_window_)
+    {
+      Cloud window;
+      for (const Frame& w : monitor_frames_)
+        window += *w.cloud;
+      if (window.size() >= cloud_options_.min_points)
+      {
+        mount_background_ = prepareTarget(window, cloud_options_);
+        mount_from_frames_ = true;
+      }
+    }
   });
 }
 
@@ -586,14 +601,24 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
       ok = ok && r.ok;
       msg += std::string(msg.empty() ? "" : "; ") + "reference: " + r.message;
     }
-    // The operator re-registered: the current background becomes the mount's reference.
-    if (last_cloud_ && storeMountBackground(*last_cloud_))
+    // The operator re-registered: the next full window of live frames (without them, the current
+    // background) becomes the mount's reference.
+    if (last_monitor_cloud_)
     {
+      mount_background_.reset();
+      mount_from_frames_ = false;
       mount_alarm_ = false;
       mount_message_.clear();
       monitor_frames_.clear();  // frames of before the re-registration are not the new mount's
     }
-    if (msg.empty() && mount_background_)
+    else if (last_cloud_ && storeMountBackground(*last_cloud_))
+    {
+      mount_alarm_ = false;
+      mount_message_.clear();
+    }
+    if (msg.empty() && last_monitor_cloud_)
+      msg = "the next window of live frames becomes the mount's reference";
+    else if (msg.empty() && mount_background_)
       msg = "mount reference stored";
     else if (msg.empty())
     {

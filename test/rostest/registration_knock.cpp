@@ -118,7 +118,7 @@ TEST(MountMonitor, AlarmWithinOnePeriodOfAKnockAndNoneWithout)
     std::lock_guard<std::mutex> lock(m);
     const std::vector<Check> checks = checksOf();
     std::vector<Check> before;
-    const Check* first_after = nullptr;
+    const Check* alarm = nullptr;
     for (const auto& c : checks)
     {
       EXPECT_TRUE(c.ok) << "refused mount check: " << c.message;
@@ -128,21 +128,24 @@ TEST(MountMonitor, AlarmWithinOnePeriodOfAKnockAndNoneWithout)
         EXPECT_FALSE(c.moved) << "alarm on frames of before the knock (" << c.from << "-" << c.to << " s): " << c.message;
         before.push_back(c);
       }
-      else if (c.from >= knock_time + 0.1 && !first_after)
-        first_after = &c;
-      else if (c.from < knock_time + 0.1)
+      else if (c.from >= knock_time + 0.1)
+        EXPECT_TRUE(c.moved) << "the first check on frames after the knock (" << c.from << "-" << c.to
+                             << " s) did not alarm: " << c.message;
+      else
         std::printf("[ measured ] check on frames %.2f-%.2f s straddles the knock: %s\n", c.from, c.to, c.message.c_str());
+      if (c.moved && !alarm)
+        alarm = &c;
+      if (alarm)
+        break;  // no check after the alarm (the monitor waits for ~register)
     }
     EXPECT_GE(before.size(), 1u) << "the mount must have been checked before the knock for the test to mean anything";
-    ASSERT_NE(first_after, nullptr) << "the alarm came from a check that straddles the knock; fine, but the test "
-                                       "wants to see the first check on post-knock frames";
-    EXPECT_TRUE(first_after->moved) << "the first check on frames after the knock (" << first_after->from << "-"
-                                    << first_after->to << " s) did not alarm: " << first_after->message;
+    ASSERT_NE(alarm, nullptr) << "a mount_event but no alarming check on mount_check";
     const RegistrationResult& e = events.front();
     const double at = (e.header.stamp - start).toSec();
-    // No later than the first check on post-knock frames: its frames are at most one period (plus the
-    // window and the time the previous check took, which delays the timer) after the knock.
-    EXPECT_LE(at, first_after->to + 1e-6) << e.message;
+    // The alarm came at the latest from the first check on post-knock frames: its frames are at most
+    // one period (plus the window and the time the previous check took, which delays the timer)
+    // after the knock.
+    EXPECT_NEAR(at, alarm->to, 1e-6) << "the event is the alarming check's: " << e.message;
     EXPECT_GE(at, knock_time) << "alarm before the knock: " << e.message;
     double slowest = 0;
     for (const auto& c : checks)

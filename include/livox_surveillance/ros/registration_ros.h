@@ -60,7 +60,8 @@ bool correspondencesFromMsg(const Correspondences& msg, std::vector<Corresponden
 /// Mount monitoring: every ~monitor_interval s (default 10, 0 off) the live frames of the last
 /// ~monitor_window s (default 1, accumulated: one 0.1 s frame is too sparse for a steady pose; 0:
 /// the newest frame alone) are registered to the background stored at the first cloud (and again at
-/// each ~register), prepared once when stored (prepareTarget()). Every check is published on
+/// each ~register): the first full window of live frames, the background without them; prepared
+/// once when stored (prepareTarget()). Every check is published on
 /// `mount_check` (RegistrationResult, stage "monitor", pose: stored <- live, window_start); beyond
 /// ~alarm_rotation_deg (0.2) or ~alarm_translation_m (0.02) it publishes a `mount_event`
 /// (RegistrationResult, stage "monitor", naming the motion), turns the diagnostics ERROR until the
@@ -134,6 +135,7 @@ private:
   bool mount_alarm_ = false;
   std::string mount_message_;
   uint64_t monitor_runs_ = 0;
+  bool mount_from_frames_ = false;  // the reference is a window of live frames (not the background)
   std::atomic<bool> checking_{false};  // a mount check runs (outside mutex_)
   double last_check_time_ = 0.0, max_check_rotation_ = 0.0, max_check_translation_ = 0.0;
   ros::Publisher event_pub_, check_pub_;
