@@ -353,8 +353,8 @@ void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
       return;
     }
     last_cloud_ = msg;
-    if (!mount_background_ && !last_monitor_cloud_)
-      storeMountBackground(*msg);  // no live frames (yet): the background is the mount's reference
+    if (!mount_background_ && (!last_monitor_cloud_ || monitor_window_ <= 0))
+      storeMountBackground(*msg);  // no live frames (yet), or one-frame checks: the background is the reference
     // Registered once on the first usable cloud (once the coarse chain, when configured, is
     // there); again on ~register and on a new reference.
     Eigen::Isometry3d init;
@@ -556,7 +556,8 @@ void RegistrationRos::monitorCloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
     // The first full window of live frames is the mount's reference: the checks register windows of
     // the same density and coverage to it (the segmenter's first background is learnt from its
     // first second and covered less than a 1 s window: measured, fitness 28 % < 30 %, refused).
-    if ((!mount_background_ || !mount_from_frames_) &&
+    // (Not with ~monitor_window 0: one frame as the reference diverged, measured 7 deg / 7.5 m.)
+    if (monitor_window_ > 0 && (!mount_background_ || !mount_from_frames_) &&
         (f.stamp - monitor_frames_.front().stamp).toSec() >= 0.85 * monitor_window_)
     {
       Cloud window;
@@ -603,7 +604,7 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
     }
     // The operator re-registered: the next full window of live frames (without them, the current
     // background) becomes the mount's reference.
-    if (last_monitor_cloud_)
+    if (last_monitor_cloud_ && monitor_window_ > 0)
     {
       mount_background_.reset();
       mount_from_frames_ = false;
@@ -616,7 +617,7 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
       mount_alarm_ = false;
       mount_message_.clear();
     }
-    if (msg.empty() && last_monitor_cloud_)
+    if (msg.empty() && last_monitor_cloud_ && monitor_window_ > 0)
       msg = "the next window of live frames becomes the mount's reference";
     else if (msg.empty() && mount_background_)
       msg = "mount reference stored";
