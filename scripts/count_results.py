@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Counts gtest/rostest results (JUnit XML) under a folder; prints 'N passed, N failed'.
+"""Counts gtest/rostest results (JUnit XML) under folders; prints 'N passed, N failed'.
 
 Exit status 0 only when at least one test ran and none failed. catkin writes a MISSING-*.xml
 failure for a test binary that produced no result (a crash), so those count as failures."""
@@ -9,9 +9,12 @@ import sys
 import xml.etree.ElementTree as ET
 
 
-def main(folder):
+def main(folders):
     passed, failed, skipped, failures = 0, 0, 0, []
-    for path in sorted(glob.glob(os.path.join(folder, "**", "*.xml"), recursive=True)):
+    paths = []
+    for folder in folders:
+        paths += sorted(glob.glob(os.path.join(folder, "**", "*.xml"), recursive=True))
+    for path in paths:
         try:
             root = ET.parse(path).getroot()
         except ET.ParseError as e:
@@ -38,4 +41,4 @@ def main(folder):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1] if len(sys.argv) > 1 else "."))
+    sys.exit(main(sys.argv[1:] or ["."]))

@@ -1,15 +1,25 @@
 #!/usr/bin/env bash
 # Installs what livox_surveillance needs (Debian bookworm packages), makes the catkin workspace
 # beside the sources and builds it in Release. Idempotent; quiet when everything is present.
-#   scripts/setup.sh [--tests]     --tests also builds the test binaries
+#   scripts/setup.sh [--tests] [--sanitize]
+#     --tests     also builds the test binaries
+#     --sanitize  builds with AddressSanitizer + UndefinedBehaviorSanitizer (halt on the first
+#                 report) in a workspace of its own, .ws-asan (LIVOX_WS overrides), never .ws
 set -euo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # ROS's Python tools need Debian's python3
 export DEBIAN_FRONTEND=noninteractive
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-WS=${LIVOX_WS:-$ROOT/.ws}
 BUILD_TESTS=0
-[ "${1:-}" = "--tests" ] && BUILD_TESTS=1
+SANITIZE=0
+for a in "$@"; do
+  case "$a" in
+    --tests) BUILD_TESTS=1 ;;
+    --sanitize) SANITIZE=1 ;;
+    *) echo "usage: setup.sh [--tests] [--sanitize]" >&2; exit 2 ;;
+  esac
+done
+if [ $SANITIZE -eq 1 ]; then WS=${LIVOX_WS:-$ROOT/.ws-asan}; else WS=${LIVOX_WS:-$ROOT/.ws}; fi
 
 PACKAGES=(
   build-essential cmake catkin ros-base-dev pluginlib-dev libnodeletlib-dev libnodelet-dev
@@ -58,15 +68,27 @@ for entry in "$ROOT"/* "$ROOT"/.[!.]*; do
   [ -e "$entry" ] || continue
   name=$(basename "$entry")
   [ "$name" = .git ] && continue
+  # Neither workspace goes into the other's package folder (.ws, .ws-asan): rospack would walk it.
+  case "$name" in .ws|.ws-*) continue ;; esac
   [ "$(cd "$entry" 2>/dev/null && pwd -P)" = "$WS_REAL" ] && continue
   ln -sfn "$entry" "$PKG/$name"
 done
 
 cd "$WS"
 JOBS=$(nproc)
+BUILD_ARGS=(-DCMAKE_BUILD_TYPE=Release)
+if [ $SANITIZE -eq 1 ]; then
+  # -O1 -g1: readable stacks at half the compile time of -O2 -g. Halt on the first report of
+  # either sanitizer (-fno-sanitize-recover=all), so a finding fails its test.
+  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all"
+  BUILD_ARGS=(-DCMAKE_BUILD_TYPE=Sanitize "-DCMAKE_CXX_FLAGS_SANITIZE=-O1 -g1 $SAN" "-DCMAKE_C_FLAGS_SANITIZE=-O1 -g1 $SAN"
+    "-DCMAKE_EXE_LINKER_FLAGS=$SAN" "-DCMAKE_SHARED_LINKER_FLAGS=$SAN" "-DCMAKE_MODULE_LINKER_FLAGS=$SAN")
+fi
 # Test targets are outside 'all' and built only when asked: they are much of the compile time.
-catkin_make -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
-  -DCATKIN_ENABLE_TESTING=1 -j"$JOBS" >"$WS/build.log" 2>&1 || {
+# LIVOX_BUILD_TARGETS (make targets, space-separated) builds only those instead of 'all'.
+# shellcheck disable=SC2086
+catkin_make "${BUILD_ARGS[@]}" -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+  -DCATKIN_ENABLE_TESTING=1 -j"$JOBS" ${LIVOX_BUILD_TARGETS:-} >"$WS/build.log" 2>&1 || {
   echo "setup: build failed; the end of $WS/build.log:" >&2
   grep -E "error|Error" "$WS/build.log" | head -40 >&2
   tail -30 "$WS/build.log" >&2
