@@ -116,6 +116,14 @@ struct IntegratorStats
   uint64_t refused_packets = 0;  ///< packets refused for their times (not in points_in)
   uint64_t refused_points = 0;   ///< the points of those packets
   uint64_t time_adoptions = 0;   ///< the stream's time moved by more than max_time_jump and was adopted
+  // Continuity of the packet stream (see FrameIntegrator::addPoints()).
+  uint64_t duplicate_packets = 0;  ///< a copy of one of the last kRecentPackets packets: refused (not in points_in)
+  uint64_t duplicate_points = 0;   ///< the points of those packets
+  uint64_t out_of_order_packets = 0;  ///< began before the latest point seen (by less than reset_jump)
+  uint64_t gaps = 0;               ///< packets that began more than half a packet after the latest point seen
+  uint64_t missing_packets = 0;    ///< packets the gaps would have held (gap / packet period, rounded), less
+                                   ///< those that arrived later, out of order
+  int64_t missing_ns = 0;          ///< stream time the gaps span (likewise)
 };
 
 /// What happened to one packet, for the caller's logging.
@@ -128,6 +136,10 @@ struct PacketReport
   int64_t jump_ns = 0;   ///< size of the backward jump that caused the reset
   bool adopted = false;  ///< the stream's time moved by more than max_time_jump and was adopted
   int64_t moved_ns = 0;  ///< how far it moved (signed)
+  bool duplicate = false;     ///< a copy of a recent packet: refused, nothing of it used
+  bool out_of_order = false;  ///< began before the latest point seen (its points: in order, merged or late)
+  int64_t gap_ns = 0;         ///< stream time missing before this packet (0: none)
+  uint64_t missing_packets = 0;  ///< packets that gap would have held
   std::string error;     ///< why the packet was refused; empty when its points were used
 };
 
@@ -140,6 +152,8 @@ public:
   /// Consecutive packets that agree on a time far from the stream's must arrive before it is
   /// adopted: a glitching time source sends one or a few, a switched one sends them all.
   static constexpr uint32_t kAdoptAfterPackets = 10;
+  /// Packets remembered to recognise a duplicate (a driver or a network resending one).
+  static constexpr size_t kRecentPackets = 16;
 
   explicit FrameIntegrator(const IntegratorConfig& config);
 
@@ -177,6 +191,11 @@ private:
   void openWindow(int64_t t, const PointLayout& input);
   void emit(std::vector<Frame>* out);
 
+  /// @brief Duplicates, reordering and gaps of the packet stream: counts them in stats_ and
+  /// @p report; true when the packet is a duplicate and must not be used.
+  bool checkContinuity(const uint8_t* data, size_t n, uint32_t point_step, int64_t tmin, int64_t tmax,
+                       PacketReport* report);
+
   /// Empty when the packet's times may be used (then *tmin/*tmax hold their range).
   std::string checkTimes(const PointLayout& layout, const uint8_t* data, size_t n, const PointTimeSpec& time,
                          int64_t* tmin, int64_t* tmax) const;
@@ -188,6 +207,27 @@ private:
   int64_t recent_ns_ = 0;       ///< latest point time of the last packet used
   uint32_t disagreeing_ = 0;    ///< consecutive packets refused for being far from recent_ns_
   int64_t disagreeing_ns_ = 0;  ///< latest point time of the first of those
+  // Stream continuity: the latest point time of any packet used, the last packet's period, and
+  // a fingerprint of each of the last kRecentPackets packets.
+  struct Fingerprint
+  {
+    int64_t tmin, tmax;
+    size_t n;
+    uint64_t ends;  // hash of the first and the last point's bytes
+    bool operator==(const Fingerprint& o) const { return tmin == o.tmin && tmax == o.tmax && n == o.n && ends == o.ends; }
+  };
+  bool have_latest_ = false;
+  int64_t latest_ns_ = 0;
+  int64_t period_ns_ = 0;   ///< span of the last packet plus one point spacing (0: unknown)
+  int64_t spacing_ns_ = 0;  ///< its mean point spacing
+  std::vector<Fingerprint> recent_;  ///< ring of kRecentPackets
+  struct Gap
+  {
+    int64_t from, to;  // the missing stream time [from, to)
+    uint64_t packets;  // packets still missing in it
+  };
+  std::vector<Gap> gaps_;  ///< the last kRecentPackets gaps, so that a late packet can fill one
+  size_t recent_next_ = 0;
   int64_t tolerance_ns_;
   int64_t reset_ns_;
   bool open_ = false;

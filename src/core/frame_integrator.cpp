@@ -212,6 +212,88 @@ void FrameIntegrator::flush(std::vector<Frame>* out)
   open_ = false;
 }
 
+bool FrameIntegrator::checkContinuity(const uint8_t* data, size_t n, uint32_t point_step, int64_t tmin, int64_t tmax,
+                                      PacketReport* report)
+{
+  // By hand: no library watches a timed point stream for resent, reordered or missing packets.
+  // A packet is known by its time range, its size and its first and last points' bytes (FNV-1a):
+  // two different packets of a real sensor never share all four, a resent one always does.
+  uint64_t h = 1469598103934665603ULL;
+  for (const uint8_t* p : {data, data + (n - 1) * point_step})
+    for (uint32_t i = 0; i < point_step; ++i)
+      h = (h ^ p[i]) * 1099511628211ULL;
+  const Fingerprint fp{tmin, tmax, n, h};
+  if (std::find(recent_.begin(), recent_.end(), fp) != recent_.end())
+  {
+    report->duplicate = true;
+    ++stats_.duplicate_packets;
+    stats_.duplicate_points += n;
+    return true;
+  }
+  if (have_latest_ && tmin < latest_ns_ - reset_ns_)
+  {
+    // A jump back (a bag looping, a driver restarting): the points' loop below resets the frame;
+    // the packets remembered belong to the old time line.
+    recent_.clear();
+    recent_next_ = 0;
+    gaps_.clear();
+    latest_ns_ = tmax;
+  }
+  else if (have_latest_ && tmin < latest_ns_)
+  {
+    report->out_of_order = true;
+    ++stats_.out_of_order_packets;
+    // A packet overtaken by later ones opened a gap when they arrived: it is not missing after all.
+    for (size_t g = 0; g < gaps_.size(); ++g)
+    {
+      Gap& gap = gaps_[g];
+      if (tmin < gap.from || tmax >= gap.to || gap.packets == 0)
+        continue;
+      const int64_t period = period_ns_ > 0 ? period_ns_ : tmax - tmin;
+      --gap.packets;
+      --stats_.missing_packets;
+      stats_.missing_ns -= std::min(stats_.missing_ns, period);
+      if (gap.packets == 0)
+      {
+        --stats_.gaps;
+        gaps_.erase(gaps_.begin() + static_cast<std::ptrdiff_t>(g));
+      }
+      break;
+    }
+  }
+  else if (have_latest_ && period_ns_ > 0)
+  {
+    // One point spacing after the latest point is where this packet should begin; half a packet
+    // later or more, at least one packet is missing (lost by the network, dropped by a full queue).
+    const int64_t missing = tmin - latest_ns_ - spacing_ns_;
+    if (missing > period_ns_ / 2 && missing <= max_jump_ns_)
+    {
+      report->gap_ns = missing;
+      report->missing_packets = static_cast<uint64_t>(std::max<int64_t>(1, std::llround(double(missing) / period_ns_)));
+      ++stats_.gaps;
+      stats_.missing_packets += report->missing_packets;
+      stats_.missing_ns += missing;
+      if (gaps_.size() >= kRecentPackets)
+        gaps_.erase(gaps_.begin());
+      gaps_.push_back(Gap{latest_ns_ + 1, tmin, report->missing_packets});
+    }
+  }
+  if (!have_latest_ || tmax > latest_ns_)
+    latest_ns_ = tmax;
+  have_latest_ = true;
+  if (n > 1 && tmax > tmin)
+  {
+    spacing_ns_ = (tmax - tmin) / static_cast<int64_t>(n - 1);
+    period_ns_ = tmax - tmin + spacing_ns_;
+  }
+  if (recent_.size() < kRecentPackets)
+    recent_.push_back(fp);
+  else
+    recent_[recent_next_] = fp;
+  recent_next_ = (recent_next_ + 1) % kRecentPackets;
+  return false;
+}
+
 std::string FrameIntegrator::checkTimes(const PointLayout& layout, const uint8_t* data, size_t n,
                                         const PointTimeSpec& time, int64_t* tmin, int64_t* tmax) const
 {
@@ -306,6 +388,8 @@ PacketReport FrameIntegrator::addPoints(const PointLayout& layout, const uint8_t
     stats_.refused_points += n;
     return report;
   }
+  if (has_points && checkContinuity(data, n, layout.point_step, tmin, tmax, &report))
+    return report;
   if (has_points)
   {
     have_recent_ = true;

@@ -163,6 +163,12 @@ void BackgroundSegmenterRos::processFrame(const sensor_msgs::PointCloud2& msg)
   SegmentedFrame out;
   std::string error;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (counts_.have_seq && msg.header.seq > counts_.last_seq)
+    counts_.missed += msg.header.seq - counts_.last_seq - 1;
+  else if (counts_.have_seq)
+    ++counts_.seq_restarts;
+  counts_.have_seq = true;
+  counts_.last_seq = msg.header.seq;
   bool ok = false;
   try
   {
@@ -269,6 +275,12 @@ void BackgroundSegmenterRos::diagnose(diagnostic_updater::DiagnosticStatusWrappe
     stat.add("frames labelled", counts_.labelled);
     stat.add("frames skipped", counts_.skipped);
     stat.add("frames malformed", counts_.malformed);
+    stat.add("frames missed (gaps in header.seq)", counts_.missed);
+    stat.add("frame sequence restarts", counts_.seq_restarts);
+    if (counts_.missed > missed_reported_)
+      stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN,
+                        std::to_string(counts_.missed - missed_reported_) + " frames missed since the last report");
+    missed_reported_ = counts_.missed;
     stat.add("points per frame (last)", counts_.last_points);
     stat.addf("foreground share (%)", "%.3f",
               counts_.points ? 100.0 * counts_.foreground / counts_.points : 0.0);

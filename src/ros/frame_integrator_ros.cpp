@@ -94,6 +94,14 @@ void FrameIntegratorRos::handle(FrameAssembler::Result&& result, const char* wha
     ROS_WARN_STREAM_NAMED(name_, name_ << ": the stream's time moved by " << result.report.moved_ns * 1e-9
                                        << " s and stayed there for " << FrameIntegrator::kAdoptAfterPackets
                                        << " packets (time source switched?): following it");
+  if (result.report.duplicate)
+    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": refused a duplicate packet on " << sub_.getTopic()
+                                                     << " (counted in diagnostics)");
+  if (result.report.missing_packets > 0)
+    ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << result.report.gap_ns * 1e-9 << " s of the point stream on "
+                                                     << sub_.getTopic() << " missing (about "
+                                                     << result.report.missing_packets
+                                                     << " packets: lost or dropped by a full queue; see diagnostics)");
   if (result.report.reset)
     ROS_WARN_STREAM_NAMED(name_, name_ << ": time jumped back by " << result.report.jump_ns * 1e-9
                                        << " s (bag looping or driver restart): integrator reset");
@@ -163,6 +171,18 @@ void FrameIntegratorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s
   stat.add("rejected messages", assembler_->rejectedMessages());
   stat.add("rejected messages: bad times", assembler_->rejectedForTime());
   stat.add("time sources adopted", s.time_adoptions);
+  // The packet stream's continuity: every anomaly counted, none silent.
+  stat.add("duplicate packets (refused)", s.duplicate_packets);
+  stat.add("out-of-order packets", s.out_of_order_packets);
+  stat.add("gaps in the packet stream", s.gaps);
+  stat.add("missing packets (estimated from the gaps)", s.missing_packets);
+  stat.addf("missing stream time (s)", "%.3f", s.missing_ns * 1e-9);
+  if (s.missing_packets > missing_reported_ || s.duplicate_packets > duplicates_reported_)
+    stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN,
+                      std::to_string(s.missing_packets - missing_reported_) + " packets missing, " +
+                          std::to_string(s.duplicate_packets - duplicates_reported_) + " duplicates since the last report");
+  missing_reported_ = s.missing_packets;
+  duplicates_reported_ = s.duplicate_packets;
   stat.add("callback exceptions", caught);
   caught_reported_ = caught;
   last_error_.clear();

@@ -51,6 +51,7 @@ private:
   std::string name_;
   CallbackGuard guard_;    // every callback runs inside it
   uint64_t caught_reported_ = 0;  // guard_.count() at the last diagnostics
+  uint64_t missed_reported_ = 0;  // counts_.missed at the last diagnostics
   std::mutex mutex_;       // guards segmenter_ and the outputs' state
   std::mutex save_mutex_;  // one save at a time (they share the temporary file name)
   std::unique_ptr<BackgroundSegmenter> segmenter_;
@@ -73,6 +74,12 @@ private:
   struct
   {
     uint64_t labelled = 0, skipped = 0, malformed = 0;
+    // Frames the integrator numbered but that never arrived here (a full queue drops them
+    // silently in roscpp): gaps in header.seq. A sequence that starts over (the integrator
+    // restarted) is counted as a restart, not a gap.
+    bool have_seq = false;
+    uint32_t last_seq = 0;
+    uint64_t missed = 0, seq_restarts = 0;
     uint64_t points = 0, foreground = 0;  // of the labelled frames, for the foreground share
     size_t last_points = 0, last_objects = 0;
     double last_ms = 0.0;

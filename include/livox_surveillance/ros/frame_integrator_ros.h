@@ -59,6 +59,7 @@ private:
   size_t last_frame_points_ = 0;
   std::string last_error_;
   uint64_t caught_reported_ = 0;
+  uint64_t missing_reported_ = 0, duplicates_reported_ = 0;  // at the last diagnostics
 };
 
 }  // namespace livox_surveillance
