@@ -1,6 +1,7 @@
 // ROS adapter of the MoG background segmenter.
 #include "livox_surveillance/ros/background_segmenter_ros.h"
 
+#include <csignal>
 #include <iomanip>
 #include <sstream>
 
@@ -60,6 +61,10 @@ BackgroundSegmenterRos::BackgroundSegmenterRos(ros::NodeHandle nh, ros::NodeHand
 
   if (!model_path_.empty())
   {
+    // A file-size limit (ulimit -f, a quota) must fail a save, not end the process: SIGXFSZ
+    // would kill every nodelet of the manager. Ignored, the write fails with EFBIG, the save
+    // reports it and the previous model stays (see BackgroundModel::save()).
+    std::signal(SIGXFSZ, SIG_IGN);
     const std::string msg = segmenter_->model().load(model_path_);
     if (msg.empty())
       ROS_INFO_STREAM_NAMED(name_, name_ << ": loaded background model " << model_path_ << " ("

@@ -1,5 +1,8 @@
 // Persistence of the background model: round trip, every kind of bad file, and a kill during a save.
+#include <sched.h>
 #include <signal.h>
+#include <sys/mount.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -7,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <glob.h>
 #include <iterator>
 #include <thread>
@@ -212,4 +216,135 @@ TEST(ModelPersistence, KillDuringSaveLeavesThePreviousModelIntact)
     previous = loaded;
   }
   EXPECT_GE(killed_mid_write, 3) << "the child was never caught in the middle of a write";
+}
+
+namespace
+{
+// Runs @p body in a child process (limits and mounts stay there) and returns what it wrote to
+// the pipe: the error message of the save it made.
+std::string inChild(const std::function<std::string()>& body)
+{
+  int fds[2];
+  if (::pipe(fds) != 0)
+    return "pipe failed";
+  const pid_t pid = ::fork();
+  if (pid == 0)
+  {
+    ::close(fds[0]);
+    const std::string out = body();
+    if (::write(fds[1], out.data(), out.size()) < 0)
+      ::_exit(3);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string got;
+  char buf[512];
+  ssize_t n;
+  while ((n = ::read(fds[0], buf, sizeof buf)) > 0)
+    got.append(buf, static_cast<size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return "child failed with status " + std::to_string(status) + ": " + got;
+  return got;
+}
+
+std::string readAll(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// A private mount namespace with a tmpfs over @p dir (root only; false when not permitted).
+bool privateTmpfs(const std::string& dir, const std::string& options)
+{
+  return ::unshare(CLONE_NEWNS) == 0 && ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) == 0 &&
+         ::mount("tmpfs", dir.c_str(), "tmpfs", 0, options.c_str()) == 0;
+}
+}  // namespace
+
+// A full disk: the save fails with the system's reason, the previous model stays, whole, under
+// its name, and no temporary file is left. As root (CI) a real tmpfs that is too small, in a mount
+// namespace of the test's own; otherwise a file-size limit (ulimit -f) that stops the write alike.
+TEST(ModelPersistence, SaveToAFullDiskFailsClearlyAndKeepsThePreviousFile)
+{
+  TempDir dir("livox_full_disk");
+  const std::string path = dir.path() + "/model.bin";
+  BackgroundModel old_model(kLattice, BackgroundModelConfig()), new_model(kLattice, BackgroundModelConfig());
+  train(&old_model, 1, 3000);
+  train(&new_model, 2, 6000);
+  ASSERT_EQ(old_model.save(path), "");
+  const std::string before = readAll(path);
+  const size_t size = before.size();
+  ASSERT_GT(size, 4096u);
+
+  const std::string err = inChild([&]() -> std::string {
+    if (privateTmpfs(dir.path(), "size=" + std::to_string(size + size / 2)))
+    {
+      // The tmpfs hides the folder's file: put the previous model on it, then save over it.
+      const std::string e = old_model.save(path);
+      if (!e.empty())
+        return "setup: " + e;
+      return "tmpfs:" + new_model.save(path) + "|" + (readAll(path) == before ? "intact" : "changed") + "|" +
+             std::to_string(matching(path + ".tmp.*").size());
+    }
+    ::signal(SIGXFSZ, SIG_IGN);  // the write fails with EFBIG instead of the process being killed
+    struct rlimit limit = {static_cast<rlim_t>(size / 2), static_cast<rlim_t>(size / 2)};
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    return "rlimit:" + new_model.save(path) + "|" + (readAll(path) == before ? "intact" : "changed") + "|" +
+           std::to_string(matching(path + ".tmp.*").size());
+  });
+  const bool tmpfs = err.rfind("tmpfs:", 0) == 0;
+  ASSERT_TRUE(tmpfs || err.rfind("rlimit:", 0) == 0) << err;
+  std::printf("full disk simulated by %s: %s\n", tmpfs ? "a too small tmpfs" : "RLIMIT_FSIZE", err.c_str());
+  EXPECT_NE(err.find("cannot write " + path + ".tmp."), std::string::npos) << err;
+  EXPECT_NE(err.find(tmpfs ? "No space left on device" : "File too large"), std::string::npos) << err;
+  EXPECT_NE(err.find("|intact|0"), std::string::npos) << err;
+  // Outside the child the folder's own file was never touched.
+  EXPECT_EQ(readAll(path), before);
+  BackgroundModel back(kLattice, BackgroundModelConfig());
+  EXPECT_EQ(back.load(path), "");
+}
+
+// A read-only folder: the save fails naming the temporary file and the reason, the previous
+// model is intact. Root ignores permissions, so as root the folder is a tmpfs remounted read-only
+// in a private mount namespace; otherwise the folder is made 0555.
+TEST(ModelPersistence, SaveToAReadOnlyFolderFailsClearlyAndKeepsThePreviousFile)
+{
+  TempDir dir("livox_read_only");
+  const std::string sub = dir.path() + "/models";
+  ASSERT_EQ(::mkdir(sub.c_str(), 0755), 0);
+  const std::string path = sub + "/model.bin";
+  BackgroundModel old_model(kLattice, BackgroundModelConfig()), new_model(kLattice, BackgroundModelConfig());
+  train(&old_model, 1, 3000);
+  train(&new_model, 2, 6000);
+  ASSERT_EQ(old_model.save(path), "");
+  const std::string before = readAll(path);
+
+  const std::string err = inChild([&]() -> std::string {
+    if (privateTmpfs(sub, "size=16m"))
+    {
+      const std::string e = old_model.save(path);
+      if (!e.empty())
+        return "setup: " + e;
+      if (::mount(nullptr, sub.c_str(), nullptr, MS_REMOUNT | MS_RDONLY, nullptr) != 0)
+        return "setup: remount read-only failed";
+      return "mount:" + new_model.save(path) + "|" + (readAll(path) == before ? "intact" : "changed");
+    }
+    if (::geteuid() == 0)
+      return "skip";
+    ::chmod(sub.c_str(), 0555);
+    const std::string e = new_model.save(path);
+    ::chmod(sub.c_str(), 0755);
+    return "chmod:" + e + "|" + (readAll(path) == before ? "intact" : "changed");
+  });
+  if (err == "skip")
+    GTEST_SKIP() << "root without CAP_SYS_ADMIN: a read-only folder cannot be made here";
+  const bool mounted = err.rfind("mount:", 0) == 0;
+  ASSERT_TRUE(mounted || err.rfind("chmod:", 0) == 0) << err;
+  EXPECT_NE(err.find("cannot create " + path + ".tmp."), std::string::npos) << err;
+  EXPECT_NE(err.find(mounted ? "Read-only file system" : "Permission denied"), std::string::npos) << err;
+  EXPECT_NE(err.find("|intact"), std::string::npos) << err;
+  EXPECT_EQ(readAll(path), before);
 }

@@ -12,35 +12,18 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <topic_tools/shape_shifter.h>
-#include <xmlrpcpp/XmlRpcClient.h>
 
 #include "livox_surveillance/InterpolatorStats.h"
 #include "livox_surveillance/SegmenterStats.h"
 #include "ros_test_utils.h"
 
+using livox_surveillance_test::pidOf;
 using livox_surveillance_test::waitFor;
 
 namespace
 {
 const std::string kNs = "/livox_surveillance/";
 
-// The process id of a node, asked of the node itself (its XML-RPC getPid), 0 when it cannot be.
-int pidOf(const std::string& node)
-{
-  XmlRpc::XmlRpcValue args, result, payload;
-  args[0] = ros::this_node::getName();
-  args[1] = node;
-  if (!ros::master::execute("lookupNode", args, result, payload, false))
-    return 0;
-  const std::string uri = payload;  // http://host:port/
-  const size_t host_at = uri.find("//") + 2, port_at = uri.rfind(':');
-  XmlRpc::XmlRpcClient client(uri.substr(host_at, port_at - host_at).c_str(), std::stoi(uri.substr(port_at + 1)), "/");
-  XmlRpc::XmlRpcValue pid_args, pid_result;
-  pid_args[0] = ros::this_node::getName();
-  if (!client.execute("getPid", pid_args, pid_result) || pid_result.size() < 3)
-    return 0;
-  return static_cast<int>(pid_result[2]);
-}
 }  // namespace
 
 TEST(MultiMachine, TheTwoHalvesRunInTwoProcessesAndLabelledFramesCrossIntact)

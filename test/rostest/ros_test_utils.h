@@ -11,6 +11,7 @@
 #include <ros/master.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
+#include <xmlrpcpp/XmlRpcClient.h>
 
 namespace livox_surveillance_test
 {
@@ -90,6 +91,28 @@ inline bool loadNodelet(const std::string& manager, const std::string& name, con
   srv.request.name = name;
   srv.request.type = type;
   return ros::service::call(manager + "/load_nodelet", srv) && srv.response.success;
+}
+
+/// @brief The process id of a running node, asked of the node itself (its XML-RPC getPid); 0
+/// when the node is not registered or does not answer.
+inline int pidOf(const std::string& node)
+{
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = node;
+  if (!ros::master::execute("lookupNode", args, result, payload, false))
+    return 0;
+  const std::string uri = payload;  // http://host:port/
+  const size_t host_at = uri.find("//") + 2, port_at = uri.rfind(':');
+  if (host_at < 2 || port_at == std::string::npos || port_at < host_at)
+    return 0;
+  XmlRpc::XmlRpcClient client(uri.substr(host_at, port_at - host_at).c_str(), std::atoi(uri.c_str() + port_at + 1), "/");
+  XmlRpc::XmlRpcValue pid_args, pid_result;
+  pid_args[0] = ros::this_node::getName();
+  if (!client.execute("getPid", pid_args, pid_result) || pid_result.getType() != XmlRpc::XmlRpcValue::TypeArray ||
+      pid_result.size() < 3 || pid_result[2].getType() != XmlRpc::XmlRpcValue::TypeInt)
+    return 0;
+  return static_cast<int>(pid_result[2]);
 }
 
 }  // namespace livox_surveillance_test
