@@ -225,6 +225,7 @@ private:
   {
     int64_t from, to;  // the missing stream time [from, to)
     uint64_t packets;  // packets still missing in it
+    int64_t ns;        // stream time still counted missing for it
   };
   std::vector<Gap> gaps_;  ///< the last kRecentPackets gaps, so that a late packet can fill one
   size_t recent_next_ = 0;

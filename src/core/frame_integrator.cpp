@@ -250,9 +250,11 @@ bool FrameIntegrator::checkContinuity(const uint8_t* data, size_t n, uint32_t po
       if (tmin < gap.from || tmax >= gap.to || gap.packets == 0)
         continue;
       const int64_t period = period_ns_ > 0 ? period_ns_ : tmax - tmin;
+      const int64_t filled = gap.packets == 1 ? gap.ns : std::min(gap.ns, period);
       --gap.packets;
+      gap.ns -= filled;
       --stats_.missing_packets;
-      stats_.missing_ns -= std::min(stats_.missing_ns, period);
+      stats_.missing_ns -= filled;
       if (gap.packets == 0)
       {
         --stats_.gaps;
@@ -275,7 +277,7 @@ bool FrameIntegrator::checkContinuity(const uint8_t* data, size_t n, uint32_t po
       stats_.missing_ns += missing;
       if (gaps_.size() >= kRecentPackets)
         gaps_.erase(gaps_.begin());
-      gaps_.push_back(Gap{latest_ns_ + 1, tmin, report->missing_packets});
+      gaps_.push_back(Gap{latest_ns_ + 1, tmin, report->missing_packets, missing});
     }
   }
   if (!have_latest_ || tmax > latest_ns_)

@@ -63,17 +63,17 @@ std::set<Key> keysOf(const CustomMsg& m)
   return keys;
 }
 
-struct Run
+struct FaultRun
 {
   std::map<int64_t, std::set<Key>> frames;  // by stamp (ns)
   std::vector<sensor_msgs::PointCloud2Ptr> messages;
   IntegratorStats stats;
 };
 
-Run feed(const std::vector<CustomMsgPtr>& stream)
+FaultRun feed(const std::vector<CustomMsgPtr>& stream)
 {
   FrameAssembler assembler{AssemblerOptions()};
-  Run run;
+  FaultRun run;
   auto take = [&run](std::vector<sensor_msgs::PointCloud2Ptr>& frames) {
     for (const sensor_msgs::PointCloud2Ptr& f : frames)
     {
@@ -99,9 +99,9 @@ Run feed(const std::vector<CustomMsgPtr>& stream)
   return run;
 }
 
-const Run& clean()
+const FaultRun& clean()
 {
-  static const Run run = feed(packets());
+  static const FaultRun run = feed(packets());
   return run;
 }
 
@@ -110,7 +110,7 @@ int64_t windowOf(uint64_t packet) { return kStart + static_cast<int64_t>(packet 
 
 TEST(Faults, CleanStreamHasNoAnomalies)
 {
-  const Run& r = clean();
+  const FaultRun& r = clean();
   EXPECT_EQ(r.frames.size(), packets().size() / kPerFrame);
   EXPECT_EQ(r.stats.gaps, 0u);
   EXPECT_EQ(r.stats.missing_packets, 0u);
@@ -144,7 +144,7 @@ TEST(Faults, FivePercentOfPacketsLostAreCountedAndTheOtherFramesStayExact)
     stream.push_back(packets()[k]);
   }
   ASSERT_GE(lost, 4u);  // the seed gives a handful; the test is meaningless without
-  const Run r = feed(stream);
+  const FaultRun r = feed(stream);
   EXPECT_EQ(r.stats.missing_packets, lost);
   EXPECT_EQ(r.stats.gaps, runs);
   EXPECT_NEAR(r.stats.missing_ns * 1e-9, lost / kFreq, 0.001);
@@ -174,7 +174,7 @@ TEST(Faults, DuplicatedPacketsAreRefusedAndCountedAndFramesAreByteIdentical)
     if (k % 11 == 5 && k >= 3)  // resent a few packets later (the network held a copy)
       stream.push_back(packets()[k - 3]), ++duplicates;
   }
-  const Run r = feed(stream);
+  const FaultRun r = feed(stream);
   EXPECT_EQ(r.stats.duplicate_packets, duplicates);
   EXPECT_EQ(r.stats.missing_packets + r.stats.out_of_order_packets + r.stats.dropped_late, 0u);
   ASSERT_EQ(r.messages.size(), clean().messages.size());
@@ -195,7 +195,7 @@ TEST(Faults, PacketsOutOfOrderWithinAFrameLoseNothingAcrossAFrameBorderAreCounte
     std::swap(stream[kPerFrame * j + 1], stream[kPerFrame * j + 2]), ++swaps;
   const size_t across = kPerFrame * 10 + 4;
   std::swap(stream[across], stream[across + 1]);
-  const Run r = feed(stream);
+  const FaultRun r = feed(stream);
   EXPECT_EQ(r.stats.out_of_order_packets, swaps + 1);
   // The overtaken packets arrived: nothing is missing, no gap is left open.
   EXPECT_EQ(r.stats.missing_packets, 0u);
@@ -244,7 +244,7 @@ TEST(Faults, DriverRestartWithTimeGoingBackResetsOnceAndFramesStayExact)
   std::vector<CustomMsgPtr> stream(packets().begin(), packets().begin() + before);
   for (size_t k = before; k < packets().size(); ++k)
     stream.push_back(shifted(*packets()[k], back));
-  const Run r = feed(stream);
+  const FaultRun r = feed(stream);
   EXPECT_EQ(r.stats.resets, 1u);
   EXPECT_EQ(r.stats.missing_packets + r.stats.duplicate_packets + r.stats.out_of_order_packets + r.stats.dropped_late,
             0u);
