@@ -115,6 +115,8 @@ def main():
     start = time.time()
     cpu0, rss_start = proc_sample(pid)
     in0 = mon.value("frame integrator", "frames")
+    labelled0 = mon.value("background segmenter", "frames labelled")
+    print("soak: counts since the window opened; missing, duplicates, skipped and missed since the pipeline started")
     print("soak: %s x an Avia (%.2f M points/s) for %.0f s; manager pid %d, resident %.1f MiB at start"
           % (rate, 0.24 * float(rate), seconds, pid, rss_start), flush=True)
     rss_warm = None
@@ -133,7 +135,7 @@ def main():
                   % (now - start, mon.value("frame integrator", "frames") - in0,
                      mon.value("frame integrator", "missing packets (estimated from the gaps)"),
                      mon.value("frame integrator", "duplicate packets (refused)"),
-                     mon.value("background segmenter", "frames labelled"),
+                     mon.value("background segmenter", "frames labelled") - labelled0,
                      mon.value("background segmenter", "frames skipped"),
                      mon.value("background segmenter", "frames missed (gaps in header.seq)"),
                      mon.stats_msgs, mon.seq_gaps, 100.0 * (cpu - cpu_last) / (now - t_last), rss), flush=True)
