@@ -30,6 +30,7 @@ class Monitor:
         self.first_stamp = None  # frame stamps (window starts, ns) of the window counted
         self.last_stamp = None
         self.counting = False
+        self.t_pipeline = time.time()  # about when the pipeline started (this monitor starts with it)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.diag_cb, queue_size=50)
         rospy.Subscriber(ns + "/segmenter_stats", SegmenterStats, self.stats_cb, queue_size=1000,
                          tcp_nodelay=True)
@@ -175,6 +176,13 @@ def main():
     lost = max(0, frames_in - frames_out)
     counted = (mon.value("frame integrator", "missing packets (estimated from the gaps)") + missed
                + mon.value("background segmenter", "frames skipped") + mon.seq_gaps)
+    # What the machine delivered: stream time covered per second of wall time (the simulator
+    # falls behind the requested speed when it does not get the CPU it needs).
+    stream_s = frames_in * window_ns * 1e-9
+    points = mon.value("frame integrator", "points in")
+    print("achieved: %.0f s of stream in %.0f s, %.2fx real time (requested %sx), %.2f M points/s into the integrator "
+          "over its whole run" % (stream_s, elapsed, stream_s / elapsed, rate,
+                                  points / max(1e-9, time.time() - mon.t_pipeline) / 1e6))
     print("lost frames: %d; counted by the stages and this subscriber since the start of the pipeline: %d "
           "(missing packets %d, missed by the segmenter %d, skipped %d, subscriber gaps %d)"
           % (lost, counted, mon.value("frame integrator", "missing packets (estimated from the gaps)"), missed,
