@@ -1,5 +1,6 @@
 // The installed package works alone: install the workspace into a private folder, then check it
 // from an environment made only of its local_setup.bash (test/install/check_install.py).
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,13 +36,27 @@ TEST(Install, PipelineRunsFromTheInstallSpaceAlone)
     std::ifstream in(e.path(), std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     for (const std::string& f : forbidden)
+    {
+#ifdef __SANITIZE_ADDRESS__
+      // The sanitizer build (run_tests.sh --sanitize) keeps line tables (-g1) for its reports, and
+      // they name the build folder (DW_AT_comp_dir): it is a test build, never the shipped one.
+      if (f == LIVOX_CMAKE_BINARY_DIR)
+        continue;
+#endif
       EXPECT_EQ(bytes.find(f), std::string::npos) << e.path() << " contains " << f;
+    }
     ++binaries;
   }
   EXPECT_GE(binaries, 10u);  // 3 libraries, 7 tools
 
   // A clean environment: only the install space's local_setup.bash (no devel space, no source).
-  out = run("env -i HOME=" + dir.path() + " ROS_HOME=" + dir.file("ros_home") + " PATH=/usr/bin:/bin bash -c '" +
+  // A sanitizer build's plugins need its runtime preloaded into the nodelet manager: its settings
+  // pass through (they are empty in a normal build).
+  std::string sanitizer_env;
+  for (const char* v : {"LD_PRELOAD", "ASAN_OPTIONS", "LSAN_OPTIONS", "UBSAN_OPTIONS"})
+    if (const char* value = std::getenv(v))
+      sanitizer_env += std::string(v) + "='" + value + "' ";
+  out = run("env -i " + sanitizer_env + "HOME=" + dir.path() + " ROS_HOME=" + dir.file("ros_home") + " PATH=/usr/bin:/bin bash -c '" +
                 "source " + prefix + "/local_setup.bash && /usr/bin/python3 " LIVOX_PACKAGE_DIR
                 "/test/install/check_install.py " + prefix + " " + dir.path() + "'",
             &status);
