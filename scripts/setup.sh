@@ -80,7 +80,12 @@ BUILD_ARGS=(-DCMAKE_BUILD_TYPE=Release)
 if [ $SANITIZE -eq 1 ]; then
   # -O1 -g1: readable stacks at half the compile time of -O2 -g. Halt on the first report of
   # either sanitizer (-fno-sanitize-recover=all), so a finding fails its test.
-  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all"
+  # EIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen turns it off under ASan (__SANITIZE_ADDRESS__) and then
+  # frees with its hand-made aligned free, while Debian's PCL, built without ASan, allocates the
+  # same PointCloud vectors with plain malloc in its out-of-line template code: a free 8 bytes
+  # before the block (heap-buffer-overflow in SpatialRefinement::cluster(), background_segmenter.test).
+  # Both sides must agree; glibc's and ASan's malloc align to 16 bytes on x86_64.
+  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
   BUILD_ARGS=(-DCMAKE_BUILD_TYPE=Sanitize "-DCMAKE_CXX_FLAGS_SANITIZE=-O1 -g1 $SAN" "-DCMAKE_C_FLAGS_SANITIZE=-O1 -g1 $SAN"
     "-DCMAKE_EXE_LINKER_FLAGS=$SAN" "-DCMAKE_SHARED_LINKER_FLAGS=$SAN" "-DCMAKE_MODULE_LINKER_FLAGS=$SAN")
 fi
