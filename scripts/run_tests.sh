@@ -62,7 +62,9 @@ if [ "$MODE" = normal ]; then
     echo "run_tests: building the core gtests with AddressSanitizer + UndefinedBehaviorSanitizer ($AWS)"
     targets=()
     for t in "${CORE_TESTS[@]}"; do targets+=("livox_surveillance_$t"); done
-    if LIVOX_WS=$AWS LIVOX_BUILD_TARGETS="${targets[*]}" bash "$ROOT/scripts/setup.sh" --sanitize; then
+    # Built outside the Release workspace's environment (sourced above), as on a fresh shell.
+    if env -u CMAKE_PREFIX_PATH -u ROS_PACKAGE_PATH -u LD_LIBRARY_PATH -u PYTHONPATH -u PKG_CONFIG_PATH \
+        LIVOX_WS="$AWS" LIVOX_BUILD_TARGETS="${targets[*]}" bash "$ROOT/scripts/setup.sh" --sanitize; then
       rm -rf "$AWS/build/test_results"
       sanitizer_env 1
       echo "run_tests: running the sanitized core gtests (log: $AWS/test.log)"
@@ -74,9 +76,11 @@ if [ "$MODE" = normal ]; then
       grep -E "^\[  FAILED  \]|ERROR: AddressSanitizer|ERROR: LeakSanitizer|runtime error" "$AWS/test.log" | head -40 || true
       RESULTS+=("$AWS/build/test_results")
     else
-      echo "FAILED: the sanitized build of the core gtests (see $AWS/build.log)"
-      echo "0 passed, 1 failed"
-      exit 1
+      # Counted as one failure beside the Release results, not instead of them.
+      mkdir -p "$AWS/build/test_results/livox_surveillance"
+      printf '<testsuite name="sanitized_build" tests="1" failures="1"><testcase classname="run_tests" name="SanitizedCoreBuild"><failure message="the sanitized build of the core gtests failed: see %s/build.log"/></testcase></testsuite>\n' \
+        "$AWS" >"$AWS/build/test_results/livox_surveillance/sanitized_build.xml"
+      RESULTS+=("$AWS/build/test_results")
     fi
   fi
   echo "run_tests: $(( $(date +%s) - START )) s"
