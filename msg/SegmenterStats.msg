@@ -11,5 +11,8 @@ uint32 objects             # foreground clusters kept by the spatial filter (0 w
 float32 foreground_ratio   # foreground / judged points
 float32 model_coverage     # percent of the lattice seen at least once
 float32 processing_time_ms # segmenter time for this frame (projection, model, refinement)
+uint32 tag_dropped         # returns dropped by the tag filter (firmware noise flags)
+uint32 noise_removed       # foreground candidates removed as unflagged noise (DROR / persistence)
+float32 visibility         # share of the expected background returns delivered (1 clear, NaN unknown)
 bool skipped               # the frame was not labelled (see message)
 string message             # why skipped, or a warning ("" when clean)

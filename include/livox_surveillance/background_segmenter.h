@@ -2,10 +2,12 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "livox_surveillance/background_model.h"
+#include "livox_surveillance/noise_filter.h"
 #include "livox_surveillance/point_buffer.h"
 #include "livox_surveillance/spatial_refinement.h"
 #include "livox_surveillance/spherical_projection.h"
@@ -23,6 +25,7 @@ struct SegmenterConfig
 {
   BackgroundModelConfig model;
   RefinementConfig refinement;
+  NoiseFilterConfig noise;      ///< tag filter, DROR / persistence, visibility WARN (issue 11)
   size_t max_points = 1000000;  ///< larger frames are skipped (the model is not touched)
   bool learn = true;            ///< false: label only, never update the model
 
@@ -46,12 +49,20 @@ struct SegmentationResult
   size_t invalid = 0;           ///< no-return (0,0,0), NaN or Inf: labelled background, not judged
   size_t outside = 0;           ///< outside the lattice: labelled background, not judged
   RefinementReport refinement;
+  size_t tag_dropped = 0;       ///< returns dropped by the tag filter: background, not judged, not learnt
+  size_t noise_removed = 0;     ///< foreground candidates the noise filter (DROR / persistence) removed: not learnt
+  size_t reserved_tags = 0;     ///< points with the tag's reserved bits 6-7 set (those bits are ignored)
+  bool tag_missing = false;     ///< the cloud has no usable UINT8 'tag' field: tag filter skipped
+  /// Share of the returns the model expects that the frame delivered: the frame's share of points
+  /// matching the background, over its clear-weather level (a running reference). NaN before any frame.
+  double visibility = std::numeric_limits<double>::quiet_NaN();
+  bool visibility_low = false;  ///< visibility below NoiseFilterConfig::visibility_warn
   ClockReport clock;
   double seconds = 0.0;         ///< processing time of this call
 
   double foregroundRatio() const
   {
-    const size_t judged = foreground + background - invalid - outside;
+    const size_t judged = foreground + background - invalid - outside - tag_dropped;
     return judged ? static_cast<double>(foreground) / judged : 0.0;
   }
 };
@@ -87,15 +98,24 @@ public:
   const BackgroundModel& model() const { return model_; }
   const SphericalProjection& projection() const { return projection_; }
   const std::string& frameId() const { return frame_id_; }
-  /// @brief Lattice pixel of each point of the last segment() call (-1: not a return or outside
-  /// the lattice; empty when the frame was skipped before projection); valid until the next call.
+  /// @brief Lattice pixel of each point of the last segment() call (-1: not a return, outside
+  /// the lattice, dropped by the tag filter or removed as noise; empty when the frame was skipped before projection); valid until the next call.
   const std::vector<int32_t>& lastPixels() const { return pixel_of_point_; }
 
 private:
   // The steps of segment(), in order; refinement (SpatialRefinement) follows them.
   /// Pixel and range of every point into pixel_of_point_ / range_, hit pixels into touched_ and
   /// count_; counts invalid and outside points.
-  void project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
+  /// Points the tag filter drops (tag_offset >= 0) are left out.
+  void project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz, int tag_offset,
+               SegmentationResult* res);
+  /// The tag field's offset, -1 when the filter is off or the cloud has none (warned once).
+  int tagOffset(const PointLayout& layout, SegmentationResult* res);
+  /// Visibility from the labels before refinement, WARN below the threshold.
+  void visibility(size_t n, SegmentationResult* res);
+  /// Removes unflagged noise among the foreground candidates from labels, model update and refinement.
+  void removeNoise(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, int64_t stamp_ns,
+                   SegmentationResult* res);
   /// Labels and evidence of the projected points against the model as it was before the frame.
   void label(SegmentationResult* res);
   /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
@@ -105,7 +125,11 @@ private:
   SphericalProjection projection_;
   BackgroundModel model_;
   SpatialRefinement refinement_;
+  NoiseFilter noise_;
   std::string frame_id_;
+  bool warned_no_tag_ = false;
+  double clear_share_ = -1.0;  // running clear-weather share of background matches (visibility reference)
+  std::vector<uint8_t> noise_mask_;
   // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
   std::vector<int32_t> pixel_of_point_;
   std::vector<float> range_;

@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "livox_surveillance/sim_weather.h"
+
 namespace livox_surveillance
 {
 
@@ -98,6 +100,7 @@ struct Scene
   Eigen::Vector3d sensor_position = Eigen::Vector3d::Zero();
   double sensor_roll = 0.0, sensor_pitch = 0.0, sensor_yaw = 0.0;  ///< rad
   std::vector<SceneObject> objects;
+  Weather weather;  ///< the scene file's `weather:` block (rain, snow, fog, dust, wind, dual return)
 
   /// @brief sensor -> world transform.
   Eigen::Isometry3d sensorPose() const;

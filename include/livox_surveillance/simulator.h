@@ -41,7 +41,10 @@ struct SimPoint
   int16_t object = -1;              ///< index of the scene object hit, -1 for a no-return
 };
 
-/// Ray casts a scene along a scan source. Point i fires at i / pointRate() s of scene time.
+/// Ray casts a scene along a scan source, in the scene's weather (sim_weather.h): weather returns
+/// carry label 0, instance kWeatherInstance and object kWeatherObject. In dual-return mode points
+/// 2k and 2k+1 are the first and the second return of shot k (tag bits 4-5: 01, 10); the shot rate
+/// is then half the point rate (the real Avia doubles the point rate instead). Point i fires at i / pointRate() s of scene time.
 /// Everything about point i (noise, dropouts, leaves) comes from a counter-based random stream
 /// keyed by (seed, i), so results do not depend on how a run is cut into calls.
 class Simulator
@@ -89,6 +92,8 @@ private:
   Eigen::Vector3d sensor_origin_;
   uint64_t slice_points_;
   std::vector<Eigen::Vector2d> sway_phase_;  // per object part, flattened, for deterministic phases
+  /// Casts point @p index (one return of its shot), weather included.
+  void shoot(const std::vector<ObjectState>& states, uint64_t index, SimPoint* p) const;
 };
 
 }  // namespace livox_surveillance

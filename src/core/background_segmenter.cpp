@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -17,6 +18,8 @@ std::string SegmenterConfig::validate() const
   std::string e = model.validate();
   if (e.empty())
     e = refinement.validate();
+  if (e.empty())
+    e = noise.validate();
   if (e.empty() && (max_points < 1 || max_points > 100000000))
     e = "max_points must be in [1, 100000000], got " + std::to_string(max_points);
   return e;
@@ -27,6 +30,7 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   , projection_(lattice)
   , model_(lattice, config.model)
   , refinement_(lattice.width, lattice.height)
+  , noise_(lattice.width, lattice.height)
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
 {
@@ -47,7 +51,9 @@ void BackgroundSegmenter::setConfig(const SegmenterConfig& config)
 void BackgroundSegmenter::reset()
 {
   model_.reset();
+  noise_.reset();
   frame_id_.clear();
+  clear_share_ = -1.0;
 }
 
 namespace
@@ -55,8 +61,27 @@ namespace
 constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
 }  // namespace
 
+int BackgroundSegmenter::tagOffset(const PointLayout& layout, SegmentationResult* res)
+{
+  if (!config_.noise.tag_filter)
+    return -1;
+  const int ti = layout.find("tag");
+  if (ti >= 0 && layout.fields[ti].datatype == kUint8 && layout.fields[ti].count == 1)
+    return static_cast<int>(layout.fields[ti].offset);
+  res->tag_missing = true;
+  if (!warned_no_tag_)  // clouds of other drivers: one warning, then the rest of the pipeline as usual
+  {
+    warned_no_tag_ = true;
+    res->message = ti < 0 ? std::string("cloud has no 'tag' field (not from a Livox driver?): tag filter skipped; "
+                                        "this warning is given once")
+                          : std::string("cloud's 'tag' field is ") + fieldTypeName(layout.fields[ti].datatype) +
+                                ", expected UINT8: tag filter skipped; this warning is given once";
+  }
+  return -1;
+}
+
 void BackgroundSegmenter::project(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
-                                  SegmentationResult* res)
+                                  int tag_offset, SegmentationResult* res)
 {
   // Pixel and range per point, and the frame's hit pixels with their point counts.
   pixel_of_point_.assign(n, -1);
@@ -70,6 +95,16 @@ void BackgroundSegmenter::project(const uint8_t* data, size_t n, uint32_t step, 
     {
       ++res->invalid;
       continue;
+    }
+    if (tag_offset >= 0)
+    {
+      const uint8_t tag = pt[tag_offset];
+      res->reserved_tags += (tag & 0xC0) != 0;
+      if (tagDropped(config_.noise, tag))
+      {
+        ++res->tag_dropped;
+        continue;
+      }
     }
     const int32_t p = projection_.pixelOf(x, y, z);
     if (p < 0)
@@ -100,6 +135,55 @@ void BackgroundSegmenter::label(SegmentationResult* res)
     res->evidence[i] = f;
     res->labels[i] = f < thr ? kForeground : kBackground;
   }
+}
+
+void BackgroundSegmenter::visibility(size_t n, SegmentationResult* res)
+{
+  // The share of the frame's rays that came back from the background the model knows, against
+  // its clear-weather level: fog and heavy rain turn those returns into no-returns or near noise.
+  const size_t denominator = n - res->outside;
+  if (denominator == 0)
+    return;
+  size_t matched = 0;
+  for (size_t i = 0; i < pixel_of_point_.size(); ++i)
+    matched += pixel_of_point_[i] >= 0 && res->labels[i] == kBackground;
+  const double share = static_cast<double>(matched) / denominator;
+  if (clear_share_ < 0.0)
+    clear_share_ = share;
+  else if (share > clear_share_)
+    clear_share_ += 0.2 * (share - clear_share_);  // clears quickly
+  else if (share > 0.9 * clear_share_)
+    clear_share_ += 0.01 * (share - clear_share_);  // drifts slowly with the scene, not with the weather
+  res->visibility = clear_share_ > 0.0 ? std::min(1.0, share / clear_share_) : 1.0;
+  const double warn = config_.noise.visibility_warn;
+  if (res->visibility < warn)
+  {
+    res->visibility_low = true;
+    std::ostringstream m;
+    m << "visibility " << std::fixed << std::setprecision(2) << res->visibility << " below visibility_warn " << warn
+      << ": the frame returned " << std::setprecision(0) << 100.0 * res->visibility
+      << " % of the background returns of clear weather (fog, heavy rain, dust or a dirty window)";
+    res->message += (res->message.empty() ? "" : "; ") + m.str();
+  }
+}
+
+void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, int64_t stamp_ns,
+                                      SegmentationResult* res)
+{
+  if (!config_.noise.dror && !config_.noise.persistence)
+    return;
+  res->noise_removed = noise_.apply(config_.noise, pixel_of_point_, range_, data, step, xyz, res->labels,
+                                    stamp_ns * 1e-9, &noise_mask_);
+  if (res->noise_removed == 0)
+    return;
+  // Noise leaves the frame: labelled background, never learnt, no vote in the refinement.
+  for (size_t i = 0; i < noise_mask_.size(); ++i)
+    if (noise_mask_[i])
+    {
+      res->labels[i] = kBackground;
+      --count_[pixel_of_point_[i]];
+      pixel_of_point_[i] = -1;
+    }
 }
 
 void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
@@ -174,12 +258,28 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   }
 
   const XyzOffsets xyz = xyzOffsets(layout);
-  project(data, n, layout.point_step, xyz, &res);
-  const size_t judged = n - res.invalid - res.outside;
+  const int tag_offset = tagOffset(layout, &res);
+  project(data, n, layout.point_step, xyz, tag_offset, &res);
+  if (res.reserved_tags > 0)
+    res.message += std::string(res.message.empty() ? "" : "; ") + std::to_string(res.reserved_tags) +
+                   " points have the tag's reserved bits 6-7 set: those bits ignored, the tag filter reads bits 0-3";
+  const size_t judged = n - res.invalid - res.outside - res.tag_dropped;
+  if (judged == 0 && res.tag_dropped > 0)
+  {
+    for (int32_t p : touched_)
+      count_[p] = 0;
+    res.background = n;
+    res.visibility = 0.0;
+    res.visibility_low = config_.noise.visibility_warn > 0.0;
+    res.message += std::string(res.message.empty() ? "" : "; ") + "all " + std::to_string(res.tag_dropped) +
+                   " returns were flagged as noise by the firmware and dropped by the tag filter: labelled "
+                   "background, model unchanged, visibility 0";
+    return finish();
+  }
   if (judged == 0)
   {
     res.background = n;
-    res.message = "no point of the frame is usable (" + std::to_string(res.invalid) + " no-return/NaN/Inf, " +
+    res.message += std::string(res.message.empty() ? "" : "; ") + "no point of the frame is usable (" + std::to_string(res.invalid) + " no-return/NaN/Inf, " +
                   std::to_string(res.outside) + " outside the lattice): labelled background, model unchanged";
     return finish();
   }
@@ -188,12 +288,15 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
     std::ostringstream m;
     m << res.outside << " of " << n << " points fall outside the lattice '" << projection_.spec().name
       << "': the frame probably comes from another sensor or lattice";
-    res.message = m.str();
+    res.message += (res.message.empty() ? "" : "; ") + m.str();
   }
   else if (res.invalid > 0)
-    res.message = std::to_string(res.invalid) + " no-return/NaN/Inf points labelled background without judging";
+    res.message += (res.message.empty() ? "" : "; ") + std::to_string(res.invalid) +
+                   " no-return/NaN/Inf points labelled background without judging";
 
   label(&res);
+  visibility(n, &res);
+  removeNoise(data, layout.point_step, xyz, stamp_ns, &res);
   if (config_.learn)
     learn(stamp_ns, &res);
   for (int32_t p : touched_)
@@ -235,6 +338,19 @@ void forEachParam(Config& c, F f)
   f("cluster_tolerance", c.refinement.cluster_tolerance);
   f("cluster_tolerance_per_metre", c.refinement.cluster_tolerance_per_metre);
   f("min_cluster_size", c.refinement.min_cluster_size);
+  f("tag_filter", c.noise.tag_filter);
+  f("tag_drop_spatial", c.noise.tag_drop_spatial);
+  f("tag_drop_intensity", c.noise.tag_drop_intensity);
+  f("dror", c.noise.dror);
+  f("dror_alpha", c.noise.dror_alpha);
+  f("dror_beta", c.noise.dror_beta);
+  f("dror_min_radius", c.noise.dror_min_radius);
+  f("dror_min_neighbours", c.noise.dror_min_neighbours);
+  f("persistence", c.noise.persistence);
+  f("persistence_cell", c.noise.persistence_cell);
+  f("persistence_time", c.noise.persistence_time);
+  f("persistence_depth", c.noise.persistence_depth);
+  f("visibility_warn", c.noise.visibility_warn);
   f("learn", c.learn);
 }
 

@@ -401,6 +401,61 @@ int Scene::dynamicCount() const
   return static_cast<int>(std::count_if(objects.begin(), objects.end(), [](const SceneObject& o) { return o.dynamic; }));
 }
 
+// The `weather:` block (sim_weather.h); every key optional, unknown keys refused.
+static Weather readWeather(const Reader& r)
+{
+  r.allowOnly({"rain", "snow", "fog", "dust", "wind", "flagged", "false_flags", "dual_return"});
+  Weather w;
+  for (const char* kind : {"rain", "snow"})
+  {
+    if (!r.has(kind))
+      continue;
+    if (r.has("rain") && r.has("snow"))
+      r.fail("snow", "give either 'rain' or 'snow', not both");
+    const Reader p = r.child(kind);
+    p.allowOnly({"rate_mm_h", "share", "min_range", "max_range"});
+    w.precipitation.snow = std::string(kind) == "snow";
+    w.precipitation.rate_mm_h = p.number("rate_mm_h", 0.0, 500.0, 0.0);
+    w.precipitation.share = p.number("share", 0.0, 0.9, -1.0);
+    if (p.has("rate_mm_h") == p.has("share"))
+      p.fail("", "give exactly one of 'rate_mm_h' and 'share'");
+    w.precipitation.min_range = p.number("min_range", 0.0, 1000.0, w.precipitation.min_range);
+    w.precipitation.max_range = p.number("max_range", w.precipitation.min_range, 1000.0, w.precipitation.max_range);
+  }
+  if (r.has("fog"))
+  {
+    const Reader f = r.child("fog");
+    f.allowOnly({"visibility", "share", "mean_range"});
+    w.fog.visibility = f.number("visibility", 1.0, 1e6);
+    w.fog.share = f.number("share", 0.0, 0.9, -1.0);
+    w.fog.mean_range = f.number("mean_range", 0.01, 100.0, w.fog.mean_range);
+  }
+  if (r.has("dust"))
+  {
+    const Reader d = r.child("dust");
+    d.allowOnly({"centre", "drift", "radius", "density", "start", "duration"});
+    w.dust.centre = d.vector("centre", 3, -kBig, kBig, nullptr);
+    w.dust.drift = d.vector("drift", 3, -100.0, 100.0, Eigen::Vector3d::Zero());
+    w.dust.radius = d.number("radius", 0.01, 1000.0);
+    w.dust.density = d.number("density", 0.0, 100.0, w.dust.density);
+    w.dust.start = d.number("start", 0.0, 1e9, 0.0);
+    w.dust.duration = d.number("duration", 0.0, 1e9, w.dust.duration);
+  }
+  if (r.has("wind"))
+  {
+    const Reader d = r.child("wind");
+    d.allowOnly({"amplitude", "frequency", "gust", "gust_period"});
+    w.wind.amplitude = d.number("amplitude", 0.0, 10.0);
+    w.wind.frequency = d.number("frequency", 0.0, 20.0, w.wind.frequency);
+    w.wind.gust = d.number("gust", 0.0, 10.0, 0.0);
+    w.wind.gust_period = d.number("gust_period", 0.1, 3600.0, w.wind.gust_period);
+  }
+  w.flagged = r.number("flagged", 0.0, 1.0, w.flagged);
+  w.false_flags = r.number("false_flags", 0.0, 1.0, w.false_flags);
+  w.dual_return = r.flag("dual_return", false);
+  return w;
+}
+
 Scene parseScene(const std::string& text, const std::string& source)
 {
   YAML::Node root;
@@ -415,7 +470,7 @@ Scene parseScene(const std::string& text, const std::string& source)
   if (!root.IsMap())
     throw SceneError(source + ": the scene must be a YAML map with keys 'name', 'sensor' and 'objects'");
   const Reader r(source, root, "");
-  r.allowOnly({"name", "description", "sensor", "objects"});
+  r.allowOnly({"name", "description", "sensor", "objects", "weather"});
   Scene scene;
   scene.source = source;
   scene.name = r.text("name");
@@ -447,8 +502,10 @@ Scene parseScene(const std::string& text, const std::string& source)
       o.instance = ++instance;
     scene.objects.push_back(std::move(o));
   }
-  if (instance > 65535)
-    throw SceneError(source + ": more than 65535 dynamic objects");
+  if (instance >= kWeatherInstance)
+    throw SceneError(source + ": more than 65534 dynamic objects (65535 marks weather returns)");
+  if (r.has("weather"))
+    scene.weather = readWeather(r.child("weather"));
   return scene;
 }
 

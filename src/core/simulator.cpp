@@ -205,6 +205,9 @@ Simulator::Simulator(Scene scene, ScanSource scan, const SimulatorOptions& optio
   const std::string err = options_.validate();
   if (!err.empty())
     throw std::invalid_argument("simulator options: " + err);
+  const std::string werr = scene_.weather.validate();
+  if (!werr.empty())
+    throw std::invalid_argument("weather: " + werr);
   const Eigen::Isometry3d sensor = scene_.sensorPose();
   sensor_rotation_ = sensor.linear();
   sensor_origin_ = sensor.translation();
@@ -215,6 +218,15 @@ Simulator::Simulator(Scene scene, ScanSource scan, const SimulatorOptions& optio
     {
       Stream s(mix(options_.seed ^ mix(0x5EED0000ull + i * 1000 + j)));
       sway_phase_.emplace_back(2 * M_PI * s.uniform(), 2 * M_PI * s.uniform());
+      // Wind: every swaying canopy around the wind's amplitude and frequency; the stored amplitude
+      // is the gusts' peak (gustFactor() <= 1 scales it down between gusts).
+      Sway& sw = scene_.objects[i].parts[j].sway;
+      const Wind& wind = scene_.weather.wind;
+      if (wind.active() && sw.amplitude > 0.0)
+      {
+        sw.amplitude = wind.amplitude * (0.8 + 0.4 * s.uniform()) * (1.0 + wind.gust);
+        sw.frequency = wind.frequency * (0.9 + 0.4 * s.uniform());
+      }
     }
 }
 
@@ -283,7 +295,7 @@ void Simulator::prepare(double t, bool background, std::vector<ObjectState>* sta
       {
         const double w = 2 * M_PI * p.sway.frequency * t;
         const Eigen::Vector2d& ph = sway_phase_[flat];
-        offset += p.sway.amplitude * Eigen::Vector3d(std::sin(w + ph.x()), 0.5 * std::sin(1.37 * w + ph.y()), 0.0);
+        offset += p.sway.amplitude * gustFactor(scene_.weather.wind, t, ph.y()) * Eigen::Vector3d(std::sin(w + ph.x()), 0.5 * std::sin(1.37 * w + ph.y()), 0.0);
       }
       PartState ps;
       ps.part = &p;
@@ -354,41 +366,74 @@ void Simulator::simulate(uint64_t first, size_t count, std::vector<SimPoint>* ou
       slice = index / slice_points_;
       prepare((static_cast<double>(slice * slice_points_) + 0.5 * slice_points_) / rate, false, &states);
     }
-    SimPoint& p = (*out)[k];
-    float az = 0.f, el = 0.f;
-    scan_.direction(index, &az, &el, &p.line);
-    Stream rng(mix(options_.seed * 0x2545F4914F6CDD1Dull + index));
-    const double a = az + options_.angular_jitter * rng.normal();
-    const double e = el + options_.angular_jitter * rng.normal();
-    const double ce = std::cos(e);
-    const Eigen::Vector3d dir_s(ce * std::cos(a), ce * std::sin(a), std::sin(e));
-    const Eigen::Vector3d dir_w = sensor_rotation_ * dir_s;
-    int object = -1;
-    double rho = 0.0, cosi = 1.0;
-    const double r = cast(states, dir_w, mix(index ^ mix(options_.seed + 0x1EAF1EAFull)), &object, &rho, &cosi);
-    if (object < 0 || r < options_.min_range)
-      continue;
-    // Returned energy falls with range squared and grows with reflectivity times cos(incidence),
-    // so the detection range goes with the square root of the effective reflectivity.
-    const double effective = std::max(rho * cosi, 1e-4);
-    const double max_range = options_.max_range_at_10 * std::sqrt(effective / 0.1);
-    const double fade = (r - 0.9 * max_range) / (0.1 * max_range);  // detection probability ramps to 0
-    if (r >= max_range || (fade > 0.0 && rng.uniform() < fade) || rng.uniform() < options_.dropout)
-      continue;
-    const double range = r + options_.range_noise * rng.normal();
-    if (range <= options_.min_range)
-      continue;
+    shoot(states, index, &(*out)[k]);
+  }
+}
+
+void Simulator::shoot(const std::vector<ObjectState>& states, uint64_t index, SimPoint* out) const
+{
+  SimPoint& p = *out;
+  const Weather& weather = scene_.weather;
+  // Dual return: both returns of a shot share its direction, noise and surface.
+  const uint64_t shot = weather.dual_return ? index >> 1 : index;
+  const int ret = weather.dual_return ? static_cast<int>(index & 1) + 1 : 0;
+  float az = 0.f, el = 0.f;
+  scan_.direction(shot, &az, &el, &p.line);
+  Stream rng(mix(options_.seed * 0x2545F4914F6CDD1Dull + shot));
+  const double a = az + options_.angular_jitter * rng.normal();
+  const double e = el + options_.angular_jitter * rng.normal();
+  const double ce = std::cos(e);
+  const Eigen::Vector3d dir_s(ce * std::cos(a), ce * std::sin(a), std::sin(e));
+  const Eigen::Vector3d dir_w = sensor_rotation_ * dir_s;
+  int object = -1;
+  double rho = 0.0, cosi = 1.0;
+  const double r = cast(states, dir_w, mix(shot ^ mix(options_.seed + 0x1EAF1EAFull)), &object, &rho, &cosi);
+  WeatherSample w;
+  if (weather.noisy())
+    w = sampleWeather(weather, sensor_origin_, dir_w, static_cast<double>(index) / scan_.pointRate(),
+                      object >= 0 ? r : kNoHit, mix(shot ^ mix(options_.seed + 0x3EA7E3ull)));
+  const uint8_t ret_bits = static_cast<uint8_t>(ret << kTagReturnShift);
+  auto weatherReturn = [&]() {
+    const double range = w.range + options_.range_noise * rng.normal();
     p.x = static_cast<float>(dir_s.x() * range);
     p.y = static_cast<float>(dir_s.y() * range);
     p.z = static_cast<float>(dir_s.z() * range);
-    const double refl = 150.0 * rho * (0.7 + 0.3 * cosi) + 1.5 * rng.normal();
+    const double refl = 150.0 * w.reflectivity + 1.5 * rng.normal();
     p.reflectivity = static_cast<uint8_t>(std::clamp(std::lround(refl), 0L, 150L));
-    p.tag = fade > 0.0 ? 0x08 : 0x00;
-    p.object = static_cast<int16_t>(object);
-    const SceneObject& o = scene_.objects[object];
-    p.label = o.dynamic ? 1 : 0;
-    p.instance = static_cast<uint16_t>(o.instance);
+    p.tag = static_cast<uint8_t>(w.tag | ret_bits);
+    p.label = 0;
+    p.instance = kWeatherInstance;
+    p.object = kWeatherObject;
+  };
+  // The first return is the weather's when there is one in front of the surface.
+  if (w.range > 0.0 && ret != 2)
+    return weatherReturn();
+  bool surface = object >= 0 && r >= options_.min_range;
+  // Returned energy falls with range squared and grows with reflectivity times cos(incidence),
+  // so the detection range goes with the square root of the effective reflectivity; weather
+  // attenuates it on the way there and back.
+  const double effective = std::max(rho * cosi * w.transmission, 1e-4);
+  const double max_range = options_.max_range_at_10 * std::sqrt(effective / 0.1);
+  const double fade = surface ? (r - 0.9 * max_range) / (0.1 * max_range) : 0.0;  // detection probability ramps to 0
+  if (surface && (r >= max_range || (fade > 0.0 && rng.uniform() < fade) || rng.uniform() < options_.dropout))
+    surface = false;
+  const double range = surface ? r + options_.range_noise * rng.normal() : 0.0;
+  if (!surface || range <= options_.min_range)
+  {
+    if (w.range > 0.0)  // the second return of a lone drop is the drop again
+      weatherReturn();
+    return;
   }
+  p.x = static_cast<float>(dir_s.x() * range);
+  p.y = static_cast<float>(dir_s.y() * range);
+  p.z = static_cast<float>(dir_s.z() * range);
+  const double refl = 150.0 * rho * (0.7 + 0.3 * cosi) + 1.5 * rng.normal();
+  p.reflectivity = static_cast<uint8_t>(std::clamp(std::lround(refl), 0L, 150L));
+  p.tag = static_cast<uint8_t>((fade > 0.0 ? 0x08 : 0x00) | w.surface_tag | ret_bits);
+  p.object = static_cast<int16_t>(object);
+  const SceneObject& o = scene_.objects[object];
+  p.label = o.dynamic ? 1 : 0;
+  p.instance = static_cast<uint16_t>(o.instance);
 }
 
 double Simulator::backgroundRange(const Eigen::Vector3d& dir_sensor, int* hit) const

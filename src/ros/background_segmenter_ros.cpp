@@ -194,6 +194,12 @@ void BackgroundSegmenterRos::processFrame(const sensor_msgs::PointCloud2& msg)
     counts_.foreground += r.foreground;
     counts_.last_points = r.labels.size();
     counts_.last_objects = r.refinement.clusters;
+    counts_.last_tag_dropped = r.tag_dropped;
+    counts_.last_noise_removed = r.noise_removed;
+    counts_.tag_dropped += r.tag_dropped;
+    counts_.noise_removed += r.noise_removed;
+    counts_.low_visibility_frames += r.visibility_low;
+    counts_.last_visibility = r.visibility;
     counts_.last_ms = r.seconds * 1e3;
     rate_->tick();
   }
@@ -273,6 +279,15 @@ void BackgroundSegmenterRos::diagnose(diagnostic_updater::DiagnosticStatusWrappe
     stat.addf("foreground share (%)", "%.3f",
               counts_.points ? 100.0 * counts_.foreground / counts_.points : 0.0);
     stat.add("objects (last frame)", counts_.last_objects);
+    stat.add("tag filter: dropped (last frame)", counts_.last_tag_dropped);
+    stat.add("tag filter: dropped (total)", counts_.tag_dropped);
+    stat.add("noise filter: removed (last frame)", counts_.last_noise_removed);
+    stat.add("noise filter: removed (total)", counts_.noise_removed);
+    stat.addf("visibility (last frame)", "%.3f", counts_.last_visibility);
+    stat.add("frames with low visibility", counts_.low_visibility_frames);
+    if (counts_.last_visibility < segmenter_->config().noise.visibility_warn)
+      stat.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN,
+                        "low visibility: " + std::to_string(counts_.last_visibility) + " of clear weather");
     stat.addf("processing time (ms, last frame)", "%.2f", counts_.last_ms);
     stat.addf("model coverage (%)", "%.2f", 100.0 * segmenter_->model().coverage());
     const uint64_t caught = guard_.count();

@@ -30,6 +30,9 @@ bool segmentFrame(BackgroundSegmenter& segmenter, const sensor_msgs::PointCloud2
   s.filter_removed = static_cast<uint32_t>(r.refinement.removed);
   s.filter_added = static_cast<uint32_t>(r.refinement.added);
   s.objects = static_cast<uint32_t>(r.refinement.clusters);
+  s.tag_dropped = static_cast<uint32_t>(r.tag_dropped);
+  s.noise_removed = static_cast<uint32_t>(r.noise_removed);
+  s.visibility = static_cast<float>(r.visibility);
   s.foreground_ratio = static_cast<float>(r.foregroundRatio());
   s.model_coverage = static_cast<float>(100.0 * segmenter.model().coverage());
   s.processing_time_ms = static_cast<float>(r.seconds * 1e3);

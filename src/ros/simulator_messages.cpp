@@ -69,6 +69,7 @@ std::unique_ptr<Simulator> makeSimulator(const SimulationSpec& spec)
   if (!err.empty())
     throw std::invalid_argument(err);
   Scene scene = loadScene(resolveScenePath(spec.scene));
+  spec.weather.apply(&scene.weather, scene.sensorPose().translation(), scene.sensorPose().linear().col(0));
   ScanSource scan = ScanSource::fromModel(RosetteModel::avia());
   if (!spec.scan_pattern.empty())
     scan = ScanSource::fromTable(loadScanPattern(spec.scan_pattern, sensorPointRate(scene.sensor)),

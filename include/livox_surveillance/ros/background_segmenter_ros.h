@@ -1,6 +1,7 @@
 // ROS side of the MoG background segmenter: topics, services, reconfigure and model persistence.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -75,6 +76,9 @@ private:
     uint64_t labelled = 0, skipped = 0, malformed = 0;
     uint64_t points = 0, foreground = 0;  // of the labelled frames, for the foreground share
     size_t last_points = 0, last_objects = 0;
+    size_t last_tag_dropped = 0, last_noise_removed = 0;
+    uint64_t tag_dropped = 0, noise_removed = 0, low_visibility_frames = 0;
+    double last_visibility = std::numeric_limits<double>::quiet_NaN();
     double last_ms = 0.0;
     std::string last_problem;  // the last skip or malformed frame, "" when none yet
   } counts_;

@@ -28,6 +28,7 @@ struct SimulationSpec
   std::string frame_id = "livox_frame";  ///< the driver's frame
   std::string world_frame = "world";     ///< parent of frame_id in the static TF
   int64_t start_ns = 0;                  ///< stamp of scene time 0, ns since the epoch
+  WeatherFlags weather;                  ///< command-line weather over the scene's `weather:` block
 
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;

@@ -1,0 +1,75 @@
+// Weather and sensor noise in the segmenter (issue 11): the firmware's tag filter, a filter for the
+// noise the firmware does not flag, and the visibility figure.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "livox_surveillance/point_buffer.h"
+
+namespace livox_surveillance
+{
+
+struct NoiseFilterConfig
+{
+  /// Tag filter: drop a point whose confidence level in bits 0-1 (spatial) / 2-3 (intensity) is in
+  /// the mask: bit 0 = level 01 (high), bit 1 = 10 (moderate), bit 2 = 11 (low confidence of noise).
+  bool tag_filter = true;
+  int tag_drop_spatial = 3;    ///< high and moderate (README "Weather": measured)
+  int tag_drop_intensity = 1;  ///< high only: the firmware marks far dim returns "moderate" (10)
+  /// DROR (Charron et al. 2018) on the foreground candidates: a candidate with fewer than
+  /// dror_min_neighbours other candidates within max(dror_min_radius, dror_beta x range x
+  /// dror_alpha) is noise.
+  bool dror = true;
+  double dror_alpha = 0.01;      ///< rad, point spacing of a 100 ms NRCS frame (not the lattice pitch)
+  double dror_beta = 3.0;
+  double dror_min_radius = 0.1;  ///< m
+  int dror_min_neighbours = 2;
+  /// Temporal persistence: a candidate without foreground at a similar range in its or a
+  /// neighbouring cell (persistence_cell px) within persistence_time s is noise.
+  bool persistence = false;
+  int persistence_cell = 8;        ///< px
+  double persistence_time = 0.25;  ///< s
+  double persistence_depth = 1.0;  ///< m
+  double visibility_warn = 0.5;    ///< WARN when the visibility figure drops below (0: never)
+
+  /// @brief Empty when usable, else a message naming the bad value.
+  std::string validate() const;
+};
+
+/// @brief True when the tag filter of @p config drops a point tagged @p tag (reserved bits 6-7 are
+/// ignored: the caller counts them).
+inline bool tagDropped(const NoiseFilterConfig& config, uint8_t tag)
+{
+  const int s = tag & 3, i = (tag >> 2) & 3;
+  return (s && (config.tag_drop_spatial >> (s - 1) & 1)) || (i && (config.tag_drop_intensity >> (i - 1) & 1));
+}
+
+/// Per-frame removal of unflagged noise among the foreground candidates. Keeps its per-cell
+/// memory of foreground between frames (persistence).
+class NoiseFilter
+{
+public:
+  NoiseFilter(int width, int height);
+
+  /// @brief Marks in @p noise (resized to the points, 1 = noise) the candidates (labels == 1 with
+  /// pixel_of_point >= 0) that the enabled tests reject, then remembers this frame's candidates.
+  /// @return the number marked.
+  size_t apply(const NoiseFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+               const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+               const std::vector<uint8_t>& labels, double stamp, std::vector<uint8_t>* noise);
+  void reset();
+
+private:
+  int width_, height_, cells_x_ = 0, cells_y_ = 0, cell_ = 0;
+  struct Memory
+  {
+    double time = -1e300;
+    float near = 0.f, far = 0.f;  // range span of the cell's last foreground
+  };
+  std::vector<Memory> memory_;
+  std::vector<uint32_t> candidates_;
+};
+
+}  // namespace livox_surveillance

@@ -1,0 +1,141 @@
+// The segmenter's noise filters: DROR among the foreground candidates (PCL's FLANN k-d tree) and
+// the per-cell temporal persistence of foreground; see noise_filter.h and README "Weather".
+//
+// Why DROR runs on the foreground candidates only: a k-d tree over all 24,000 points of a frame
+// costs milliseconds, over the few hundred candidates a fraction of one, and what must be judged
+// is only whether a candidate has other candidates near it: a mid-air drop is alone, a person
+// is not. The radius grows with range as the frame's point spacing does (Charron et al. 2018).
+#include "livox_surveillance/noise_filter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+namespace livox_surveillance
+{
+
+std::string NoiseFilterConfig::validate() const
+{
+  std::ostringstream e;
+  auto bad = [](double v, double lo, double hi) { return !std::isfinite(v) || v < lo || v > hi; };
+  if (tag_drop_spatial < 0 || tag_drop_spatial > 7)
+    e << "tag_drop_spatial must be a mask of levels in [0, 7] (1 high, 2 moderate, 4 low), got " << tag_drop_spatial;
+  else if (tag_drop_intensity < 0 || tag_drop_intensity > 7)
+    e << "tag_drop_intensity must be a mask of levels in [0, 7] (1 high, 2 moderate, 4 low), got "
+      << tag_drop_intensity;
+  else if (bad(dror_alpha, 1e-5, 0.5))
+    e << "dror_alpha must be in [1e-5, 0.5] rad, got " << dror_alpha;
+  else if (bad(dror_beta, 0.1, 100.0))
+    e << "dror_beta must be in [0.1, 100], got " << dror_beta;
+  else if (bad(dror_min_radius, 0.001, 10.0))
+    e << "dror_min_radius must be in [0.001, 10] m, got " << dror_min_radius;
+  else if (dror_min_neighbours < 1 || dror_min_neighbours > 100)
+    e << "dror_min_neighbours must be in [1, 100], got " << dror_min_neighbours;
+  else if (persistence_cell < 1 || persistence_cell > 64)
+    e << "persistence_cell must be in [1, 64] px, got " << persistence_cell;
+  else if (bad(persistence_time, 0.001, 10.0))
+    e << "persistence_time must be in [0.001, 10] s, got " << persistence_time;
+  else if (bad(persistence_depth, 0.0, 100.0))
+    e << "persistence_depth must be in [0, 100] m, got " << persistence_depth;
+  else if (bad(visibility_warn, 0.0, 1.0))
+    e << "visibility_warn must be in [0, 1], got " << visibility_warn;
+  return e.str();
+}
+
+NoiseFilter::NoiseFilter(int width, int height) : width_(width), height_(height) {}
+
+void NoiseFilter::reset()
+{
+  memory_.clear();
+  cell_ = 0;
+}
+
+size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                          const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                          const std::vector<uint8_t>& labels, double stamp, std::vector<uint8_t>* noise)
+{
+  const size_t n = pixel_of_point.size();
+  noise->assign(n, 0);
+  candidates_.clear();
+  for (size_t i = 0; i < n; ++i)
+    if (pixel_of_point[i] >= 0 && labels[i])
+      candidates_.push_back(static_cast<uint32_t>(i));
+  size_t marked = 0;
+  if (config.dror && !candidates_.empty())
+  {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    cloud->resize(candidates_.size());
+    for (size_t k = 0; k < candidates_.size(); ++k)
+    {
+      const uint8_t* p = data + static_cast<size_t>(candidates_[k]) * step;
+      (*cloud)[k] = pcl::PointXYZ(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z));
+    }
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree(false);
+    tree.setInputCloud(cloud);
+    std::vector<int> idx;
+    std::vector<float> d2;
+    const unsigned int need = static_cast<unsigned int>(config.dror_min_neighbours) + 1;  // itself included
+    for (size_t k = 0; k < candidates_.size(); ++k)
+    {
+      const double r = std::max(config.dror_min_radius, config.dror_beta * config.dror_alpha * range[candidates_[k]]);
+      if (static_cast<unsigned int>(tree.radiusSearch(static_cast<int>(k), r, idx, d2, need)) < need)
+      {
+        (*noise)[candidates_[k]] = 1;
+        ++marked;
+      }
+    }
+  }
+  if (config.persistence)
+  {
+    if (cell_ != config.persistence_cell || memory_.empty())
+    {
+      cell_ = config.persistence_cell;
+      cells_x_ = (width_ + cell_ - 1) / cell_;
+      cells_y_ = (height_ + cell_ - 1) / cell_;
+      memory_.assign(static_cast<size_t>(cells_x_) * cells_y_, Memory());
+    }
+    const float depth = static_cast<float>(config.persistence_depth);
+    for (uint32_t i : candidates_)
+    {
+      if ((*noise)[i])
+        continue;
+      const int cx = (pixel_of_point[i] % width_) / cell_, cy = (pixel_of_point[i] / width_) / cell_;
+      bool seen = false;
+      for (int y = std::max(0, cy - 1); y <= std::min(cells_y_ - 1, cy + 1) && !seen; ++y)
+        for (int x = std::max(0, cx - 1); x <= std::min(cells_x_ - 1, cx + 1) && !seen; ++x)
+        {
+          const Memory& m = memory_[static_cast<size_t>(y) * cells_x_ + x];
+          seen = m.time < stamp && m.time >= stamp - config.persistence_time && range[i] >= m.near - depth &&
+                 range[i] <= m.far + depth;
+        }
+      if (!seen)
+      {
+        (*noise)[i] = 1;
+        ++marked;
+      }
+    }
+    // Remember every candidate of this frame, filtered or not: a new object is confirmed by its
+    // second frame, a drop is not (its cell stays empty next frame).
+    for (uint32_t i : candidates_)
+    {
+      const int cx = (pixel_of_point[i] % width_) / cell_, cy = (pixel_of_point[i] / width_) / cell_;
+      Memory& m = memory_[static_cast<size_t>(cy) * cells_x_ + cx];
+      if (m.time != stamp)
+      {
+        m.time = stamp;
+        m.near = m.far = range[i];
+      }
+      else
+      {
+        m.near = std::min(m.near, range[i]);
+        m.far = std::max(m.far, range[i]);
+      }
+    }
+  }
+  return marked;
+}
+
+}  // namespace livox_surveillance

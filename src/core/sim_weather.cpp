@@ -1,0 +1,230 @@
+// Weather of the simulator: drops, flakes, fog and dust along a ray, the firmware's tags, wind gusts.
+//
+// The models are deliberately simple and documented in README "Weather":
+// - precipitation: a ray meets a drop with probability share (from the rate: 0.25 % x R^0.9 for
+//   rain, 1 % x R^0.9 for snow, R in mm/h water equivalent; 10 mm/h of rain -> 2 % of the rays),
+//   at a range uniform in [min_range, max_range], in front of the surface only; real returns fade
+//   with the two-way extinction 2e-4 x R^0.6 /m (rain) or 1e-3 x R^0.7 /m (snow), the order of the
+//   905 nm figures in the literature (0.1 - 2 /km);
+// - fog: extinction 3.912 / visibility (Koschmieder), near-range backscatter returns;
+// - dust: a sphere of extinction `density`, returns distributed along the chord as light is.
+#include "livox_surveillance/sim_weather.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace livox_surveillance
+{
+namespace
+{
+// SplitMix64, the simulator's counter-based stream (by hand: a few lines, and the simulator's
+// stream is private to simulator.cpp).
+inline uint64_t mix(uint64_t z)
+{
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+struct Uniform
+{
+  uint64_t state;
+  double operator()()  // in (0, 1)
+  {
+    state = mix(state);
+    return (static_cast<double>(state >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  }
+};
+
+constexpr double kRainShare = 0.0025, kSnowShare = 0.01, kExponent = 0.9;
+
+bool bad(double v, double lo, double hi) { return !std::isfinite(v) || v < lo || v > hi; }
+}  // namespace
+
+double Precipitation::rayShare() const
+{
+  if (share >= 0.0)
+    return share;
+  if (rate_mm_h <= 0.0)
+    return 0.0;
+  return std::min(0.5, (snow ? kSnowShare : kRainShare) * std::pow(rate_mm_h, kExponent));
+}
+
+double Precipitation::rateMmH() const
+{
+  if (rate_mm_h > 0.0)
+    return rate_mm_h;
+  if (share <= 0.0)
+    return 0.0;
+  return std::pow(share / (snow ? kSnowShare : kRainShare), 1.0 / kExponent);
+}
+
+double Precipitation::extinction() const
+{
+  const double r = rateMmH();
+  return r <= 0.0 ? 0.0 : (snow ? 1e-3 * std::pow(r, 0.7) : 2e-4 * std::pow(r, 0.6));
+}
+
+double Fog::rayShare() const
+{
+  if (share >= 0.0)
+    return share;
+  return visibility > 0.0 ? std::min(0.5, 30.0 / visibility) : 0.0;
+}
+
+std::string Weather::validate() const
+{
+  std::ostringstream e;
+  const Precipitation& p = precipitation;
+  if (bad(p.rate_mm_h, 0.0, 500.0))
+    e << "precipitation rate_mm_h must be in [0, 500], got " << p.rate_mm_h;
+  else if (!std::isfinite(p.share) || p.share > 0.9)
+    e << "precipitation share must be at most 0.9 (negative: from the rate), got " << p.share;
+  else if (bad(p.min_range, 0.0, 1000.0) || bad(p.max_range, p.min_range, 1000.0))
+    e << "precipitation ranges must satisfy 0 <= min_range <= max_range <= 1000, got " << p.min_range << " .. "
+      << p.max_range;
+  else if (fog.visibility != 0.0 && bad(fog.visibility, 1.0, 1e6))
+    e << "fog visibility must be 0 (no fog) or in [1, 1e6] m, got " << fog.visibility;
+  else if (!std::isfinite(fog.share) || fog.share > 0.9)
+    e << "fog share must be at most 0.9 (negative: from the visibility), got " << fog.share;
+  else if (bad(fog.mean_range, 0.01, 100.0))
+    e << "fog mean_range must be in [0.01, 100] m, got " << fog.mean_range;
+  else if (bad(dust.radius, 0.0, 1000.0) || bad(dust.density, 0.0, 100.0) || !dust.centre.allFinite() ||
+           !dust.drift.allFinite() || bad(dust.start, 0.0, 1e9) || bad(dust.duration, 0.0, 1e9))
+    e << "dust burst needs finite centre and drift, radius in [0, 1000] m, density in [0, 100] /m, start and "
+         "duration >= 0 s";
+  else if (bad(wind.amplitude, 0.0, 10.0) || bad(wind.frequency, 0.0, 20.0) || bad(wind.gust, 0.0, 10.0) ||
+           bad(wind.gust_period, 0.1, 3600.0))
+    e << "wind needs amplitude in [0, 10] m, frequency in [0, 20] Hz, gust in [0, 10], gust_period in [0.1, 3600] s";
+  else if (bad(flagged, 0.0, 1.0))
+    e << "flagged must be a share in [0, 1], got " << flagged;
+  else if (bad(false_flags, 0.0, 1.0))
+    e << "false_flags must be a share in [0, 1], got " << false_flags;
+  return e.str();
+}
+
+double gustFactor(const Wind& wind, double t, double phase)
+{
+  if (wind.gust <= 0.0)
+    return 1.0;
+  // One smooth gust per period; the stored amplitude is the gust peak, so the bounding spheres hold.
+  const double s = std::max(0.0, std::sin(2.0 * M_PI * t / wind.gust_period + phase));
+  return (1.0 + wind.gust * s * s) / (1.0 + wind.gust);
+}
+
+WeatherSample sampleWeather(const Weather& weather, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                            double t, double surface, uint64_t key)
+{
+  WeatherSample w;
+  Uniform u{key};
+  const double alpha = weather.precipitation.extinction() + weather.fog.extinction();
+  if (std::isfinite(surface) && alpha > 0.0)
+    w.transmission = std::exp(-2.0 * alpha * surface);
+  double nearest = std::numeric_limits<double>::infinity();
+  const Precipitation& p = weather.precipitation;
+  if (p.active() && u() < p.rayShare())
+  {
+    const double r = p.min_range + (p.max_range - p.min_range) * u();
+    if (r < surface)
+    {
+      nearest = r;
+      w.reflectivity = p.snow ? 0.2 + 0.4 * u() : 0.02 + 0.08 * u();  // flakes are bright, drops dim
+    }
+  }
+  if (weather.fog.active() && u() < weather.fog.rayShare())
+  {
+    const double r = 0.3 + weather.fog.mean_range * -std::log(u());
+    if (r < surface && r < nearest)
+    {
+      nearest = r;
+      w.reflectivity = 0.01 + 0.04 * u();
+    }
+  }
+  const DustBurst& d = weather.dust;
+  if (d.activeAt(t))
+  {
+    const Eigen::Vector3d c = d.centre + d.drift * (t - d.start) - origin;
+    const double b = c.dot(dir), disc = b * b - (c.squaredNorm() - d.radius * d.radius);
+    if (disc > 0.0 && b + std::sqrt(disc) > 0.0)
+    {
+      const double t0 = std::max(0.0, b - std::sqrt(disc)), t1 = b + std::sqrt(disc);
+      const double keep = 1.0 - std::exp(-d.density * (t1 - t0));
+      const double v = u();
+      if (v < keep)
+      {
+        // Inverse of the truncated exponential: light is stopped along the chord as exp(-density s).
+        const double r = t0 - std::log(1.0 - v) / d.density;
+        if (r < surface && r < nearest)
+        {
+          nearest = r;
+          w.reflectivity = 0.1 + 0.2 * u();
+        }
+      }
+    }
+  }
+  if (std::isfinite(nearest))
+  {
+    w.range = nearest;
+    if (u() < weather.flagged)
+    {
+      // Firmware flags most noise with high confidence, some with moderate or low.
+      const double v = u();
+      const uint8_t level = v < 0.8 ? 1 : (v < 0.95 ? 2 : 3);
+      w.tag = static_cast<uint8_t>(level << kTagSpatialShift);
+      if (u() < 0.3)
+        w.tag |= static_cast<uint8_t>(1 << kTagIntensityShift);
+    }
+  }
+  if (weather.noisy() && u() < weather.false_flags)
+    w.surface_tag = static_cast<uint8_t>((u() < 0.75 ? 3 : 2) << kTagSpatialShift);
+  return w;
+}
+
+void WeatherFlags::apply(Weather* w, const Eigen::Vector3d& origin, const Eigen::Vector3d& axis) const
+{
+  if (rain_share >= 0.0)
+  {
+    w->precipitation.snow = false;
+    w->precipitation.share = rain_share;
+    w->precipitation.rate_mm_h = 0.0;
+  }
+  if (rain_mm_h >= 0.0)
+  {
+    w->precipitation.snow = false;
+    w->precipitation.share = -1.0;
+    w->precipitation.rate_mm_h = rain_mm_h;
+  }
+  if (snow_mm_h >= 0.0)
+  {
+    w->precipitation.snow = true;
+    w->precipitation.share = -1.0;
+    w->precipitation.rate_mm_h = snow_mm_h;
+  }
+  if (flagged >= 0.0)
+    w->flagged = flagged;
+  if (fog_visibility >= 0.0)
+    w->fog.visibility = fog_visibility;
+  if (dust_range > 0.0)
+  {
+    w->dust.centre = origin + axis.normalized() * dust_range;
+    w->dust.radius = 2.0;
+    w->dust.density = 1.5;
+    Eigen::Vector3d side = axis.cross(Eigen::Vector3d::UnitZ());
+    w->dust.drift = 0.3 * (side.norm() > 1e-6 ? side.normalized() : Eigen::Vector3d::UnitY());
+    w->dust.start = 12.0;  // after evaluate's 10 s warm-up: the model has never seen it
+    w->dust.duration = 15.0;
+  }
+  if (wind_amplitude >= 0.0)
+    w->wind.amplitude = wind_amplitude;
+  if (wind_frequency >= 0.0)
+    w->wind.frequency = wind_frequency;
+  if (wind_gust >= 0.0)
+    w->wind.gust = wind_gust;
+  if (dual_return)
+    w->dual_return = true;
+}
+
+}  // namespace livox_surveillance

@@ -1,0 +1,160 @@
+// evaluate_weather: the segmenter with and without the weather filters on a simulated scene in
+// rain, snow, fog, dust or wind, all variants on the same frames (README "Weather").
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/cli.h"
+#include "livox_surveillance/pipeline_params.h"
+#include "livox_surveillance/ros/simulator_messages.h"
+#include "livox_surveillance/weather_evaluation.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+struct Variant
+{
+  std::string name;
+  SegmenterConfig config;
+  std::unique_ptr<BackgroundSegmenter> segmenter;
+  WeatherScore score;
+  double seconds = 0.0;
+  size_t frames = 0;
+  double visibility_sum = 0.0;
+};
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  SimulationSpec spec;
+  double duration = 30.0, warmup = 10.0, seed = 1.0;
+  std::string params_path, only;
+  CommandLine cli("evaluate_weather", "[options]",
+                  "Simulates a scene (weather from the scene file and the flags below, as simulate_bag's), runs the\n"
+                  "MoG segmenter in several variants on the same 100 ms frames and prints, after the warm-up, point\n"
+                  "precision / recall / F1 (weather points count as background), false objects per frame (foreground\n"
+                  "clusters holding no point of a true object) and the share of weather points labelled foreground.\n"
+                  "Variants: no weather filters; the tag filter alone (Autoware-style tag dropping); tag filter +\n"
+                  "DROR (the defaults); tag filter + persistence; tag filter + DROR + persistence.");
+  cli.option("--scene", &spec.scene, "NAME|FILE", "shipped scene or a scene .yaml (default courtyard)");
+  cli.option("--duration", &duration, "S", "seconds of scene time (default 30)", 0.5, 3600.0);
+  cli.option("--warmup", &warmup, "S", "seconds before frames count (default 10)", 0.0, 3600.0);
+  cli.option("--seed", &seed, "N", "random seed (default 1)", 0.0, 4294967295.0);
+  cli.repeated("--scan-pattern", &spec.scan_pattern, "FILE", "official pattern table (.npy parts in order)");
+  cli.option("--params", &params_path, "FILE.yaml", "segmenter parameters (as process_bag's); variants change only "
+                                                    "the weather filters");
+  cli.option("--only", &only, "WORD", "run only the variants whose name contains WORD");
+  cli.option("--rain-share", &spec.weather.rain_share, "S", "share of rays returning from drops at 0.5-15 m", 0.0, 0.9);
+  cli.option("--rain", &spec.weather.rain_mm_h, "MM_H", "rain intensity", 0.0, 500.0);
+  cli.option("--snow", &spec.weather.snow_mm_h, "MM_H", "snow intensity, water equivalent", 0.0, 500.0);
+  cli.option("--flagged", &spec.weather.flagged, "S", "share of weather returns flagged (default 0.7)", 0.0, 1.0);
+  cli.option("--fog", &spec.weather.fog_visibility, "M", "fog of this visibility (m)", 1.0, 1e6);
+  cli.option("--dust", &spec.weather.dust_range, "M", "dust burst this far along the sensor axis, 12-27 s", 0.5,
+             1000.0);
+  cli.option("--wind", &spec.weather.wind_amplitude, "M", "canopies sway about this amplitude", 0.0, 10.0);
+  cli.option("--wind-frequency", &spec.weather.wind_frequency, "HZ", "sway frequency (default 1)", 0.0, 20.0);
+  cli.option("--wind-gust", &spec.weather.wind_gust, "G", "relative amplitude increase in gusts", 0.0, 10.0);
+  cli.flag("--dual-return", &spec.weather.dual_return, "Avia dual-return mode");
+  cli.parse(argc, argv);
+  spec.options.seed = static_cast<uint64_t>(seed);
+  try
+  {
+    const PipelineParams params = params_path.empty() ? PipelineParams() : loadPipelineYaml(params_path);
+    std::unique_ptr<Simulator> sim = makeSimulator(spec);
+    std::vector<Variant> variants(5);
+    variants[0].name = "no weather filters";
+    variants[1].name = "tag filter only (Autoware-style)";
+    variants[2].name = "tag filter + DROR (defaults)";
+    variants[3].name = "tag filter + persistence";
+    variants[4].name = "tag + DROR + persistence";
+    for (size_t k = 0; k < variants.size(); ++k)
+    {
+      SegmenterConfig c = params.segmenter;
+      c.noise.tag_filter = k > 0;
+      c.noise.dror = k == 2 || k == 4;
+      c.noise.persistence = k >= 3;
+      variants[k].config = c;
+    }
+    if (!only.empty())
+    {
+      std::vector<Variant> kept;
+      for (Variant& v : variants)
+        if (v.name.find(only) != std::string::npos)
+          kept.push_back(std::move(v));
+      if (kept.empty())
+        throw std::invalid_argument("--only " + only + " matches no variant");
+      variants = std::move(kept);
+    }
+    for (Variant& v : variants)
+      v.segmenter.reset(new BackgroundSegmenter(params.lattice, v.config));
+
+    PointBuffer frame;
+    frame.layout.append("x", kFloat32);
+    frame.layout.append("y", kFloat32);
+    frame.layout.append("z", kFloat32);
+    frame.layout.append("tag", kUint8);
+    const uint32_t tag_off = frame.layout.fields[3].offset;
+    const XyzOffsets xyz = xyzOffsets(frame.layout);
+    std::vector<SimPoint> pts;
+    std::vector<uint8_t> truth, weather;
+    const int frames = static_cast<int>(std::floor(duration * 10.0 + 1e-9));
+    for (int f = 0; f < frames; ++f)
+    {
+      const int64_t t0 = static_cast<int64_t>(f) * 100000000, t1 = t0 + 100000000;
+      const uint64_t first = sim->firstIndexAt(t0);
+      sim->simulate(first, sim->firstIndexAt(t1) - first, &pts);
+      frame.data.assign(pts.size() * frame.layout.point_step, 0);
+      truth.resize(pts.size());
+      weather.resize(pts.size());
+      for (size_t i = 0; i < pts.size(); ++i)
+      {
+        uint8_t* p = &frame.data[i * frame.layout.point_step];
+        writeAt<float>(p, 0, pts[i].x);
+        writeAt<float>(p, 4, pts[i].y);
+        writeAt<float>(p, 8, pts[i].z);
+        p[tag_off] = pts[i].tag;
+        truth[i] = pts[i].label;
+        weather[i] = pts[i].instance == kWeatherInstance;
+      }
+      const bool scored = f * 0.1 >= warmup;
+      for (Variant& v : variants)
+      {
+        const SegmentationResult r = v.segmenter->segment(frame, t0, "livox_frame");
+        if (!scored)
+          continue;
+        v.seconds += r.seconds;
+        ++v.frames;
+        v.visibility_sum += std::isfinite(r.visibility) ? r.visibility : 0.0;
+        v.score.add(frame.data.data(), frame.size(), frame.layout.point_step, xyz, r.labels, truth, weather);
+      }
+    }
+    if (variants[0].frames == 0)
+      throw std::invalid_argument("no frame after the warm-up: make --duration longer than --warmup");
+    std::printf("scene %s, %.1f s after a %.1f s warm-up, %zu frames\n", sim->scene().name.c_str(),
+                duration - warmup, warmup, variants[0].frames);
+    std::printf("%-34s %9s %7s %7s %14s %10s %13s %9s %10s\n", "variant", "precision", "recall", "F1",
+                "false obj/frm", "objects", "weather pts", "wx as fg", "ms/frame");
+    for (const Variant& v : variants)
+    {
+      const WeatherScore& s = v.score;
+      std::printf("%-34s %9.3f %7.3f %7.3f %14.3f %10.2f %13lu %8.2f%% %10.2f\n", v.name.c_str(),
+                  s.points.precision(), s.points.recall(), s.points.f1(), s.falseObjectsPerFrame(),
+                  static_cast<double>(s.clusters) / s.frames, static_cast<unsigned long>(s.weather_points),
+                  100.0 * s.weatherForegroundShare(), 1e3 * v.seconds / v.frames);
+    }
+    std::printf("mean visibility (defaults variant or first): %.3f\n",
+                variants[variants.size() > 2 && only.empty() ? 2 : 0].visibility_sum /
+                    variants[variants.size() > 2 && only.empty() ? 2 : 0].frames);
+    return 0;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "evaluate_weather: " << e.what() << "\n";
+    return 1;
+  }
+}
