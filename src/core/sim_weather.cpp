@@ -15,6 +15,8 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 namespace livox_surveillance
 {
 namespace
