@@ -80,10 +80,13 @@ TEST(SimWeather, RateInMillimetresPerHourAndAttenuation)
       n += p.object == 0;
     return n;
   };
-  const size_t dry = wall_returns(""), snowy = wall_returns("  snow: {rate_mm_h: 20}\n");
-  std::cout << "wall returns at 80 m, 3 %: dry " << dry << ", snow 20 mm/h " << snowy << std::endl;
-  EXPECT_GT(dry, 20000u);
-  EXPECT_LT(snowy, dry * 0.7);
+  const size_t dry = wall_returns(""), rainy = wall_returns("  rain: {rate_mm_h: 25}\n"),
+               snowy = wall_returns("  snow: {rate_mm_h: 20}\n");
+  std::cout << "wall returns at 80 m, 3 %: dry " << dry << ", rain 25 mm/h " << rainy << ", snow 20 mm/h " << snowy
+            << std::endl;
+  EXPECT_GT(dry, 15000u);
+  EXPECT_LT(rainy, dry * 0.97);
+  EXPECT_LT(snowy, rainy * 0.7);
 }
 
 TEST(SimWeather, FogLosesFarReturnsAndAddsNearOnes)
@@ -127,13 +130,15 @@ TEST(SimWeather, DualReturnGivesTheDropAndTheSurface)
   for (size_t k = 0; k + 1 < pts.size(); k += 2)
   {
     const SimPoint &a = pts[k], &b = pts[k + 1];
+    if (!isReturn(a))
+      continue;  // a dropout: no return at all
     ASSERT_EQ(tagReturn(a.tag), 1) << k;
     ASSERT_EQ(tagReturn(b.tag), 2) << k;
     if (a.instance == kWeatherInstance && b.object == 0)
     {
       ++pairs_with_drop;
       EXPECT_LT(range(a), range(b));
-      EXPECT_NEAR(range(b), 20.0, 1.5);
+      EXPECT_NEAR(b.x, 20.0, 0.1);  // the wall is the plane x = 20
     }
     else if (a.object == 0)
     {

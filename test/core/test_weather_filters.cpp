@@ -1,0 +1,324 @@
+// The segmenter's weather handling (issue 11): tag filter, DROR, persistence, visibility WARN,
+// weather never learnt, and the bad input: reserved tag bits, no tag field, all points flagged,
+// a frame of pure noise.
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/simulator.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+const LatticeSpec kLattice = latticePreset("avia");
+
+Scene wall(const std::string& weather = "")
+{
+  return parseScene("name: wall\nsensor: {position: [0, 0, 0]}\nobjects:\n"
+                    "  - {name: w, shape: plane, size: [1000, 1000], position: [20, 0, 0], rpy_deg: [0, 90, 0], "
+                    "reflectivity: 0.5}\n" +
+                        (weather.empty() ? "" : "weather:\n" + weather),
+                    "wall");
+}
+
+/// Points as the driver gives them (no-returns as zeros), with or without the tag field.
+PointBuffer toBuffer(const std::vector<SimPoint>& pts, bool with_tag = true)
+{
+  PointBuffer b;
+  b.layout.append("x", kFloat32);
+  b.layout.append("y", kFloat32);
+  b.layout.append("z", kFloat32);
+  if (with_tag)
+    b.layout.append("tag", kUint8);
+  b.data.assign(pts.size() * b.layout.point_step, 0);
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    uint8_t* p = &b.data[i * b.layout.point_step];
+    writeAt<float>(p, 0, pts[i].x);
+    writeAt<float>(p, 4, pts[i].y);
+    writeAt<float>(p, 8, pts[i].z);
+    if (with_tag)
+      p[12] = pts[i].tag;
+  }
+  return b;
+}
+
+class WeatherFilters : public ::testing::Test
+{
+protected:
+  /// Frame f (100 ms) of @p sim.
+  std::vector<SimPoint> frame(const Simulator& sim, int f)
+  {
+    std::vector<SimPoint> pts;
+    const uint64_t a = sim.firstIndexAt(f * 100000000LL), b = sim.firstIndexAt((f + 1) * 100000000LL);
+    sim.simulate(a, b - a, &pts);
+    return pts;
+  }
+  /// Learns 4 s of the dry wall; returns the next frame index.
+  int learnWall(BackgroundSegmenter* seg, bool with_tag = true)
+  {
+    for (int f = 0; f < 40; ++f)
+      seg->segment(toBuffer(frame(dry_, f), with_tag), f * 100000000LL, "livox_frame");
+    return 40;
+  }
+  static size_t count(const std::vector<uint8_t>& l) { return std::count(l.begin(), l.end(), 1); }
+
+  Simulator dry_{wall(), ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions()};
+};
+
+/// A person-sized blob of @p n points at @p x m in front of the sensor, plus @p isolated points
+/// scattered in mid-air (3-15 m), appended to @p pts.
+void addBlobAndScatter(std::vector<SimPoint>* pts, double x, int n, int isolated, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < n; ++i)
+  {
+    SimPoint p;
+    p.x = static_cast<float>(x + 0.3 * u(rng));
+    p.y = static_cast<float>(-0.25 + 0.5 * u(rng));
+    p.z = static_cast<float>(-0.85 + 1.7 * u(rng));
+    pts->push_back(p);
+  }
+  for (int i = 0; i < isolated; ++i)
+  {
+    const double r = 3.0 + 12.0 * u(rng), az = (u(rng) - 0.5) * 1.0, el = (u(rng) - 0.5) * 1.0;
+    SimPoint p;
+    p.x = static_cast<float>(r * std::cos(el) * std::cos(az));
+    p.y = static_cast<float>(r * std::cos(el) * std::sin(az));
+    p.z = static_cast<float>(r * std::sin(el));
+    pts->push_back(p);
+  }
+}
+}  // namespace
+
+TEST_F(WeatherFilters, TagFilterDropsTheConfiguredLevelsAndCountsThem)
+{
+  for (int spatial_mask : {0, 3, 7})
+  {
+    SegmenterConfig cfg;
+    cfg.noise.tag_drop_spatial = spatial_mask;
+    BackgroundSegmenter seg(kLattice, cfg);
+    const int f = learnWall(&seg);
+    std::vector<SimPoint> pts = frame(dry_, f);
+    const uint8_t tags[5] = {0x01, 0x02, 0x03, 0x04, 0x08};  // spatial 01/10/11, intensity 01/10
+    size_t expected = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+    {
+      if (pts[i].object < 0)
+        continue;
+      pts[i].tag = i % 10 < 5 ? tags[i % 10] : 0;
+      expected += tagDropped(cfg.noise, pts[i].tag);
+    }
+    const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+    EXPECT_EQ(r.tag_dropped, expected) << "mask " << spatial_mask;
+    const size_t returns = r.labels.size() - r.invalid;
+    // 10 % each level: mask 3 drops 01 and 10 spatial plus 01 intensity = 30 %, mask 7 40 %, mask 0 10 %.
+    const double share = static_cast<double>(r.tag_dropped) / returns;
+    EXPECT_NEAR(share, spatial_mask == 0 ? 0.1 : (spatial_mask == 3 ? 0.3 : 0.4), 0.01);
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (pts[i].object >= 0 && tagDropped(cfg.noise, pts[i].tag))
+      {
+        ASSERT_EQ(r.labels[i], kBackground);
+        ASSERT_TRUE(std::isnan(r.evidence[i])) << "dropped points are not judged";
+      }
+    EXPECT_LT(r.foregroundRatio(), 0.01);
+  }
+}
+
+TEST_F(WeatherFilters, CloudWithoutTagFieldIsSegmentedWithOneWarning)
+{
+  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  const SegmentationResult first = seg.segment(toBuffer(frame(dry_, 0), false), 0, "livox_frame");
+  EXPECT_TRUE(first.tag_missing);
+  EXPECT_NE(first.message.find("no 'tag' field"), std::string::npos) << first.message;
+  const int f = learnWall(&seg, false);
+  std::vector<SimPoint> pts = frame(dry_, f);
+  const size_t blob_first = pts.size();
+  addBlobAndScatter(&pts, 8.0, 300, 0, 1);
+  const SegmentationResult r = seg.segment(toBuffer(pts, false), f * 100000000LL, "livox_frame");
+  EXPECT_TRUE(r.tag_missing);
+  EXPECT_EQ(r.message.find("tag"), std::string::npos) << "warned once only: " << r.message;
+  size_t blob_fg = 0;
+  for (size_t i = blob_first; i < pts.size(); ++i)
+    blob_fg += r.labels[i];
+  EXPECT_GT(blob_fg, 270u) << "the rest of the pipeline works without tags";
+}
+
+TEST_F(WeatherFilters, ReservedTagBitsAreIgnoredWithAMessage)
+{
+  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  const int f = learnWall(&seg);
+  std::vector<SimPoint> pts = frame(dry_, f);
+  size_t reserved = 0, flagged = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (pts[i].object >= 0 && i % 4 == 0)
+    {
+      pts[i].tag = (i % 8 == 0) ? 0xC1 : 0xC0;  // reserved bits, with and without "spatial: high"
+      ++reserved;
+      flagged += i % 8 == 0;
+    }
+  const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+  EXPECT_EQ(r.reserved_tags, reserved);
+  EXPECT_EQ(r.tag_dropped, flagged) << "bits 0-3 decide, bits 6-7 do not";
+  EXPECT_NE(r.message.find("reserved bits 6-7"), std::string::npos) << r.message;
+  EXPECT_EQ(r.status, SegmentationResult::kOk);
+}
+
+TEST_F(WeatherFilters, AllPointsFlaggedGiveADefinedEmptyResult)
+{
+  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  const int f = learnWall(&seg);
+  cv::Mat before;
+  seg.model().backgroundImage(&before);
+  std::vector<SimPoint> pts = frame(dry_, f);
+  for (SimPoint& p : pts)
+    p.tag = 0x01;
+  const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+  EXPECT_EQ(r.status, SegmentationResult::kOk);
+  EXPECT_EQ(r.foreground, 0u);
+  EXPECT_EQ(r.tag_dropped, r.labels.size() - r.invalid);
+  EXPECT_EQ(r.visibility, 0.0);
+  EXPECT_TRUE(r.visibility_low);
+  EXPECT_NE(r.message.find("flagged as noise"), std::string::npos) << r.message;
+  cv::Mat after;
+  seg.model().backgroundImage(&after);
+  EXPECT_EQ(cv::norm(before != after, cv::NORM_L1), 0.0) << "the model is unchanged";
+}
+
+TEST_F(WeatherFilters, PureNoiseFrameWarnsAndDoesNotPoisonTheModel)
+{
+  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  int f = learnWall(&seg);
+  std::vector<SimPoint> noise;
+  addBlobAndScatter(&noise, 0.0, 0, 24000, 7);
+  const SegmentationResult r = seg.segment(toBuffer(noise), f++ * 100000000LL, "livox_frame");
+  std::cout << "pure noise: " << r.foreground << " of " << noise.size() << " foreground, " << r.noise_removed
+            << " removed as noise, visibility " << r.visibility << "; " << r.message << std::endl;
+  EXPECT_EQ(r.status, SegmentationResult::kOk);
+  EXPECT_TRUE(r.visibility_low);
+  EXPECT_NE(r.message.find("visibility"), std::string::npos);
+  // 24,000 mid-air points are dense enough beyond ~8 m to pass DROR: what matters is the warning
+  // and that the noise does not stay in the model.
+  EXPECT_GT(r.noise_removed, noise.size() / 3);
+  const SegmentationResult next = seg.segment(toBuffer(frame(dry_, f)), f * 100000000LL, "livox_frame");
+  EXPECT_LT(next.foregroundRatio(), 0.01) << "the wall is still the background";
+  EXPECT_FALSE(next.visibility_low);
+}
+
+TEST_F(WeatherFilters, DrorRemovesIsolatedCandidatesAndKeepsObjects)
+{
+  for (bool dror : {false, true})
+  {
+    SegmenterConfig cfg;
+    cfg.noise.dror = dror;
+    cfg.refinement.enabled = false;  // the filter alone
+    BackgroundSegmenter seg(kLattice, cfg);
+    const int f = learnWall(&seg);
+    std::vector<SimPoint> pts = frame(dry_, f);
+    const size_t blob = pts.size(), scatter = blob + 300;
+    addBlobAndScatter(&pts, 8.0, 300, 200, 3);
+    const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+    size_t blob_fg = 0, scatter_fg = 0;
+    for (size_t i = blob; i < pts.size(); ++i)
+      (i < scatter ? blob_fg : scatter_fg) += r.labels[i];
+    std::cout << "dror " << dror << ": blob " << blob_fg << "/300 foreground, scattered " << scatter_fg
+              << "/200, removed " << r.noise_removed << std::endl;
+    EXPECT_GT(blob_fg, 285u);
+    if (dror)
+      EXPECT_LT(scatter_fg, 10u);
+    else
+      EXPECT_GT(scatter_fg, 190u);
+  }
+}
+
+TEST_F(WeatherFilters, PersistenceConfirmsObjectsInTheirSecondFrame)
+{
+  SegmenterConfig cfg;
+  cfg.noise.dror = false;
+  cfg.noise.persistence = true;
+  cfg.refinement.enabled = false;
+  BackgroundSegmenter seg(kLattice, cfg);
+  int f = learnWall(&seg);
+  size_t blob_fg[2] = {0, 0}, scatter_fg[2] = {0, 0};
+  for (int k = 0; k < 2; ++k, ++f)
+  {
+    std::vector<SimPoint> pts = frame(dry_, f);
+    const size_t blob = pts.size(), scatter = blob + 300;
+    addBlobAndScatter(&pts, 8.0, 300, 200, 10 + k);  // the blob stays, the scatter is new each frame
+    const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+    for (size_t i = blob; i < pts.size(); ++i)
+      (i < scatter ? blob_fg[k] : scatter_fg[k]) += r.labels[i];
+  }
+  EXPECT_EQ(blob_fg[0], 0u) << "first sighting: not yet confirmed";
+  EXPECT_GT(blob_fg[1], 285u);
+  EXPECT_LT(scatter_fg[1], 20u);
+}
+
+TEST_F(WeatherFilters, VisibilityWarnsWhenReturnsAreLost)
+{
+  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  int f = learnWall(&seg);
+  const SegmentationResult clear = seg.segment(toBuffer(frame(dry_, f)), f * 100000000LL, "livox_frame");
+  ++f;
+  EXPECT_GT(clear.visibility, 0.95);
+  EXPECT_FALSE(clear.visibility_low);
+  std::vector<SimPoint> pts = frame(dry_, f);
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (i % 10 < 7)
+      pts[i] = SimPoint();  // 70 % lost (no-returns)
+  const SegmentationResult foggy = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+  EXPECT_NEAR(foggy.visibility, 0.3, 0.05);
+  EXPECT_TRUE(foggy.visibility_low);
+  EXPECT_NE(foggy.message.find("visibility 0.3"), std::string::npos) << foggy.message;
+  SegmenterConfig never = seg.config();
+  never.noise.visibility_warn = 0.0;
+  seg.setConfig(never);
+  const SegmentationResult again = seg.segment(toBuffer(pts), (f + 1) * 100000000LL, "livox_frame");
+  EXPECT_FALSE(again.visibility_low);
+}
+
+TEST_F(WeatherFilters, WeatherIsNeverLearntIntoTheBackground)
+{
+  // Rain from the first frame on, every drop flagged: the warm-up learns a pixel's first frame at
+  // once, so without the tag filter drops become background; with it none does.
+  const Simulator rainy(wall("  rain: {share: 0.1}\n  flagged: 1.0\n"), ScanSource::fromModel(RosetteModel::avia()),
+                        SimulatorOptions());
+  size_t near[2] = {0, 0};
+  for (int filtered = 0; filtered < 2; ++filtered)
+  {
+    SegmenterConfig cfg;
+    cfg.noise.tag_filter = filtered;
+    cfg.noise.dror = filtered;
+    BackgroundSegmenter seg(kLattice, cfg);
+    for (int f = 0; f < 30; ++f)
+      seg.segment(toBuffer(frame(rainy, f)), f * 100000000LL, "livox_frame");
+    cv::Mat bg;
+    seg.model().backgroundImage(&bg);
+    for (int i = 0; i < bg.rows * bg.cols; ++i)
+      near[filtered] += bg.at<float>(i) < 15.5f;  // drops lie at 0.5-15 m, the wall at 20 m
+  }
+  std::cout << "pixels with a drop as background: unfiltered " << near[0] << ", filtered " << near[1] << std::endl;
+  EXPECT_GT(near[0], 100u) << "the control must show the poisoning the filter prevents";
+  EXPECT_EQ(near[1], 0u);
+}
+
+TEST(WeatherFilterParams, BadValuesAreRefusedWithTheirName)
+{
+  const std::vector<std::pair<std::string, double>> bad = {
+      {"tag_drop_spatial", 8}, {"tag_drop_intensity", -1}, {"dror_alpha", NAN}, {"dror_beta", 0},
+      {"dror_min_radius", INFINITY}, {"dror_min_neighbours", 0}, {"persistence_cell", 100},
+      {"persistence_time", -1}, {"persistence_depth", NAN}, {"visibility_warn", 1.5}};
+  for (const auto& b : bad)
+  {
+    SegmenterConfig cfg;
+    ASSERT_TRUE(setSegmenterParam(&cfg, b.first, b.second)) << b.first;
+    EXPECT_NE(cfg.validate().find(b.first), std::string::npos) << b.first << ": " << cfg.validate();
+    EXPECT_THROW(BackgroundSegmenter(kLattice, cfg), std::invalid_argument);
+  }
+}
