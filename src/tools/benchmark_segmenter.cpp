@@ -140,6 +140,7 @@ int main(int argc, char** argv)
   double seconds = 30.0;
   int packet = 96;
   std::string bag_path, params_path;
+  double rain_share = 0.0;
   CommandLine cli("benchmark_segmenter", "[--data DIR] [--seconds S] [--packet N] [--bag FILE.bag] [--params P.yaml]",
                   "Replays the official Avia scan table (DIR/scan_patterns/avia_part1of2.npy, _part2of2.npy)\n"
                   "through a ray-cast courtyard (ground, three facades, six walking boxes) as Livox packets of N\n"
@@ -155,6 +156,9 @@ int main(int argc, char** argv)
              "time the same on the lidar topic of a bag (e.g. simulate_bag's output), with the FrameAssembler\n"
              "                      the nodelet uses, instead of the built-in courtyard");
   cli.option("--params", &params_path, "P.yaml", "segmenter tunables from a YAML (as process_bag; the lattice stays avia)");
+  cli.option("--rain-share", &rain_share, "S",
+             "share of rays that return from a rain drop at 0.5-15 m, 70 % of them tagged 01 (default 0); the\n"
+             "                      frames then carry a tag field", 0.0, 0.9);
   cli.parse(argc, argv);
   if (dir.empty())
     dir = defaultDataDir();
@@ -175,6 +179,12 @@ int main(int argc, char** argv)
     FrameIntegrator integrator(IntegratorConfig{});
     BackgroundSegmenter segmenter(lattice, g_config);
     Mog2Baseline mog2(lattice.width, lattice.height);
+    // The same segmenter without the weather filters, on the same frames: what the filters cost.
+    SegmenterConfig unfiltered_config = g_config;
+    unfiltered_config.noise.tag_filter = unfiltered_config.noise.dror = unfiltered_config.noise.persistence = false;
+    BackgroundSegmenter unfiltered(lattice, unfiltered_config);
+    std::vector<double> with_ms, without_ms, added_ms;
+    std::uniform_real_distribution<float> uniform(0.f, 1.f);
 
     PointLayout layout;
     layout.append("x", kFloat32);
@@ -182,6 +192,9 @@ int main(int argc, char** argv)
     layout.append("z", kFloat32);
     layout.append("intensity", kFloat32);
     layout.append("offset_time", kUint32);
+    if (rain_share > 0.0)
+      layout.append("tag", kUint8);
+    const uint32_t tag_offset = layout.fields.back().offset;
     std::vector<uint8_t> buf(static_cast<size_t>(packet) * layout.point_step);
     std::mt19937 rng(3);
     std::normal_distribution<float> noise(0.f, 0.02f);
@@ -212,8 +225,18 @@ int main(int argc, char** argv)
         const size_t row = (start + i) % pattern.size();
         const float az = pattern.azimuth[row], el = pattern.elevation[row];
         const float d[3] = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-        const float r = castRay(d, walkers) + noise(rng);
+        float r = castRay(d, walkers) + noise(rng);
         uint8_t* p = buf.data() + static_cast<size_t>(i) * layout.point_step;
+        if (rain_share > 0.0)
+        {
+          uint8_t tag = 0;
+          if (uniform(rng) < rain_share)
+          {
+            r = std::min(r, 0.5f + 14.5f * uniform(rng));
+            tag = uniform(rng) < 0.7f ? 0x01 : 0x00;
+          }
+          p[tag_offset] = tag;
+        }
         writeAt<float>(p, 0, d[0] * r);
         writeAt<float>(p, 4, d[1] * r);
         writeAt<float>(p, 8, d[2] * r);
@@ -232,6 +255,12 @@ int main(int argc, char** argv)
         const auto b = Clock::now();
         const SegmentationResult res = segmenter.segment(f.cloud, f.stamp_ns, "avia");
         const double seg_ms = std::chrono::duration<double, std::milli>(Clock::now() - b).count();
+        const auto c = Clock::now();
+        unfiltered.segment(f.cloud, f.stamp_ns, "avia");
+        const double plain_ms = std::chrono::duration<double, std::milli>(Clock::now() - c).count();
+        with_ms.push_back(seg_ms);
+        without_ms.push_back(plain_ms);
+        added_ms.push_back(seg_ms - plain_ms);
         ours_ms.push_back(integrator_acc + seg_ms);
         integrator_acc = 0.0;
         points.push_back(static_cast<double>(f.cloud.size()));
@@ -241,6 +270,14 @@ int main(int argc, char** argv)
       frames.clear();
     }
     report(ours_ms, mog2_ms, points, segmenter, proj);
+    const size_t skip = std::min<size_t>(20, with_ms.size() / 2);
+    for (std::vector<double>* v : {&with_ms, &without_ms, &added_ms})
+      v->erase(v->begin(), v->begin() + skip);
+    std::cout << "weather filters (tag filter " << (g_config.noise.tag_filter ? "on" : "off") << ", DROR "
+              << (g_config.noise.dror ? "on" : "off") << ", persistence " << (g_config.noise.persistence ? "on" : "off")
+              << "; rain share " << rain_share << "): segmenter median " << median(with_ms) << " ms with, "
+              << median(without_ms) << " ms without (same frames, same process); added per frame: median "
+              << median(added_ms) << " ms, 90th percentile " << quantile(added_ms, 0.9) << " ms\n";
     return 0;
   }
   catch (const std::exception& e)

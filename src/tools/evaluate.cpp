@@ -18,6 +18,8 @@
 #include "livox_surveillance/evaluation.h"
 #include "livox_surveillance/pipeline_params.h"
 #include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/sim_weather.h"
+#include "livox_surveillance/weather_evaluation.h"
 
 using namespace livox_surveillance;
 
@@ -88,7 +90,39 @@ struct SceneResult
 {
   std::string name;
   std::unique_ptr<SceneScorer> scorer;
+  WeatherScore weather;  ///< false objects and weather points (issue 11), over the scored frames
 };
+
+// Weather scores of one scored frame: weather points are those whose gt_instance is the
+// simulator's reserved kWeatherInstance (none when the cloud has no gt_instance field).
+void addWeatherFrame(const PointLayout& layout, const uint8_t* data, size_t n, const std::vector<uint8_t>& truth,
+                     const std::vector<uint8_t>& labels, WeatherScore* score)
+{
+  const int wi = layout.find("gt_instance");
+  std::vector<uint8_t> weather(n, 0);
+  if (wi >= 0)
+    for (size_t i = 0; i < n; ++i)
+      weather[i] = readAsDouble(data + i * layout.point_step, layout.fields[wi]) == kWeatherInstance;
+  score->add(data, n, layout.point_step, xyzOffsets(layout), labels, truth, weather);
+}
+
+// The weather table: point F1, false objects per frame, weather points labelled foreground.
+void printWeatherTable(const std::vector<SceneResult>& scenes, int name_w)
+{
+  std::cout << "\nObjects and weather (MoG labels; false objects: foreground clusters holding no point of a true object;\n"
+               "weather points: gt_instance " << kWeatherInstance << ")\n";
+  std::cout << std::left << std::setw(name_w) << "scene" << std::right << std::setw(8) << "F1" << std::setw(15)
+            << "false obj/frm" << std::setw(12) << "objects" << std::setw(13) << "weather pts" << std::setw(12)
+            << "wx as fg" << "\n";
+  for (const SceneResult& s : scenes)
+  {
+    const WeatherScore& w = s.weather;
+    std::cout << std::left << std::setw(name_w) << s.name << std::right << std::fixed << std::setprecision(3)
+              << std::setw(8) << w.points.f1() << std::setw(15) << w.falseObjectsPerFrame() << std::setw(12)
+              << std::setprecision(2) << (w.frames ? static_cast<double>(w.clusters) / w.frames : 0.0)
+              << std::setw(13) << w.weather_points << std::setw(11) << 100.0 * w.weatherForegroundShare() << "%\n";
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -175,6 +209,8 @@ int main(int argc, char** argv)
         }
         const SceneScorer::Frame f = sr.scorer->add(msg->header.stamp.toSec(), data, n, layout.point_step,
                                                     xyzOffsets(layout), truth, mog, evidence);
+        if (f.scored)
+          addWeatherFrame(layout, data, n, truth, mog, &sr.weather);
         const Confusion& c = f.method[kMethodMog];
         csv << sr.name << "," << f.index << "," << f.time << "," << n << "," << c.tp + c.fn << "," << c.precision()
             << "," << c.recall() << "," << c.f1() << "," << f.method[kMethodMog2].f1() << ","
@@ -214,6 +250,7 @@ int main(int argc, char** argv)
     if (scenes.size() > 1)
       for (int k = 0; k < 3; ++k)
         row("overall", k, overall[k], overall_frames);
+    printWeatherTable(scenes, name_w);
 
     // Plots.
     double t_max = 1.0;
