@@ -26,6 +26,13 @@ struct NoiseFilterConfig
   double dror_beta = 3.0;
   double dror_min_radius = 0.1;  ///< m
   int dror_min_neighbours = 2;
+  /// Volume test (after DROR): a candidate whose candidate neighbours within volume_radius fill a
+  /// volume (the smallest principal spread exceeds volume_thickness) is inside a cloud of dust,
+  /// spray or fog, not on a surface.
+  bool volume = true;
+  double volume_radius = 0.6;      ///< m
+  double volume_thickness = 0.1;   ///< m, 1 sigma across the local surface
+  int volume_min_neighbours = 5;   ///< fewer neighbours: not judged
   /// Temporal persistence: a candidate without foreground at a similar range in its or a
   /// neighbouring cell (persistence_cell px) within persistence_time s is noise.
   bool persistence = false;

@@ -170,7 +170,7 @@ void BackgroundSegmenter::visibility(size_t n, SegmentationResult* res)
 void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, int64_t stamp_ns,
                                       SegmentationResult* res)
 {
-  if (!config_.noise.dror && !config_.noise.persistence)
+  if (!config_.noise.dror && !config_.noise.volume && !config_.noise.persistence)
     return;
   res->noise_removed = noise_.apply(config_.noise, pixel_of_point_, range_, data, step, xyz, res->labels,
                                     stamp_ns * 1e-9, &noise_mask_);
@@ -346,6 +346,10 @@ void forEachParam(Config& c, F f)
   f("dror_beta", c.noise.dror_beta);
   f("dror_min_radius", c.noise.dror_min_radius);
   f("dror_min_neighbours", c.noise.dror_min_neighbours);
+  f("volume", c.noise.volume);
+  f("volume_radius", c.noise.volume_radius);
+  f("volume_thickness", c.noise.volume_thickness);
+  f("volume_min_neighbours", c.noise.volume_min_neighbours);
   f("persistence", c.noise.persistence);
   f("persistence_cell", c.noise.persistence_cell);
   f("persistence_time", c.noise.persistence_time);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
@@ -34,6 +35,12 @@ std::string NoiseFilterConfig::validate() const
     e << "dror_min_radius must be in [0.001, 10] m, got " << dror_min_radius;
   else if (dror_min_neighbours < 1 || dror_min_neighbours > 100)
     e << "dror_min_neighbours must be in [1, 100], got " << dror_min_neighbours;
+  else if (bad(volume_radius, 0.01, 10.0))
+    e << "volume_radius must be in [0.01, 10] m, got " << volume_radius;
+  else if (bad(volume_thickness, 0.0, 10.0))
+    e << "volume_thickness must be in [0, 10] m, got " << volume_thickness;
+  else if (volume_min_neighbours < 3 || volume_min_neighbours > 1000)
+    e << "volume_min_neighbours must be in [3, 1000], got " << volume_min_neighbours;
   else if (persistence_cell < 1 || persistence_cell > 64)
     e << "persistence_cell must be in [1, 64] px, got " << persistence_cell;
   else if (bad(persistence_time, 0.001, 10.0))
@@ -64,7 +71,7 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
     if (pixel_of_point[i] >= 0 && labels[i])
       candidates_.push_back(static_cast<uint32_t>(i));
   size_t marked = 0;
-  if (config.dror && !candidates_.empty())
+  if ((config.dror || config.volume) && !candidates_.empty())
   {
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     cloud->resize(candidates_.size());
@@ -78,10 +85,39 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
     std::vector<int> idx;
     std::vector<float> d2;
     const unsigned int need = static_cast<unsigned int>(config.dror_min_neighbours) + 1;  // itself included
-    for (size_t k = 0; k < candidates_.size(); ++k)
+    for (size_t k = 0; config.dror && k < candidates_.size(); ++k)
     {
       const double r = std::max(config.dror_min_radius, config.dror_beta * config.dror_alpha * range[candidates_[k]]);
       if (static_cast<unsigned int>(tree.radiusSearch(static_cast<int>(k), r, idx, d2, need)) < need)
+      {
+        (*noise)[candidates_[k]] = 1;
+        ++marked;
+      }
+    }
+    // Volume test: the spread of the neighbourhood across its flattest direction. A surface (a
+    // person, a car) is thin there (range noise, body curvature); a dust or spray cloud is not.
+    const double thick2 = config.volume_thickness * config.volume_thickness;
+    for (size_t k = 0; config.volume && k < candidates_.size(); ++k)
+    {
+      if ((*noise)[candidates_[k]])
+        continue;
+      const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, 32);
+      if (found < config.volume_min_neighbours)
+        continue;
+      Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+      for (int j : idx)
+        mean += (*cloud)[j].getVector3fMap();
+      mean /= static_cast<float>(found);
+      Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+      for (int j : idx)
+      {
+        const Eigen::Vector3f d = (*cloud)[j].getVector3fMap() - mean;
+        cov += d * d.transpose();
+      }
+      cov /= static_cast<float>(found);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+      eig.computeDirect(cov, Eigen::EigenvaluesOnly);
+      if (eig.eigenvalues()(0) > thick2)
       {
         (*noise)[candidates_[k]] = 1;
         ++marked;

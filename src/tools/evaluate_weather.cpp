@@ -39,8 +39,8 @@ int main(int argc, char** argv)
                   "MoG segmenter in several variants on the same 100 ms frames and prints, after the warm-up, point\n"
                   "precision / recall / F1 (weather points count as background), false objects per frame (foreground\n"
                   "clusters holding no point of a true object) and the share of weather points labelled foreground.\n"
-                  "Variants: no weather filters; the tag filter alone (Autoware-style tag dropping); tag filter +\n"
-                  "DROR (the defaults); tag filter + persistence; tag filter + DROR + persistence.");
+                  "Variants: no weather filters; the tag filter alone (Autoware-style tag dropping); tag + DROR;\n"
+                  "tag + DROR + volume test; tag + persistence; all four. The other parameters: --params or the defaults.");
   cli.option("--scene", &spec.scene, "NAME|FILE", "shipped scene or a scene .yaml (default courtyard)");
   cli.option("--duration", &duration, "S", "seconds of scene time (default 30)", 0.5, 3600.0);
   cli.option("--warmup", &warmup, "S", "seconds before frames count (default 10)", 0.0, 3600.0);
@@ -66,18 +66,26 @@ int main(int argc, char** argv)
   {
     const PipelineParams params = params_path.empty() ? PipelineParams() : loadPipelineYaml(params_path);
     std::unique_ptr<Simulator> sim = makeSimulator(spec);
-    std::vector<Variant> variants(5);
-    variants[0].name = "no weather filters";
-    variants[1].name = "tag filter only (Autoware-style)";
-    variants[2].name = "tag filter + DROR (defaults)";
-    variants[3].name = "tag filter + persistence";
-    variants[4].name = "tag + DROR + persistence";
+    // name, tag filter, DROR, volume test, persistence
+    const struct
+    {
+      const char* name;
+      bool tag, dror, volume, persistence;
+    } table[] = {{"no weather filters", false, false, false, false},
+                 {"tag filter only (Autoware-style)", true, false, false, false},
+                 {"tag + DROR", true, true, false, false},
+                 {"tag + DROR + volume", true, true, true, false},
+                 {"tag + persistence", true, false, false, true},
+                 {"tag + DROR + volume + persistence", true, true, true, true}};
+    std::vector<Variant> variants(sizeof table / sizeof table[0]);
     for (size_t k = 0; k < variants.size(); ++k)
     {
       SegmenterConfig c = params.segmenter;
-      c.noise.tag_filter = k > 0;
-      c.noise.dror = k == 2 || k == 4;
-      c.noise.persistence = k >= 3;
+      c.noise.tag_filter = table[k].tag;
+      c.noise.dror = table[k].dror;
+      c.noise.volume = table[k].volume;
+      c.noise.persistence = table[k].persistence;
+      variants[k].name = table[k].name;
       variants[k].config = c;
     }
     if (!only.empty())
@@ -147,9 +155,7 @@ int main(int argc, char** argv)
                   static_cast<double>(s.clusters) / s.frames, static_cast<unsigned long>(s.weather_points),
                   100.0 * s.weatherForegroundShare(), 1e3 * v.seconds / v.frames);
     }
-    std::printf("mean visibility (defaults variant or first): %.3f\n",
-                variants[variants.size() > 2 && only.empty() ? 2 : 0].visibility_sum /
-                    variants[variants.size() > 2 && only.empty() ? 2 : 0].frames);
+    std::printf("mean visibility (last variant): %.3f\n", variants.back().visibility_sum / variants.back().frames);
     return 0;
   }
   catch (const std::exception& e)
