@@ -251,11 +251,12 @@ TEST(BackgroundSegmenter, EveryTunableCanBeSetAndReadByName)
   for (const std::string& name : segmenterParamNames())
   {
     const double before = segmenterParam(c, name);
-    const bool flag = name == "refinement_enabled" || name == "cluster" || name == "learn";
+    const bool flag = name == "refinement_enabled" || name == "cluster" || name == "learn" || name == "tag_filter" ||
+                      name == "dror" || name == "volume" || name == "persistence";
     ASSERT_TRUE(setSegmenterParam(&c, name, flag ? 1.0 - before : before == 0.0 ? 1.0 : before * 2.0)) << name;
     EXPECT_NE(segmenterParam(c, name), before) << name;
   }
   EXPECT_FALSE(setSegmenterParam(&c, "no_such_thing", 1.0));
   EXPECT_THROW(segmenterParam(c, "no_such_thing"), std::invalid_argument);
-  EXPECT_EQ(segmenterParamNames().size(), 23u);
+  EXPECT_EQ(segmenterParamNames().size(), 40u);  // 23 + the 17 weather filter tunables (issue 11)
 }
