@@ -72,6 +72,9 @@ TEST(SegmenterDiagnostics, ReportRateCountsShareCoverageAndAutosave)
   EXPECT_GT(std::stod(values["model coverage (%)"]), 1.0) << all;
   EXPECT_NE(values["autosave"].find("off"), std::string::npos) << all;
   EXPECT_TRUE(values.count("processing time (ms, last frame)")) << all;
+  EXPECT_TRUE(values.count("visibility (last frame)")) << all;  // issue 11
+  EXPECT_TRUE(values.count("tag filter: dropped (total)")) << all;
+  EXPECT_TRUE(values.count("noise filter: removed (total)")) << all;
   EXPECT_FALSE(frequency_message.empty()) << "no frequency status";
 }
 

@@ -1,0 +1,94 @@
+// The weather options of simulate_bag and evaluate_weather (issue 11): a rainy bag carries weather
+// points with the reserved gt_instance and firmware tags, evaluate_weather scores the variants,
+// and bad weather options are refused naming the option.
+#include <sys/wait.h>
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include "../core/temp_dir.h"
+#include "livox_surveillance/ros/conversions.h"
+#include "livox_surveillance/sim_weather.h"
+#include "tool_runner.h"
+
+using livox_surveillance_test::run;
+using livox_surveillance_test::toolPath;
+using namespace livox_surveillance;
+
+TEST(WeatherTools, RainyBagCarriesTaggedWeatherPointsWithTheirMarker)
+{
+  livox_surveillance_test::TempDir dir("livox_weather_tools");
+  int status = 0;
+  const std::string out = run(toolPath("simulate_bag") + " --quiet --scene street --duration 0.5 --format pointcloud2 "
+                                  "--rain-share 0.05 --flagged 0.6 --dual-return " + dir.file("rain.bag"),
+                              &status);
+  ASSERT_EQ(status, 0) << out;
+  rosbag::Bag bag(dir.file("rain.bag"), rosbag::bagmode::Read);
+  size_t points = 0, weather = 0, flagged = 0, second = 0;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/livox/lidar")))
+  {
+    const sensor_msgs::PointCloud2::ConstPtr c = m.instantiate<sensor_msgs::PointCloud2>();
+    ASSERT_TRUE(c);
+    const PointLayout layout = layoutOf(*c);
+    const int gi = layout.find("gt_instance"), ti = layout.find("tag"), li = layout.find("gt_label");
+    ASSERT_GE(gi, 0);
+    ASSERT_GE(ti, 0);
+    for (size_t i = 0; i < c->width; ++i)
+    {
+      const uint8_t* p = &c->data[i * c->point_step];
+      const uint8_t tag = p[layout.fields[ti].offset];
+      ++points;
+      second += tagReturn(tag) == 2;
+      if (readAsDouble(p, layout.fields[gi]) == kWeatherInstance)
+      {
+        ++weather;
+        flagged += tagSpatial(tag) != 0;
+        EXPECT_EQ(readAsDouble(p, layout.fields[li]), 0.0) << "weather is not an object";
+      }
+    }
+  }
+  ASSERT_GT(points, 100000u);
+  EXPECT_NEAR(static_cast<double>(weather) / points, 0.025, 0.006) << "5 % of the shots, first returns only";
+  EXPECT_NEAR(static_cast<double>(flagged) / weather, 0.6, 0.05);
+  EXPECT_NEAR(static_cast<double>(second) / points, 0.5, 0.01) << "dual return: every other point";
+}
+
+TEST(WeatherTools, EvaluateWeatherScoresTheVariantsOnTheSameFrames)
+{
+  int status = 0;
+  const std::string out = run(toolPath("evaluate_weather") + " --scene courtyard --duration 3 --warmup 2 "
+                                  "--rain-share 0.03 --flagged 0.7 --only DROR",
+                              &status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("tag + DROR "), std::string::npos) << out;
+  EXPECT_NE(out.find("false obj/frm"), std::string::npos) << out;
+  EXPECT_EQ(out.find("no weather filters"), std::string::npos) << "--only keeps the matching variants";
+}
+
+TEST(WeatherTools, BadWeatherOptionsAreRefusedByName)
+{
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"simulate_bag", "--rain-share 1.5 x.bag"}, {"simulate_bag", "--fog 0 x.bag"},
+      {"simulate_bag", "--flagged nan x.bag"},    {"simulate_bag", "--wind -1 x.bag"},
+      {"evaluate_weather", "--dust abc"},         {"evaluate_weather", "--snow -3"}};
+  for (const auto& c : cases)
+  {
+    int status = 0;
+    const std::string out = run(toolPath(c.first) + " " + c.second, &status);
+    EXPECT_EQ(WEXITSTATUS(status), 2) << c.first << " " << c.second << ": " << out;
+    const std::string option = c.second.substr(0, c.second.find(' '));
+    EXPECT_NE(out.find(c.first + ": " + option + ":"), std::string::npos) << out;
+  }
+  int status = 0;
+  const std::string out = run(toolPath("evaluate_weather") + " --duration 1 --warmup 5", &status);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+  EXPECT_NE(out.find("no frame after the warm-up"), std::string::npos) << out;
+  const std::string none = run(toolPath("evaluate_weather") + " --duration 1 --only nothing", &status);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << none;
+  EXPECT_NE(none.find("matches no variant"), std::string::npos) << none;
+}
