@@ -57,6 +57,7 @@ struct SegmentationResult
   /// matching the background, over its clear-weather level (a running reference). NaN before any frame.
   double visibility = std::numeric_limits<double>::quiet_NaN();
   bool visibility_low = false;  ///< visibility below NoiseFilterConfig::visibility_warn
+  double filter_seconds = 0.0;  ///< time of the visibility figure and the noise filters (the tag test is inline)
   ClockReport clock;
   double seconds = 0.0;         ///< processing time of this call
 

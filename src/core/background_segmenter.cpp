@@ -295,8 +295,10 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
                    " no-return/NaN/Inf points labelled background without judging";
 
   label(&res);
+  const auto f0 = std::chrono::steady_clock::now();
   visibility(n, &res);
   removeNoise(data, layout.point_step, xyz, stamp_ns, &res);
+  res.filter_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
   if (config_.learn)
     learn(stamp_ns, &res);
   for (int32_t p : touched_)

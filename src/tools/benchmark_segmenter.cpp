@@ -183,7 +183,8 @@ int main(int argc, char** argv)
     SegmenterConfig unfiltered_config = g_config;
     unfiltered_config.noise.tag_filter = unfiltered_config.noise.dror = unfiltered_config.noise.persistence = false;
     BackgroundSegmenter unfiltered(lattice, unfiltered_config);
-    std::vector<double> with_ms, without_ms, added_ms;
+    std::vector<double> with_ms, without_ms, added_ms, stage_ms;
+    size_t frame_count = 0;
     std::uniform_real_distribution<float> uniform(0.f, 1.f);
 
     PointLayout layout;
@@ -252,12 +253,22 @@ int main(int argc, char** argv)
       integrator_acc += std::chrono::duration<double, std::milli>(Clock::now() - a).count();
       for (Frame& f : frames)
       {
+        // The two segmenters take turns going first, so neither always finds the caches warm.
+        const bool plain_first = frame_count++ % 2 == 1;
+        double plain_ms = 0.0;
+        auto runPlain = [&] {
+          const auto c = Clock::now();
+          unfiltered.segment(f.cloud, f.stamp_ns, "avia");
+          plain_ms = std::chrono::duration<double, std::milli>(Clock::now() - c).count();
+        };
+        if (plain_first)
+          runPlain();
         const auto b = Clock::now();
         const SegmentationResult res = segmenter.segment(f.cloud, f.stamp_ns, "avia");
         const double seg_ms = std::chrono::duration<double, std::milli>(Clock::now() - b).count();
-        const auto c = Clock::now();
-        unfiltered.segment(f.cloud, f.stamp_ns, "avia");
-        const double plain_ms = std::chrono::duration<double, std::milli>(Clock::now() - c).count();
+        if (!plain_first)
+          runPlain();
+        stage_ms.push_back(res.filter_seconds * 1e3);
         with_ms.push_back(seg_ms);
         without_ms.push_back(plain_ms);
         added_ms.push_back(seg_ms - plain_ms);
@@ -271,13 +282,16 @@ int main(int argc, char** argv)
     }
     report(ours_ms, mog2_ms, points, segmenter, proj);
     const size_t skip = std::min<size_t>(20, with_ms.size() / 2);
-    for (std::vector<double>* v : {&with_ms, &without_ms, &added_ms})
+    for (std::vector<double>* v : {&with_ms, &without_ms, &added_ms, &stage_ms})
       v->erase(v->begin(), v->begin() + skip);
     std::cout << "weather filters (tag filter " << (g_config.noise.tag_filter ? "on" : "off") << ", DROR "
               << (g_config.noise.dror ? "on" : "off") << ", persistence " << (g_config.noise.persistence ? "on" : "off")
               << "; rain share " << rain_share << "): segmenter median " << median(with_ms) << " ms with, "
               << median(without_ms) << " ms without (same frames, same process); added per frame: median "
-              << median(added_ms) << " ms, 90th percentile " << quantile(added_ms, 0.9) << " ms\n";
+              << median(added_ms) << " ms, 90th percentile " << quantile(added_ms, 0.9)
+              << " ms; the filter stages alone (visibility, DROR, volume, timed inside): median " << median(stage_ms)
+              << " ms, 90th percentile " << quantile(stage_ms, 0.9) << " ms = " << 100.0 * median(stage_ms) / median(without_ms)
+              << " % of the unfiltered segmenter's median in this run\n";
     return 0;
   }
   catch (const std::exception& e)
