@@ -237,6 +237,45 @@ TEST_F(WeatherFilters, DrorRemovesIsolatedCandidatesAndKeepsObjects)
   }
 }
 
+TEST_F(WeatherFilters, VolumeTestRemovesADustCloudAndKeepsASurface)
+{
+  for (bool volume : {false, true})
+  {
+    SegmenterConfig cfg;
+    cfg.noise.volume = volume;
+    BackgroundSegmenter seg(kLattice, cfg);
+    const int f = learnWall(&seg);
+    std::vector<SimPoint> pts = frame(dry_, f);
+    const size_t blob = pts.size(), cloud = blob + 300;
+    addBlobAndScatter(&pts, 8.0, 300, 0, 5);  // a person-sized, thin-enough body at 8 m
+    std::mt19937 rng(6);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < 1500;)  // a dust ball of radius 1.2 m at 12 m, beside the body
+    {
+      const Eigen::Vector3d d(u(rng), u(rng), u(rng));
+      if (d.norm() > 1.0)
+        continue;
+      SimPoint p;
+      p.x = static_cast<float>(12.0 + 1.2 * d.x());
+      p.y = static_cast<float>(-3.0 + 1.2 * d.y());
+      p.z = static_cast<float>(1.2 * d.z());
+      pts.push_back(p);
+      ++i;
+    }
+    const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+    size_t blob_fg = 0, cloud_fg = 0;
+    for (size_t i = blob; i < pts.size(); ++i)
+      (i < cloud ? blob_fg : cloud_fg) += r.labels[i];
+    std::cout << "volume " << volume << ": body " << blob_fg << "/300, dust " << cloud_fg << "/1500 foreground"
+              << std::endl;
+    EXPECT_GT(blob_fg, 270u);
+    if (volume)
+      EXPECT_LT(cloud_fg, 150u);
+    else
+      EXPECT_GT(cloud_fg, 1000u) << "DROR alone cannot: the cloud is dense";
+  }
+}
+
 TEST_F(WeatherFilters, PersistenceConfirmsObjectsInTheirSecondFrame)
 {
   SegmenterConfig cfg;
