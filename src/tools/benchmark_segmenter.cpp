@@ -285,7 +285,7 @@ int main(int argc, char** argv)
     for (std::vector<double>* v : {&with_ms, &without_ms, &added_ms, &stage_ms})
       v->erase(v->begin(), v->begin() + skip);
     std::cout << "weather filters (tag filter " << (g_config.noise.tag_filter ? "on" : "off") << ", DROR "
-              << (g_config.noise.dror ? "on" : "off") << ", persistence " << (g_config.noise.persistence ? "on" : "off")
+              << (g_config.noise.dror ? "on" : "off") << ", volume " << (g_config.noise.volume ? "on" : "off") << ", persistence " << (g_config.noise.persistence ? "on" : "off")
               << "; rain share " << rain_share << "): segmenter median " << median(with_ms) << " ms with, "
               << median(without_ms) << " ms without (same frames, same process); added per frame: median "
               << median(added_ms) << " ms, 90th percentile " << quantile(added_ms, 0.9)
