@@ -51,6 +51,7 @@ struct Fog
   double visibility = 0.0;    ///< m, meteorological visibility; 0: no fog
   double share = -1.0;        ///< share of rays with a near-range fog return; < 0: min(0.5, 30 / visibility)
   double mean_range = 2.0;    ///< m, fog returns lie at min range + an exponential of this mean
+  double start = 0.0;         ///< s of scene time the fog sets in
 
   double rayShare() const;
   double extinction() const { return visibility > 0.0 ? 3.912 / visibility : 0.0; }
@@ -120,7 +121,7 @@ double gustFactor(const Wind& wind, double t, double phase);
 /// Weather options from the command line (simulate_bag): negative / NaN values keep the scene's.
 struct WeatherFlags
 {
-  double rain_share = -1, rain_mm_h = -1, snow_mm_h = -1, flagged = -1, fog_visibility = -1;
+  double rain_share = -1, rain_mm_h = -1, snow_mm_h = -1, flagged = -1, fog_visibility = -1, fog_start = -1;
   double dust_range = -1;  ///< a burst of radius 2 m this far along the sensor's axis, 12-27 s, drifting 0.3 m/s sideways
   double wind_amplitude = -1, wind_frequency = -1, wind_gust = -1;
   bool dual_return = false;

@@ -425,10 +425,11 @@ static Weather readWeather(const Reader& r)
   if (r.has("fog"))
   {
     const Reader f = r.child("fog");
-    f.allowOnly({"visibility", "share", "mean_range"});
+    f.allowOnly({"visibility", "share", "mean_range", "start"});
     w.fog.visibility = f.number("visibility", 1.0, 1e6);
     w.fog.share = f.number("share", 0.0, 0.9, -1.0);
     w.fog.mean_range = f.number("mean_range", 0.01, 100.0, w.fog.mean_range);
+    w.fog.start = f.number("start", 0.0, 1e9, 0.0);
   }
   if (r.has("dust"))
   {

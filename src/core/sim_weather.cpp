@@ -92,6 +92,8 @@ std::string Weather::validate() const
     e << "fog visibility must be 0 (no fog) or in [1, 1e6] m, got " << fog.visibility;
   else if (!std::isfinite(fog.share) || fog.share > 0.9)
     e << "fog share must be at most 0.9 (negative: from the visibility), got " << fog.share;
+  else if (bad(fog.start, 0.0, 1e9))
+    e << "fog start must be in [0, 1e9] s, got " << fog.start;
   else if (bad(fog.mean_range, 0.01, 100.0))
     e << "fog mean_range must be in [0.01, 100] m, got " << fog.mean_range;
   else if (bad(dust.radius, 0.0, 1000.0) || bad(dust.density, 0.0, 100.0) || !dust.centre.allFinite() ||
@@ -122,7 +124,8 @@ WeatherSample sampleWeather(const Weather& weather, const Eigen::Vector3d& origi
 {
   WeatherSample w;
   Uniform u{key};
-  const double alpha = weather.precipitation.extinction() + weather.fog.extinction();
+  const bool fog = weather.fog.active() && t >= weather.fog.start;
+  const double alpha = weather.precipitation.extinction() + (fog ? weather.fog.extinction() : 0.0);
   if (std::isfinite(surface) && alpha > 0.0)
     w.transmission = std::exp(-2.0 * alpha * surface);
   double nearest = std::numeric_limits<double>::infinity();
@@ -136,7 +139,7 @@ WeatherSample sampleWeather(const Weather& weather, const Eigen::Vector3d& origi
       w.reflectivity = p.snow ? 0.2 + 0.4 * u() : 0.02 + 0.08 * u();  // flakes are bright, drops dim
     }
   }
-  if (weather.fog.active() && u() < weather.fog.rayShare())
+  if (fog && u() < weather.fog.rayShare())
   {
     const double r = 0.3 + weather.fog.mean_range * -std::log(u());
     if (r < surface && r < nearest)
@@ -209,6 +212,8 @@ void WeatherFlags::apply(Weather* w, const Eigen::Vector3d& origin, const Eigen:
     w->flagged = flagged;
   if (fog_visibility >= 0.0)
     w->fog.visibility = fog_visibility;
+  if (fog_start >= 0.0)
+    w->fog.start = fog_start;
   if (dust_range > 0.0)
   {
     w->dust.centre = origin + axis.normalized() * dust_range;

@@ -54,6 +54,7 @@ int main(int argc, char** argv)
   cli.option("--snow", &spec.weather.snow_mm_h, "MM_H", "snow intensity, water equivalent", 0.0, 500.0);
   cli.option("--flagged", &spec.weather.flagged, "S", "share of weather returns flagged (default 0.7)", 0.0, 1.0);
   cli.option("--fog", &spec.weather.fog_visibility, "M", "fog of this visibility (m)", 1.0, 1e6);
+  cli.option("--fog-start", &spec.weather.fog_start, "S", "scene time the fog sets in (default 0)", 0.0, 1e9);
   cli.option("--dust", &spec.weather.dust_range, "M", "dust burst this far along the sensor axis, 12-27 s", 0.5,
              1000.0);
   cli.option("--wind", &spec.weather.wind_amplitude, "M", "canopies sway about this amplitude", 0.0, 10.0);

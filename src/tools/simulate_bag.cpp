@@ -72,6 +72,7 @@ int main(int argc, char** argv)
   cli.option("--flagged", &spec.weather.flagged, "S", "share of weather returns the firmware flags (default 0.7)",
              0.0, 1.0);
   cli.option("--fog", &spec.weather.fog_visibility, "M", "fog of this visibility (m)", 1.0, 1e6);
+  cli.option("--fog-start", &spec.weather.fog_start, "S", "scene time the fog sets in (default 0)", 0.0, 1e9);
   cli.option("--dust", &spec.weather.dust_range, "M",
              "a dust burst (radius 2 m) this far along the sensor axis from 12 to 27 s, drifting 0.3 m/s", 0.5, 1000.0);
   cli.option("--wind", &spec.weather.wind_amplitude, "M", "wind: canopies sway about this amplitude", 0.0, 10.0);
