@@ -1,5 +1,6 @@
 // evaluate_weather: the segmenter with and without the weather filters on a simulated scene in
 // rain, snow, fog, dust or wind, all variants on the same frames (README "Weather").
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -25,7 +26,8 @@ struct Variant
   WeatherScore score;
   double seconds = 0.0;
   size_t frames = 0;
-  double visibility_sum = 0.0;
+  double visibility_sum = 0.0, visibility_min = 1.0;
+  size_t low_visibility = 0;
 };
 }  // namespace
 
@@ -139,6 +141,8 @@ int main(int argc, char** argv)
         v.seconds += r.seconds;
         ++v.frames;
         v.visibility_sum += std::isfinite(r.visibility) ? r.visibility : 0.0;
+        v.visibility_min = std::min(v.visibility_min, std::isfinite(r.visibility) ? r.visibility : 0.0);
+        v.low_visibility += r.visibility_low;
         v.score.add(frame.data.data(), frame.size(), frame.layout.point_step, xyz, r.labels, truth, weather);
       }
     }
@@ -156,7 +160,9 @@ int main(int argc, char** argv)
                   static_cast<double>(s.clusters) / s.frames, static_cast<unsigned long>(s.weather_points),
                   100.0 * s.weatherForegroundShare(), 1e3 * v.seconds / v.frames);
     }
-    std::printf("mean visibility (last variant): %.3f\n", variants.back().visibility_sum / variants.back().frames);
+    const Variant& last = variants.back();
+    std::printf("mean visibility (last variant): %.3f, lowest %.3f, %zu frames with the visibility WARN\n",
+                last.visibility_sum / last.frames, last.visibility_min, last.low_visibility);
     return 0;
   }
   catch (const std::exception& e)
