@@ -97,7 +97,6 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
     // Volume test: the spread of the neighbourhood across its flattest direction. A surface (a
     // person, a car) is thin there (range noise, body curvature); a dust or spray cloud is not.
     const double thick2 = config.volume_thickness * config.volume_thickness;
-    std::vector<uint8_t> in_volume(config.volume ? candidates_.size() : 0, 0);
     for (size_t k = 0; config.volume && k < candidates_.size(); ++k)
     {
       if ((*noise)[candidates_[k]])
@@ -120,28 +119,13 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
       eig.computeDirect(cov, Eigen::EigenvaluesOnly);
       if (eig.eigenvalues()(0) > thick2)
       {
-        in_volume[k] = 1;
         (*noise)[candidates_[k]] = 1;
         ++marked;
       }
     }
-    // The rim of a cloud: a candidate most of whose neighbours lie in a cloud belongs to it, though
-    // its own neighbourhood, cut by the rim, may look thin. Without this pass a dust cloud
-    // leaves a ring of small fragments that the refinement keeps as objects.
-    for (size_t k = 0; config.volume && k < candidates_.size(); ++k)
-    {
-      if ((*noise)[candidates_[k]])
-        continue;
-      const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, 32);
-      int in = 0;
-      for (int j : idx)
-        in += in_volume[j];
-      if (found > 1 && 2 * in >= found - 1)
-      {
-        (*noise)[candidates_[k]] = 1;
-        ++marked;
-      }
-    }
+    // (A second pass that also took the rim of a cloud, a candidate most of whose neighbours
+    // were in it, was measured: dust F1 0.715 -> 0.746, but 0.3 more false objects per frame
+    // and 0.002-0.003 less F1 dry and in rain on the courtyard; not kept.)
   }
   if (config.persistence)
   {

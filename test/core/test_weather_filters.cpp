@@ -270,7 +270,7 @@ TEST_F(WeatherFilters, VolumeTestRemovesADustCloudAndKeepsASurface)
               << std::endl;
     EXPECT_GT(blob_fg, 270u);
     if (volume)
-      EXPECT_LT(cloud_fg, 150u);
+      EXPECT_LT(cloud_fg, 1500u / 4) << "the rim of the ball, where neighbourhoods are cut, may stay";
     else
       EXPECT_GT(cloud_fg, 1000u) << "DROR alone cannot: the cloud is dense";
   }
