@@ -102,6 +102,18 @@ TEST(SimWeather, FogLosesFarReturnsAndAddsNearOnes)
   EXPECT_NEAR(near / 24000.0, 0.3, 0.03);
 }
 
+TEST(SimWeather, FogSetsInAtItsStart)
+{
+  const Scene scene = wall(60.0, "  fog: {visibility: 100, start: 1.0}\n");
+  size_t before = 0, after = 0;
+  for (const SimPoint& p : run(scene, 0, 24000))  // 0 - 0.1 s: clear
+    before += p.instance == kWeatherInstance;
+  for (const SimPoint& p : run(scene, 480000, 24000))  // 2 s: fog
+    after += p.instance == kWeatherInstance;
+  EXPECT_EQ(before, 0u);
+  EXPECT_GT(after, 5000u);
+}
+
 TEST(SimWeather, DustBurstIsALocalCloudThatDrifts)
 {
   const Scene scene = wall(30.0, "  dust: {centre: [10, 0, 0], radius: 1.5, density: 2, drift: [0, 1, 0], start: 0}\n");
