@@ -54,7 +54,8 @@ struct SegmentationResult
   size_t reserved_tags = 0;     ///< points with the tag's reserved bits 6-7 set (those bits are ignored)
   bool tag_missing = false;     ///< the cloud has no usable UINT8 'tag' field: tag filter skipped
   /// Share of the returns the model expects that the frame delivered: the frame's share of points
-  /// matching the background, over its clear-weather level (a running reference). NaN before any frame.
+  /// kept by the tag and noise filters (background or object), over its clear-weather level (a
+  /// running reference). NaN before any frame.
   double visibility = std::numeric_limits<double>::quiet_NaN();
   bool visibility_low = false;  ///< visibility below NoiseFilterConfig::visibility_warn
   double filter_seconds = 0.0;  ///< time of the visibility figure and the noise filters (the tag test is inline)

@@ -139,14 +139,16 @@ void BackgroundSegmenter::label(SegmentationResult* res)
 
 void BackgroundSegmenter::visibility(size_t n, SegmentationResult* res)
 {
-  // The share of the frame's rays that came back from the background the model knows, against
-  // its clear-weather level: fog and heavy rain turn those returns into no-returns or near noise.
+  // The share of the frame's rays that came back from something real (the background or an
+  // object: whatever the tag filter and the noise filters kept), against its clear-weather level:
+  // fog and heavy rain turn those returns into no-returns or noise. Objects count as seen, so
+  // traffic passing close to the sensor does not read as lost visibility.
   const size_t denominator = n - res->outside;
   if (denominator == 0)
     return;
   size_t matched = 0;
   for (size_t i = 0; i < pixel_of_point_.size(); ++i)
-    matched += pixel_of_point_[i] >= 0 && res->labels[i] == kBackground;
+    matched += pixel_of_point_[i] >= 0;
   const double share = static_cast<double>(matched) / denominator;
   if (clear_share_ < 0.0)
     clear_share_ = share;
@@ -296,8 +298,8 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
 
   label(&res);
   const auto f0 = std::chrono::steady_clock::now();
-  visibility(n, &res);
   removeNoise(data, layout.point_step, xyz, stamp_ns, &res);
+  visibility(n, &res);
   res.filter_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
   if (config_.learn)
     learn(stamp_ns, &res);

@@ -201,7 +201,7 @@ TEST_F(WeatherFilters, PureNoiseFrameWarnsAndDoesNotPoisonTheModel)
   std::cout << "pure noise: " << r.foreground << " of " << noise.size() << " foreground, " << r.noise_removed
             << " removed as noise, visibility " << r.visibility << "; " << r.message << std::endl;
   EXPECT_EQ(r.status, SegmentationResult::kOk);
-  EXPECT_TRUE(r.visibility_low);
+  EXPECT_TRUE(r.visibility_low) << "removed noise is not seen background";
   EXPECT_NE(r.message.find("visibility"), std::string::npos);
   // 24,000 mid-air points are dense enough beyond ~8 m to pass DROR: what matters is the warning
   // and that the noise does not stay in the model.
