@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "livox_surveillance/sim_weather.h"
+
 namespace livox_surveillance
 {
 
@@ -130,6 +132,7 @@ struct Scene
   std::vector<SceneObject> objects;
   SceneCamera camera;
   SceneReference reference;
+  Weather weather;  ///< the scene file's `weather:` block (rain, snow, fog, dust, wind, dual return)
 
   /// @brief sensor -> world transform.
   Eigen::Isometry3d sensorPose() const;
