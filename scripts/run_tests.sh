@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Sets up everything (Debian packages, workspace, Release build with tests), runs every gtest
 # and rostest of livox_surveillance, and ends with the line "N passed, N failed".
-#   scripts/run_tests.sh               the Release suite, then the core gtests once more built with
-#                                      AddressSanitizer + UndefinedBehaviorSanitizer (.ws-asan)
+#   scripts/run_tests.sh               the Release suite (what .ci/run runs)
 #   scripts/run_tests.sh --sanitize    every gtest and rostest built with both sanitizers, in a
 #                                      workspace of its own (.ws-asan), halting on the first report
-#   LIVOX_SKIP_SANITIZED_CORE=1        (normal mode) skips the sanitized core gtests
+#   LIVOX_SANITIZED_CORE=1             (normal mode) then also the core gtests built with
+#                                      AddressSanitizer + UndefinedBehaviorSanitizer (.ws-asan)
 set -uo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -55,7 +55,7 @@ if [ "$MODE" = normal ]; then
   catkin_make run_tests -j1 >"$WS/test.log" 2>&1
   grep -E "^\[ *(RUN|  OK|  FAILED) *\]|SUMMARY|^ \* RESULT|Testing result" "$WS/test.log" | grep -v "^\[ RUN" | tail -n 400 || true
   RESULTS=("$WS/build/test_results")
-  if [ "${LIVOX_SKIP_SANITIZED_CORE:-0}" != 1 ]; then
+  if [ "${LIVOX_SANITIZED_CORE:-0}" = 1 ]; then
     # The core gtests again, built with ASan + UBSan (leak checking on): see README "Tests".
     AWS=$ROOT/.ws-asan
     [ -n "${LIVOX_WS:-}" ] && AWS=$LIVOX_WS-asan
