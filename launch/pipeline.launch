@@ -82,6 +82,7 @@
     <!-- Stage 3: objects removed from the dense background as polygons, the holes filled. -->
     <include file="$(find livox_surveillance)/launch/background_interpolator.launch">
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="respawn" value="$(arg respawn)"/>
       <arg name="sensor" value="$(arg sensor)"/>
     </include>
 
@@ -91,6 +92,7 @@
          as its tf parent (the reference hangs below it). -->
     <include file="$(find livox_surveillance)/launch/registration.launch" if="$(arg registration)">
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="respawn" value="$(arg respawn)"/>
       <arg name="correspondences_file" value="$(arg correspondences_file)"/>
       <arg name="reference_file" value="$(arg reference_file)"/>
       <arg name="reset_service" value="background_segmenter/reset_model"/>

@@ -2,6 +2,7 @@
   <!-- The registration (job 4), loaded into an existing nodelet manager: camera <- lidar from
        2D-3D correspondences, reference <- lidar by ICP of the segmenter's dense background. -->
   <arg name="manager" default="livox_manager" doc="Name of the nodelet manager to load into (resolved in this namespace)"/>
+  <arg name="respawn" default="false" doc="Load this nodelet again when its loader exits, as it does when the manager dies (set with a respawning manager)"/>
   <arg name="correspondences_file" default="" doc="solve_pnp's YAML (camera_matrix, distortion, correspondences [u, v, x, y, z]); empty: no camera stage"/>
   <arg name="reference_file" default="" doc="PCD of the reference cloud (site survey, map) in reference_frame; empty: no reference stage"/>
   <arg name="reference_frame" default="site" doc="tf2 frame of the reference cloud (parent of the lidar)"/>
@@ -21,7 +22,7 @@
   <arg name="method" default="pyramid_ceres" doc="Cloud method: pyramid_ceres (default), point_to_plane or point_to_point (PCL)"/>
 
   <node pkg="nodelet" type="nodelet" name="registration"
-        args="load livox_surveillance/Registration $(arg manager)" output="screen">
+        args="load livox_surveillance/Registration $(arg manager)" respawn="$(arg respawn)" output="screen">
     <remap from="background_cloud" to="$(arg background_cloud)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
     <remap from="image" to="$(arg image)"/>

@@ -150,7 +150,12 @@ TEST(Projection, EveryUserAgreesOnEveryPixelOfEveryPreset)
     std::vector<float> range;
     projectPixels(proj, cloud.data.data(), cloud.size(), cloud.layout.point_step, xyzOffsets(cloud.layout), &pixels,
                   &range);
-    BackgroundSegmenter segmenter(proj.spec(), SegmenterConfig());
+    // The weather filters take points out of the model (lastPixels() -1: removed as noise), and
+    // these probes, scattered at random, are isolated noise to DROR: off, this test is about the
+    // projection.
+    SegmenterConfig config;
+    config.noise.dror = config.noise.volume = config.noise.persistence = false;
+    BackgroundSegmenter segmenter(proj.spec(), config);
     segmenter.segment(cloud, 0, "probe");
     const std::vector<int32_t>& model_pixels = segmenter.lastPixels();
     ASSERT_EQ(model_pixels.size(), pts.size());

@@ -3,6 +3,8 @@
 // and bad weather options are refused naming the option.
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -29,15 +31,33 @@ TEST(WeatherTools, RainyBagCarriesTaggedWeatherPointsWithTheirMarker)
                               &status);
   ASSERT_EQ(status, 0) << out;
   rosbag::Bag bag(dir.file("rain.bag"), rosbag::bagmode::Read);
-  size_t points = 0, weather = 0, flagged = 0, second = 0;
+  size_t points = 0, weather = 0, flagged = 0, second = 0, first_weather = 0;
+  // A drop lies at a range uniform in [0.5, 15] m and is kept only in front of the shot's
+  // surface: the expected number of drops is the sum over the shots of 0.05 x the share of that
+  // interval in front of the surface (the second return, which is the surface when there is one).
+  double expected_drops = 0.0;
   for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/livox/lidar")))
   {
     const sensor_msgs::PointCloud2::ConstPtr c = m.instantiate<sensor_msgs::PointCloud2>();
     ASSERT_TRUE(c);
     const PointLayout layout = layoutOf(*c);
     const int gi = layout.find("gt_instance"), ti = layout.find("tag"), li = layout.find("gt_label");
+    const int xi = layout.find("x"), yi = layout.find("y"), zi = layout.find("z");
     ASSERT_GE(gi, 0);
     ASSERT_GE(ti, 0);
+    ASSERT_EQ(c->width % 2, 0u) << "a packet holds whole shots (first and second return)";
+    for (size_t i = 0; i + 1 < c->width; i += 2)
+    {
+      const uint8_t* a = &c->data[i * c->point_step];
+      const uint8_t* b = a + c->point_step;
+      first_weather += readAsDouble(a, layout.fields[gi]) == kWeatherInstance;
+      const double bx = readAsDouble(b, layout.fields[xi]), by = readAsDouble(b, layout.fields[yi]),
+                   bz = readAsDouble(b, layout.fields[zi]);
+      const double surface = std::sqrt(bx * bx + by * by + bz * bz);
+      // No surface return (sky, a lost far surface, a lone drop reported twice): the whole interval.
+      const bool has_surface = surface > 0.0 && readAsDouble(b, layout.fields[gi]) != kWeatherInstance;
+      expected_drops += 0.05 * (has_surface ? std::clamp((surface - 0.5) / 14.5, 0.0, 1.0) : 1.0);
+    }
     for (size_t i = 0; i < c->width; ++i)
     {
       const uint8_t* p = &c->data[i * c->point_step];
@@ -53,7 +73,10 @@ TEST(WeatherTools, RainyBagCarriesTaggedWeatherPointsWithTheirMarker)
     }
   }
   ASSERT_GT(points, 100000u);
-  EXPECT_NEAR(static_cast<double>(weather) / points, 0.025, 0.006) << "5 % of the shots, first returns only";
+  // 5 % of the shots, kept in front of the surface only: within 4 sigma of the binomial count.
+  EXPECT_NEAR(static_cast<double>(first_weather), expected_drops, 4.0 * std::sqrt(expected_drops))
+      << "first-return drops against the expectation from each shot's surface range";
+  EXPECT_GE(weather, first_weather);
   EXPECT_NEAR(static_cast<double>(flagged) / weather, 0.6, 0.05);
   EXPECT_NEAR(static_cast<double>(second) / points, 0.5, 0.01) << "dual return: every other point";
 }

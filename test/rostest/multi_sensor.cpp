@@ -42,6 +42,7 @@ struct Stream
   std::string last_frame_id;
   sensor_msgs::ImageConstPtr model, truth;
   std::map<std::string, std::string> segmenter, integrator;  // their /diagnostics
+  ros::Time segmenter_stamp, integrator_stamp;               // when each was published
 };
 
 // Median |a - b| over the pixels where both are measured, and how many there are.
@@ -109,13 +110,15 @@ TEST(MultiSensor, ThreeSensorsInOneManagerEachLabelledAt10HzWithoutCrossTalk)
             if (status.name.find(ns) == std::string::npos)
               continue;
             std::map<std::string, std::string>* into = nullptr;
+            ros::Time* stamp = nullptr;
             if (status.name.find("background_segmenter: background segmenter") != std::string::npos)
-              into = &s[k].segmenter;
+              into = &s[k].segmenter, stamp = &s[k].segmenter_stamp;
             else if (status.name.find("frame_integrator: frame integrator") != std::string::npos)
-              into = &s[k].integrator;
+              into = &s[k].integrator, stamp = &s[k].integrator_stamp;
             if (!into)
               continue;
             std::lock_guard<std::mutex> lock(s[k].m);
+            *stamp = a->header.stamp;
             into->clear();
             for (const auto& kv : status.values)
               (*into)[kv.key] = kv.value;
@@ -189,10 +192,14 @@ TEST(MultiSensor, ThreeSensorsInOneManagerEachLabelledAt10HzWithoutCrossTalk)
     // Frames a starved segmenter could not take from its queue are counted as missed.
     const long made = std::stol(s[k].integrator["frames"]), labelled = std::stol(s[k].segmenter["frames labelled"]),
                missed = std::stol(s[k].segmenter["frames missed (gaps in header.seq)"]);
-    std::printf("multi_sensor: sensor%d: %ld frames made, %ld labelled, %ld missed\n", k + 1, made, labelled, missed);
     // The two nodelets publish their diagnostics once a second each, not at the same instant:
-    // the counts may differ by one second of frames.
-    EXPECT_NEAR(labelled + missed, made, 11) << "sensor" << k + 1;
+    // the integrator's count is brought to the segmenter's instant at the 10 Hz frame rate. What
+    // remains is what is in flight: at most the segmenter's queue of 5 and the frame it works on.
+    const double offset = (s[k].integrator_stamp - s[k].segmenter_stamp).toSec();
+    const double expected = made - 10.0 * offset;
+    std::printf("multi_sensor: sensor%d: %ld frames made, %ld labelled, %ld missed; diagnostics %.2f s apart, "
+                "%.1f frames expected accounted for\n", k + 1, made, labelled, missed, offset, expected);
+    EXPECT_NEAR(labelled + missed, expected, 7) << "sensor" << k + 1;
   }
 }
 

@@ -17,6 +17,8 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include "livox_surveillance/RegistrationResult.h"
 #include "livox_surveillance/registration.h"
@@ -174,6 +176,22 @@ TEST(MountMonitor, AlarmWithinOnePeriodOfAKnockAndNoneWithout)
         << "the mount must have been checked several times for the test to mean anything";
     printMargin(checks);
   }
+}
+
+// Runs after the mount test, so the pipeline has been up for tens of seconds: a tf2 listener that
+// joins now (rviz started late) gets the latched /tf_static of the manager's nodelets and must find
+// the static transforms of each of them, the simulator camera's surveyed pose (site ->
+// camera_surveyed) and the registration's result (lidar -> camera): two nodelets of one process
+// each latching on /tf_static must not hide each other's transforms from a late subscriber.
+TEST(MountMonitor, ALateTfListenerSeesEveryNodeletsStaticTransforms)
+{
+  tf2_ros::Buffer buffer;
+  tf2_ros::TransformListener listener(buffer);
+  const bool both = waitFor([&] { return buffer.canTransform("site", "camera_surveyed", ros::Time(0)) &&
+                                         buffer.canTransform("livox_frame", "camera", ros::Time(0)); }, 10.0);
+  EXPECT_TRUE(both) << "site -> camera_surveyed (simulator): " << buffer.canTransform("site", "camera_surveyed", ros::Time(0))
+                    << ", livox_frame -> camera (registration): " << buffer.canTransform("livox_frame", "camera", ros::Time(0))
+                    << "\nframes: " << buffer.allFramesAsString();
 }
 
 int main(int argc, char** argv)
