@@ -168,8 +168,16 @@ if(CATKIN_ENABLE_TESTING)
   add_custom_target(${PROJECT_NAME}_pipeline_test_bag DEPENDS ${PIPELINE_TEST_BAG})
   add_dependencies(tests ${PROJECT_NAME}_pipeline_test_bag)
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
+  # Rostests known to be unreliable, left out of the suite (and CI) unless asked for with
+  # -DLIVOX_UNRELIABLE_ROSTESTS=ON: pipeline_respawn (kill -9 of the manager; passed 1 of 3 runs,
+  # see README "Reliability").
+  option(LIVOX_UNRELIABLE_ROSTESTS "also build and run the rostests known to be unreliable" OFF)
+  set(UNRELIABLE_ROSTESTS pipeline_respawn)
   foreach(launch ${ROSTESTS})
     get_filename_component(name ${launch} NAME_WE)
+    if(NOT LIVOX_UNRELIABLE_ROSTESTS AND name IN_LIST UNRELIABLE_ROSTESTS)
+      continue()
+    endif()
     if(name STREQUAL "pipeline_bag")
       add_rostest(${launch} ARGS bag:=${PIPELINE_TEST_BAG}
         DEPENDENCIES ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_pipeline_test_bag)
