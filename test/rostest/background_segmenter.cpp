@@ -60,7 +60,12 @@ protected:
     fg_sub_ = nh_.subscribe("foreground", 20, &Latest<sensor_msgs::PointCloud2>::cb, &fg_);
     bg_sub_ = nh_.subscribe("background", 20, &Latest<sensor_msgs::PointCloud2>::cb, &bg_);
     stats_sub_ = nh_.subscribe("segmenter_stats", 20, &Latest<SegmenterStats>::cb, &stats_);
-    ASSERT_TRUE(waitFor([&] { return frames_pub_.getNumSubscribers() > 0 && labeled_sub_.getNumPublishers() > 0; }))
+    // Every output is built only for a subscriber: wait until all four are connected, or
+    // a frame published at once goes out without the outputs not yet subscribed.
+    ASSERT_TRUE(waitFor([&] {
+      return frames_pub_.getNumSubscribers() > 0 && labeled_sub_.getNumPublishers() > 0 &&
+             fg_sub_.getNumPublishers() > 0 && bg_sub_.getNumPublishers() > 0 && stats_sub_.getNumPublishers() > 0;
+    }))
         << "the segmenter nodelet did not come up";
   }
 
