@@ -23,6 +23,7 @@
   <arg name="registration" default="true" doc="Run the registration (job 4) on the segmenter's background: mount monitoring always; on the simulator the camera stage (its correspondences, camera_info) and the reference stage (its survey cloud, started from reference &lt;- camera &lt;- lidar); else the camera / reference stages when their files are given"/>
   <arg name="monitor_interval" default="10.0" doc="Registration: seconds between mount checks (0: off)"/>
   <arg name="monitor_window" default="1.0" doc="Registration: seconds of live frames accumulated for one mount check (0: the newest frame alone)"/>
+  <arg name="monitor_voxel" default="0.1" doc="Registration: finest voxel (m) of a mount check's pyramid"/>
   <arg name="knock_time" default="-1.0" doc="Simulator: scene time (s) of a knock on the mount (negative: none)"/>
   <arg name="knock_yaw_deg" default="1.0" doc="Simulator: yaw of the knock, degrees"/>
   <arg name="correspondences_file" default="" doc="Registration: solve_pnp's correspondences YAML (empty: no camera stage)"/>
@@ -98,6 +99,7 @@
       <arg name="reset_service" value="background_segmenter/reset_model"/>
       <arg name="monitor_interval" value="$(arg monitor_interval)"/>
       <arg name="monitor_window" value="$(arg monitor_window)"/>
+      <arg name="monitor_voxel" value="$(arg monitor_voxel)"/>
       <arg name="correspondences" value="$(eval 'camera/correspondences' if simulate else 'correspondences')"/>
       <arg name="camera_info" value="$(eval 'camera/camera_info' if simulate else 'camera_info')"/>
       <arg name="image" value="$(eval 'camera/image' if simulate else 'image')"/>

@@ -13,6 +13,7 @@
   <arg name="image" default="image" doc="Camera image the overlay is drawn on"/>
   <arg name="monitor_interval" default="10.0" doc="Seconds between mount checks of the background against the stored one (0: off)"/>
   <arg name="monitor_window" default="1.0" doc="Seconds of live frames accumulated for one mount check (0: the newest frame alone)"/>
+  <arg name="monitor_voxel" default="0.1" doc="Finest voxel (m) of a mount check's pyramid (the fine stage goes down to 0.05 m)"/>
   <arg name="reset_service" default="" doc="std_srvs/Trigger called when the mount moved, e.g. background_segmenter/reset_model (empty: none)"/>
   <arg name="correspondences" default="correspondences" doc="livox_surveillance/Correspondences topic (e.g. the simulator's camera/correspondences)"/>
   <arg name="reference_cloud" default="reference_cloud" doc="Latched PointCloud2 of the reference in reference_frame (e.g. the simulator's survey)"/>
@@ -37,6 +38,7 @@
     <param name="method" value="$(arg method)"/>
     <param name="monitor_interval" value="$(arg monitor_interval)"/>
     <param name="monitor_window" value="$(arg monitor_window)"/>
+    <param name="monitor_voxel" value="$(arg monitor_voxel)"/>
     <param name="reset_service" value="$(arg reset_service)"/>
     <param name="camera_pose_frame" value="$(arg camera_pose_frame)"/>
     <param name="reference_as_child" value="$(arg reference_as_child)"/>

@@ -112,7 +112,7 @@ const std::vector<std::string>& pipelineParamNames()
         // registration (static, then cfg/Registration.cfg)
         "alarm_rotation_deg", "alarm_translation_m", "camera_frame", "correspondences_file", "initial_transform",
         "lidar_frame", "monitor_interval", "reference_file", "reference_frame", "reset_service", "huber", "huber_px",
-        "reference_from_camera", "reference_as_child", "monitor_window",
+        "reference_from_camera", "reference_as_child", "monitor_window", "monitor_voxel",
         "mad_k", "max_correspondence", "max_iterations", "min_fitness", "ransac_threshold_px"};
     n.insert(n.end(), segmenterParamNames().begin(), segmenterParamNames().end());
     std::sort(n.begin(), n.end());

@@ -161,6 +161,7 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   pnh_.param("alarm_rotation_deg", alarm_rotation_deg_, alarm_rotation_deg_);
   pnh_.param("alarm_translation_m", alarm_translation_m_, alarm_translation_m_);
   pnh_.param("monitor_window", monitor_window_, monitor_window_);
+  pnh_.param("monitor_voxel", monitor_voxel_, monitor_voxel_);
   pnh_.param<std::string>("reset_service", reset_service_, "");
   if (!reset_service_.empty())
     reset_service_ = nh_.resolveName(reset_service_);  // relative names: the nodelet's namespace
@@ -171,6 +172,9 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   if (!(monitor_window_ >= 0) || monitor_window_ > 10)
     throw std::invalid_argument("parameter " + pnh_.resolveName("monitor_window") + ": in [0, 10] s, got " +
                                 std::to_string(monitor_window_));
+  if (!(monitor_voxel_ >= 0.01) || monitor_voxel_ > 1.0)
+    throw std::invalid_argument("parameter " + pnh_.resolveName("monitor_voxel") + ": in [0.01, 1] m, got " +
+                                std::to_string(monitor_voxel_));
 
   result_pub_ = nh_.advertise<RegistrationResult>("registration_result", 4, true);
   overlay_pub_ = nh_.advertise<sensor_msgs::Image>("overlay", 1);
@@ -178,7 +182,13 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   check_pub_ = nh_.advertise<RegistrationResult>("mount_check", 10);
   if (monitor_interval_ > 0)
     monitor_timer_ = nh_.createTimer(ros::Duration(monitor_interval_), [this](const ros::TimerEvent&) {
-      guard_.run("mount monitor", [this] { monitorCb(); });
+      if (checking_)
+        return;  // the previous check still runs (a loaded machine): this one is skipped
+      {
+        std::lock_guard<std::mutex> lock(jobs_mutex_);
+        want_check_ = true;
+      }
+      jobs_cv_.notify_all();
     });
   register_srv_ = pnh_.advertiseService("register", &RegistrationRos::registerCb, this);
 
@@ -209,6 +219,62 @@ RegistrationRos::RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   ROS_INFO_NAMED(name_, "%s: %zu correspondences, reference %s (%zu points) in '%s'", name_.c_str(),
                  correspondences_.correspondences.size(), ref_file.empty() ? "none" : ref_file.c_str(),
                  reference_ ? reference_->size() : 0, reference_frame_.c_str());
+  // Last: nothing after them may throw.
+  reference_worker_ = std::thread([this] { workerLoop(false); });
+  monitor_worker_ = std::thread([this] { workerLoop(true); });
+}
+
+RegistrationRos::~RegistrationRos()
+{
+  {
+    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    stop_ = true;
+  }
+  jobs_cv_.notify_all();
+  for (std::thread* t : {&reference_worker_, &monitor_worker_})
+    if (t->joinable())
+      t->join();
+}
+
+void RegistrationRos::workerLoop(bool monitor)
+{
+  for (;;)
+  {
+    bool check = false, reference = false;
+    ros::Time stamp;
+    std::unique_ptr<MountJob> mount;
+    {
+      std::unique_lock<std::mutex> lock(jobs_mutex_);
+      jobs_cv_.wait(lock, [&] { return stop_ || (monitor ? want_check_ || mount_job_ : want_reference_); });
+      if (stop_)
+        return;
+      if (monitor)
+      {
+        std::swap(check, want_check_);
+        mount.swap(mount_job_);
+      }
+      else
+      {
+        std::swap(reference, want_reference_);
+        stamp = reference_stamp_;
+      }
+    }
+    if (mount)
+      guard_.run("mount reference", [&] {
+        // The reference side (normals, trees, pyramid) once, not at every check.
+        std::shared_ptr<const PreparedTarget> prepared = prepareTarget(*mount->cloud, mount->options);
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (mount->generation != mount_generation_)
+          return;  // replaced meanwhile (~register, a newer window)
+        mount_background_ = prepared;
+        mount_from_frames_ = mount->from_frames;
+        mount_preparing_ = false;
+      });
+    if (reference)
+      guard_.run("reference registration", [&] { runReference(stamp); });
+    if (check)
+      guard_.run("mount monitor", [this] { monitorCb(); });
+  }
 }
 
 void RegistrationRos::configCb(RegistrationConfig& c, uint32_t)
@@ -279,29 +345,45 @@ RegistrationResult RegistrationRos::runCamera(const ros::Time& stamp)
 
 RegistrationResult RegistrationRos::runReference(const ros::Time& stamp)
 {
+  std::lock_guard<std::mutex> run(reference_run_mutex_);
   RegistrationResult r;
-  r.header.stamp = stamp;
-  r.header.frame_id = reference_frame_;
-  r.child_frame_id = lidar_frame_;
-  r.stage = "reference";
-  r.method = methodName(cloud_options_.method);
-  reference_tried_ = true;
-  Cloud source;
+  sensor_msgs::PointCloud2::ConstPtr cloud;
+  Cloud::Ptr reference;
+  CloudRegistrationOptions options;
+  Eigen::Isometry3d init;
   std::string error;
-  if (!last_cloud_)
-    error = "no background_cloud received yet";
-  else if (!cloudFromMsg(*last_cloud_, &source, &error))
-    error = "background_cloud: " + error;
+  {
+    // The inputs under the lock, the ICP without it (the diagnostics and live inputs are served
+    // meanwhile), the result under it again.
+    std::lock_guard<std::mutex> lock(mutex_);
+    r.header.stamp = stamp;
+    r.header.frame_id = reference_frame_;
+    r.child_frame_id = lidar_frame_;
+    r.stage = "reference";
+    r.method = methodName(cloud_options_.method);
+    reference_tried_ = true;
+    cloud = last_cloud_;
+    reference = reference_;
+    options = cloud_options_;
+    init = reference_from_lidar_;
+    if (!reference)
+      error = "no reference: neither ~reference_file nor reference_cloud";
+    else if (!cloud)
+      error = "no background_cloud received yet";
+    else if (!reference_valid_)
+      fineStart(&init, &error);
+  }
+  Cloud source;
   CloudRegistrationResult c;
-  Eigen::Isometry3d init = reference_from_lidar_;
-  if (error.empty() && !reference_valid_)
-    fineStart(&init, &error);
+  if (error.empty() && !cloudFromMsg(*cloud, &source, &error))
+    error = "background_cloud: " + error;
   if (error.empty())
   {
     r.inputs = source.size();
-    c = registerClouds(source, *reference_, init, cloud_options_);
+    c = registerClouds(source, *reference, init, options);
     error = c.ok ? "" : c.message;
   }
+  std::lock_guard<std::mutex> lock(mutex_);
   r.ok = error.empty();
   r.message = r.ok ? c.message : error;
   r.time = c.time_s;
@@ -353,14 +435,22 @@ void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
       return;
     }
     last_cloud_ = msg;
-    if (!mount_background_ && (!last_monitor_cloud_ || monitor_window_ <= 0))
+    if (!mount_background_ && !mount_preparing_ && (!last_monitor_cloud_ || monitor_window_ <= 0))
       storeMountBackground(*msg);  // no live frames (yet), or one-frame checks: the background is the reference
     // Registered once on the first usable cloud (once the coarse chain, when configured, is
-    // there); again on ~register and on a new reference.
+    // there); again on ~register and on a new reference. On the reference thread.
     Eigen::Isometry3d init;
     std::string wait;
     if (reference_ && !reference_tried_ && (reference_valid_ || fineStart(&init, &wait)))
-      runReference(msg->header.stamp);
+    {
+      reference_tried_ = true;
+      {
+        std::lock_guard<std::mutex> jobs(jobs_mutex_);
+        want_reference_ = true;
+        reference_stamp_ = msg->header.stamp;
+      }
+      jobs_cv_.notify_all();
+    }
   });
 }
 
@@ -557,29 +647,56 @@ void RegistrationRos::monitorCloudCb(const sensor_msgs::PointCloud2::ConstPtr& m
     // the same density and coverage to it (the segmenter's first background is learnt from its
     // first second and covered less than a 1 s window: measured, fitness 28 % < 30 %, refused).
     // (Not with ~monitor_window 0: one frame as the reference diverged, measured 7 deg / 7.5 m.)
-    if (monitor_window_ > 0 && (!mount_background_ || !mount_from_frames_) &&
+    if (monitor_window_ > 0 && (!mount_background_ || !mount_from_frames_) && !(mount_preparing_ && mount_from_frames_) &&
         (f.stamp - monitor_frames_.front().stamp).toSec() >= 0.85 * monitor_window_)
     {
-      Cloud window;
+      Cloud::Ptr window(new Cloud);
       for (const Frame& w : monitor_frames_)
-        window += *w.cloud;
-      if (window.size() >= cloud_options_.min_points)
-      {
-        mount_background_ = prepareTarget(window, cloud_options_);
-        mount_from_frames_ = true;
-      }
+        *window += *w.cloud;
+      storeMountReference(window, true);
     }
   });
 }
 
+CloudRegistrationOptions RegistrationRos::mountOptions() const
+{
+  // The fine stage's pyramid down to ~monitor_voxel: the check looks for a knock of tenths of a
+  // degree, not for the millimetres of the registration. Measured on registration_knock.test (1 s
+  // windows of 211,000 points, a loaded machine): 2-20 s a check down to 0.05 m.
+  CloudRegistrationOptions o = cloud_options_;
+  std::vector<double> levels;
+  for (double v : o.pyramid_voxels_m)
+    if (v > monitor_voxel_)
+      levels.push_back(v);
+  levels.push_back(monitor_voxel_);
+  o.pyramid_voxels_m = levels;
+  return o;
+}
+
 bool RegistrationRos::storeMountBackground(const sensor_msgs::PointCloud2& cloud)
 {
-  Cloud c;
+  Cloud::Ptr c(new Cloud);
   std::string error;
-  if (!cloudFromMsg(cloud, &c, &error) || c.size() < cloud_options_.min_points)
+  return cloudFromMsg(cloud, c.get(), &error) && storeMountReference(c, false);
+}
+
+bool RegistrationRos::storeMountReference(Cloud::Ptr cloud, bool from_frames)
+{
+  if (cloud->size() < cloud_options_.min_points)
     return false;
-  // The reference side (normals, trees, pyramid) once, not at every check.
-  mount_background_ = prepareTarget(c, cloud_options_);
+  mount_background_.reset();  // no check against the one it replaces
+  mount_from_frames_ = from_frames;
+  mount_preparing_ = true;
+  std::unique_ptr<MountJob> job(new MountJob);
+  job->cloud = std::move(cloud);
+  job->from_frames = from_frames;
+  job->generation = ++mount_generation_;
+  job->options = mountOptions();
+  {
+    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    mount_job_ = std::move(job);  // an older job not yet started is superseded
+  }
+  jobs_cv_.notify_all();
   return true;
 }
 
@@ -587,26 +704,36 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
 {
   res.success = false;
   guard_.run("register", [&] {
-    std::lock_guard<std::mutex> lock(mutex_);
     std::string msg;
     bool ok = true;
-    if (have_correspondences_)
+    bool have_reference = false;
+    ros::Time stamp;
     {
-      const RegistrationResult r = runCamera(ros::Time::now());
-      ok = ok && r.ok;
-      msg += "camera: " + r.message;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (have_correspondences_)
+      {
+        const RegistrationResult r = runCamera(ros::Time::now());
+        ok = ok && r.ok;
+        msg += "camera: " + r.message;
+      }
+      have_reference = static_cast<bool>(reference_);
+      stamp = last_cloud_ ? last_cloud_->header.stamp : ros::Time::now();
     }
-    if (reference_)
+    if (have_reference)  // the ICP in this call (the caller waits for its result), without mutex_
     {
-      const RegistrationResult r = runReference(last_cloud_ ? last_cloud_->header.stamp : ros::Time::now());
+      const RegistrationResult r = runReference(stamp);
       ok = ok && r.ok;
       msg += std::string(msg.empty() ? "" : "; ") + "reference: " + r.message;
     }
+    std::lock_guard<std::mutex> lock(mutex_);
     // The operator re-registered: the next full window of live frames (without them, the current
     // background) becomes the mount's reference.
+    bool stored = false;
     if (last_monitor_cloud_ && monitor_window_ > 0)
     {
       mount_background_.reset();
+      ++mount_generation_;  // a preparation in progress is of the old mount
+      mount_preparing_ = false;
       mount_from_frames_ = false;
       mount_alarm_ = false;
       mount_message_.clear();
@@ -614,12 +741,13 @@ bool RegistrationRos::registerCb(std_srvs::Trigger::Request&, std_srvs::Trigger:
     }
     else if (last_cloud_ && storeMountBackground(*last_cloud_))
     {
+      stored = true;
       mount_alarm_ = false;
       mount_message_.clear();
     }
     if (msg.empty() && last_monitor_cloud_ && monitor_window_ > 0)
       msg = "the next window of live frames becomes the mount's reference";
-    else if (msg.empty() && mount_background_)
+    else if (msg.empty() && (stored || mount_background_))
       msg = "mount reference stored";
     else if (msg.empty())
     {
@@ -659,9 +787,8 @@ void RegistrationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
 
 void RegistrationRos::monitorCb()
 {
-  bool expected = false;
-  if (!checking_.compare_exchange_strong(expected, true))
-    return;  // the previous check still runs (a loaded machine): this one is skipped
+  // On the monitor thread (one check at a time); checking_ lets the timer skip a period.
+  checking_ = true;
   struct Done
   {
     std::atomic<bool>& flag;
@@ -701,7 +828,7 @@ void RegistrationRos::monitorCb()
     else
       return;
     background = mount_background_;
-    options = cloud_options_;
+    options = mountOptions();
   }
   const auto t0 = ros::WallTime::now();
   const CloudRegistrationResult c = registerClouds(current, *background, Eigen::Isometry3d::Identity(), options);

@@ -378,6 +378,9 @@ TEST(RegistrationBadParameters, FatalNamesTheProblem)
   ros::param::set("/registration_bad_window/monitor_window", -1.0);
   ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_window", "livox_surveillance/Registration"));
   EXPECT_TRUE(log.waitFor("monitor_window: in [0, 10] s", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
+  ros::param::set("/registration_bad_voxel/monitor_voxel", 0.0);
+  ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_voxel", "livox_surveillance/Registration"));
+  EXPECT_TRUE(log.waitFor("monitor_voxel: in [0.01, 1] m", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();
   ros::param::set("/registration_bad_init/initial_transform", std::vector<double>{1, 2, 3});
   ASSERT_TRUE(loadNodelet("/manager", "/registration_bad_init", "livox_surveillance/Registration"));
   EXPECT_TRUE(log.waitFor("initial_transform: 16 numbers, got 3", rosgraph_msgs::Log::FATAL, 10.0)) << log.dump();

@@ -51,7 +51,7 @@ TEST(MountMonitor, AlarmWithinOnePeriodOfAKnockAndNoneWithout)
   std::mutex m;
   std::vector<RegistrationResult> events, checks_raw;
   std::vector<ros::Time> truth_stamps;
-  std::string error_summary;
+  std::string error_summary, last_summary;
   ros::Subscriber ev = nh.subscribe<RegistrationResult>("mount_event", 10, [&](const RegistrationResult::ConstPtr& e) {
     std::lock_guard<std::mutex> lock(m);
     events.push_back(*e);
@@ -69,9 +69,14 @@ TEST(MountMonitor, AlarmWithinOnePeriodOfAKnockAndNoneWithout)
       "/diagnostics", 50, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& a) {
         std::lock_guard<std::mutex> lock(m);
         for (const auto& s : a->status)
-          if (s.name.find("registration: registration") != std::string::npos &&
-              s.level == diagnostic_msgs::DiagnosticStatus::ERROR && error_summary.empty())
+        {
+          if (s.name.find("registration: registration") == std::string::npos)
+            continue;
+          last_summary = std::to_string(static_cast<int>(s.level)) + " " + s.message + " at " +
+                         std::to_string(ros::Time::now().toSec());
+          if (s.level == diagnostic_msgs::DiagnosticStatus::ERROR && error_summary.empty())
             error_summary = s.message;
+        }
       });
   ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> lock(m); return !truth_stamps.empty(); }, 60.0))
       << "no truth from the simulator";
@@ -116,7 +121,9 @@ TEST(MountMonitor, AlarmWithinOnePeriodOfAKnockAndNoneWithout)
   {
     ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> lock(m); return !events.empty() && !error_summary.empty(); },
                         knock_time + watch))
-        << "no mount alarm after the knock at " << knock_time << " s (" << checks_raw.size() << " mount checks)";
+        << "no mount alarm after the knock at " << knock_time << " s (" << checks_raw.size() << " mount checks, "
+        << events.size() << " mount events, last registration diagnostic: '" << last_summary << "', now "
+        << std::to_string(ros::Time::now().toSec()) << ")";
     std::lock_guard<std::mutex> lock(m);
     const std::vector<Check> checks = checksOf();
     std::vector<Check> before;

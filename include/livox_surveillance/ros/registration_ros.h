@@ -2,10 +2,12 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
@@ -61,7 +63,8 @@ bool correspondencesFromMsg(const Correspondences& msg, std::vector<Corresponden
 /// ~monitor_window s (default 1, accumulated: one 0.1 s frame is too sparse for a steady pose; 0:
 /// the newest frame alone) are registered to the background stored at the first cloud (and again at
 /// each ~register): the first full window of live frames, the background without them; prepared
-/// once when stored (prepareTarget()). Every check is published on
+/// once when stored (prepareTarget()), with the fine stage's pyramid down to ~monitor_voxel (0.1 m).
+/// Every check is published on
 /// `mount_check` (RegistrationResult, stage "monitor", pose: stored <- live, window_start); beyond
 /// ~alarm_rotation_deg (0.2) or ~alarm_translation_m (0.02) it publishes a `mount_event`
 /// (RegistrationResult, stage "monitor", naming the motion), turns the diagnostics ERROR until the
@@ -72,6 +75,8 @@ class RegistrationRos
 public:
   /// @throws std::invalid_argument / std::runtime_error on bad static parameters or files.
   RegistrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name);
+  /// Stops the registration's threads (waits for the runs in progress).
+  ~RegistrationRos();
 
 private:
   void cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg);
@@ -90,7 +95,8 @@ private:
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void monitorCb();
 
-  /// Both run under mutex_; they publish the result and, when valid, the transform.
+  /// Publish the result and, when valid, the transform. runCamera() runs under mutex_ (PnP on a few
+  /// correspondences: milliseconds); runReference() takes mutex_ itself and runs the ICP without it.
   RegistrationResult runCamera(const ros::Time& stamp);
   RegistrationResult runReference(const ros::Time& stamp);
   void publishTf(const std::string& parent, const Eigen::Isometry3d& parent_from_lidar, const ros::Time& stamp);
@@ -123,6 +129,8 @@ private:
   double monitor_interval_ = 10.0, alarm_rotation_deg_ = 0.2, alarm_translation_m_ = 0.02;
   std::string reset_service_;
   double monitor_window_ = 1.0;
+  double monitor_voxel_ = 0.1;  // finest voxel of a mount check's pyramid (m)
+  CloudRegistrationOptions mountOptions() const;  // under mutex_
   std::shared_ptr<const PreparedTarget> mount_background_;
   struct Frame
   {
@@ -130,13 +138,17 @@ private:
     Cloud::Ptr cloud;
   };
   std::deque<Frame> monitor_frames_;  // the live frames of the last monitor_window_ s
-  /// Stores @p cloud (lidar frame) as the mount's reference; false when it has too few points.
+  /// Under mutex_: @p cloud (lidar frame) becomes the mount's reference once the registration's
+  /// thread has prepared it (the previous one is dropped now); false when it has too few points.
   bool storeMountBackground(const sensor_msgs::PointCloud2& cloud);
+  bool storeMountReference(Cloud::Ptr cloud, bool from_frames);
+  uint64_t mount_generation_ = 0;  // bumped whenever the mount's reference is replaced
+  bool mount_preparing_ = false;   // a reference is being prepared on the monitor thread
   bool mount_alarm_ = false;
   std::string mount_message_;
   uint64_t monitor_runs_ = 0;
   bool mount_from_frames_ = false;  // the reference is a window of live frames (not the background)
-  std::atomic<bool> checking_{false};  // a mount check runs (outside mutex_)
+  std::atomic<bool> checking_{false};  // a mount check runs (on the monitor thread)
   double last_check_time_ = 0.0, max_check_rotation_ = 0.0, max_check_translation_ = 0.0;
   ros::Publisher event_pub_, check_pub_;
   ros::Timer monitor_timer_;
@@ -149,6 +161,29 @@ private:
   ros::Timer diag_timer_;
   boost::recursive_mutex config_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<RegistrationConfig>> reconfigure_;
+
+  // The registration's own two threads: one for the reference stage's ICP, one for the mount
+  // monitor (the preparation of its reference, the checks, and the segmenter reset a check may
+  // call). Seconds each on a loaded machine, so never on the nodelet manager's worker threads, which
+  // every nodelet of the manager shares; two, so a long reference run does not delay the checks. Measured before: a check stalled a manager thread for 2-8 s, and
+  // the synchronous call of the segmenter's reset_model from a manager thread deadlocked in 1 run of
+  // 2 of registration_knock.test under load (the service's callback was queued on the blocked
+  // thread; the registration's diagnostics stopped for good).
+  void workerLoop(bool monitor);
+  struct MountJob
+  {
+    Cloud::Ptr cloud;
+    bool from_frames = false;
+    uint64_t generation = 0;
+    CloudRegistrationOptions options;
+  };
+  std::mutex jobs_mutex_;  // guards the jobs below; taken after mutex_, never before it
+  std::condition_variable jobs_cv_;
+  bool stop_ = false, want_check_ = false, want_reference_ = false;
+  ros::Time reference_stamp_;
+  std::unique_ptr<MountJob> mount_job_;
+  std::mutex reference_run_mutex_;  // one reference run at a time (its thread and ~register)
+  std::thread reference_worker_, monitor_worker_;
 };
 
 }  // namespace livox_surveillance
