@@ -6,6 +6,10 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2_eigen/tf2_eigen.h>
@@ -238,6 +242,10 @@ RegistrationRos::~RegistrationRos()
 
 void RegistrationRos::workerLoop(bool monitor)
 {
+  // Below the frame path: the integrator and segmenter keep their 10 Hz while a registration runs
+  // on the same cores (Linux: a thread's nice value is its own; a failure only loses the hint).
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10) != 0)
+    ROS_DEBUG_NAMED(name_, "%s: could not lower the registration thread's priority", name_.c_str());
   for (;;)
   {
     bool check = false, reference = false;
