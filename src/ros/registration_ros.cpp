@@ -315,14 +315,21 @@ void RegistrationRos::publishTf(const std::string& parent, const Eigen::Isometry
   tf_.sendTransform(t);
 }
 
-RegistrationResult RegistrationRos::runCamera(const ros::Time& stamp)
+RegistrationResult RegistrationRos::resultOf(const std::string& stage, const ros::Time& stamp) const
 {
   RegistrationResult r;
   r.header.stamp = stamp;
-  r.header.frame_id = camera_frame_;
+  r.header.frame_id = stage == "camera" ? camera_frame_ : reference_frame_;
   r.child_frame_id = lidar_frame_;
-  r.stage = "camera";
-  r.method = "epnp_ceres";
+  r.stage = stage;
+  r.method = stage == "camera" ? "epnp_ceres" : methodName(cloud_options_.method);
+  fillPose(stage == "camera" ? camera_from_lidar_ : reference_from_lidar_, &r);  // the kept pose until a run replaces it
+  return r;
+}
+
+RegistrationResult RegistrationRos::runCamera(const ros::Time& stamp)
+{
+  RegistrationResult r = resultOf("camera", stamp);
   r.inputs = correspondences_.correspondences.size();
   const auto t0 = ros::WallTime::now();
   const PnpResult p = solvePnp(correspondences_.correspondences, correspondences_.camera, pnp_options_);
@@ -364,11 +371,7 @@ RegistrationResult RegistrationRos::runReference(const ros::Time& stamp)
     // The inputs under the lock, the ICP without it (the diagnostics and live inputs are served
     // meanwhile), the result under it again.
     std::lock_guard<std::mutex> lock(mutex_);
-    r.header.stamp = stamp;
-    r.header.frame_id = reference_frame_;
-    r.child_frame_id = lidar_frame_;
-    r.stage = "reference";
-    r.method = methodName(cloud_options_.method);
+    r = resultOf("reference", stamp);
     reference_tried_ = true;
     cloud = last_cloud_;
     reference = reference_;
@@ -432,13 +435,8 @@ void RegistrationRos::cloudCb(const sensor_msgs::PointCloud2::ConstPtr& msg)
     {
       last_error_ = "background_cloud in frame '" + msg->header.frame_id + "', expected '" + lidar_frame_ + "'";
       ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_ << "; ignored");
-      RegistrationResult r;
-      r.header.stamp = msg->header.stamp;
-      r.header.frame_id = reference_frame_;
-      r.child_frame_id = lidar_frame_;
-      r.stage = "reference";
+      RegistrationResult r = resultOf("reference", msg->header.stamp);
       r.message = last_error_;
-      fillPose(reference_from_lidar_, &r);
       result_pub_.publish(r);
       return;
     }
@@ -550,14 +548,8 @@ void RegistrationRos::refuseReference(const std::string& error, const ros::Time&
 {
   last_error_ = error;
   ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << error);
-  RegistrationResult r;
-  r.header.stamp = stamp;
-  r.header.frame_id = reference_frame_;
-  r.child_frame_id = lidar_frame_;
-  r.stage = "reference";
-  r.method = methodName(cloud_options_.method);
+  RegistrationResult r = resultOf("reference", stamp);
   r.message = error;
-  fillPose(reference_from_lidar_, &r);
   result_pub_.publish(r);
 }
 
@@ -575,15 +567,9 @@ void RegistrationRos::correspondencesCb(const Correspondences::ConstPtr& msg)
     {
       last_error_ = "camera: " + error + "; ignored, previous transform kept";
       ROS_WARN_STREAM_THROTTLE_NAMED(5.0, name_, name_ << ": " << last_error_);
-      RegistrationResult r;
-      r.header.stamp = msg->header.stamp;
-      r.header.frame_id = camera_frame_;
-      r.child_frame_id = lidar_frame_;
-      r.stage = "camera";
-      r.method = "epnp_ceres";
+      RegistrationResult r = resultOf("camera", msg->header.stamp);
       r.message = last_error_;
       r.inputs = msg->correspondences.size();
-      fillPose(camera_from_lidar_, &r);
       result_pub_.publish(r);
       return;
     }

@@ -98,6 +98,9 @@ private:
   /// Publish the result and, when valid, the transform. runCamera() runs under mutex_ (PnP on a few
   /// correspondences: milliseconds); runReference() takes mutex_ itself and runs the ICP without it.
   RegistrationResult runCamera(const ros::Time& stamp);
+  /// Under mutex_: a result of stage "camera" or "reference" with its frames, method and the
+  /// stage's current (kept) pose.
+  RegistrationResult resultOf(const std::string& stage, const ros::Time& stamp) const;
   RegistrationResult runReference(const ros::Time& stamp);
   void publishTf(const std::string& parent, const Eigen::Isometry3d& parent_from_lidar, const ros::Time& stamp);
 
