@@ -14,6 +14,7 @@
 #include <opencv2/photo.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "livox_surveillance/param_file.h"
 #include "livox_surveillance/point_buffer.h"
 
 namespace livox_surveillance
@@ -539,17 +540,8 @@ std::vector<std::string> interpolationParamNames()
 void setInterpolationParam(InterpolationConfig* c, const std::string& key, const std::string& value)
 {
   auto number = [&]() {
-    size_t used = 0;
     double v = 0;
-    try
-    {
-      v = std::stod(value, &used);
-    }
-    catch (const std::exception&)
-    {
-      used = 0;
-    }
-    if (used == 0 || used != value.size() || !std::isfinite(v))
+    if (!parseFinite(value, &v))
       throw std::invalid_argument("parameter '" + key + "': '" + value + "' is not a finite number");
     return v;
   };
@@ -579,36 +571,10 @@ void setInterpolationParam(InterpolationConfig* c, const std::string& key, const
     throw std::invalid_argument("unknown parameter '" + key + "'");
 }
 
-namespace
-{
-void flattenYaml(const YAML::Node& node, std::vector<std::pair<std::string, YAML::Node>>* out)
-{
-  for (const auto& kv : node)
-    if (kv.second.IsMap())
-      flattenYaml(kv.second, out);
-    else
-      out->emplace_back(kv.first.as<std::string>(), kv.second);
-}
-}  // namespace
-
 InterpolationConfig loadInterpolationYaml(const std::string& path, std::string* sensor)
 {
-  YAML::Node root;
-  try
-  {
-    root = YAML::LoadFile(path);
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw std::invalid_argument("parameter file " + path + ": " + e.what());
-  }
   InterpolationConfig c;
-  if (root.IsNull())
-    return c;
-  if (!root.IsMap())
-    throw std::invalid_argument("parameter file " + path + ": expected a map of parameter names");
-  std::vector<std::pair<std::string, YAML::Node>> kv;
-  flattenYaml(root, &kv);
+  const std::map<std::string, YAML::Node> kv = loadParamFile(path);
   for (const auto& e : kv)
   {
     try

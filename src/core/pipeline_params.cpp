@@ -1,6 +1,8 @@
 // The pipeline's static parameters, read through ParamSource; the YAML source of the offline tools.
 #include "livox_surveillance/pipeline_params.h"
 
+#include "livox_surveillance/param_file.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -124,17 +126,6 @@ const std::vector<std::string>& pipelineParamNames()
 
 namespace
 {
-void flatten(const YAML::Node& node, std::map<std::string, YAML::Node>* out)
-{
-  for (const auto& kv : node)
-  {
-    if (kv.second.IsMap())
-      flatten(kv.second, out);
-    else
-      (*out)[kv.first.as<std::string>()] = kv.second;
-  }
-}
-
 // A flattened YAML map; a value of the wrong type throws, naming the file and key.
 class YamlParamSource : public ParamSource
 {
@@ -199,22 +190,8 @@ private:
 
 PipelineParams loadPipelineYaml(const std::string& path)
 {
-  YAML::Node root;
-  try
-  {
-    root = YAML::LoadFile(path);
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw std::invalid_argument("parameter file " + path + ": " + e.what());
-  }
   PipelineParams p;
-  if (root.IsNull())
-    return p;
-  if (!root.IsMap())
-    throw std::invalid_argument("parameter file " + path + ": expected a map of parameter names");
-  std::map<std::string, YAML::Node> kv;
-  flatten(root, &kv);
+  std::map<std::string, YAML::Node> kv = loadParamFile(path);
   const std::vector<std::string>& known = pipelineParamNames();
   for (const auto& e : kv)
     if (!std::binary_search(known.begin(), known.end(), e.first))

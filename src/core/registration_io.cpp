@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "livox_surveillance/param_file.h"
 #include "livox_surveillance/pcd_io.h"
 #include "livox_surveillance/registration.h"
 
@@ -31,20 +32,9 @@ std::vector<double> parseNumbers(const std::string& path, const std::string& tex
   std::string tok;
   while (in >> tok)
   {
-    size_t used = 0;
     double v = 0.0;
-    try
-    {
-      v = std::stod(tok, &used);
-    }
-    catch (const std::exception&)
-    {
-      used = 0;
-    }
-    if (used != tok.size())
-      throw fileError(path, "'" + tok + "' is not a number");
-    if (!std::isfinite(v))
-      throw fileError(path, "'" + tok + "' is not finite");
+    if (!parseFinite(tok, &v))
+      throw fileError(path, "'" + tok + "' is not a finite number");
     out.push_back(v);
   }
   return out;

@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "livox_surveillance/param_file.h"
 #include "livox_surveillance/ros/conversions.h"
 
 namespace livox_surveillance
@@ -166,36 +167,10 @@ std::string InterpolatorUpdater::update(const sensor_msgs::Image& background, co
   return "";
 }
 
-namespace
-{
-void flattenYaml(const YAML::Node& node, std::vector<std::pair<std::string, YAML::Node>>* out)
-{
-  for (const auto& kv : node)
-    if (kv.second.IsMap())
-      flattenYaml(kv.second, out);
-    else
-      out->emplace_back(kv.first.as<std::string>(), kv.second);
-}
-}  // namespace
-
 InterpolatorSettings loadInterpolatorSettingsYaml(const std::string& path, double* publish_rate)
 {
   InterpolatorSettings s;
-  YAML::Node root;
-  try
-  {
-    root = YAML::LoadFile(path);
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw std::invalid_argument("parameter file " + path + ": " + e.what());
-  }
-  if (root.IsNull())
-    return s;
-  if (!root.IsMap())
-    throw std::invalid_argument("parameter file " + path + ": expected a map of parameter names");
-  std::vector<std::pair<std::string, YAML::Node>> kv;
-  flattenYaml(root, &kv);
+  const std::map<std::string, YAML::Node> kv = loadParamFile(path);
   const std::vector<std::string> core = interpolationParamNames();
   for (const auto& e : kv)
   {
@@ -205,17 +180,8 @@ InterpolatorSettings loadInterpolatorSettingsYaml(const std::string& path, doubl
         continue;  // another nodelet's key; the pipeline's loader checks those
       const std::string v = e.second.as<std::string>();
       auto number = [&] {
-        size_t used = 0;
         double d = 0.0;
-        try
-        {
-          d = std::stod(v, &used);
-        }
-        catch (const std::exception&)
-        {
-          used = 0;
-        }
-        if (used == 0 || used != v.size() || !std::isfinite(d))
+        if (!parseFinite(v, &d))
           throw std::invalid_argument("'" + v + "' is not a finite number");
         return d;
       };

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "livox_surveillance/param_file.h"
 #include "livox_surveillance/pipeline_params.h"
 #include "temp_dir.h"
 
@@ -233,6 +234,54 @@ TEST(PipelineYaml, UnknownKeysAndBadValuesAreNamed)
   EXPECT_NE(error("max_points_per_message: 0\n").find("key 'max_points_per_message': must be at least 1"),
             std::string::npos);
   EXPECT_NE(error("- a\n- b\n").find("expected a map"), std::string::npos);
+}
+
+// The reader every parameter file of the package goes through (pipeline, interpolator, tools).
+TEST(ParamFile, FlattensNamespacesAndNamesEveryBadFile)
+{
+  livox_surveillance_test::TempDir dir("test_pipeline_params");
+  std::ofstream(dir.file("nested.yaml")) << "background_segmenter:\n  alpha: 0.01\n  inner: {k: 3}\nwidth: 600\n";
+  const auto kv = loadParamFile(dir.file("nested.yaml"));
+  ASSERT_EQ(kv.size(), 3u);
+  EXPECT_EQ(kv.at("alpha").as<double>(), 0.01);
+  EXPECT_EQ(kv.at("k").as<int>(), 3);
+  EXPECT_EQ(kv.at("width").as<int>(), 600);
+  std::ofstream(dir.file("empty.yaml")) << "";
+  EXPECT_TRUE(loadParamFile(dir.file("empty.yaml")).empty());
+  auto error = [&](const std::string& name, const std::string& text) {
+    if (!text.empty())
+      std::ofstream(dir.file(name)) << text;
+    try
+    {
+      loadParamFile(dir.file(name));
+    }
+    catch (const std::invalid_argument& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("missing.yaml", "").find("parameter file " + dir.file("missing.yaml") + ": "), std::string::npos);
+  EXPECT_NE(error("list.yaml", "- a\n- b\n").find("expected a map of parameter names"), std::string::npos);
+  EXPECT_NE(error("scalar.yaml", "just text\n").find("expected a map of parameter names"), std::string::npos);
+  EXPECT_NE(error("broken.yaml", "a: [1, 2\n").find("parameter file " + dir.file("broken.yaml")), std::string::npos);
+  std::ofstream(dir.file("binary.yaml")) << std::string("\0\xff\xfe: \x01", 6);
+  error("binary.yaml", "");  // any outcome but a crash or a non-invalid_argument exception
+}
+
+TEST(ParamFile, ParseFiniteTakesWholeFiniteNumbersOnly)
+{
+  double v = -1;
+  EXPECT_TRUE(parseFinite("1e3", &v));
+  EXPECT_EQ(v, 1000.0);
+  EXPECT_TRUE(parseFinite("-0.5", &v));
+  EXPECT_EQ(v, -0.5);
+  v = 7;
+  for (const char* bad : {"", " ", "1.5x", "x1", "nan", "NaN", "inf", "-inf", "1e999", "0x", "1,5"})
+  {
+    EXPECT_FALSE(parseFinite(bad, &v)) << bad;
+    EXPECT_EQ(v, 7.0) << "untouched on failure: " << bad;
+  }
 }
 
 TEST(PipelineYaml, NamesOfEveryNodeletAreKnown)

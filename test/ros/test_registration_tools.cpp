@@ -234,7 +234,7 @@ TEST(RegisterCloudsTool, BadInput)
       {tool + " " + a + " " + dir.file("empty.pcd"), 1, "reference has 0 finite points"},
       {tool + " " + a + " " + a + " --init " + dir.file("init_short.txt"), 1, "has 12 numbers"},
       {tool + " " + a + " " + a + " --init " + dir.file("init_scaled.txt"), 1, "not a rotation"},
-      {tool + " " + a + " " + a + " --init " + dir.file("init_word.txt"), 1, "'zero' is not a number"},
+      {tool + " " + a + " " + a + " --init " + dir.file("init_word.txt"), 1, "'zero' is not a finite number"},
       {tool + " --help", 0, "usage: register_clouds"},
   };
   for (const auto& c : cases)
