@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include <Eigen/Geometry>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
 #include <yaml-cpp/yaml.h>
@@ -65,87 +66,161 @@ Ray borderRay(const float* I, const uint8_t* m, int W, int H, int b, int bx, int
   return r;
 }
 
-// Two sweeps over the removed pixels (raster order, then reversed), each direction taking over the
-// ray of the neighbour it steps to, so the cost is 8 lookups per removed pixel whatever the hole's
-// size, and each border pixel's surface is read once per direction.
-// @p done(i) is called for each removed pixel i once its 8 rays are known (in the second sweep).
-template <class Done>
-void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrapolate, std::vector<int32_t>* hole,
-              std::vector<Ray>* rays, Done&& done)
+// A run of removed pixels: [x0, x1) of row y.
+struct Run
 {
-  const int W = removed.cols, H = removed.rows;
-  hole->clear();
-  thread_local std::vector<uint32_t> xy_tl;  // x | y << 16: no divisions in the sweeps
-  std::vector<uint32_t>& xy = xy_tl;         // one TLS lookup, not one per use
-  xy.clear();
-  for (int y = 0; y < H; ++y)
+  int y, x0, x1;
+};
+
+// Runs of nonzero pixels of @p removed inside @p roi, rows top-down, runs left to right; kept
+// pixels are skipped 8 at a time (most of the lattice is kept).
+void removedRuns(const cv::Mat& removed, const cv::Rect& roi, std::vector<Run>* runs)
+{
+  runs->clear();
+  const int xe = roi.x + roi.width;
+  for (int y = roi.y; y < roi.y + roi.height; ++y)
   {
     const uint8_t* m = removed.ptr<uint8_t>(y);
-    int x = 0;
-    for (; x + 8 <= W; x += 8)  // most of the lattice is kept: skip 8 kept pixels at a time
+    int x = roi.x;
+    while (x < xe)
     {
-      uint64_t word;
-      std::memcpy(&word, m + x, 8);
-      if (!word)
-        continue;
-      for (int k = x; k < x + 8; ++k)
-        if (m[k])
-        {
-          hole->push_back(y * W + k);
-          xy.push_back(static_cast<uint32_t>(k) | static_cast<uint32_t>(y) << 16);
-        }
-    }
-    for (; x < W; ++x)
-      if (m[x])
+      for (uint64_t word; x + 8 <= xe; x += 8)
       {
-        hole->push_back(y * W + x);
-        xy.push_back(static_cast<uint32_t>(x) | static_cast<uint32_t>(y) << 16);
+        std::memcpy(&word, m + x, 8);
+        if (word)
+          break;
       }
+      while (x < xe && !m[x])
+        ++x;
+      if (x >= xe)
+        break;
+      const int x0 = x;
+      while (x < xe && m[x])
+        ++x;
+      runs->push_back(Run{y, x0, x});
+    }
   }
-  const size_t n = hole->size();
-  rays->resize(8 * n);
-  // Pixel -> removed-pixel number, only read at removed pixels; kept per thread so that a call
-  // does not pay the page faults of a fresh lattice-sized block.
-  thread_local std::vector<int32_t> index_tl;
-  std::vector<int32_t>& index = index_tl;
-  if (index.size() < static_cast<size_t>(W) * H)
-    index.resize(static_cast<size_t>(W) * H);
-  for (size_t i = 0; i < n; ++i)
-    index[(*hole)[i]] = static_cast<int32_t>(i);
-  const uint8_t* m = removed.ptr<uint8_t>();
-  const float* I = img.ptr<float>();
-  Ray* R = rays->data();
-  // Plain pointers: every use of a thread_local in a shared library is a __tls_get_addr call.
-  const uint32_t* XY = xy.data();
-  const int32_t* IDX = index.data();
-  const int32_t* HOLE = hole->data();
-  auto step = [&](size_t i, int k) {
-    const int x = static_cast<int>(XY[i] & 0xffff) + kDx[k], y = static_cast<int>(XY[i] >> 16) + kDy[k];
-    Ray& r = R[8 * i + k];
-    if (x < 0 || y < 0 || x >= W || y >= H)
-    {
-      r = Ray{-1.f, 0.f, 0};
-      return;
-    }
-    const int q = HOLE[i] + kDy[k] * W + kDx[k];
-    if (!m[q])
-    {
-      r = borderRay(I, m, W, H, q, x, y, k, tol, extrapolate);
-      return;
-    }
-    r = R[8 * static_cast<size_t>(IDX[q]) + k];
-    if (r.q >= 0.f && r.steps < 65535)
-      ++r.steps;
-  };
-  for (size_t i = 0; i < n; ++i)
-    for (int k = 0; k < 4; ++k)
-      step(i, k);
-  for (size_t i = n; i-- > 0;)
+}
+
+// Four of a removed pixel's rays, lane l = direction k (top-down sweep) or k - 4 (bottom-up
+// sweep), laid out for the vote's 4-lane vectors: q and g as in Ray, s = steps as a float.
+struct alignas(16) Rays4
+{
+  float q[4], g[4], s[4];
+};
+
+inline void setRay(Rays4* R, int l, const Ray& r)
+{
+  R->q[l] = r.q, R->g[l] = r.g, R->s[l] = r.steps;
+}
+inline void outRay(Rays4* R, int l)
+{
+  R->q[l] = -1.f, R->g[l] = 0.f, R->s[l] = 0.f;
+}
+// The ray of the removed neighbour the direction steps to, one step longer (the steps of a ray
+// that left the image are never read: the vote skips it).
+inline void takeOver(Rays4* R, const Rays4& from, int l)
+{
+  R->q[l] = from.q[l], R->g[l] = from.g[l], R->s[l] = std::min(from.s[l] + 1.f, 65535.f);
+}
+
+struct Cand
+{
+  float q;  // inverse range
+  float w;
+};
+
+// The vote of one removed pixel from its 8 rays (@p A: directions 0-3, @p B: 4-7), 4 directions
+// per vector (OpenCV's universal intrinsics); the sums are added lane by lane in direction
+// order, so the result is bit-identical to the scalar vote of the straightforward walk.
+float voteRays(const Rays4& A, const Rays4& B, float q_max, float tol, float inv_diag)
+{
+  using namespace cv;
+  const v_float32x4 zero = v_setzero_f32(), one = v_setall_f32(1.f), half = v_setall_f32(0.5f),
+                    two = v_setall_f32(2.f), qmx = v_setall_f32(q_max);
+  const v_float32x4 diag(1.f, 1.f, inv_diag, inv_diag);  // directions 2, 3 (6, 7) are diagonal
+  v_float32x4 q[2], w[2], valid[2], none[2], cand[2];
+  const Rays4* S[2] = {&A, &B};
+  for (int h = 0; h < 2; ++h)
   {
-    for (int k = 4; k < 8; ++k)
-      step(i, k);
-    done(i);
+    const v_float32x4 qb = v_load(S[h]->q), g = v_load(S[h]->g), s = v_load(S[h]->s);
+    w[h] = diag * (one / s);  // evidence: 1 / distance (a diagonal step is sqrt 2 long)
+    // The border's surface continued inwards along its slope, never more than a factor 2 from
+    // the border's own inverse range (with g = 0, qe is qb itself).
+    const v_float32x4 qe = qb + g * s;
+    q[h] = v_select((qe > qb * half) & (qe < qb * two), qe, qb);
+    valid[h] = qb > zero;  // a return (q < 0: the walk left the image; q = 0: no return)
+    none[h] = qb == zero;
+    cand[h] = valid[h] & (q[h] <= qmx);  // not nearer than the removed object
   }
+  const bool any_none = v_check_any(none[0] | none[1]);
+  bool any_cand = v_check_any(cand[0] | cand[1]);
+  if (!any_cand && !any_none)  // nothing behind the object around it: the nearer surfaces after all
+  {
+    cand[0] = valid[0], cand[1] = valid[1];
+    any_cand = v_check_any(valid[0] | valid[1]);
+  }
+  if (!any_cand)
+    return kNaN;
+  float none_w = 0.f;  // evidence of no return
+  if (any_none)
+  {
+    float wn[8];
+    v_store(wn, w[0] & none[0]);
+    v_store(wn + 4, w[1] & none[1]);
+    for (int k = 0; k < 8; ++k)
+      none_w += wn[k];
+  }
+  // Common case: every candidate on one surface (no sort, no grouping).
+  const v_float32x4 inf = v_setall_f32(std::numeric_limits<float>::infinity());
+  const float qmin = v_reduce_min(v_min(v_select(cand[0], q[0], inf), v_select(cand[1], q[1], inf)));
+  const float qmax = v_reduce_max(v_max(v_select(cand[0], q[0], zero), v_select(cand[1], q[1], zero)));
+  if (qmax - qmin <= tol * qmin)
+  {
+    float wc[8], wq[8];
+    v_store(wc, w[0] & cand[0]);
+    v_store(wc + 4, w[1] & cand[1]);
+    v_store(wq, (w[0] * q[0]) & cand[0]);
+    v_store(wq + 4, (w[1] * q[1]) & cand[1]);
+    float sw = 0.f, swq = 0.f;
+    for (int k = 0; k < 8; ++k)
+      sw += wc[k], swq += wq[k];
+    return sw > none_w ? sw / swq : kNaN;
+  }
+  // Several surfaces: the candidates in direction order, sorted by inverse range, grouped.
+  float qa[8], wa[8];
+  v_store(qa, q[0]);
+  v_store(qa + 4, q[1]);
+  v_store(wa, w[0]);
+  v_store(wa + 4, w[1]);
+  const int bits = v_signmask(cand[0]) | v_signmask(cand[1]) << 4;
+  Cand c[8];
+  int nc = 0;
+  for (int k = 0; k < 8; ++k)
+    if (bits >> k & 1)
+      c[nc++] = Cand{qa[k], wa[k]};
+  for (int a = 1; a < nc; ++a)  // insertion sort of at most 8
+    for (int b = a; b > 0 && c[b].q < c[b - 1].q; --b)
+      std::swap(c[b], c[b - 1]);
+  float best_w = none_w, best_q = 0.f;
+  for (int a = 0; a < nc;)
+  {
+    int e = a + 1;
+    float sw = c[a].w, swq = c[a].w * c[a].q;
+    while (e < nc && c[e].q - c[e - 1].q <= tol * c[e].q)
+    {
+      sw += c[e].w;
+      swq += c[e].w * c[e].q;
+      ++e;
+    }
+    if (sw > best_w)
+    {
+      best_w = sw;
+      best_q = swq / sw;
+    }
+    a = e;
+  }
+  return best_q > 0.f ? 1.f / best_q : kNaN;
 }
 
 // --- border_vote (ours, written by hand: no OpenCV routine does this) --------------------------
@@ -160,111 +235,144 @@ void castRays(const cv::Mat& img, const cv::Mat& removed, float tol, bool extrap
 // of 1 / distance over its candidates; the pixel gets that surface's distance-weighted inverse
 // range (linear interpolation between opposite borders), or no return when the no-return surface
 // wins (ties too: never invent a return).
-void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range, const InterpolationConfig& c)
+//
+// The walks (by hand, the distance-transform way): two sweeps over the runs of removed pixels,
+// top-down for the 4 directions looking up / left, then bottom-up for the 4 others; each
+// direction takes over the ray of the removed neighbour it steps to, found in the previous
+// sweep row's pixel -> number buffer (one lattice row, not a lattice-sized table) or as the run's
+// previous pixel, so each ray costs one step whatever the hole's size, and each border pixel's
+// surface is read once per direction. The vote is done in the second sweep as soon as a pixel's
+// 8 rays are known; writing the fill into the image there is safe: the sweeps read the image at
+// kept pixels only.
+void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range, const InterpolationConfig& c,
+                    const std::vector<Run>& runs)
 {
+  const int W = removed.cols, H = removed.rows;
   const float tol = static_cast<float>(c.surface_tolerance);
-  thread_local std::vector<int32_t> hole_tl;
-  thread_local std::vector<Ray> rays_tl;
+  const bool ex = c.extrapolate;
+  thread_local std::vector<Rays4> up_tl, down_tl;  // per removed pixel, raster order
+  thread_local std::vector<int32_t> row_a_tl, row_b_tl;
   // Plain references: every use of a thread_local in a shared library is a __tls_get_addr call.
-  std::vector<int32_t>& hole = hole_tl;
-  std::vector<Ray>& rays = rays_tl;
+  std::vector<Rays4>& up = up_tl;
+  std::vector<Rays4>& down = down_tl;
+  size_t n = 0;
+  for (const Run& r : runs)
+    n += static_cast<size_t>(r.x1 - r.x0);
+  if (n == 0)
+    return;
+  up.resize(n);
+  down.resize(n);
+  row_a_tl.resize(W);
+  row_b_tl.resize(W);
+  int32_t* prev = row_a_tl.data();  // pixel -> number in the previous sweep row
+  int32_t* cur = row_b_tl.data();
   float* I = img->ptr<float>();
+  const uint8_t* m = removed.ptr<uint8_t>();
   const float* O = object_range.empty() ? nullptr : object_range.ptr<float>();
   const float obj_tol = static_cast<float>(c.object_tolerance);
-  const float kInvDiag = 1.f / std::sqrt(2.f);
-  float inv_steps[256];  // 1 / steps without a division for the common short walks
-  for (int t = 1; t < 256; ++t)
-    inv_steps[t] = 1.f / t;
-  struct Cand
+  const float inv_diag = 1.f / std::sqrt(2.f);
+  Rays4* U = up.data();
+  Rays4* D = down.data();
+  auto border = [&](int x, int y, int k) { return borderRay(I, m, W, H, y * W + x, x, y, k, tol, ex); };
+  // Top-down: directions 0 (up), 1 (left), 2 (up-left), 3 (up-right).
+  int32_t i = 0;
+  for (size_t r = 0; r < runs.size();)
   {
-    float q;  // inverse range
-    float w;
-  };
-  // The vote of removed pixel i, done in the second sweep as soon as its 8 rays are known (no
-  // second pass over the rays). Writing the fill into the image there is safe: the sweeps read
-  // the image at kept pixels only.
-  const int32_t* HOLE = nullptr;
-  const Ray* RAYS = nullptr;
-  auto vote = [&](size_t i) -> float {
-    const float obj = O ? O[HOLE[i]] : kNaN;
-    // The largest inverse range a candidate may have: 1 / (object's value - tolerance).
-    const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol) ? 1.f / (obj - obj_tol)
-                                                                                  : std::numeric_limits<float>::max();
-    Cand cand[8], near_cand[8];
-    int nc = 0, nn = 0;
-    float none_w = 0.f;  // evidence of no return
-    const Ray* R = RAYS + 8 * i;
-    for (int k = 0; k < 8; ++k)
+    const int y = runs[r].y;
+    std::swap(prev, cur);
+    const uint8_t* mu = y > 0 ? m + static_cast<size_t>(y - 1) * W : nullptr;
+    for (; r < runs.size() && runs[r].y == y; ++r)
     {
-      const Ray& r = R[k];
-      if (r.q < 0.f)
-        continue;
-      const float inv = r.steps < 256 ? inv_steps[r.steps] : 1.f / r.steps;
-      const float wt = (k == 2 || k == 3 || k == 6 || k == 7) ? kInvDiag * inv : inv;
-      if (r.q == 0.f)
+      const int x0 = runs[r].x0, x1 = runs[r].x1;
+      for (int x = x0; x < x1; ++x, ++i)
       {
-        none_w += wt;
-        continue;
-      }
-      float q = r.q;
-      if (r.g != 0.f)
-      {
-        const float qe = q + r.g * r.steps;
-        if (qe > 0.5f * q && qe < 2.f * q)  // never more than a factor 2 from the border's range
-          q = qe;
-      }
-      if (q > q_max)
-        near_cand[nn++] = Cand{q, wt};
-      else
-        cand[nc++] = Cand{q, wt};
-    }
-    if (nc == 0 && none_w == 0.f)  // nothing behind the object around it: the nearer surfaces after all
-    {
-      std::copy(near_cand, near_cand + nn, cand);
-      nc = nn;
-    }
-    // Common case: every candidate on one surface (no sort, no grouping).
-    if (nc > 0)
-    {
-      float qmin = cand[0].q, qmax = cand[0].q, sw = 0.f, swq = 0.f;
-      for (int a = 0; a < nc; ++a)
-      {
-        qmin = std::min(qmin, cand[a].q), qmax = std::max(qmax, cand[a].q);
-        sw += cand[a].w, swq += cand[a].w * cand[a].q;
-      }
-      if (qmax - qmin <= tol * qmin)
-      {
-        return sw > none_w ? sw / swq : kNaN;
+        Rays4* R = U + i;
+        if (!mu)
+        {
+          outRay(R, 0), outRay(R, 2), outRay(R, 3);
+        }
+        else
+        {
+          if (mu[x])
+            takeOver(R, U[prev[x]], 0);
+          else
+            setRay(R, 0, border(x, y - 1, 0));
+          if (x == 0)
+            outRay(R, 2);
+          else if (mu[x - 1])
+            takeOver(R, U[prev[x - 1]], 2);
+          else
+            setRay(R, 2, border(x - 1, y - 1, 2));
+          if (x == W - 1)
+            outRay(R, 3);
+          else if (mu[x + 1])
+            takeOver(R, U[prev[x + 1]], 3);
+          else
+            setRay(R, 3, border(x + 1, y - 1, 3));
+        }
+        if (x > x0)
+          takeOver(R, U[i - 1], 1);
+        else if (x == 0)
+          outRay(R, 1);
+        else
+          setRay(R, 1, border(x - 1, y, 1));
+        cur[x] = i;
       }
     }
-    for (int a = 1; a < nc; ++a)  // insertion sort of at most 8
-      for (int b = a; b > 0 && cand[b].q < cand[b - 1].q; --b)
-        std::swap(cand[b], cand[b - 1]);
-    float best_w = none_w, best_q = 0.f;
-    for (int a = 0; a < nc;)
+  }
+  // Bottom-up: directions 4 (down), 5 (right), 6 (down-right), 7 (down-left), lanes 0-3; then the vote.
+  for (size_t r = runs.size(); r > 0;)
+  {
+    const int y = runs[r - 1].y;
+    std::swap(prev, cur);
+    const uint8_t* md = y < H - 1 ? m + static_cast<size_t>(y + 1) * W : nullptr;
+    for (; r > 0 && runs[r - 1].y == y; --r)
     {
-      int e = a + 1;
-      float sw = cand[a].w, swq = cand[a].w * cand[a].q;
-      while (e < nc && cand[e].q - cand[e - 1].q <= tol * cand[e].q)
+      const int x0 = runs[r - 1].x0, x1 = runs[r - 1].x1;
+      for (int x = x1 - 1; x >= x0; --x)
       {
-        sw += cand[e].w;
-        swq += cand[e].w * cand[e].q;
-        ++e;
+        --i;
+        Rays4* R = D + i;
+        if (!md)
+        {
+          outRay(R, 0), outRay(R, 2), outRay(R, 3);
+        }
+        else
+        {
+          if (md[x])
+            takeOver(R, D[prev[x]], 0);
+          else
+            setRay(R, 0, border(x, y + 1, 4));
+          if (x == W - 1)
+            outRay(R, 2);
+          else if (md[x + 1])
+            takeOver(R, D[prev[x + 1]], 2);
+          else
+            setRay(R, 2, border(x + 1, y + 1, 6));
+          if (x == 0)
+            outRay(R, 3);
+          else if (md[x - 1])
+            takeOver(R, D[prev[x - 1]], 3);
+          else
+            setRay(R, 3, border(x - 1, y + 1, 7));
+        }
+        if (x < x1 - 1)
+          takeOver(R, D[i + 1], 1);
+        else if (x == W - 1)
+          outRay(R, 1);
+        else
+          setRay(R, 1, border(x + 1, y, 5));
+        cur[x] = i;
+        const size_t p = static_cast<size_t>(y) * W + x;
+        const float obj = O ? O[p] : kNaN;
+        // The largest inverse range a candidate may have: 1 / (object's value - tolerance).
+        const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol)
+                                ? 1.f / (obj - obj_tol)
+                                : std::numeric_limits<float>::max();
+        I[p] = voteRays(U[i], D[i], q_max, tol, inv_diag);
       }
-      if (sw > best_w)
-      {
-        best_w = sw;
-        best_q = swq / sw;
-      }
-      a = e;
     }
-    return best_q > 0.f ? 1.f / best_q : kNaN;
-  };
-  castRays(*img, removed, tol, c.extrapolate, &hole, &rays, [&](size_t i) {
-    if (!HOLE)  // the hole's pixels and rays are laid out before the sweeps start
-      HOLE = hole.data(), RAYS = rays.data();
-    I[HOLE[i]] = vote(i);
-  });
+  }
 }
 
 // --- binning_mode (the source paper, written by hand) -----------------------------------------
@@ -730,12 +838,15 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
   return out;
 }
 
-void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_range, const SphericalProjection& proj,
-               const InterpolationConfig& config)
+namespace
+{
+// fillHoles with the runs of the removed pixels already known (border_vote walks them).
+void fillHolesOnRuns(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_range,
+                     const InterpolationConfig& config, const std::vector<Run>& runs)
 {
   switch (config.method)
   {
-    case FillMethod::kBorderVote: fillBorderVote(image, removed, object_range, config); break;
+    case FillMethod::kBorderVote: fillBorderVote(image, removed, object_range, config, runs); break;
     case FillMethod::kBinningMode: fillBinningMode(image, removed, object_range); break;
     case FillMethod::kBoundingBox: fillBoundingBox(image, removed); break;
     // The paper's comparison: the same binning-based mode interpolation, on the boxes' holes.
@@ -744,6 +855,18 @@ void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_ran
     case FillMethod::kNs: fillInpaint(image, removed, config.inpaint_radius, cv::INPAINT_NS); break;
     case FillMethod::kNearest: fillNearest(image, removed); break;
   }
+}
+}  // namespace
+
+void fillHoles(cv::Mat* image, const cv::Mat& removed, const cv::Mat& object_range, const SphericalProjection& proj,
+               const InterpolationConfig& config)
+{
+  thread_local std::vector<Run> runs_tl;
+  std::vector<Run>& runs = runs_tl;
+  runs.clear();
+  if (config.method == FillMethod::kBorderVote)
+    removedRuns(removed, cv::Rect(0, 0, removed.cols, removed.rows), &runs);
+  fillHolesOnRuns(image, removed, object_range, config, runs);
 }
 
 InterpolationResult interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask,
@@ -806,7 +929,16 @@ void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, con
     for (const auto& poly : res.polygons)
       res.removed(poly.box).setTo(255);
   }
-  res.removed_pixels = static_cast<size_t>(cv::countNonZero(res.removed));
+  // Every removed pixel lies in a polygon's box: the passes below walk the runs of removed
+  // pixels inside the boxes' union, not the lattice.
+  cv::Rect roi;
+  for (const auto& poly : res.polygons)
+    roi |= poly.box;
+  thread_local std::vector<Run> runs_tl;
+  std::vector<Run>& runs = runs_tl;  // one TLS lookup
+  removedRuns(res.removed, roi, &runs);
+  for (const Run& r : runs)
+    res.removed_pixels += static_cast<size_t>(r.x1 - r.x0);
   if (res.removed_pixels == 0)
     return;
   if (res.removed_pixels == range.total())
@@ -819,24 +951,11 @@ void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, con
   // to the input. Without such values it fills the output in place (every method writes removed
   // pixels only).
   const size_t total = range.total();
-  const float* in = range.ptr<float>();
-  const uint8_t* rm = res.removed.ptr<uint8_t>();
-  // Kept pixels with a return: all returns less those in the removed region (removed pixels
-  // only, 8 kept ones skipped at a time).
+  // Kept pixels with a return: all returns less those in the removed region.
   size_t removed_returns = 0;
-  {
-    size_t p = 0;
-    for (; p + 8 <= total; p += 8)
-    {
-      uint64_t word;
-      std::memcpy(&word, rm + p, 8);
-      if (word)
-        for (size_t q = p; q < p + 8; ++q)
-          removed_returns += rm[q] && isReturn(in[q]);
-    }
-    for (; p < total; ++p)
-      removed_returns += rm[p] && isReturn(in[p]);
-  }
+  for (const Run& r : runs)
+    for (const float *v = range.ptr<float>(r.y) + r.x0, *e = v + (r.x1 - r.x0); v < e; ++v)
+      removed_returns += isReturn(*v);
   const bool kept_returns = total - odd - nan > removed_returns;
   cv::Mat work = res.image;
   if (odd)
@@ -870,32 +989,16 @@ void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, con
           roi.at<float>(y, x) = isReturn(v) ? v : poly.range;
         }
   }
-  fillHoles(&work, res.removed, object_range, proj, config);
-  // Back into the output (a no-op copy when the fill worked in place) and counted: removed pixels
-  // only, skipping 8 kept pixels at a time (most of the lattice).
+  fillHolesOnRuns(&work, res.removed, object_range, config, runs);
+  // Back into the output (a no-op copy when the fill worked in place) and counted: removed pixels only.
   float* outp = res.image.ptr<float>();
   const float* wp = work.ptr<float>();
-  size_t p = 0;
-  for (; p + 8 <= total; p += 8)
-  {
-    uint64_t word;
-    std::memcpy(&word, rm + p, 8);
-    if (!word)
-      continue;
-    for (size_t q = p; q < p + 8; ++q)
-      if (rm[q])
-      {
-        const float r = wp[q];
-        outp[q] = r;
-        isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
-      }
-  }
-  for (; p < total; ++p)
-    if (rm[p])
+  for (const Run& r : runs)
+    for (size_t p = static_cast<size_t>(r.y) * range.cols + r.x0, e = p + (r.x1 - r.x0); p < e; ++p)
     {
-      const float r = wp[p];
-      outp[p] = r;
-      isReturn(r) ? ++res.filled_pixels : ++res.no_return_pixels;
+      const float v = wp[p];
+      outp[p] = v;
+      isReturn(v) ? ++res.filled_pixels : ++res.no_return_pixels;
     }
 }
 
