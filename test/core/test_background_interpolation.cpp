@@ -1,9 +1,11 @@
 // Unit tests of job 3: polygons, every fill method, bad input, detections, metrics and object memory.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -172,6 +174,180 @@ TEST(BackgroundInterpolation, BorderVoteNeverFillsNearerThanTheObject)
   c.behind_object = false;
   const InterpolationResult free = interpolateBackground(range, mask, proj(40, 40), c);
   EXPECT_LT(free.image.at<float>(20, 15), 10.f);  // without the rule the post leaks in
+}
+
+namespace
+{
+// border_vote written the straightforward way, for the test below: every removed pixel walks each
+// of its 8 rays step by step to the hole's border (no sweeps, no sharing between pixels), then the
+// vote in plain scalar code, candidate by candidate. The library's fill must match it bit for bit.
+void referenceBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range,
+                         const InterpolationConfig& c)
+{
+  const int W = img->cols, H = img->rows;
+  const int dx[8] = {0, -1, -1, 1, 0, 1, 1, -1}, dy[8] = {-1, 0, -1, -1, 1, 0, 1, 1};
+  const float tol = static_cast<float>(c.surface_tolerance), obj_tol = static_cast<float>(c.object_tolerance);
+  const cv::Mat src = img->clone();  // the walks read kept pixels only; the fill goes to img
+  auto finiteReturn = [](float r) { return std::isfinite(r) && r > 0.f; };
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+    {
+      if (!removed.at<uint8_t>(y, x))
+        continue;
+      struct Cand
+      {
+        float q, w;
+      };
+      std::vector<Cand> cand, near_cand;
+      float none_w = 0.f;
+      const float obj = object_range.empty() ? kNaN : object_range.at<float>(y, x);
+      const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol)
+                              ? 1.f / (obj - obj_tol)
+                              : std::numeric_limits<float>::max();
+      for (int k = 0; k < 8; ++k)
+      {
+        int bx = x, by = y, steps = 0;
+        do
+        {
+          bx += dx[k], by += dy[k], ++steps;
+        } while (bx >= 0 && by >= 0 && bx < W && by < H && removed.at<uint8_t>(by, bx));
+        if (bx < 0 || by < 0 || bx >= W || by >= H)
+          continue;  // the walk left the image: no candidate
+        steps = std::min(steps, 65535);
+        const float inv = 1.f / static_cast<float>(steps);
+        const float w = (k == 2 || k == 3 || k == 6 || k == 7) ? (1.f / std::sqrt(2.f)) * inv : inv;
+        const float rb = src.at<float>(by, bx);
+        if (!finiteReturn(rb))
+        {
+          none_w += w;
+          continue;
+        }
+        float q = 1.f / rb, g = 0.f;
+        // The slope on the border pixel and the 3 kept pixels beyond it, when one surface.
+        const int ox = bx + 3 * dx[k], oy = by + 3 * dy[k];
+        if (c.extrapolate && ox >= 0 && oy >= 0 && ox < W && oy < H)
+        {
+          bool one_surface = true;
+          float qo = 0.f;
+          for (int t = 1; t <= 3 && one_surface; ++t)
+          {
+            const int px = bx + t * dx[k], py = by + t * dy[k];
+            const float rt = src.at<float>(py, px);
+            if (removed.at<uint8_t>(py, px) || !finiteReturn(rt))
+              one_surface = false;
+            else
+            {
+              qo = 1.f / rt;
+              one_surface = !(std::fabs(qo - q) > tol * q * t);
+            }
+          }
+          if (one_surface)
+            g = (q - qo) / 3.f;
+        }
+        if (g != 0.f)
+        {
+          const float qe = q + g * static_cast<float>(steps);
+          if (qe > 0.5f * q && qe < 2.f * q)
+            q = qe;
+        }
+        (q > q_max ? near_cand : cand).push_back(Cand{q, w});
+      }
+      if (cand.empty() && none_w == 0.f)
+        cand = near_cand;
+      float fill = kNaN;
+      bool done = false;
+      if (!cand.empty())
+      {
+        float qmin = cand[0].q, qmax = cand[0].q, sw = 0.f, swq = 0.f;
+        for (const Cand& e : cand)
+          qmin = std::min(qmin, e.q), qmax = std::max(qmax, e.q), sw += e.w, swq += e.w * e.q;
+        if (qmax - qmin <= tol * qmin)
+          fill = sw > none_w ? sw / swq : kNaN, done = true;
+      }
+      if (!done)
+      {
+        std::stable_sort(cand.begin(), cand.end(), [](const Cand& a, const Cand& b) { return a.q < b.q; });
+        float best_w = none_w, best_q = 0.f;
+        for (size_t a = 0; a < cand.size();)
+        {
+          size_t e = a + 1;
+          float sw = cand[a].w, swq = cand[a].w * cand[a].q;
+          while (e < cand.size() && cand[e].q - cand[e - 1].q <= tol * cand[e].q)
+            sw += cand[e].w, swq += cand[e].w * cand[e].q, ++e;
+          if (sw > best_w)
+            best_w = sw, best_q = swq / sw;
+          a = e;
+        }
+        fill = best_q > 0.f ? 1.f / best_q : kNaN;
+      }
+      img->at<float>(y, x) = fill;
+    }
+}
+}  // namespace
+
+TEST(BackgroundInterpolation, BorderVoteSweepsMatchAStraightforwardRayWalkBitForBit)
+{
+  // Random scenes (a tilted plane, a nearer box, sky, speckle) with random holes (ellipses,
+  // rectangles, holes on the image's edges, one large hole) under varied tunables.
+  cv::RNG rng(20261212);
+  size_t compared = 0, filled = 0, none = 0;
+  for (int trial = 0; trial < 60; ++trial)
+  {
+    const int w = rng.uniform(8, 140), h = rng.uniform(8, 120);
+    const float base = rng.uniform(3.f, 60.f), gx = rng.uniform(-0.02f, 0.02f), gy = rng.uniform(-0.02f, 0.02f);
+    const int sky = rng.uniform(0, h / 2 + 1);
+    cv::Mat img(h, w, CV_32F);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+      {
+        float v = 1.f / (1.f / base + gx * x / w + gy * y / h);
+        if (rng.uniform(0.f, 1.f) < 0.05f)
+          v *= rng.uniform(0.5f, 1.5f);
+        img.at<float>(y, x) = (y < sky && rng.uniform(0, 4) != 0) || !(v > 0.f) ? kNaN : v;
+      }
+    if (trial % 3 == 0)
+      cv::rectangle(img, cv::Rect(rng.uniform(0, w), rng.uniform(0, h), rng.uniform(3, 30), rng.uniform(3, 30)),
+                    cv::Scalar(base * 0.3f), -1);
+    cv::Mat removed = cv::Mat::zeros(h, w, CV_8U);
+    for (int k = rng.uniform(1, 10); k > 0; --k)
+    {
+      const cv::Point p(rng.uniform(0, w), rng.uniform(0, h));
+      if (k % 2)
+        cv::ellipse(removed, p, cv::Size(rng.uniform(1, 12), rng.uniform(1, 20)), rng.uniform(0, 180), 0, 360,
+                    cv::Scalar(255), -1);
+      else
+        cv::rectangle(removed, cv::Rect(p.x - 4, p.y - 4, rng.uniform(1, 30), rng.uniform(1, 25)), cv::Scalar(255), -1);
+    }
+    if (trial % 7 == 0)  // holes on the image's edges: rays that leave the image
+      removed.row(0).setTo(255), removed.col(w - 1).setTo(255), removed.at<uint8_t>(h - 1, 0) = 255;
+    if (trial == 5)  // nearly everything removed: long walks
+      removed(cv::Rect(1, 1, w - 2, h - 2)).setTo(255);
+    cv::Mat object_range(h, w, CV_32F, cv::Scalar(base * rng.uniform(0.1f, 1.2f)));
+    if (trial % 4 == 1)
+      object_range.at<float>(h / 2, w / 2) = kNaN;
+    InterpolationConfig c;
+    c.extrapolate = trial % 5 != 1;
+    c.behind_object = trial % 6 != 2;
+    c.surface_tolerance = trial % 4 == 3 ? rng.uniform(0.01, 0.3) : 0.05;
+    c.object_tolerance = trial % 9 == 4 ? rng.uniform(0.0, 5.0) : 1.0;
+    const cv::Mat ranges = trial % 8 == 3 ? cv::Mat() : object_range;
+    cv::Mat fast = img.clone(), ref = img.clone();
+    fillHoles(&fast, removed, ranges, proj(w, h), c);
+    referenceBorderVote(&ref, removed, ranges, c);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+      {
+        ASSERT_TRUE(bitIdentical(fast.at<float>(y, x), ref.at<float>(y, x)))
+            << "trial " << trial << " pixel " << x << "," << y << ": " << fast.at<float>(y, x) << " vs "
+            << ref.at<float>(y, x);
+        if (removed.at<uint8_t>(y, x))
+          ++compared, std::isnan(ref.at<float>(y, x)) ? ++none : ++filled;
+      }
+  }
+  // The trials exercised both outcomes of the vote on many pixels.
+  EXPECT_GT(compared, 20000u);
+  EXPECT_GT(filled, 10000u);
+  EXPECT_GT(none, 500u);
 }
 
 TEST(BackgroundInterpolation, BinningModeFollowsTheDominantSurfaceAndKeepsNoReturn)
