@@ -36,25 +36,27 @@ struct Ray
   uint16_t steps;  // steps to the border pixel
 };
 
-// The border pixel's surface as seen from inside along direction k: q and its slope, read on the
-// border pixel b and the 3 kept pixels beyond it, when they belong to one surface.
-Ray borderRay(const float* I, const uint8_t* m, int W, int H, int b, int bx, int by, int k, float tol,
-              bool extrapolate)
+// The border pixel's (bx, by) surface as seen from inside along direction K: q and its slope,
+// read on the border pixel and the 3 kept pixels beyond it, when they belong to one surface. A
+// template so that each direction's steps are constants.
+template <int K>
+Ray borderRay(const float* I, const uint8_t* m, int W, int H, int bx, int by, float tol, bool extrapolate)
 {
+  constexpr int dx = kDx[K], dy = kDy[K];
   Ray r{0.f, 0.f, 1};
-  const float rb = I[b];
+  const float rb = I[by * W + bx];
   if (!isReturn(rb))
     return r;
   r.q = 1.f / rb;
   if (!extrapolate)
     return r;
-  const int ox = bx + 3 * kDx[k], oy = by + 3 * kDy[k];
+  const int ox = bx + 3 * dx, oy = by + 3 * dy;
   if (ox < 0 || oy < 0 || ox >= W || oy >= H)
     return r;
   float qo = 0.f;
   for (int t = 1; t <= 3; ++t)
   {
-    const int qp = (by + t * kDy[k]) * W + (bx + t * kDx[k]);
+    const int qp = (by + t * dy) * W + (bx + t * dx);
     const float rt = I[qp];
     if (m[qp] || !isReturn(rt))
       return r;
@@ -118,10 +120,10 @@ inline void outRay(Rays4* R, int l)
   R->q[l] = -1.f, R->g[l] = 0.f, R->s[l] = 0.f;
 }
 // The ray of the removed neighbour the direction steps to, one step longer (the steps of a ray
-// that left the image are never read: the vote skips it).
+// that left the image are never read: the vote skips it; the vote caps the steps at 65,535).
 inline void takeOver(Rays4* R, const Rays4& from, int l)
 {
-  R->q[l] = from.q[l], R->g[l] = from.g[l], R->s[l] = std::min(from.s[l] + 1.f, 65535.f);
+  R->q[l] = from.q[l], R->g[l] = from.g[l], R->s[l] = from.s[l] + 1.f;
 }
 
 struct Cand
@@ -137,13 +139,14 @@ float voteRays(const Rays4& A, const Rays4& B, float q_max, float tol, float inv
 {
   using namespace cv;
   const v_float32x4 zero = v_setzero_f32(), one = v_setall_f32(1.f), half = v_setall_f32(0.5f),
-                    two = v_setall_f32(2.f), qmx = v_setall_f32(q_max);
+                    two = v_setall_f32(2.f), qmx = v_setall_f32(q_max), cap = v_setall_f32(65535.f);
   const v_float32x4 diag(1.f, 1.f, inv_diag, inv_diag);  // directions 2, 3 (6, 7) are diagonal
   v_float32x4 q[2], w[2], valid[2], none[2], cand[2];
   const Rays4* S[2] = {&A, &B};
   for (int h = 0; h < 2; ++h)
   {
-    const v_float32x4 qb = v_load(S[h]->q), g = v_load(S[h]->g), s = v_load(S[h]->s);
+    // Steps capped as a 16-bit count would be (exact in a float: a ray is shorter than 2^24).
+    const v_float32x4 qb = v_load(S[h]->q), g = v_load(S[h]->g), s = v_min(v_load(S[h]->s), cap);
     w[h] = diag * (one / s);  // evidence: 1 / distance (a diagonal step is sqrt 2 long)
     // The border's surface continued inwards along its slope, never more than a factor 2 from
     // the border's own inverse range (with g = 0, qe is qb itself).
@@ -177,14 +180,19 @@ float voteRays(const Rays4& A, const Rays4& B, float q_max, float tol, float inv
   const float qmax = v_reduce_max(v_max(v_select(cand[0], q[0], zero), v_select(cand[1], q[1], zero)));
   if (qmax - qmin <= tol * qmin)
   {
-    float wc[8], wq[8];
-    v_store(wc, w[0] & cand[0]);
-    v_store(wc + 4, w[1] & cand[1]);
-    v_store(wq, (w[0] * q[0]) & cand[0]);
-    v_store(wq + 4, (w[1] * q[1]) & cand[1]);
-    float sw = 0.f, swq = 0.f;
-    for (int k = 0; k < 8; ++k)
-      sw += wc[k], swq += wq[k];
+    // sw (lane 0) and swq (lane 1) summed together, direction by direction in order: the zips
+    // put direction k's weight and weighted inverse range side by side.
+    v_float32x4 acc = zero;
+    for (int h = 0; h < 2; ++h)
+    {
+      v_float32x4 lo, hi;
+      v_zip(w[h] & cand[h], (w[h] * q[h]) & cand[h], lo, hi);
+      acc = acc + lo;
+      acc = acc + v_rotate_right<2>(lo);
+      acc = acc + hi;
+      acc = acc + v_rotate_right<2>(hi);
+    }
+    const float sw = acc.get0(), swq = v_rotate_right<1>(acc).get0();
     return sw > none_w ? sw / swq : kNaN;
   }
   // Several surfaces: the candidates in direction order, sorted by inverse range, grouped.
@@ -238,10 +246,11 @@ float voteRays(const Rays4& A, const Rays4& B, float q_max, float tol, float inv
 //
 // The walks (by hand, the distance-transform way): two sweeps over the runs of removed pixels,
 // top-down for the 4 directions looking up / left, then bottom-up for the 4 others; each
-// direction takes over the ray of the removed neighbour it steps to, found in the previous
-// sweep row's pixel -> number buffer (one lattice row, not a lattice-sized table) or as the run's
-// previous pixel, so each ray costs one step whatever the hole's size, and each border pixel's
-// surface is read once per direction. The vote is done in the second sweep as soon as a pixel's
+// direction takes over the ray of the removed neighbour it steps to, found through the previous
+// row's pixel -> number buffer (one lattice row, not a lattice-sized table; top-down, whose rays
+// are kept per pixel for the vote), in the row below's rays (bottom-up: two rows of rays) or as
+// the run's previous pixel, so each ray costs one step whatever the hole's size, and each border
+// pixel's surface is read once per direction. The vote is done in the second sweep as soon as a pixel's
 // 8 rays are known; writing the fill into the image there is safe: the sweeps read the image at
 // kept pixels only.
 void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_range, const InterpolationConfig& c,
@@ -250,7 +259,7 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
   const int W = removed.cols, H = removed.rows;
   const float tol = static_cast<float>(c.surface_tolerance);
   const bool ex = c.extrapolate;
-  thread_local std::vector<Rays4> up_tl, down_tl;  // per removed pixel, raster order
+  thread_local std::vector<Rays4> up_tl, down_tl;  // up: per removed pixel, raster order; down: two lattice rows
   thread_local std::vector<int32_t> row_a_tl, row_b_tl;
   // Plain references: every use of a thread_local in a shared library is a __tls_get_addr call.
   std::vector<Rays4>& up = up_tl;
@@ -261,7 +270,7 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
   if (n == 0)
     return;
   up.resize(n);
-  down.resize(n);
+  down.resize(2 * static_cast<size_t>(W));
   row_a_tl.resize(W);
   row_b_tl.resize(W);
   int32_t* prev = row_a_tl.data();  // pixel -> number in the previous sweep row
@@ -272,8 +281,6 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
   const float obj_tol = static_cast<float>(c.object_tolerance);
   const float inv_diag = 1.f / std::sqrt(2.f);
   Rays4* U = up.data();
-  Rays4* D = down.data();
-  auto border = [&](int x, int y, int k) { return borderRay(I, m, W, H, y * W + x, x, y, k, tol, ex); };
   // Top-down: directions 0 (up), 1 (left), 2 (up-left), 3 (up-right).
   int32_t i = 0;
   for (size_t r = 0; r < runs.size();)
@@ -296,35 +303,39 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
           if (mu[x])
             takeOver(R, U[prev[x]], 0);
           else
-            setRay(R, 0, border(x, y - 1, 0));
+            setRay(R, 0, borderRay<0>(I, m, W, H, x, y - 1, tol, ex));
           if (x == 0)
             outRay(R, 2);
           else if (mu[x - 1])
             takeOver(R, U[prev[x - 1]], 2);
           else
-            setRay(R, 2, border(x - 1, y - 1, 2));
+            setRay(R, 2, borderRay<2>(I, m, W, H, x - 1, y - 1, tol, ex));
           if (x == W - 1)
             outRay(R, 3);
           else if (mu[x + 1])
             takeOver(R, U[prev[x + 1]], 3);
           else
-            setRay(R, 3, border(x + 1, y - 1, 3));
+            setRay(R, 3, borderRay<3>(I, m, W, H, x + 1, y - 1, tol, ex));
         }
         if (x > x0)
           takeOver(R, U[i - 1], 1);
         else if (x == 0)
           outRay(R, 1);
         else
-          setRay(R, 1, border(x - 1, y, 1));
+          setRay(R, 1, borderRay<1>(I, m, W, H, x - 1, y, tol, ex));
         cur[x] = i;
       }
     }
   }
   // Bottom-up: directions 4 (down), 5 (right), 6 (down-right), 7 (down-left), lanes 0-3; then the vote.
+  // The rays of the row below are only needed for this row's: two rows of them, not one per pixel.
+  Rays4* dprev = down.data();  // the row below, indexed by x
+  Rays4* dcur = dprev + W;
+  float last_obj = kNaN, q_max = std::numeric_limits<float>::max();  // NaN: never equal, computed at the first pixel
   for (size_t r = runs.size(); r > 0;)
   {
     const int y = runs[r - 1].y;
-    std::swap(prev, cur);
+    std::swap(dprev, dcur);
     const uint8_t* md = y < H - 1 ? m + static_cast<size_t>(y + 1) * W : nullptr;
     for (; r > 0 && runs[r - 1].y == y; --r)
     {
@@ -332,7 +343,7 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
       for (int x = x1 - 1; x >= x0; --x)
       {
         --i;
-        Rays4* R = D + i;
+        Rays4* R = dcur + x;
         if (!md)
         {
           outRay(R, 0), outRay(R, 2), outRay(R, 3);
@@ -340,36 +351,39 @@ void fillBorderVote(cv::Mat* img, const cv::Mat& removed, const cv::Mat& object_
         else
         {
           if (md[x])
-            takeOver(R, D[prev[x]], 0);
+            takeOver(R, dprev[x], 0);
           else
-            setRay(R, 0, border(x, y + 1, 4));
+            setRay(R, 0, borderRay<4>(I, m, W, H, x, y + 1, tol, ex));
           if (x == W - 1)
             outRay(R, 2);
           else if (md[x + 1])
-            takeOver(R, D[prev[x + 1]], 2);
+            takeOver(R, dprev[x + 1], 2);
           else
-            setRay(R, 2, border(x + 1, y + 1, 6));
+            setRay(R, 2, borderRay<6>(I, m, W, H, x + 1, y + 1, tol, ex));
           if (x == 0)
             outRay(R, 3);
           else if (md[x - 1])
-            takeOver(R, D[prev[x - 1]], 3);
+            takeOver(R, dprev[x - 1], 3);
           else
-            setRay(R, 3, border(x - 1, y + 1, 7));
+            setRay(R, 3, borderRay<7>(I, m, W, H, x - 1, y + 1, tol, ex));
         }
         if (x < x1 - 1)
-          takeOver(R, D[i + 1], 1);
+          takeOver(R, dcur[x + 1], 1);
         else if (x == W - 1)
           outRay(R, 1);
         else
-          setRay(R, 1, border(x + 1, y, 5));
-        cur[x] = i;
+          setRay(R, 1, borderRay<5>(I, m, W, H, x + 1, y, tol, ex));
         const size_t p = static_cast<size_t>(y) * W + x;
         const float obj = O ? O[p] : kNaN;
-        // The largest inverse range a candidate may have: 1 / (object's value - tolerance).
-        const float q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol)
-                                ? 1.f / (obj - obj_tol)
-                                : std::numeric_limits<float>::max();
-        I[p] = voteRays(U[i], D[i], q_max, tol, inv_diag);
+        // The largest inverse range a candidate may have: 1 / (object's value - tolerance); the
+        // division only when the object's value changes (it is one value over most of a hole).
+        if (!(obj == last_obj))
+        {
+          last_obj = obj;
+          q_max = (c.behind_object && std::isfinite(obj) && obj > obj_tol) ? 1.f / (obj - obj_tol)
+                                                                           : std::numeric_limits<float>::max();
+        }
+        I[p] = voteRays(U[i], *R, q_max, tol, inv_diag);
       }
     }
   }
@@ -820,13 +834,18 @@ std::vector<ObjectPolygon> objectPolygons(const cv::Mat& range, const cv::Mat& o
     cv::dilate(filled, grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
     grown.copyTo((*removed)(all));
   }
+  std::vector<float> v;  // one buffer for all polygons
   for (auto& poly : out)
   {
-    std::vector<float> v;
+    v.clear();
     for (int y = poly.box.y; y < poly.box.br().y; ++y)
+    {
+      const uint8_t* om = object_mask.ptr<uint8_t>(y);
+      const float* rr = range.ptr<float>(y);
       for (int x = poly.box.x; x < poly.box.br().x; ++x)
-        if (object_mask.at<uint8_t>(y, x) && isReturn(range.at<float>(y, x)))
-          v.push_back(range.at<float>(y, x));
+        if (om[x] && isReturn(rr[x]))
+          v.push_back(rr[x]);
+    }
     if (v.empty())
       poly.range = kNaN;
     else
@@ -980,14 +999,18 @@ void interpolateBackground(const cv::Mat& range, const cv::Mat& object_mask, con
   object_range.create(range.size(), CV_32F);
   for (const auto& poly : res.polygons)
   {
-    cv::Mat roi = object_range(poly.box), mroi = res.removed(poly.box), wroi = work(poly.box);
-    for (int y = 0; y < roi.rows; ++y)
-      for (int x = 0; x < roi.cols; ++x)
-        if (mroi.at<uint8_t>(y, x))
+    for (int y = poly.box.y; y < poly.box.br().y; ++y)
+    {
+      float* o = object_range.ptr<float>(y);
+      const uint8_t* mr = res.removed.ptr<uint8_t>(y);
+      const float* wr = work.ptr<float>(y);
+      for (int x = poly.box.x; x < poly.box.br().x; ++x)
+        if (mr[x])
         {
-          const float v = wroi.at<float>(y, x);
-          roi.at<float>(y, x) = isReturn(v) ? v : poly.range;
+          const float v = wr[x];
+          o[x] = isReturn(v) ? v : poly.range;
         }
+    }
   }
   fillHolesOnRuns(&work, res.removed, object_range, config, runs);
   // Back into the output (a no-op copy when the fill worked in place) and counted: removed pixels only.
