@@ -33,15 +33,18 @@ int main(int argc, char** argv)
 {
   int runs = 50;
   double share = 0.05;
-  CommandLine cli("benchmark_interpolation", "[--runs N] [--share F]",
+  bool no_telea = false;
+  CommandLine cli("benchmark_interpolation", "[--runs N] [--share F] [--no-telea]",
                   "A 600 x 660 (Avia lattice) background: ground plane 4 m below, facades at 30 m and +-20 m, sky\n"
                   "above; person- and car-sized objects drawn until F of the pixels are removed (after the\n"
                   "polygons' margin). Prints the median over N runs of the default method (border_vote): the fill\n"
                   "alone (fillHoles) and the whole call (polygons + fill), and of cv::inpaint TELEA (radius 3) on\n"
-                  "the same holes, single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.");
+                  "the same holes, single-threaded (cv::setNumThreads(1)); run it under 'taskset -c 0' for one core.\n"
+                  "--no-telea leaves TELEA out (for timing two builds of border_vote as whole processes).");
   cli.option("--runs", &runs, "N", "runs (default 50)", 1, 100000);
   cli.option("--share", &share, "F", "share of the pixels removed, in (0, 0.5) (default 0.05)", 0.0, 0.5,
              CommandLine::kOpen);
+  cli.flag("--no-telea", &no_telea, "do not time cv::inpaint TELEA");
   cli.parse(argc, argv);
   cv::setNumThreads(1);
   const SphericalProjection proj(latticePreset("avia"));
@@ -104,7 +107,7 @@ int main(int argc, char** argv)
     full_cpu.push_back(threadCpuMs() - c0);
     full_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
-  for (int r = 0; r < runs; ++r)
+  for (int r = 0; r < runs && !no_telea; ++r)
   {
     bar.update(static_cast<double>(2 * runs + r) / (3 * runs), "TELEA, run " + std::to_string(r));
     cv::Mat img2 = input.clone();
@@ -120,10 +123,13 @@ int main(int argc, char** argv)
   std::cout << "median ms (wall / thread CPU):\n";
   std::cout << "  border_vote fill (fillHoles):               " << median(fill_ms) << " / " << median(fill_cpu) << "\n";
   std::cout << "  border_vote whole call (polygons + fill):   " << median(full_ms) << " / " << median(full_cpu) << "\n";
-  std::cout << "  cv::inpaint TELEA (range + validity, r 3):  " << median(telea_ms) << " / " << median(telea_cpu) << "\n";
   const double whole = median(full_ms), whole_cpu = median(full_cpu);
-  std::cout << "TELEA / border_vote whole call: " << median(telea_ms) / whole << "x (wall), "
-            << median(telea_cpu) / whole_cpu << "x (thread CPU)\n";
+  if (!no_telea)
+  {
+    std::cout << "  cv::inpaint TELEA (range + validity, r 3):  " << median(telea_ms) << " / " << median(telea_cpu) << "\n";
+    std::cout << "TELEA / border_vote whole call: " << median(telea_ms) / whole << "x (wall), "
+              << median(telea_cpu) / whole_cpu << "x (thread CPU)\n";
+  }
   std::cout << "target (whole call median <= 2 ms on one core): " << (whole <= 2.0 ? "met" : "NOT met") << " (wall), "
             << (whole_cpu <= 2.0 ? "met" : "NOT met") << " (thread CPU)\n";
   return 0;
