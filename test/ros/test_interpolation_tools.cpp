@@ -359,6 +359,11 @@ TEST(InterpolationBenchmark, PrintsBothTimesAndChecksItsNumbers)
   ASSERT_EQ(run(toolPath("benchmark_interpolation") + " --runs 2", &out), 0) << out;
   EXPECT_NE(out.find("border_vote fill"), std::string::npos) << out;
   EXPECT_NE(out.find("TELEA"), std::string::npos) << out;
+  // --no-telea (for timing two builds as whole processes): border_vote only, the target still judged.
+  ASSERT_EQ(run(toolPath("benchmark_interpolation") + " --runs 2 --no-telea", &out), 0) << out;
+  EXPECT_NE(out.find("border_vote whole call"), std::string::npos) << out;
+  EXPECT_NE(out.find("target (whole call median"), std::string::npos) << out;
+  EXPECT_EQ(out.find("TELEA"), std::string::npos) << out;
   EXPECT_EQ(run(toolPath("benchmark_interpolation") + " --runs two", &out), 2);
   EXPECT_NE(out.find("--runs"), std::string::npos) << out;
   EXPECT_EQ(run(toolPath("benchmark_interpolation") + " --share 0.9", &out), 2);
