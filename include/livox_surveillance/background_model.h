@@ -24,6 +24,11 @@ struct BackgroundModelConfig
   double compact_factor = 3.0;       ///< top sigma below compact_factor * sigma_floor(mu): compact, sole background
   double evidence_threshold = 0.1;  ///< 1/m: f_bg below this is foreground
   int neighbourhood = 1;             ///< closest-match search radius in pixels (0 = own pixel only)
+  // Strong sway (issue 11): where the model has seen the surface move, a point the neighbourhood
+  // does not explain is matched over a wider, range-aware region, against moving pixels only.
+  int sway_radius = 6;               ///< px, largest half size of the wide match (0: off)
+  double sway_reach = 0.6;           ///< m, lateral reach of the wide match: radius = reach / (range x pixel pitch), capped by sway_radius
+  double sway_hops = 0.5;            ///< a pixel is moving when this share of its background points matched only in another pixel
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
   double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once
@@ -56,7 +61,7 @@ class BackgroundModel
 {
 public:
   static constexpr int kComponents = 5;
-  static constexpr uint32_t kFileVersion = 1;
+  static constexpr uint32_t kFileVersion = 2;  ///< 2 added the sway record; version 1 files still load
 
   /// @throws std::invalid_argument for an invalid lattice or configuration.
   BackgroundModel(const LatticeSpec& lattice, const BackgroundModelConfig& config);
@@ -84,9 +89,36 @@ public:
   /// remembered surface behind means the object that covered it has gone.
   float evidence(int p, float d) const;
 
+  /// Where neighbourhoodEvidence() / swayEvidence() found the background of a point.
+  enum Match : uint8_t
+  {
+    kNoMatch = 0,    ///< foreground: not recorded in the sway record
+    kOwnPixel = 1,   ///< the point's own pixel
+    kElsewhere = 2,  ///< another pixel of the neighbourhood or of the wide sway match
+    kUnknown = 3,    ///< background found elsewhere while the own pixel has no background yet (not recorded)
+  };
+
   /// @brief The largest evidence() over the (2r+1)^2 neighbourhood, own pixel first (edges of
-  /// swaying leaves fall into neighbouring pixels from frame to frame).
-  float neighbourhoodEvidence(int p, float d) const;
+  /// swaying leaves fall into neighbouring pixels from frame to frame). @p where (optional)
+  /// receives kOwnPixel when the own pixel's evidence reaches evidence_threshold, else kElsewhere
+  /// when a neighbour's does (kUnknown when the own pixel has no background yet), else kNoMatch.
+  float neighbourhoodEvidence(int p, float d, Match* where = nullptr) const;
+
+  /// @brief Strong sway: when @p p is moving(), the largest evidence() at range @p d over the
+  /// moving() pixels within the range-aware radius of @p p (sway_reach / (d x pixel pitch), at
+  /// most sway_radius, beyond the neighbourhood); 0 otherwise. Only where the history shows motion
+  /// is a point matched this way, so a person in front of a wall or on open ground is never
+  /// matched far away, and one in front of a canopy only at the canopy's own ranges.
+  float swayEvidence(int p, float d) const;
+
+  /// @brief The sway record of pixel p: a pixel is moving when sway_hops of its background points
+  /// matched only in another pixel (leaves hop between pixels; a wall, the ground or a car hardly
+  /// ever do). Learnt from points that end up background only: people and weather never teach it.
+  bool moving(int p) const { return hops_[p] >= config_.sway_hops; }
+  /// @brief Share of pixel p's background points that matched only in another pixel (the sway record).
+  float hops(int p) const { return hops_[p]; }
+  /// @brief Number of background points in pixel p's sway record (saturates at 65535).
+  int swaySamples(int p) const { return sway_count_[p]; }
 
   /// @brief Asks the CPU to start loading pixel @p p's model state (the model is tens of MB, far
   /// larger than the caches): call it a few pixels ahead of evidence() or update().
@@ -99,7 +131,9 @@ public:
   }
 
   /// @brief Stauffer-Grimson update of pixel @p p with the @p n ranges that fell into it this frame.
-  void update(int p, const float* ranges, int n);
+  /// @p matched (optional, one per range) says how each was labelled (Match): the background ones
+  /// update the sway record (hops()), at the model's learning rate.
+  void update(int p, const float* ranges, int n, const uint8_t* matched = nullptr);
 
   /// @brief Mean of the strongest component, NaN for an unseen pixel.
   float backgroundRange(int p) const { return weight_[idx(p, 0)] > 0.f ? mean_[idx(p, 0)] : kNaN; }
@@ -150,6 +184,11 @@ private:
   std::vector<float> weight_, mean_, sigma_;
   std::vector<uint16_t> matches_;  // per component: number of matches, caps the early learning rate
   std::vector<double> last_hit_;   // per pixel: model clock of the last update, < 0 when unseen
+  // Sway record, per pixel: share of background points matched only elsewhere and their count
+  // (caps the early rate, as matches_ does for components).
+  std::vector<float> hops_;
+  std::vector<uint16_t> sway_count_;
+  float pitch_azimuth_ = 0.f, pitch_elevation_ = 0.f;  // rad per column / row
 };
 
 }  // namespace livox_surveillance

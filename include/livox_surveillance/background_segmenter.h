@@ -139,6 +139,8 @@ private:
   std::vector<uint32_t> start_;
   std::vector<int32_t> touched_;
   std::vector<float> grouped_;
+  std::vector<uint8_t> matched_;        // per point: BackgroundModel::Match of its label
+  std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
 };
 
 /// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files. The

@@ -56,7 +56,8 @@ struct FileHeader
 // The checksum stored after the payload: header and every array, in file order.
 uint64_t fileChecksum(const FileHeader& h, const std::vector<float>& weight, const std::vector<float>& mean,
                       const std::vector<float>& sigma, const std::vector<uint16_t>& matches,
-                      const std::vector<double>& last_hit)
+                      const std::vector<double>& last_hit, bool with_sway, const std::vector<float>& hops,
+                      const std::vector<uint16_t>& sway_count)
 {
   Checksum sum;
   sum.add(&h, sizeof h);
@@ -65,6 +66,11 @@ uint64_t fileChecksum(const FileHeader& h, const std::vector<float>& weight, con
   sum.add(sigma.data(), sigma.size() * sizeof(float));
   sum.add(matches.data(), matches.size() * sizeof(uint16_t));
   sum.add(last_hit.data(), last_hit.size() * sizeof(double));
+  if (with_sway)  // version 2 on
+  {
+    sum.add(hops.data(), hops.size() * sizeof(float));
+    sum.add(sway_count.data(), sway_count.size() * sizeof(uint16_t));
+  }
   return sum.h;
 }
 
@@ -111,6 +117,12 @@ std::string BackgroundModelConfig::validate() const
     e << "evidence_threshold must be in [0, 1000] 1/m, got " << evidence_threshold;
   else if (neighbourhood < 0 || neighbourhood > 5)
     e << "neighbourhood must be in [0, 5] pixels, got " << neighbourhood;
+  else if (sway_radius < 0 || sway_radius > 32)
+    e << "sway_radius must be in [0, 32] pixels, got " << sway_radius;
+  else if (bad(sway_reach, 0.0, 10.0))
+    e << "sway_reach must be in [0, 10] m, got " << sway_reach;
+  else if (bad(sway_hops, 0.0, 1.0))
+    e << "sway_hops must be in [0, 1], got " << sway_hops;
   else if (bad(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (bad(max_time_step, 0.001, 3600.0))
@@ -133,6 +145,8 @@ BackgroundModel::BackgroundModel(const LatticeSpec& lattice, const BackgroundMod
   if (!err.empty())
     throw std::invalid_argument("background model lattice '" + lattice.name + "': " + err);
   setConfig(config);
+  pitch_azimuth_ = static_cast<float>((lattice.azimuth_max - lattice.azimuth_min) / lattice.width);
+  pitch_elevation_ = static_cast<float>((lattice.elevation_max - lattice.elevation_min) / lattice.height);
   reset();
 }
 
@@ -153,6 +167,8 @@ void BackgroundModel::reset()
   sigma_.assign(n * kComponents, 0.f);
   matches_.assign(n * kComponents, 0);
   last_hit_.assign(n, -1.0);
+  hops_.assign(n, 0.f);
+  sway_count_.assign(n, 0);
   clock_ = 0.0;
   last_time_ = 0.0;
   last_step_ = 0.1;
@@ -162,7 +178,7 @@ void BackgroundModel::reset()
 
 size_t BackgroundModel::bytesPerPixel()
 {
-  return kComponents * (3 * sizeof(float) + sizeof(uint16_t)) + sizeof(double);
+  return kComponents * (3 * sizeof(float) + sizeof(uint16_t)) + sizeof(double) + sizeof(float) + sizeof(uint16_t);
 }
 
 ClockReport BackgroundModel::advanceClock(double t)
@@ -242,11 +258,14 @@ float BackgroundModel::evidence(int p, float d) const
   return f;
 }
 
-float BackgroundModel::neighbourhoodEvidence(int p, float d) const
+float BackgroundModel::neighbourhoodEvidence(int p, float d, Match* where) const
 {
   float best = evidence(p, d);
   const int r = config_.neighbourhood;
-  if (r == 0 || best >= config_.evidence_threshold)
+  const float thr = static_cast<float>(config_.evidence_threshold);
+  if (where)
+    *where = best >= thr ? kOwnPixel : kNoMatch;
+  if (r == 0 || best >= thr)
     return best;
   const int w = lattice_.width, h = lattice_.height;
   const int row = p / w, col = p % w;
@@ -257,10 +276,48 @@ float BackgroundModel::neighbourhoodEvidence(int p, float d) const
       if (q != p)
         best = std::max(best, evidence(q, d));
     }
+  if (where && best >= thr)
+    *where = backgroundCount(p) > 0 ? kElsewhere : kUnknown;
   return best;
 }
 
-void BackgroundModel::update(int p, const float* ranges, int n)
+float BackgroundModel::swayEvidence(int p, float d) const
+{
+  const int cap = config_.sway_radius, inner = config_.neighbourhood;
+  // Only where the point's own pixel has seen motion: open ground, walls and the paths people take
+  // keep the 3 x 3 match (measured: without this test the walkers' recall fell by 2 % in calm air).
+  if (cap <= inner || !(d > 0.f) || !moving(p))
+    return 0.f;
+  // Range-aware: the canopy's lateral reach in metres is a number of pixels that shrinks with range.
+  const float reach = static_cast<float>(config_.sway_reach) / d;
+  const int rx = std::min(cap, static_cast<int>(std::ceil(reach / pitch_azimuth_)));
+  const int ry = std::min(cap, static_cast<int>(std::ceil(reach / pitch_elevation_)));
+  if (rx <= inner && ry <= inner)
+    return 0.f;
+  const int w = lattice_.width, h = lattice_.height;
+  const int row = p / w, col = p % w;
+  const float thr = static_cast<float>(config_.evidence_threshold);
+  float best = 0.f;
+  // by hand: a plain window scan; the moving() test (two floats) rejects most pixels before evidence().
+  for (int y = std::max(0, row - ry); y <= std::min(h - 1, row + ry); ++y)
+  {
+    const bool inner_row = std::abs(y - row) <= inner;
+    for (int x = std::max(0, col - rx); x <= std::min(w - 1, col + rx); ++x)
+    {
+      if (inner_row && std::abs(x - col) <= inner)
+        continue;  // neighbourhoodEvidence() has looked there
+      const int q = y * w + x;
+      if (!moving(q))
+        continue;
+      best = std::max(best, evidence(q, d));
+      if (best >= thr)
+        return best;
+    }
+  }
+  return best;
+}
+
+void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* matched)
 {
   if (n <= 0)
     return;
@@ -283,6 +340,20 @@ void BackgroundModel::update(int p, const float* ranges, int n)
   const float a_step = 1.f - std::exp(static_cast<float>(-dt / (tau_ * n)));
   const float a_new = 1.f - std::exp(static_cast<float>(-std::min(dt, last_step_) / (tau_ * n)));
   const float gate = static_cast<float>(config_.match_sigmas);
+  if (matched && !fresh && weight_[b] > 0.f)
+  {
+    // The sway record, from the points that are background in the end only: how often their
+    // background was found only in another pixel. Same time-based rate as the components.
+    for (int j = 0; j < n; ++j)
+    {
+      if (matched[j] == kNoMatch || matched[j] == kUnknown || !(ranges[j] > 0.f) || !std::isfinite(ranges[j]))
+        continue;
+      if (sway_count_[p] < 65535)
+        ++sway_count_[p];
+      const float rate = std::max(a_step, 1.f / sway_count_[p]);
+      hops_[p] += rate * ((matched[j] == kElsewhere ? 1.f : 0.f) - hops_[p]);
+    }
+  }
   for (int j = 0; j < n; ++j)
   {
     const float d = ranges[j];
@@ -374,7 +445,8 @@ void BackgroundModel::backgroundImage(cv::Mat* out) const
 bool BackgroundModel::operator==(const BackgroundModel& o) const
 {
   return lattice_ == o.lattice_ && clock_ == o.clock_ && seen_pixels_ == o.seen_pixels_ && weight_ == o.weight_ &&
-         mean_ == o.mean_ && sigma_ == o.sigma_ && matches_ == o.matches_ && last_hit_ == o.last_hit_;
+         mean_ == o.mean_ && sigma_ == o.sigma_ && matches_ == o.matches_ && last_hit_ == o.last_hit_ &&
+         hops_ == o.hops_ && sway_count_ == o.sway_count_;
 }
 
 std::string BackgroundModel::save(const std::string& path) const
@@ -394,8 +466,10 @@ std::string BackgroundModel::save(const std::string& path) const
   h.last_step = last_step_;
   h.seen_pixels = seen_pixels_;
   h.payload_bytes = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
-                    last_hit_.size() * sizeof(double);
-  const uint64_t checksum = fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_);
+                    last_hit_.size() * sizeof(double) + hops_.size() * sizeof(float) +
+                    sway_count_.size() * sizeof(uint16_t);
+  const uint64_t checksum =
+      fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, true, hops_, sway_count_);
 
   // Write beside the target and rename: a crash at any point leaves either the old file or the
   // new one, never a half-written model under the real name.
@@ -411,7 +485,10 @@ std::string BackgroundModel::save(const std::string& path) const
             writeAll(fd, mean_.data(), mean_.size() * sizeof(float)) &&
             writeAll(fd, sigma_.data(), sigma_.size() * sizeof(float)) &&
             writeAll(fd, matches_.data(), matches_.size() * sizeof(uint16_t)) &&
-            writeAll(fd, last_hit_.data(), last_hit_.size() * sizeof(double)) && writeAll(fd, &checksum, sizeof checksum);
+            writeAll(fd, last_hit_.data(), last_hit_.size() * sizeof(double)) &&
+            writeAll(fd, hops_.data(), hops_.size() * sizeof(float)) &&
+            writeAll(fd, sway_count_.data(), sway_count_.size() * sizeof(uint16_t)) &&
+            writeAll(fd, &checksum, sizeof checksum);
   const std::string write_err = ok ? "" : errnoText();
   ok = ok && ::fsync(fd) == 0;
   ::close(fd);
@@ -451,8 +528,10 @@ std::string BackgroundModel::load(const std::string& path)
     return reject("is truncated (shorter than its header)");
   if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0)
     return reject("is not a livox_surveillance background model (bad magic)");
-  if (h.version != kFileVersion)
-    return reject("has format version " + std::to_string(h.version) + ", this build reads version " +
+  // Version 1 files (before the sway record) still load; the record then starts empty.
+  const bool with_sway = h.version >= 2;
+  if (h.version != kFileVersion && h.version != 1)
+    return reject("has format version " + std::to_string(h.version) + ", this build reads versions 1 to " +
                   std::to_string(kFileVersion));
   LatticeSpec file_lattice = lattice_;
   file_lattice.width = h.width;
@@ -474,7 +553,8 @@ std::string BackgroundModel::load(const std::string& path)
     return reject(why.str());
   }
   const uint64_t expected = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
-                            last_hit_.size() * sizeof(double);
+                            last_hit_.size() * sizeof(double) +
+                            (with_sway ? hops_.size() * sizeof(float) + sway_count_.size() * sizeof(uint16_t) : 0);
   if (h.payload_bytes != expected)
     return reject("declares " + std::to_string(h.payload_bytes) + " payload bytes, expected " +
                   std::to_string(expected));
@@ -484,12 +564,16 @@ std::string BackgroundModel::load(const std::string& path)
                   in.read(reinterpret_cast<char*>(sigma_.data()), sigma_.size() * sizeof(float)) &&
                   in.read(reinterpret_cast<char*>(matches_.data()), matches_.size() * sizeof(uint16_t)) &&
                   in.read(reinterpret_cast<char*>(last_hit_.data()), last_hit_.size() * sizeof(double)) &&
+                  (!with_sway ||
+                   (in.read(reinterpret_cast<char*>(hops_.data()), hops_.size() * sizeof(float)) &&
+                    in.read(reinterpret_cast<char*>(sway_count_.data()), sway_count_.size() * sizeof(uint16_t)))) &&
                   in.read(reinterpret_cast<char*>(&stored_sum), sizeof stored_sum);
   if (!ok)
     return reject("is truncated (its data ends early)");
   if (in.peek() != std::char_traits<char>::eof())
     return reject("has trailing bytes after its checksum");
-  if (fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_) != stored_sum)
+  if (fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, with_sway, hops_, sway_count_) !=
+      stored_sum)
     return reject("is corrupt (checksum mismatch)");
   clock_ = h.clock;
   last_time_ = h.last_time;

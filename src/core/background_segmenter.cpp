@@ -124,6 +124,7 @@ void BackgroundSegmenter::label(SegmentationResult* res)
   // Against the model as it was before this frame.
   const float thr = static_cast<float>(config_.model.evidence_threshold);
   const size_t n = pixel_of_point_.size();
+  matched_.assign(n, BackgroundModel::kNoMatch);
   for (size_t i = 0; i < n; ++i)
   {
     if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
@@ -131,7 +132,20 @@ void BackgroundSegmenter::label(SegmentationResult* res)
     const int32_t p = pixel_of_point_[i];
     if (p < 0)
       continue;
-    const float f = model_.neighbourhoodEvidence(p, range_[i]);
+    BackgroundModel::Match where;
+    float f = model_.neighbourhoodEvidence(p, range_[i], &where);
+    if (f < thr)
+    {
+      // Strong sway: a canopy that moved farther than the neighbourhood, matched where the model
+      // has seen motion before (BackgroundModel::swayEvidence()).
+      const float s = model_.swayEvidence(p, range_[i]);
+      if (s >= thr)
+      {
+        f = s;
+        where = model_.backgroundCount(p) > 0 ? BackgroundModel::kElsewhere : BackgroundModel::kUnknown;
+      }
+    }
+    matched_[i] = where;
     res->evidence[i] = f;
     res->labels[i] = f < thr ? kForeground : kBackground;
   }
@@ -199,12 +213,16 @@ void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
     running += count_[p];
   }
   grouped_.resize(running);
+  grouped_match_.resize(running);
   const size_t n = pixel_of_point_.size();
   for (size_t i = 0; i < n; ++i)
   {
     const int32_t p = pixel_of_point_[i];
     if (p >= 0)
+    {
+      grouped_match_[start_[p]] = res->labels[i] == kForeground ? static_cast<uint8_t>(BackgroundModel::kNoMatch) : matched_[i];
       grouped_[start_[p]++] = range_[i];
+    }
   }
   for (size_t j = 0; j < touched_.size(); ++j)
   {
@@ -212,7 +230,7 @@ void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
       model_.prefetch(touched_[j + kAhead]);
     const int32_t p = touched_[j];
     const uint32_t cnt = count_[p];
-    model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt));
+    model_.update(p, grouped_.data() + start_[p] - cnt, static_cast<int>(cnt), grouped_match_.data() + start_[p] - cnt);
   }
   std::string& msg = res->message;
   if (res->clock.backward)
@@ -301,13 +319,15 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   removeNoise(data, layout.point_step, xyz, stamp_ns, &res);
   visibility(n, &res);
   res.filter_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+  // The refinement comes before learning (it reads the labels, never the model) so that the sway
+  // record learns only from points that are background in the end: a foot the 3 x 3 match called
+  // ground, voted back to foreground with its body, must not teach the ground motion.
+  res.refinement = refinement_.apply(config_.refinement, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
+                             &res.labels);
   if (config_.learn)
     learn(stamp_ns, &res);
   for (int32_t p : touched_)
     count_[p] = 0;
-
-  res.refinement = refinement_.apply(config_.refinement, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
-                             &res.labels);
   for (uint8_t l : res.labels)
     res.foreground += l;
   res.background = n - res.foreground;
@@ -329,6 +349,9 @@ void forEachParam(Config& c, F f)
   f("compact_factor", c.model.compact_factor);
   f("evidence_threshold", c.model.evidence_threshold);
   f("neighbourhood", c.model.neighbourhood);
+  f("sway_radius", c.model.sway_radius);
+  f("sway_reach", c.model.sway_reach);
+  f("sway_hops", c.model.sway_hops);
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);

@@ -1,0 +1,172 @@
+// Strong sway (issue 11): a canopy and a hedge swaying 0.6 m at 1 Hz stay background, and people
+// walking in front of and beside them stay foreground. Every figure is compared with the same
+// segmenter without the sway match (sway_radius 0) on the same frames, so the tests can fail.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/simulator.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+// A wall at 20 m behind a tree (canopy 3-6.6 m high at 12 m) and a hedge at 9 m, both swaying
+// 0.6 m at 1 Hz (the issue's strong wind is 0.5 m at about 1 Hz); optionally two people: one
+// walks across in front of the hedge and under the canopy, one just behind the hedge, right
+// beside the trunk.
+std::string swayScene(bool people)
+{
+  std::string s = R"(name: sway_test
+sensor: {model: avia, position: [0, 0, 1.5], rpy_deg: [0, 0, 0]}
+objects:
+  - {name: ground, shape: plane, size: [60, 30], position: [20, 0, 0], reflectivity: 0.2}
+  - {name: wall, shape: box, size: [0.5, 30, 12], position: [20.25, 0, 6], reflectivity: 0.4}
+  - name: tree
+    position: [12, 1.5, 0]
+    reflectivity: 0.25
+    parts:
+      - {shape: cylinder, radius: 0.18, height: 3.2, offset: [0, 0, 1.6]}
+      - shape: ellipsoid
+        radii: [2.0, 2.0, 1.8]
+        offset: [0, 0, 4.8]
+        reflectivity: 0.3
+        sway: {amplitude: 0.6, frequency: 1.0, porosity: 0.25, depth: 0.4}
+  - name: hedge
+    shape: ellipsoid
+    radii: [1.2, 1.5, 0.7]
+    position: [9, -2.5, 0.6]
+    reflectivity: 0.35
+    sway: {amplitude: 0.6, frequency: 1.1, porosity: 0.15, depth: 0.25}
+)";
+  if (people)
+    s += R"(  - name: walker_in_front
+    dynamic: true
+    reflectivity: 0.3
+    parts:
+      - {shape: cylinder, radius: 0.21, height: 1.5, offset: [0, 0, 0.75]}
+      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.62], reflectivity: 0.15}
+    path:
+      speed: 1.2
+      loop: true
+      start_time: 10.0
+      waypoints:
+        - {position: [7.2, -6.0, 0]}
+        - {position: [7.2, 5.0, 0]}
+  - name: walker_beside
+    dynamic: true
+    reflectivity: 0.4
+    parts:
+      - {shape: cylinder, radius: 0.2, height: 1.55, offset: [0, 0, 0.775]}
+      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.68], reflectivity: 0.15}
+    path:
+      speed: 1.0
+      loop: true
+      start_time: 11.0
+      waypoints:
+        - {position: [11.3, 5.0, 0]}
+        - {position: [11.3, -6.0, 0]}
+)";
+  return s;
+}
+
+struct SwayRun
+{
+  size_t people = 0, people_fg = 0;      // points of the walkers, and of those labelled foreground
+  size_t swaying = 0, swaying_fg = 0;    // points of the canopy and the hedge, and of those foreground
+  double recall() const { return people ? static_cast<double>(people_fg) / people : 0.0; }
+  double swayForeground() const { return swaying ? static_cast<double>(swaying_fg) / swaying : 1.0; }
+};
+
+// 10 s of warm-up with nobody in view (the walkers start at 10 s), then 20 s scored.
+SwayRun run(const Simulator& sim, const SegmenterConfig& cfg)
+{
+  std::vector<int> swaying_objects;
+  for (size_t k = 0; k < sim.scene().objects.size(); ++k)
+    if (sim.scene().objects[k].name == "tree" || sim.scene().objects[k].name == "hedge")
+      swaying_objects.push_back(static_cast<int>(k));
+  BackgroundSegmenter seg(latticePreset("avia"), cfg);
+  PointBuffer frame;
+  frame.layout.append("x", kFloat32);
+  frame.layout.append("y", kFloat32);
+  frame.layout.append("z", kFloat32);
+  std::vector<SimPoint> pts, kept;
+  SwayRun out;
+  const uint64_t per_frame = sim.firstIndexAt(100000000);
+  for (int f = 0; f < 300; ++f)
+  {
+    sim.simulate(f * per_frame, per_frame, &pts);
+    kept.clear();
+    frame.data.clear();
+    for (const SimPoint& p : pts)
+    {
+      if (p.object < 0)
+        continue;  // no-return
+      kept.push_back(p);
+      const size_t at = frame.data.size();
+      frame.data.resize(at + frame.layout.point_step);
+      writeAt<float>(&frame.data[at], 0, p.x);
+      writeAt<float>(&frame.data[at], 4, p.y);
+      writeAt<float>(&frame.data[at], 8, p.z);
+    }
+    const SegmentationResult r = seg.segment(frame, static_cast<int64_t>(f) * 100000000, "livox_frame");
+    EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
+    if (f < 100)
+      continue;
+    for (size_t i = 0; i < kept.size(); ++i)
+    {
+      if (kept[i].label)
+      {
+        ++out.people;
+        out.people_fg += r.labels[i];
+      }
+      else if (std::find(swaying_objects.begin(), swaying_objects.end(), kept[i].object) != swaying_objects.end())
+      {
+        ++out.swaying;
+        out.swaying_fg += r.labels[i];
+      }
+    }
+  }
+  return out;
+}
+
+SegmenterConfig withoutSwayMatch()
+{
+  SegmenterConfig c;
+  c.model.sway_radius = 0;
+  return c;
+}
+}  // namespace
+
+TEST(SegmenterSway, StronglySwayingCanopyAndHedgeStayBackground)
+{
+  const Simulator sim(parseScene(swayScene(false), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
+                      SimulatorOptions());
+  const SwayRun off = run(sim, withoutSwayMatch()), on = run(sim, SegmenterConfig());
+  std::cout << "canopy and hedge points labelled foreground: " << 100.0 * off.swayForeground()
+            << " % with the 3 x 3 match only, " << 100.0 * on.swayForeground() << " % with the sway match ("
+            << on.swaying << " points)" << std::endl;
+  ASSERT_GT(on.swaying, 20000u) << "the canopy and the hedge are in view";
+  EXPECT_EQ(on.people, 0u);
+  EXPECT_LT(on.swayForeground(), 0.005);
+  EXPECT_LT(on.swayForeground(), 0.25 * off.swayForeground()) << "the sway match must do the work";
+}
+
+TEST(SegmenterSway, PeopleWalkingInFrontOfAndBesideSwayingFoliageStayForeground)
+{
+  const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
+                      SimulatorOptions());
+  const SwayRun off = run(sim, withoutSwayMatch()), on = run(sim, SegmenterConfig());
+  std::cout << "walkers' recall: " << off.recall() << " with the 3 x 3 match only, " << on.recall()
+            << " with the sway match (" << on.people << " points); canopy and hedge foreground "
+            << 100.0 * off.swayForeground() << " % -> " << 100.0 * on.swayForeground() << " %" << std::endl;
+  ASSERT_GT(on.people, 5000u) << "both walkers cross the view during the 20 s";
+  EXPECT_GT(on.recall(), 0.9);
+  EXPECT_GT(on.recall(), off.recall() - 0.02) << "the sway match must not eat the people near the foliage";
+  EXPECT_LT(on.swayForeground(), 0.5 * off.swayForeground());
+}
