@@ -4,7 +4,10 @@
 // sway match (sway_radius 0) on the same frames, so the tests can fail.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -235,4 +238,49 @@ TEST(SegmenterSway, SwayRecordIsLearntOnlyFromBackgroundAndSurvivesSaveAndLoad)
   ASSERT_EQ(loaded.load(path), "");
   EXPECT_TRUE(loaded == m);
   EXPECT_EQ(loaded.hops(5), m.hops(5));
+}
+
+TEST(SegmenterSway, VersionOneModelFileStillLoadsWithAnEmptySwayRecord)
+{
+  // A version-1 file (before the sway record) made from a version-2 one: header version 1, the
+  // record's arrays cut out, payload size and FNV-1a checksum recomputed as version 1 wrote them.
+  const LatticeSpec tiny = makeLattice("tiny", 10.0, 10.0, 10, 10);
+  BackgroundModel m(tiny, BackgroundModelConfig());
+  const float wall = 10.f;
+  const uint8_t elsewhere = BackgroundModel::kElsewhere;
+  for (int f = 0; f < 100; ++f)
+  {
+    m.advanceClock(0.1 * f);
+    m.update(5, &wall, 1, f < 50 ? nullptr : &elsewhere);
+  }
+  ASSERT_GT(m.hops(5), 0.5f);
+  const livox_surveillance_test::TempDir dir("livox_sway_test");
+  ASSERT_EQ(m.save(dir.file("v2.bin")), "");
+  std::ifstream in(dir.file("v2.bin"), std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t header = 96, n = 100, k = BackgroundModel::kComponents;
+  const size_t v1_payload = n * k * (3 * sizeof(float) + sizeof(uint16_t)) + n * sizeof(double);
+  ASSERT_EQ(bytes.size(), header + v1_payload + n * (sizeof(float) + sizeof(uint16_t)) + sizeof(uint64_t));
+  std::vector<char> v1(bytes.begin(), bytes.begin() + header + v1_payload);
+  const uint32_t version = 1;
+  const uint64_t payload = v1_payload;
+  std::memcpy(&v1[8], &version, sizeof version);
+  std::memcpy(&v1[header - sizeof payload], &payload, sizeof payload);
+  uint64_t h = 1469598103934665603ull;
+  for (char c : v1)
+  {
+    h ^= static_cast<uint8_t>(c);
+    h *= 1099511628211ull;
+  }
+  v1.insert(v1.end(), reinterpret_cast<const char*>(&h), reinterpret_cast<const char*>(&h) + sizeof h);
+  std::ofstream(dir.file("v1.bin"), std::ios::binary).write(v1.data(), static_cast<std::streamsize>(v1.size()));
+  BackgroundModel loaded(tiny, BackgroundModelConfig());
+  ASSERT_EQ(loaded.load(dir.file("v1.bin")), "");
+  EXPECT_EQ(loaded.mean(5, 0), m.mean(5, 0));
+  EXPECT_EQ(loaded.weight(5, 0), m.weight(5, 0));
+  EXPECT_EQ(loaded.hops(5), 0.f) << "a version-1 file has no sway record";
+  // A corrupt version-1 file is still refused.
+  v1[header + 3] ^= 0x40;
+  std::ofstream(dir.file("v1bad.bin"), std::ios::binary).write(v1.data(), static_cast<std::streamsize>(v1.size()));
+  EXPECT_NE(loaded.load(dir.file("v1bad.bin")).find("checksum"), std::string::npos);
 }
