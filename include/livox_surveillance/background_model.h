@@ -128,6 +128,8 @@ public:
     __builtin_prefetch(&weight_[b]);
     __builtin_prefetch(&mean_[b]);
     __builtin_prefetch(&sigma_[b]);
+    __builtin_prefetch(&hops_[p]);
+    __builtin_prefetch(&sway_count_[p]);
   }
 
   /// @brief Stauffer-Grimson update of pixel @p p with the @p n ranges that fell into it this frame.

@@ -285,7 +285,7 @@ float BackgroundModel::swayEvidence(int p, float d) const
 {
   const int cap = config_.sway_radius, inner = config_.neighbourhood;
   // Only where the point's own pixel has seen motion: open ground, walls and the paths people take
-  // keep the 3 x 3 match (measured: without this test the walkers' recall fell by 2 % in calm air).
+  // keep the 3 x 3 match (measured on the calm courtyard: without this test recall 0.905, with it 0.923).
   if (cap <= inner || !(d > 0.f) || !moving(p))
     return 0.f;
   // Range-aware: the canopy's lateral reach in metres is a number of pixels that shrinks with range.
