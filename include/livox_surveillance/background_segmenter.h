@@ -70,8 +70,9 @@ struct SegmentationResult
 };
 
 /// The whole per-frame algorithm, used by the nodelet, process_bag, evaluate and the benchmark.
-/// Each frame is first labelled against the model as it was before the frame, then the model
-/// learns the frame (only the hit pixels), then the labels are refined spatially.
+/// Each frame is first labelled against the model as it was before the frame, the labels are
+/// refined spatially, then the model learns the frame (only the hit pixels; the sway record only
+/// from the points that ended up background).
 class BackgroundSegmenter
 {
 public:
