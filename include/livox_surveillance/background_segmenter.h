@@ -70,8 +70,9 @@ struct SegmentationResult
 };
 
 /// The whole per-frame algorithm, used by the nodelet, process_bag, evaluate and the benchmark.
-/// Each frame is first labelled against the model as it was before the frame, then the model
-/// learns the frame (only the hit pixels), then the labels are refined spatially.
+/// Each frame is first labelled against the model as it was before the frame, the labels are
+/// refined spatially, then the model learns the frame (only the hit pixels; the sway record only
+/// from the points that ended up background).
 class BackgroundSegmenter
 {
 public:
@@ -139,6 +140,8 @@ private:
   std::vector<uint32_t> start_;
   std::vector<int32_t> touched_;
   std::vector<float> grouped_;
+  std::vector<uint8_t> matched_;        // per point: BackgroundModel::Match of its label
+  std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
 };
 
 /// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files. The
