@@ -50,7 +50,8 @@ struct SegmentationResult
   size_t outside = 0;           ///< outside the lattice: labelled background, not judged
   RefinementReport refinement;
   size_t tag_dropped = 0;       ///< returns dropped by the tag filter: background, not judged, not learnt
-  size_t noise_removed = 0;     ///< foreground candidates the noise filter (DROR / persistence) removed: not learnt
+  size_t noise_removed = 0;     ///< foreground candidates the noise filters removed (DROR, persistence, and the
+                                ///< points of objects the volume test dropped): not learnt
   size_t reserved_tags = 0;     ///< points with the tag's reserved bits 6-7 set (those bits are ignored)
   bool tag_missing = false;     ///< the cloud has no usable UINT8 'tag' field: tag filter skipped
   /// Share of the returns the model expects that the frame delivered: the frame's share of points
@@ -103,6 +104,10 @@ public:
   /// @brief Lattice pixel of each point of the last segment() call (-1: not a return, outside
   /// the lattice, dropped by the tag filter or removed as noise; empty when the frame was skipped before projection); valid until the next call.
   const std::vector<int32_t>& lastPixels() const { return pixel_of_point_; }
+  /// @brief Per point of the last segment() call: the refinement's object (kept cluster, 0 ..
+  /// SegmentationResult::refinement.clusters - 1) holding it, -1 for every other point; empty when
+  /// the frame did not reach the refinement or the refinement is disabled; valid until the next call.
+  const std::vector<int32_t>& lastClusters() const { return refinement_.clusterOfPoint(); }
 
 private:
   // The steps of segment(), in order; refinement (SpatialRefinement) follows them.
@@ -131,7 +136,8 @@ private:
   std::string frame_id_;
   bool warned_no_tag_ = false;
   double clear_share_ = -1.0;  // running clear-weather share of background matches (visibility reference)
-  std::vector<uint8_t> noise_mask_;
+  std::vector<uint8_t> noise_mask_;  // this frame's NoiseFilter::apply() mask (empty: filters off)
+  size_t thick_ = 0;                 // candidates inside a volume left to the refinement's per-object test
   // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
   std::vector<int32_t> pixel_of_point_;
   std::vector<float> range_;

@@ -28,11 +28,14 @@ struct NoiseFilterConfig
   int dror_min_neighbours = 2;
   /// Volume test (after DROR): a candidate whose candidate neighbours within volume_radius fill a
   /// volume (the smallest principal spread exceeds volume_thickness) is inside a cloud of dust,
-  /// spray or fog, not on a surface.
+  /// spray or fog, not on a surface. Judged per object: the refinement drops an object (a kept
+  /// cluster) when more than volume_object_share of its points are such points, and keeps all of
+  /// it otherwise (with the refinement or its clustering off: every such point is removed).
   bool volume = true;
   double volume_radius = 0.6;      ///< m
   double volume_thickness = 0.1;   ///< m, 1 sigma across the local surface
   int volume_min_neighbours = 5;   ///< fewer neighbours: not judged
+  double volume_object_share = 0.5;  ///< an object with more of its points inside a volume is dust
   /// Temporal persistence: a candidate without foreground at a similar range in its or a
   /// neighbouring cell (persistence_cell px) within persistence_time s is noise.
   bool persistence = false;
@@ -53,6 +56,11 @@ inline bool tagDropped(const NoiseFilterConfig& config, uint8_t tag)
   return (s && (config.tag_drop_spatial >> (s - 1) & 1)) || (i && (config.tag_drop_intensity >> (i - 1) & 1));
 }
 
+/// Values of NoiseFilter::apply()'s mask.
+constexpr uint8_t kNoiseNone = 0;
+constexpr uint8_t kNoiseRemoved = 1;  ///< DROR or persistence: removed from the frame at once
+constexpr uint8_t kNoiseThick = 2;    ///< inside a volume (volume test): judged per object by the refinement
+
 /// Per-frame removal of unflagged noise among the foreground candidates. Keeps its per-cell
 /// memory of foreground between frames (persistence).
 class NoiseFilter
@@ -60,9 +68,10 @@ class NoiseFilter
 public:
   NoiseFilter(int width, int height);
 
-  /// @brief Marks in @p noise (resized to the points, 1 = noise) the candidates (labels == 1 with
-  /// pixel_of_point >= 0) that the enabled tests reject, then remembers this frame's candidates.
-  /// @return the number marked.
+  /// @brief Marks in @p noise (resized to the points) the candidates (labels == 1 with
+  /// pixel_of_point >= 0) that the enabled tests reject: kNoiseRemoved (DROR, persistence) or
+  /// kNoiseThick (volume test), then remembers this frame's candidates.
+  /// @return the number marked kNoiseRemoved.
   size_t apply(const NoiseFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
                const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                const std::vector<uint8_t>& labels, double stamp, std::vector<uint8_t>* noise);

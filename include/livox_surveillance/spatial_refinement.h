@@ -34,7 +34,23 @@ struct RefinementReport
   size_t removed = 0;  ///< foreground points turned background
   size_t added = 0;    ///< background points turned foreground
   size_t clusters = 0; ///< foreground clusters kept (objects in the frame); 0 when clustering is off
+  size_t volume_objects = 0;  ///< clusters dropped as the inside of a volume (dust, spray): see apply()
+  size_t volume_points = 0;   ///< their points
 };
+
+/// Object id of the points of a cluster the refinement dropped as the inside of a volume (dust).
+constexpr int32_t kVolumeObject = -2;
+
+/// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
+/// @p points (indices into @p data, float32 x y z at @p xyz, @p step bytes apart; @p range indexed
+/// like @p data), with the range-adaptive tolerance and the octree leaves of
+/// SpatialRefinement::apply(). Writes into @p cluster_of, per listed point, the id (0 .. kept-1) of
+/// its cluster when that cluster has at least config.min_cluster_size points, else -1.
+/// @return the clusters kept. Used by the refinement and by the evaluations (false objects), so
+/// that both count the same objects.
+size_t clusterPoints(const RefinementConfig& config, const std::vector<uint32_t>& points,
+                     const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                     std::vector<int32_t>* cluster_of);
 
 /// Refines labels in two steps chosen for frames that hit only ~6 % of the lattice:
 ///
@@ -58,9 +74,21 @@ public:
   /// @brief Refines @p labels (1 foreground) of the points whose lattice pixel is @p pixel_of_point
   /// (-1 = not projected: left as is) and range @p range; @p touched lists each hit pixel once.
   /// xyz are read from @p data with @p step and @p xyz for the clustering step.
+  /// When @p volume is given (per point, nonzero: the noise filter's volume test found the point
+  /// inside a volume), a cluster more than @p volume_share of whose points are such points is not
+  /// kept (it is a dust or spray cloud, whose thin rim alone would otherwise stay as fragments).
   RefinementReport apply(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                      const std::vector<float>& range, const std::vector<int32_t>& touched, const uint8_t* data,
-                     uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels);
+                     uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels,
+                     const std::vector<uint8_t>* volume = nullptr, double volume_share = 0.5);
+
+  /// @brief Per point of the last apply(): the id (0 .. clusters-1) of the kept cluster holding it
+  /// (the objects the refinement reports), kVolumeObject for the points of clusters dropped by the
+  /// volume test, -1 for every other point; all -1 when clustering is off, empty before the first
+  /// call or when the refinement is disabled.
+  const std::vector<int32_t>& clusterOfPoint() const { return cluster_of_point_; }
+  /// @brief Empties clusterOfPoint() (a frame that never reached the refinement).
+  void forgetClusters() { cluster_of_point_.clear(); }
 
 private:
   /// Step 1: the range-gated vote of every point that can change; the result in voted_.
@@ -69,7 +97,8 @@ private:
   /// Step 2: drops the voted foreground clusters under min_cluster_size points from voted_.
   /// @return the clusters kept.
   size_t cluster(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
-                 const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz);
+                 const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                 const std::vector<uint8_t>* volume, double volume_share, RefinementReport* report);
 
   int width_, height_;
   struct Cell
@@ -82,9 +111,10 @@ private:
   std::vector<Cell> cells_;
   std::vector<uint8_t> voted_;
   std::vector<uint32_t> fg_points_;
-  std::vector<int32_t> leaf_of_;     // per foreground point: its octree leaf (clustering step)
-  std::vector<uint32_t> leaf_size_;  // per leaf: its points
-  std::vector<uint8_t> leaf_kept_;   // per leaf: its cluster is large enough
+  std::vector<int32_t> fg_cluster_;        // per foreground point: its kept cluster, -1 (clustering step)
+  std::vector<int32_t> cluster_of_point_;  // per input point: its kept cluster, -1
+  std::vector<uint32_t> cluster_size_, cluster_volume_;  // per cluster: points, of which inside a volume
+  std::vector<int32_t> renumber_;                        // per cluster: its id after the volume test, -1
 };
 
 }  // namespace livox_surveillance

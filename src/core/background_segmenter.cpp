@@ -172,20 +172,31 @@ void BackgroundSegmenter::visibility(size_t n, SegmentationResult* res)
 void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, int64_t stamp_ns,
                                       SegmentationResult* res)
 {
+  noise_mask_.clear();
+  thick_ = 0;
   if (!config_.noise.dror && !config_.noise.volume && !config_.noise.persistence)
     return;
   res->noise_removed = noise_.apply(config_.noise, pixel_of_point_, range_, data, step, xyz, res->labels,
                                     stamp_ns * 1e-9, &noise_mask_);
-  if (res->noise_removed == 0)
-    return;
-  // Noise leaves the frame: labelled background, never learnt, no vote in the refinement.
+  // Points inside a volume are judged per object by the refinement, which needs its clusters for
+  // that; without them they are removed here, one by one.
+  const bool per_object = config_.refinement.enabled && config_.refinement.cluster;
   for (size_t i = 0; i < noise_mask_.size(); ++i)
-    if (noise_mask_[i])
+  {
+    if (noise_mask_[i] == kNoiseNone)
+      continue;
+    // Never learnt either way: a dust cloud must not become background.
+    --count_[pixel_of_point_[i]];
+    if (noise_mask_[i] == kNoiseThick && per_object)
     {
-      res->labels[i] = kBackground;
-      --count_[pixel_of_point_[i]];
-      pixel_of_point_[i] = -1;
+      ++thick_;
+      continue;  // stays a candidate (label, vote and cluster) until its object is judged
     }
+    // Noise leaves the frame: labelled background, never learnt, no vote in the refinement.
+    res->noise_removed += noise_mask_[i] == kNoiseThick;
+    res->labels[i] = kBackground;
+    pixel_of_point_[i] = -1;
+  }
 }
 
 void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
@@ -200,10 +211,11 @@ void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
   }
   grouped_.resize(running);
   const size_t n = pixel_of_point_.size();
+  const bool skip = thick_ > 0;  // points inside a volume are left out (removeNoise())
   for (size_t i = 0; i < n; ++i)
   {
     const int32_t p = pixel_of_point_[i];
-    if (p >= 0)
+    if (p >= 0 && !(skip && noise_mask_[i] == kNoiseThick))
       grouped_[start_[p]++] = range_[i];
   }
   for (size_t j = 0; j < touched_.size(); ++j)
@@ -228,6 +240,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
 {
   const auto t0 = std::chrono::steady_clock::now();
   pixel_of_point_.clear();
+  refinement_.forgetClusters();
   SegmentationResult res;
   res.labels.assign(n, kBackground);
   res.evidence.assign(n, std::numeric_limits<float>::quiet_NaN());
@@ -301,13 +314,28 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   removeNoise(data, layout.point_step, xyz, stamp_ns, &res);
   visibility(n, &res);
   res.filter_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+
+  // The refinement before the model learns the frame (it reads only the labels, not the model):
+  // the objects it drops as the inside of a volume (dust, spray) are not learnt either.
+  res.refinement = refinement_.apply(config_.refinement, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
+                                     &res.labels, thick_ > 0 ? &noise_mask_ : nullptr,
+                                     config_.noise.volume_object_share);
+  res.noise_removed += res.refinement.volume_points;
+  if (res.refinement.volume_objects > 0)
+  {
+    const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
+    for (size_t i = 0; i < n; ++i)
+      if (objects[i] == kVolumeObject && noise_mask_[i] != kNoiseThick)
+      {
+        noise_mask_[i] = kNoiseThick;  // left out of learn()
+        --count_[pixel_of_point_[i]];
+      }
+  }
   if (config_.learn)
     learn(stamp_ns, &res);
   for (int32_t p : touched_)
     count_[p] = 0;
 
-  res.refinement = refinement_.apply(config_.refinement, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
-                             &res.labels);
   for (uint8_t l : res.labels)
     res.foreground += l;
   res.background = n - res.foreground;
@@ -354,6 +382,7 @@ void forEachParam(Config& c, F f)
   f("volume_radius", c.noise.volume_radius);
   f("volume_thickness", c.noise.volume_thickness);
   f("volume_min_neighbours", c.noise.volume_min_neighbours);
+  f("volume_object_share", c.noise.volume_object_share);
   f("persistence", c.noise.persistence);
   f("persistence_cell", c.noise.persistence_cell);
   f("persistence_time", c.noise.persistence_time);

@@ -41,6 +41,8 @@ std::string NoiseFilterConfig::validate() const
     e << "volume_thickness must be in [0, 10] m, got " << volume_thickness;
   else if (volume_min_neighbours < 3 || volume_min_neighbours > 1000)
     e << "volume_min_neighbours must be in [3, 1000], got " << volume_min_neighbours;
+  else if (bad(volume_object_share, 0.0, 1.0))
+    e << "volume_object_share must be in [0, 1], got " << volume_object_share;
   else if (persistence_cell < 1 || persistence_cell > 64)
     e << "persistence_cell must be in [1, 64] px, got " << persistence_cell;
   else if (bad(persistence_time, 0.001, 10.0))
@@ -90,7 +92,7 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
       const double r = std::max(config.dror_min_radius, config.dror_beta * config.dror_alpha * range[candidates_[k]]);
       if (static_cast<unsigned int>(tree.radiusSearch(static_cast<int>(k), r, idx, d2, need)) < need)
       {
-        (*noise)[candidates_[k]] = 1;
+        (*noise)[candidates_[k]] = kNoiseRemoved;
         ++marked;
       }
     }
@@ -118,10 +120,7 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
       eig.computeDirect(cov, Eigen::EigenvaluesOnly);
       if (eig.eigenvalues()(0) > thick2)
-      {
-        (*noise)[candidates_[k]] = 1;
-        ++marked;
-      }
+        (*noise)[candidates_[k]] = kNoiseThick;  // judged per object by the refinement (noise_filter.h)
     }
     // (A second pass that also took the rim of a cloud, a candidate most of whose neighbours
     // were in it, was measured: dust F1 0.715 -> 0.746, but 0.3 more false objects per frame
@@ -152,7 +151,7 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
         }
       if (!seen)
       {
-        (*noise)[i] = 1;
+        (*noise)[i] = kNoiseRemoved;
         ++marked;
       }
     }

@@ -48,16 +48,19 @@ SpatialRefinement::SpatialRefinement(int width, int height)
 RefinementReport SpatialRefinement::apply(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                                   const std::vector<float>& range, const std::vector<int32_t>& touched,
                                   const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
-                                  std::vector<uint8_t>* labels)
+                                  std::vector<uint8_t>* labels, const std::vector<uint8_t>* volume,
+                                  double volume_share)
 {
   RefinementReport report;
+  cluster_of_point_.clear();
   if (!config.enabled)
     return report;
   std::vector<uint8_t>& lab = *labels;
   const size_t n = pixel_of_point.size();
   vote(config, pixel_of_point, range, touched, lab);
+  cluster_of_point_.assign(n, -1);
   if (config.cluster)
-    report.clusters = cluster(config, pixel_of_point, range, data, step, xyz);
+    report.clusters = cluster(config, pixel_of_point, range, data, step, xyz, volume, volume_share, &report);
   for (size_t i = 0; i < n; ++i)
   {
     if (voted_[i] == lab[i])
@@ -143,7 +146,8 @@ void SpatialRefinement::vote(const RefinementConfig& config, const std::vector<i
 
 size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                               const std::vector<float>& range, const uint8_t* data, uint32_t step,
-                              const XyzOffsets& xyz)
+                              const XyzOffsets& xyz, const std::vector<uint8_t>* volume, double volume_share,
+                              RefinementReport* report)
 {
   const size_t n = pixel_of_point.size();
   // Euclidean clusters of the voted foreground; small ones are noise.
@@ -151,81 +155,122 @@ size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vec
   for (size_t i = 0; i < n; ++i)
     if (voted_[i] && pixel_of_point[i] >= 0)
       fg_points_.push_back(static_cast<uint32_t>(i));
-  if (fg_points_.empty())
-    return 0;
+  size_t kept = clusterPoints(config, fg_points_, range, data, step, xyz, &fg_cluster_);
+  if (volume && volume->size() == n && kept > 0)
   {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-    cloud->resize(fg_points_.size());
-    // Range-adaptive tolerance with plain PCL: each point is scaled towards the sensor by
-    // 1 / (1 + r k / t), so a fixed tolerance t in the scaled cloud is t + k r metres across the
-    // line of sight at range r. Points of a distant object are as dense in angle as those of a
-    // near one, hence sparser in metres: a fixed metric tolerance either drops far objects or
-    // makes near ones cost a radius search over the whole object per point.
-    const float t = static_cast<float>(config.cluster_tolerance);
-    const float k = static_cast<float>(config.cluster_tolerance_per_metre);
+    // The volume test judged per object: a dust or spray cloud is one cluster most of whose points
+    // lie inside a volume, while a person or a car has such points only at corners and limbs.
+    // Removing those points one by one (as before) left the cloud's thin rim as several false
+    // objects and cut the corners of cars; dropping or keeping whole clusters does neither.
+    cluster_size_.assign(kept, 0);
+    cluster_volume_.assign(kept, 0);
     for (size_t j = 0; j < fg_points_.size(); ++j)
-    {
-      const uint8_t* pt = data + static_cast<size_t>(fg_points_[j]) * step;
-      const float scale = 1.f / (1.f + range[fg_points_[j]] * k / t);
-      (*cloud)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x) * scale, readAt<float>(pt, xyz.y) * scale,
-                                  readAt<float>(pt, xyz.z) * scale);
-    }
-    // Dense objects (a bus at 10 m gives thousands of foreground points) make every radius
-    // search return hundreds of neighbours, so the cost grows with the square of the density.
-    // Points sharing an octree leaf of side t / kLeafDivisor lie within 0.58 t of each other:
-    // PCL clusters one centroid per leaf, and every point takes its leaf's cluster (sizes still
-    // count points). A search then meets a bounded number of leaves whatever the density, and a
-    // cluster border moves by at most the leaf diagonal.
-    constexpr float kLeafDivisor = 3.f;
-    pcl::octree::OctreePointCloudPointVector<pcl::PointXYZ> octree(t / kLeafDivisor);
-    octree.setInputCloud(cloud);
-    octree.addPointsFromInputCloud();
-    pcl::PointCloud<pcl::PointXYZ>::Ptr centroids(new pcl::PointCloud<pcl::PointXYZ>);
-    leaf_of_.assign(fg_points_.size(), -1);
-    leaf_size_.clear();
-    pcl::Indices members;
-    for (auto it = octree.leaf_depth_begin(); it != octree.leaf_depth_end(); ++it)
-    {
-      members.clear();
-      it.getLeafContainer().getPointIndices(members);
-      Eigen::Vector3f c = Eigen::Vector3f::Zero();
-      for (const auto j : members)
+      if (fg_cluster_[j] >= 0)
       {
-        c += (*cloud)[j].getVector3fMap();
-        leaf_of_[j] = static_cast<int32_t>(centroids->size());
+        ++cluster_size_[fg_cluster_[j]];
+        cluster_volume_[fg_cluster_[j]] += (*volume)[fg_points_[j]] != 0;
       }
-      c /= static_cast<float>(members.size());
-      centroids->push_back(pcl::PointXYZ(c.x(), c.y(), c.z()));
-      leaf_size_.push_back(static_cast<uint32_t>(members.size()));
-    }
-    // Unsorted radius searches: clustering needs neighbour sets, not their order.
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
-    tree->setInputCloud(centroids);
-    std::vector<pcl::PointIndices> clusters;
-    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-    ec.setClusterTolerance(config.cluster_tolerance);
-    ec.setMinClusterSize(1);  // the minimum counts points, not leaves: applied below
-    ec.setMaxClusterSize(std::numeric_limits<int>::max());
-    ec.setSearchMethod(tree);
-    ec.setInputCloud(centroids);
-    ec.extract(clusters);
-    leaf_kept_.assign(centroids->size(), 0);
-    size_t kept = 0;
-    for (const pcl::PointIndices& c : clusters)
-    {
-      size_t points = 0;
-      for (const auto l : c.indices)
-        points += leaf_size_[l];
-      if (points < static_cast<size_t>(config.min_cluster_size))
-        continue;
-      ++kept;
-      for (const auto l : c.indices)
-        leaf_kept_[l] = 1;
-    }
-    for (size_t j = 0; j < fg_points_.size(); ++j)
-      voted_[fg_points_[j]] = leaf_of_[j] >= 0 && leaf_kept_[leaf_of_[j]];
-    return kept;
+    renumber_.assign(kept, -1);
+    int32_t next = 0;
+    for (size_t c = 0; c < kept; ++c)
+      if (cluster_volume_[c] > volume_share * cluster_size_[c])
+      {
+        ++report->volume_objects;
+        report->volume_points += cluster_size_[c];
+      }
+      else
+        renumber_[c] = next++;
+    for (int32_t& c : fg_cluster_)
+      if (c >= 0)
+        c = renumber_[c] >= 0 ? renumber_[c] : kVolumeObject;
+    kept = static_cast<size_t>(next);
   }
+  for (size_t j = 0; j < fg_points_.size(); ++j)
+  {
+    voted_[fg_points_[j]] = fg_cluster_[j] >= 0;
+    cluster_of_point_[fg_points_[j]] = fg_cluster_[j];  // kVolumeObject for a dropped volume
+  }
+  return kept;
+}
+
+size_t clusterPoints(const RefinementConfig& config, const std::vector<uint32_t>& points,
+                     const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                     std::vector<int32_t>* cluster_of)
+{
+  cluster_of->assign(points.size(), -1);
+  if (points.empty())
+    return 0;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->resize(points.size());
+  // Range-adaptive tolerance with plain PCL: each point is scaled towards the sensor by
+  // 1 / (1 + r k / t), so a fixed tolerance t in the scaled cloud is t + k r metres across the
+  // line of sight at range r. Points of a distant object are as dense in angle as those of a
+  // near one, hence sparser in metres: a fixed metric tolerance either drops far objects or
+  // makes near ones cost a radius search over the whole object per point.
+  const float t = static_cast<float>(config.cluster_tolerance);
+  const float k = static_cast<float>(config.cluster_tolerance_per_metre);
+  for (size_t j = 0; j < points.size(); ++j)
+  {
+    const uint8_t* pt = data + static_cast<size_t>(points[j]) * step;
+    const float scale = 1.f / (1.f + range[points[j]] * k / t);
+    (*cloud)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x) * scale, readAt<float>(pt, xyz.y) * scale,
+                                readAt<float>(pt, xyz.z) * scale);
+  }
+  // Dense objects (a bus at 10 m gives thousands of foreground points) make every radius
+  // search return hundreds of neighbours, so the cost grows with the square of the density.
+  // Points sharing an octree leaf of side t / kLeafDivisor lie within 0.58 t of each other:
+  // PCL clusters one centroid per leaf, and every point takes its leaf's cluster (sizes still
+  // count points). A search then meets a bounded number of leaves whatever the density, and a
+  // cluster border moves by at most the leaf diagonal.
+  constexpr float kLeafDivisor = 3.f;
+  pcl::octree::OctreePointCloudPointVector<pcl::PointXYZ> octree(t / kLeafDivisor);
+  octree.setInputCloud(cloud);
+  octree.addPointsFromInputCloud();
+  pcl::PointCloud<pcl::PointXYZ>::Ptr centroids(new pcl::PointCloud<pcl::PointXYZ>);
+  std::vector<int32_t> leaf_of(points.size(), -1);
+  std::vector<uint32_t> leaf_size;
+  pcl::Indices members;
+  for (auto it = octree.leaf_depth_begin(); it != octree.leaf_depth_end(); ++it)
+  {
+    members.clear();
+    it.getLeafContainer().getPointIndices(members);
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (const auto j : members)
+    {
+      c += (*cloud)[j].getVector3fMap();
+      leaf_of[j] = static_cast<int32_t>(centroids->size());
+    }
+    c /= static_cast<float>(members.size());
+    centroids->push_back(pcl::PointXYZ(c.x(), c.y(), c.z()));
+    leaf_size.push_back(static_cast<uint32_t>(members.size()));
+  }
+  // Unsorted radius searches: clustering needs neighbour sets, not their order.
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
+  tree->setInputCloud(centroids);
+  std::vector<pcl::PointIndices> clusters;
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(config.cluster_tolerance);
+  ec.setMinClusterSize(1);  // the minimum counts points, not leaves: applied below
+  ec.setMaxClusterSize(std::numeric_limits<int>::max());
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(centroids);
+  ec.extract(clusters);
+  std::vector<int32_t> leaf_cluster(centroids->size(), -1);
+  int32_t kept = 0;
+  for (const pcl::PointIndices& c : clusters)
+  {
+    size_t count = 0;
+    for (const auto l : c.indices)
+      count += leaf_size[l];
+    if (count < static_cast<size_t>(config.min_cluster_size))
+      continue;
+    for (const auto l : c.indices)
+      leaf_cluster[l] = kept;
+    ++kept;
+  }
+  for (size_t j = 0; j < points.size(); ++j)
+    (*cluster_of)[j] = leaf_of[j] >= 0 ? leaf_cluster[leaf_of[j]] : -1;
+  return static_cast<size_t>(kept);
 }
 
 }  // namespace livox_surveillance

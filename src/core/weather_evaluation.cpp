@@ -2,74 +2,65 @@
 #include "livox_surveillance/weather_evaluation.h"
 
 #include <cmath>
-
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_types.h>
+#include <stdexcept>
+#include <string>
 
 namespace livox_surveillance
 {
 
-ObjectCount countObjects(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
-                         const std::vector<uint8_t>& labels, const std::vector<uint8_t>& truth, double tolerance,
-                         double per_metre, size_t min_size)
+ObjectCount countObjects(const std::vector<int32_t>& object_of_point, size_t objects,
+                         const std::vector<uint8_t>& truth)
 {
-  ObjectCount out;
-  std::vector<uint32_t> fg;
-  for (size_t i = 0; i < n; ++i)
-    if (labels[i])
-      fg.push_back(static_cast<uint32_t>(i));
-  if (fg.empty())
-    return out;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->resize(fg.size());
-  for (size_t k = 0; k < fg.size(); ++k)
+  if (object_of_point.size() != truth.size())
+    throw std::invalid_argument("countObjects: " + std::to_string(object_of_point.size()) + " object ids for " +
+                                std::to_string(truth.size()) + " points");
+  std::vector<uint8_t> real(objects, 0);
+  for (size_t i = 0; i < object_of_point.size(); ++i)
   {
-    const uint8_t* p = data + static_cast<size_t>(fg[k]) * step;
-    (*cloud)[k] = pcl::PointXYZ(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z));
-  }
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree(false);
-  tree.setInputCloud(cloud);
-  // Region growing over the tree (by hand: PCL's EuclideanClusterExtraction has one fixed tolerance,
-  // the refinement's grows with range).
-  std::vector<uint8_t> done(fg.size(), 0);
-  std::vector<int> queue, idx;
-  std::vector<float> d2;
-  for (size_t seed = 0; seed < fg.size(); ++seed)
-  {
-    if (done[seed])
+    const int32_t o = object_of_point[i];
+    if (o < 0)
       continue;
-    queue.assign(1, static_cast<int>(seed));
-    done[seed] = 1;
-    bool real = false;
-    for (size_t q = 0; q < queue.size(); ++q)
-    {
-      const int k = queue[q];
-      real = real || truth[fg[k]] == 1;
-      const pcl::PointXYZ& p = (*cloud)[k];
-      const double r = tolerance + per_metre * std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
-      tree.radiusSearch(k, r, idx, d2);
-      for (int j : idx)
-        if (!done[j])
-        {
-          done[j] = 1;
-          queue.push_back(j);
-        }
-    }
-    if (queue.size() >= min_size)
-    {
-      ++out.clusters;
-      out.false_clusters += !real;
-    }
+    if (static_cast<size_t>(o) >= objects)
+      throw std::invalid_argument("countObjects: object id " + std::to_string(o) + " of point " + std::to_string(i) +
+                                  " is not below the object count " + std::to_string(objects));
+    real[o] |= truth[i] == 1;
   }
+  ObjectCount out;
+  out.clusters = objects;
+  for (uint8_t r : real)
+    out.false_clusters += !r;
   return out;
 }
 
-void WeatherScore::add(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
-                       const std::vector<uint8_t>& labels, const std::vector<uint8_t>& truth,
-                       const std::vector<uint8_t>& weather)
+ObjectCount countObjects(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
+                         const std::vector<uint8_t>& labels, const std::vector<uint8_t>& truth,
+                         const RefinementConfig& refinement)
+{
+  std::vector<uint32_t> fg;
+  std::vector<float> range(n, 0.f);
+  for (size_t i = 0; i < n; ++i)
+    if (labels[i])
+    {
+      const uint8_t* p = data + i * step;
+      const float x = readAt<float>(p, xyz.x), y = readAt<float>(p, xyz.y), z = readAt<float>(p, xyz.z);
+      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+        continue;
+      fg.push_back(static_cast<uint32_t>(i));
+      range[i] = std::sqrt(x * x + y * y + z * z);
+    }
+  std::vector<int32_t> cluster_of;
+  const size_t objects = clusterPoints(refinement, fg, range, data, step, xyz, &cluster_of);
+  std::vector<int32_t> object_of_point(n, -1);
+  for (size_t j = 0; j < fg.size(); ++j)
+    object_of_point[fg[j]] = cluster_of[j];
+  return countObjects(object_of_point, objects, truth);
+}
+
+void WeatherScore::addPoints(const std::vector<uint8_t>& labels, const std::vector<uint8_t>& truth,
+                             const std::vector<uint8_t>& weather)
 {
   ++frames;
-  for (size_t i = 0; i < n; ++i)
+  for (size_t i = 0; i < truth.size(); ++i)
   {
     if (truth[i] == kTruthUnknown)
       continue;
@@ -80,7 +71,24 @@ void WeatherScore::add(const uint8_t* data, size_t n, uint32_t step, const XyzOf
       weather_foreground += labels[i] != 0;
     }
   }
-  const ObjectCount c = countObjects(data, n, step, xyz, labels, truth);
+}
+
+void WeatherScore::add(const std::vector<uint8_t>& labels, const std::vector<uint8_t>& truth,
+                       const std::vector<uint8_t>& weather, const std::vector<int32_t>& object_of_point,
+                       size_t objects)
+{
+  addPoints(labels, truth, weather);
+  const ObjectCount c = countObjects(object_of_point, objects, truth);
+  clusters += c.clusters;
+  false_clusters += c.false_clusters;
+}
+
+void WeatherScore::add(const uint8_t* data, size_t n, uint32_t step, const XyzOffsets& xyz,
+                       const std::vector<uint8_t>& labels, const std::vector<uint8_t>& truth,
+                       const std::vector<uint8_t>& weather, const RefinementConfig& refinement)
+{
+  addPoints(labels, truth, weather);
+  const ObjectCount c = countObjects(data, n, step, xyz, labels, truth, refinement);
   clusters += c.clusters;
   false_clusters += c.false_clusters;
 }

@@ -181,7 +181,10 @@ int main(int argc, char** argv)
     Mog2Baseline mog2(lattice.width, lattice.height);
     // The same segmenter without the weather filters, on the same frames: what the filters cost.
     SegmenterConfig unfiltered_config = g_config;
-    unfiltered_config.noise.tag_filter = unfiltered_config.noise.dror = unfiltered_config.noise.persistence = false;
+    // Every weather filter off (the volume test too: left on, it alone builds the candidates'
+    // k-d tree, so the difference measured would leave out most of what the filters cost).
+    unfiltered_config.noise.tag_filter = unfiltered_config.noise.dror = unfiltered_config.noise.volume =
+        unfiltered_config.noise.persistence = false;
     BackgroundSegmenter unfiltered(lattice, unfiltered_config);
     std::vector<double> with_ms, without_ms, added_ms, stage_ms;
     size_t frame_count = 0;
@@ -284,6 +287,7 @@ int main(int argc, char** argv)
     const size_t skip = std::min<size_t>(20, with_ms.size() / 2);
     for (std::vector<double>* v : {&with_ms, &without_ms, &added_ms, &stage_ms})
       v->erase(v->begin(), v->begin() + skip);
+    const double added = median(added_ms), stages = median(stage_ms);
     std::cout << "weather filters (tag filter " << (g_config.noise.tag_filter ? "on" : "off") << ", DROR "
               << (g_config.noise.dror ? "on" : "off") << ", volume " << (g_config.noise.volume ? "on" : "off") << ", persistence " << (g_config.noise.persistence ? "on" : "off")
               << "; rain share " << rain_share << "): segmenter median " << median(with_ms) << " ms with, "
@@ -292,6 +296,10 @@ int main(int argc, char** argv)
               << " ms; the filter stages alone (visibility, DROR, volume, timed inside): median " << median(stage_ms)
               << " ms, 90th percentile " << quantile(stage_ms, 0.9) << " ms = " << 100.0 * median(stage_ms) / median(without_ms)
               << " % of the unfiltered segmenter's median in this run\n";
+    std::cout << "weather filters' cost per frame (issue 11 target <= 0.3 ms per 24,000-point frame on one core): "
+              << "filter stages " << stages << " ms (" << (stages <= 0.3 ? "met" : "missed")
+              << "), whole-call difference " << added << " ms (" << (added <= 0.3 ? "met" : "missed")
+              << "); median " << median(points) << " points per frame\n";
     return 0;
   }
   catch (const std::exception& e)

@@ -97,20 +97,23 @@ struct SceneResult
 // Weather scores of one scored frame: weather points are those whose gt_instance is the
 // simulator's reserved kWeatherInstance (none when the cloud has no gt_instance field).
 void addWeatherFrame(const PointLayout& layout, const uint8_t* data, size_t n, const std::vector<uint8_t>& truth,
-                     const std::vector<uint8_t>& labels, WeatherScore* score)
+                     const std::vector<uint8_t>& labels, const RefinementConfig& refinement, WeatherScore* score)
 {
   const int wi = layout.find("gt_instance");
   std::vector<uint8_t> weather(n, 0);
   if (wi >= 0)
     for (size_t i = 0; i < n; ++i)
       weather[i] = readAsDouble(data + i * layout.point_step, layout.fields[wi]) == kWeatherInstance;
-  score->add(data, n, layout.point_step, xyzOffsets(layout), labels, truth, weather);
+  // The objects: the labelled foreground clustered as the refinement clusters it (with its
+  // tolerance and minimum size from --params), i.e. the objects the segmenter reported.
+  score->add(data, n, layout.point_step, xyzOffsets(layout), labels, truth, weather, refinement);
 }
 
 // The weather table: point F1, false objects per frame, weather points labelled foreground.
 void printWeatherTable(const std::vector<SceneResult>& scenes, int name_w)
 {
-  std::cout << "\nObjects and weather (MoG labels; false objects: foreground clusters holding no point of a true object;\n"
+  std::cout << "\nObjects and weather (MoG labels; false objects: the refinement's objects (its clustering of the\n"
+               "foreground, its minimum size) holding no point of a true object;\n"
                "weather points: gt_instance " << kWeatherInstance << ")\n";
   std::cout << std::left << std::setw(name_w) << "scene" << std::right << std::setw(8) << "F1" << std::setw(15)
             << "false obj/frm" << std::setw(12) << "objects" << std::setw(13) << "weather pts" << std::setw(12)
@@ -142,7 +145,7 @@ int main(int argc, char** argv)
                   "time) and PREFIX_pr.png (precision-recall over the evidence threshold).");
   cli.option("--warmup", &options.warmup, "S", "seconds after the first frame before frames count (default 10)", 0.0,
              1e9);
-  cli.option("--params", &params_path, "FILE.yaml", "the lattice from a parameter file (as process_bag's)");
+  cli.option("--params", &params_path, "FILE.yaml", "the lattice and the refinement's clustering (false objects) from a parameter file (as process_bag's)");
   cli.option("--csv", &csv_path, "FILE", "per-frame CSV (default PREFIX.csv)");
   cli.option("--plots", &prefix, "PREFIX", "plot and CSV prefix (default: the first bag's name + _eval)");
   cli.option("--topic", &topic, "TOPIC", "labelled clouds (default labeled)");
@@ -211,7 +214,7 @@ int main(int argc, char** argv)
         const SceneScorer::Frame f = sr.scorer->add(msg->header.stamp.toSec(), data, n, layout.point_step,
                                                     xyzOffsets(layout), truth, mog, evidence);
         if (f.scored)
-          addWeatherFrame(layout, data, n, truth, mog, &sr.weather);
+          addWeatherFrame(layout, data, n, truth, mog, params.segmenter.refinement, &sr.weather);
         const Confusion& c = f.method[kMethodMog];
         csv << sr.name << "," << f.index << "," << f.time << "," << n << "," << c.tp + c.fn << "," << c.precision()
             << "," << c.recall() << "," << c.f1() << "," << f.method[kMethodMog2].f1() << ","

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -29,18 +32,67 @@ struct Variant
   double visibility_sum = 0.0, visibility_min = 1.0;
   size_t low_visibility = 0;
 };
+// One CSV row per false object of the frame: where it is, its size, and which scene parts its
+// points hit ("name:count" by count, "weather" for weather returns).
+void dumpFalseObjects(std::ofstream* out, const std::string& variant, double time, const std::vector<SimPoint>& pts,
+                      const std::vector<int32_t>& object_of_point, size_t objects, const Scene& scene)
+{
+  struct Acc
+  {
+    size_t points = 0, weather = 0;
+    bool real = false;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), lo = Eigen::Vector3d::Constant(1e9),
+                    hi = Eigen::Vector3d::Constant(-1e9);
+    std::map<std::string, size_t> parts;
+  };
+  std::vector<Acc> acc(objects);
+  for (size_t i = 0; i < pts.size() && i < object_of_point.size(); ++i)
+  {
+    const int32_t o = object_of_point[i];
+    if (o < 0)
+      continue;
+    Acc& a = acc[o];
+    const Eigen::Vector3d p(pts[i].x, pts[i].y, pts[i].z);
+    ++a.points;
+    a.real = a.real || pts[i].label == 1;
+    a.sum += p;
+    a.lo = a.lo.cwiseMin(p);
+    a.hi = a.hi.cwiseMax(p);
+    const bool wx = pts[i].instance == kWeatherInstance;
+    a.weather += wx;
+    ++a.parts[wx ? std::string("weather")
+                 : (pts[i].object >= 0 && static_cast<size_t>(pts[i].object) < scene.objects.size()
+                        ? scene.objects[pts[i].object].name
+                        : std::string("?"))];
+  }
+  for (const Acc& a : acc)
+  {
+    if (a.real || a.points == 0)
+      continue;
+    const Eigen::Vector3d c = a.sum / static_cast<double>(a.points);
+    std::vector<std::pair<size_t, std::string>> by_count;
+    for (const auto& kv : a.parts)
+      by_count.emplace_back(kv.second, kv.first);
+    std::sort(by_count.rbegin(), by_count.rend());
+    *out << '"' << variant << "\"," << time << "," << a.points << "," << c.x() << "," << c.y() << "," << c.z() << ","
+         << c.norm() << "," << (a.hi - a.lo).maxCoeff() << "," << a.weather << ",";
+    for (size_t k = 0; k < by_count.size(); ++k)
+      *out << (k ? " " : "") << by_count[k].second << ":" << by_count[k].first;
+    *out << "\n";
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv)
 {
   SimulationSpec spec;
   double duration = 30.0, warmup = 10.0, seed = 1.0;
-  std::string params_path, only;
+  std::string params_path, only, dump_path;
   CommandLine cli("evaluate_weather", "[options]",
                   "Simulates a scene (weather from the scene file and the flags below, as simulate_bag's), runs the\n"
                   "MoG segmenter in several variants on the same 100 ms frames and prints, after the warm-up, point\n"
-                  "precision / recall / F1 (weather points count as background), false objects per frame (foreground\n"
-                  "clusters holding no point of a true object) and the share of weather points labelled foreground.\n"
+                  "precision / recall / F1 (weather points count as background), false objects per frame (the\n"
+                  "refinement's objects, its kept clusters, holding no point of a true object) and the share of weather points labelled foreground.\n"
                   "Variants: no weather filters; the tag filter alone (Autoware-style tag dropping); tag + DROR;\n"
                   "tag + DROR + volume test; tag + persistence; all four. The other parameters: --params or the defaults.");
   cli.option("--scene", &spec.scene, "NAME|FILE", "shipped scene or a scene .yaml (default courtyard)");
@@ -51,6 +103,9 @@ int main(int argc, char** argv)
   cli.option("--params", &params_path, "FILE.yaml", "segmenter parameters (as process_bag's); variants change only "
                                                     "the weather filters");
   cli.option("--only", &only, "WORD", "run only the variants whose name contains WORD");
+  cli.option("--false-objects", &dump_path, "FILE.csv",
+             "write every false object of every scored frame (variant, time, points, centroid, range, extent,\n"
+             "                      the scene parts its points hit) to FILE.csv");
   cli.option("--rain-share", &spec.weather.rain_share, "S", "share of rays returning from drops at 0.5-15 m", 0.0, 0.9);
   cli.option("--rain", &spec.weather.rain_mm_h, "MM_H", "rain intensity", 0.0, 500.0);
   cli.option("--snow", &spec.weather.snow_mm_h, "MM_H", "snow intensity, water equivalent", 0.0, 500.0);
@@ -104,6 +159,14 @@ int main(int argc, char** argv)
     for (Variant& v : variants)
       v.segmenter.reset(new BackgroundSegmenter(params.lattice, v.config));
 
+    std::ofstream dump;
+    if (!dump_path.empty())
+    {
+      dump.open(dump_path);
+      if (!dump)
+        throw std::runtime_error("cannot write " + dump_path);
+      dump << "variant,time,points,x,y,z,range,extent,weather_points,parts\n";
+    }
     PointBuffer frame;
     frame.layout.append("x", kFloat32);
     frame.layout.append("y", kFloat32);
@@ -143,7 +206,16 @@ int main(int argc, char** argv)
         v.visibility_sum += std::isfinite(r.visibility) ? r.visibility : 0.0;
         v.visibility_min = std::min(v.visibility_min, std::isfinite(r.visibility) ? r.visibility : 0.0);
         v.low_visibility += r.visibility_low;
-        v.score.add(frame.data.data(), frame.size(), frame.layout.point_step, xyz, r.labels, truth, weather);
+        // The objects are the segmenter's own (the refinement's kept clusters); with clustering
+        // off the foreground is clustered as the refinement would.
+        if (v.config.refinement.enabled && v.config.refinement.cluster)
+          v.score.add(r.labels, truth, weather, v.segmenter->lastClusters(), r.refinement.clusters);
+        else
+          v.score.add(frame.data.data(), frame.size(), frame.layout.point_step, xyz, r.labels, truth, weather,
+                      v.config.refinement);
+        if (dump.is_open() && v.config.refinement.enabled && v.config.refinement.cluster)
+          dumpFalseObjects(&dump, v.name, t0 * 1e-9, pts, v.segmenter->lastClusters(), r.refinement.clusters,
+                           sim->scene());
       }
     }
     if (variants[0].frames == 0)

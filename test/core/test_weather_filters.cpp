@@ -10,6 +10,7 @@
 
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/simulator.h"
+#include "livox_surveillance/weather_evaluation.h"
 
 using namespace livox_surveillance;
 
@@ -266,14 +267,139 @@ TEST_F(WeatherFilters, VolumeTestRemovesADustCloudAndKeepsASurface)
     size_t blob_fg = 0, cloud_fg = 0;
     for (size_t i = blob; i < pts.size(); ++i)
       (i < cloud ? blob_fg : cloud_fg) += r.labels[i];
-    std::cout << "volume " << volume << ": body " << blob_fg << "/300, dust " << cloud_fg << "/1500 foreground"
+    std::cout << "volume " << volume << ": body " << blob_fg << "/300, dust " << cloud_fg << "/1500 foreground, "
+              << r.refinement.volume_objects << " objects dropped as volumes, " << r.refinement.clusters << " kept"
               << std::endl;
     EXPECT_GT(blob_fg, 270u);
     if (volume)
-      EXPECT_LT(cloud_fg, 1500u / 4) << "the rim of the ball, where neighbourhoods are cut, may stay";
+    {
+      EXPECT_EQ(cloud_fg, 0u) << "judged per object, the rim goes with the inside";
+      EXPECT_GE(r.refinement.volume_objects, 1u);
+      EXPECT_GE(r.noise_removed, 1500u);
+    }
     else
       EXPECT_GT(cloud_fg, 1000u) << "DROR alone cannot: the cloud is dense";
   }
+}
+
+TEST_F(WeatherFilters, VolumeTestKeepsTheThickCornersOfACar)
+{
+  // The corner of a car (two faces at right angles, 4 m and 1.8 m long, 1.4 m high) at 10 m: the
+  // neighbourhoods at the corner are thick, so per point the volume test cut it; per object the
+  // car is mostly surface and stays whole.
+  size_t kept[2] = {0, 0}, judged_thick = 0;
+  for (int per_object = 0; per_object < 2; ++per_object)
+  {
+    SegmenterConfig cfg;
+    cfg.refinement.cluster = per_object;  // without clusters the points are judged one by one
+    BackgroundSegmenter seg(kLattice, cfg);
+    const int f = learnWall(&seg);
+    std::vector<SimPoint> pts = frame(dry_, f);
+    const size_t car = pts.size();
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < 1200; ++i)
+    {
+      SimPoint p;
+      const bool side = i % 3 != 0;  // 2/3 on the long face
+      p.x = static_cast<float>(side ? 10.0 + 4.0 * u(rng) : 10.0);
+      p.y = static_cast<float>(side ? -1.0 : -1.0 + 1.8 * u(rng));
+      p.z = static_cast<float>(-1.4 + 1.4 * u(rng));
+      pts.push_back(p);
+    }
+    const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+    for (size_t i = car; i < pts.size(); ++i)
+      kept[per_object] += r.labels[i];
+    if (!per_object)
+      judged_thick = r.noise_removed;
+  }
+  std::cout << "car corner: " << kept[0] << "/1200 kept judged per point (" << judged_thick << " removed), "
+            << kept[1] << "/1200 judged per object" << std::endl;
+  EXPECT_GT(judged_thick, 0u) << "the control: per point the corner is thick";
+  EXPECT_GT(kept[1], 1180u);
+  EXPECT_GT(kept[1], kept[0]);
+}
+
+TEST_F(WeatherFilters, ADustCloudIsNeverLearnt)
+{
+  // A dense dust ball hanging for 40 s in front of the wall: a stopped object would be absorbed
+  // after absorb_time (30 s); points inside a volume are never learnt, so the wall stays.
+  SegmenterConfig cfg;
+  cfg.model.absorb_time = 2.0;  // absorb quickly, so that 40 frames would be enough to learn it
+  for (bool volume : {false, true})
+  {
+    cfg.noise.volume = volume;
+    BackgroundSegmenter seg(kLattice, cfg);
+    int f = learnWall(&seg);
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int k = 0; k < 40; ++k, ++f)
+    {
+      std::vector<SimPoint> pts = frame(dry_, f);
+      for (int i = 0; i < 1500;)
+      {
+        const Eigen::Vector3d d(u(rng), u(rng), u(rng));
+        if (d.norm() > 1.0)
+          continue;
+        SimPoint p;
+        p.x = static_cast<float>(12.0 + 1.2 * d.x());
+        p.y = static_cast<float>(1.2 * d.y());
+        p.z = static_cast<float>(1.2 * d.z());
+        pts.push_back(p);
+        ++i;
+      }
+      seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+    }
+    cv::Mat bg;
+    seg.model().backgroundImage(&bg);
+    size_t near = 0;
+    for (int i = 0; i < bg.rows * bg.cols; ++i)
+      near += bg.at<float>(i) < 15.f;  // the ball lies at 10.8-13.2 m, the wall at 20 m
+    std::cout << "volume " << volume << ": " << near << " pixels learnt the dust as background" << std::endl;
+    if (volume)
+      EXPECT_EQ(near, 0u);
+    else
+      EXPECT_GT(near, 100u) << "the control must show the learning the volume test prevents";
+  }
+}
+
+TEST_F(WeatherFilters, ObjectsAreTheRefinementsClusters)
+{
+  // Two bodies: one a true object, one not (a false object); the segmenter's own clusters count
+  // them, and re-clustering the labels as the refinement does finds the same.
+  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  const int f = learnWall(&seg);
+  std::vector<SimPoint> pts = frame(dry_, f);
+  const size_t first = pts.size();
+  addBlobAndScatter(&pts, 8.0, 300, 0, 21);
+  const size_t second = pts.size();
+  addBlobAndScatter(&pts, 12.0, 300, 0, 22);
+  for (size_t i = second; i < pts.size(); ++i)
+    pts[i].y += 4.f;  // 4 m aside
+  std::vector<uint8_t> truth(pts.size(), 0);
+  for (size_t i = first; i < second; ++i)
+    truth[i] = 1;
+  const PointBuffer buf = toBuffer(pts);
+  const SegmentationResult r = seg.segment(buf, f * 100000000LL, "livox_frame");
+  const std::vector<int32_t>& ids = seg.lastClusters();
+  ASSERT_EQ(ids.size(), pts.size());
+  EXPECT_EQ(r.refinement.clusters, 2u);
+  for (size_t i = 0; i < pts.size(); ++i)
+    ASSERT_EQ(ids[i] >= 0, r.labels[i] == kForeground) << "point " << i << ": every foreground point is in an object";
+  EXPECT_NE(ids[first], ids[second]);
+  const ObjectCount own = countObjects(ids, r.refinement.clusters, truth);
+  EXPECT_EQ(own.clusters, 2u);
+  EXPECT_EQ(own.false_clusters, 1u);
+  const ObjectCount again = countObjects(buf.data.data(), buf.size(), buf.layout.point_step, xyzOffsets(buf.layout),
+                                         r.labels, truth, seg.config().refinement);
+  EXPECT_EQ(again.clusters, own.clusters);
+  EXPECT_EQ(again.false_clusters, own.false_clusters);
+  // Bad input: sizes that differ, an id beyond the count.
+  EXPECT_THROW(countObjects(ids, r.refinement.clusters, std::vector<uint8_t>(3, 0)), std::invalid_argument);
+  EXPECT_THROW(countObjects(ids, 1, truth), std::invalid_argument);
+  // A frame that never reaches the refinement leaves no objects behind.
+  seg.segment(toBuffer(std::vector<SimPoint>()), (f + 1) * 100000000LL, "livox_frame");
+  EXPECT_TRUE(seg.lastClusters().empty());
 }
 
 TEST_F(WeatherFilters, PersistenceConfirmsObjectsInTheirSecondFrame)
@@ -352,7 +478,8 @@ TEST(WeatherFilterParams, BadValuesAreRefusedWithTheirName)
   const std::vector<std::pair<std::string, double>> bad = {
       {"tag_drop_spatial", 8}, {"tag_drop_intensity", -1}, {"dror_alpha", NAN}, {"dror_beta", 0},
       {"dror_min_radius", INFINITY}, {"dror_min_neighbours", 0}, {"persistence_cell", 100},
-      {"persistence_time", -1}, {"persistence_depth", NAN}, {"visibility_warn", 1.5}};
+      {"persistence_time", -1}, {"persistence_depth", NAN}, {"visibility_warn", 1.5},
+      {"volume_object_share", NAN}, {"volume_object_share", 1.5}};
   for (const auto& b : bad)
   {
     SegmenterConfig cfg;
