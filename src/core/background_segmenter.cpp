@@ -147,8 +147,9 @@ void BackgroundSegmenter::visibility(size_t n, SegmentationResult* res)
   if (denominator == 0)
     return;
   size_t matched = 0;
+  const bool thick = thick_ > 0;  // points inside a volume (dust, spray) are not a real return either
   for (size_t i = 0; i < pixel_of_point_.size(); ++i)
-    matched += pixel_of_point_[i] >= 0;
+    matched += pixel_of_point_[i] >= 0 && !(thick && noise_mask_[i] == kNoiseThick);
   const double share = static_cast<double>(matched) / denominator;
   if (clear_share_ < 0.0)
     clear_share_ = share;

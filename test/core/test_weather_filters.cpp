@@ -284,9 +284,11 @@ TEST_F(WeatherFilters, VolumeTestRemovesADustCloudAndKeepsASurface)
 
 TEST_F(WeatherFilters, VolumeTestKeepsTheThickCornersOfACar)
 {
-  // The corner of a car (two faces at right angles, 4 m and 1.8 m long, 1.4 m high) at 10 m: the
-  // neighbourhoods at the corner are thick, so per point the volume test cut it; per object the
-  // car is mostly surface and stays whole.
+  // The corner of a car at 10 m (three faces at right angles: its side 4 m x 1.4 m, its front
+  // 1.8 m x 1.4 m, its roof 4 m x 1.8 m): the neighbourhoods at the corner and the edges are thick,
+  // so per point the volume test cut them; per object the car is mostly surface and stays whole.
+  // 450 points: as densely as a 100 ms Avia frame samples a car at about 20 m (the test takes the
+  // 32 nearest candidates, so a denser car would be judged on smaller, flatter neighbourhoods).
   size_t kept[2] = {0, 0}, judged_thick = 0;
   for (int per_object = 0; per_object < 2; ++per_object)
   {
@@ -298,13 +300,16 @@ TEST_F(WeatherFilters, VolumeTestKeepsTheThickCornersOfACar)
     const size_t car = pts.size();
     std::mt19937 rng(8);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (int i = 0; i < 1200; ++i)
+    for (int i = 0; i < 450; ++i)
     {
       SimPoint p;
-      const bool side = i % 3 != 0;  // 2/3 on the long face
-      p.x = static_cast<float>(side ? 10.0 + 4.0 * u(rng) : 10.0);
-      p.y = static_cast<float>(side ? -1.0 : -1.0 + 1.8 * u(rng));
-      p.z = static_cast<float>(-1.4 + 1.4 * u(rng));
+      const double a = u(rng), b = u(rng);
+      if (i % 3 == 0)  // side
+        p.x = static_cast<float>(10.0 + 4.0 * a), p.y = -1.f, p.z = static_cast<float>(-1.4 + 1.4 * b);
+      else if (i % 3 == 1)  // front
+        p.x = 10.f, p.y = static_cast<float>(-1.0 + 1.8 * a), p.z = static_cast<float>(-1.4 + 1.4 * b);
+      else  // roof
+        p.x = static_cast<float>(10.0 + 4.0 * a), p.y = static_cast<float>(-1.0 + 1.8 * b), p.z = 0.f;
       pts.push_back(p);
     }
     const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
@@ -313,10 +318,10 @@ TEST_F(WeatherFilters, VolumeTestKeepsTheThickCornersOfACar)
     if (!per_object)
       judged_thick = r.noise_removed;
   }
-  std::cout << "car corner: " << kept[0] << "/1200 kept judged per point (" << judged_thick << " removed), "
-            << kept[1] << "/1200 judged per object" << std::endl;
-  EXPECT_GT(judged_thick, 0u) << "the control: per point the corner is thick";
-  EXPECT_GT(kept[1], 1180u);
+  std::cout << "car corner: " << kept[0] << "/450 kept judged per point (" << judged_thick << " removed), "
+            << kept[1] << "/450 judged per object" << std::endl;
+  EXPECT_GT(judged_thick, 10u) << "the control: per point the corner is thick";
+  EXPECT_GT(kept[1], 440u);
   EXPECT_GT(kept[1], kept[0]);
 }
 
