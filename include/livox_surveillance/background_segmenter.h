@@ -60,6 +60,9 @@ struct SegmentationResult
   double visibility = std::numeric_limits<double>::quiet_NaN();
   bool visibility_low = false;  ///< visibility below NoiseFilterConfig::visibility_warn
   double filter_seconds = 0.0;  ///< time of the visibility figure and the noise filters (the tag test is inline)
+  /// The same as CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID): unlike the wall time it
+  /// does not count the time the thread waited for a core on a loaded machine.
+  double filter_cpu_seconds = 0.0;
   ClockReport clock;
   double seconds = 0.0;         ///< processing time of this call
 
@@ -146,6 +149,9 @@ private:
   std::vector<int32_t> touched_;
   std::vector<float> grouped_;
 };
+
+/// @brief CPU time of the calling thread in seconds (CLOCK_THREAD_CPUTIME_ID).
+double threadCpuSeconds();
 
 /// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files. The
 /// functions below also take `filter_enabled`, the name of `refinement_enabled` before 0.2.

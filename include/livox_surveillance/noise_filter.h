@@ -35,7 +35,10 @@ struct NoiseFilterConfig
   double volume_radius = 0.6;      ///< m
   double volume_thickness = 0.1;   ///< m, 1 sigma across the local surface
   int volume_min_neighbours = 5;   ///< fewer neighbours: not judged
-  double volume_object_share = 0.5;  ///< an object with more of its points inside a volume is dust
+  double volume_object_share = 0.5;  ///< an object with more of its judged points inside a volume is dust
+  /// Judge every volume_stride-th candidate only (1: all): the decision is per object, from the
+  /// share of its judged points, which a sample estimates at a fraction of the cost.
+  int volume_stride = 4;
   /// Temporal persistence: a candidate without foreground at a similar range in its or a
   /// neighbouring cell (persistence_cell px) within persistence_time s is noise.
   bool persistence = false;
@@ -60,6 +63,8 @@ inline bool tagDropped(const NoiseFilterConfig& config, uint8_t tag)
 constexpr uint8_t kNoiseNone = 0;
 constexpr uint8_t kNoiseRemoved = 1;  ///< DROR or persistence: removed from the frame at once
 constexpr uint8_t kNoiseThick = 2;    ///< inside a volume (volume test): judged per object by the refinement
+constexpr uint8_t kNoiseSurface = 3;  ///< judged by the volume test and on a surface (counts for its object)
+// (kVolumeInside and kVolumeSurface of spatial_refinement.h are the same values.)
 
 /// Per-frame removal of unflagged noise among the foreground candidates. Keeps its per-cell
 /// memory of foreground between frames (persistence).

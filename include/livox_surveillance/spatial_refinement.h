@@ -38,6 +38,10 @@ struct RefinementReport
   size_t volume_points = 0;   ///< their points
 };
 
+/// Values of the volume mask SpatialRefinement::apply() takes (those of NoiseFilter's mask).
+constexpr uint8_t kVolumeInside = 2;
+constexpr uint8_t kVolumeSurface = 3;
+
 /// Object id of the points of a cluster the refinement dropped as the inside of a volume (dust).
 constexpr int32_t kVolumeObject = -2;
 
@@ -74,8 +78,9 @@ public:
   /// @brief Refines @p labels (1 foreground) of the points whose lattice pixel is @p pixel_of_point
   /// (-1 = not projected: left as is) and range @p range; @p touched lists each hit pixel once.
   /// xyz are read from @p data with @p step and @p xyz for the clustering step.
-  /// When @p volume is given (per point, nonzero: the noise filter's volume test found the point
-  /// inside a volume), a cluster more than @p volume_share of whose points are such points is not
+  /// When @p volume is given (per point: kVolumeInside where the noise filter's volume test found
+  /// the point inside a volume, kVolumeSurface where it found it on a surface, anything else: not
+  /// judged), a cluster more than @p volume_share of whose judged points are inside a volume is not
   /// kept (it is a dust or spray cloud, whose thin rim alone would otherwise stay as fragments).
   RefinementReport apply(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                      const std::vector<float>& range, const std::vector<int32_t>& touched, const uint8_t* data,
@@ -113,7 +118,7 @@ private:
   std::vector<uint32_t> fg_points_;
   std::vector<int32_t> fg_cluster_;        // per foreground point: its kept cluster, -1 (clustering step)
   std::vector<int32_t> cluster_of_point_;  // per input point: its kept cluster, -1
-  std::vector<uint32_t> cluster_size_, cluster_volume_;  // per cluster: points, of which inside a volume
+  std::vector<uint32_t> cluster_size_, cluster_judged_, cluster_volume_;  // per cluster: points, judged, inside
   std::vector<int32_t> renumber_;                        // per cluster: its id after the volume test, -1
 };
 

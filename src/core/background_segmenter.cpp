@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include <time.h>
+
 namespace livox_surveillance
 {
 
@@ -55,6 +57,9 @@ void BackgroundSegmenter::reset()
   frame_id_.clear();
   clear_share_ = -1.0;
 }
+
+static_assert(kNoiseThick == kVolumeInside && kNoiseSurface == kVolumeSurface,
+              "the noise filter's mask is the refinement's volume mask");
 
 namespace
 {
@@ -184,7 +189,7 @@ void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const 
   const bool per_object = config_.refinement.enabled && config_.refinement.cluster;
   for (size_t i = 0; i < noise_mask_.size(); ++i)
   {
-    if (noise_mask_[i] == kNoiseNone)
+    if (noise_mask_[i] == kNoiseNone || noise_mask_[i] == kNoiseSurface)
       continue;
     // Never learnt either way: a dust cloud must not become background.
     --count_[pixel_of_point_[i]];
@@ -312,9 +317,11 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
 
   label(&res);
   const auto f0 = std::chrono::steady_clock::now();
+  const double c0 = threadCpuSeconds();
   removeNoise(data, layout.point_step, xyz, stamp_ns, &res);
   visibility(n, &res);
   res.filter_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+  res.filter_cpu_seconds = threadCpuSeconds() - c0;
 
   // The refinement before the model learns the frame (it reads only the labels, not the model):
   // the objects it drops as the inside of a volume (dust, spray) are not learnt either.
@@ -326,7 +333,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   {
     const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
     for (size_t i = 0; i < n; ++i)
-      if (objects[i] == kVolumeObject && noise_mask_[i] != kNoiseThick)
+      if (objects[i] == kVolumeObject && noise_mask_[i] != kNoiseThick)  // (surface or not judged)
       {
         noise_mask_[i] = kNoiseThick;  // left out of learn()
         --count_[pixel_of_point_[i]];
@@ -341,6 +348,13 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
     res.foreground += l;
   res.background = n - res.foreground;
   return finish();
+}
+
+double threadCpuSeconds()
+{
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 namespace
@@ -384,6 +398,7 @@ void forEachParam(Config& c, F f)
   f("volume_thickness", c.noise.volume_thickness);
   f("volume_min_neighbours", c.noise.volume_min_neighbours);
   f("volume_object_share", c.noise.volume_object_share);
+  f("volume_stride", c.noise.volume_stride);
   f("persistence", c.noise.persistence);
   f("persistence_cell", c.noise.persistence_cell);
   f("persistence_time", c.noise.persistence_time);

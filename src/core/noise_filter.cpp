@@ -43,6 +43,8 @@ std::string NoiseFilterConfig::validate() const
     e << "volume_min_neighbours must be in [3, 1000], got " << volume_min_neighbours;
   else if (bad(volume_object_share, 0.0, 1.0))
     e << "volume_object_share must be in [0, 1], got " << volume_object_share;
+  else if (volume_stride < 1 || volume_stride > 1000)
+    e << "volume_stride must be in [1, 1000], got " << volume_stride;
   else if (persistence_cell < 1 || persistence_cell > 64)
     e << "persistence_cell must be in [1, 64] px, got " << persistence_cell;
   else if (bad(persistence_time, 0.001, 10.0))
@@ -99,7 +101,11 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
     // Volume test: the spread of the neighbourhood across its flattest direction. A surface (a
     // person, a car) is thin there (range noise, body curvature); a dust or spray cloud is not.
     const double thick2 = config.volume_thickness * config.volume_thickness;
-    for (size_t k = 0; config.volume && k < candidates_.size(); ++k)
+    // Every volume_stride-th candidate only (by hand: a plain stride over the candidates, which lie
+    // in scan order, so the sample spreads over every object): the refinement decides per object
+    // from the share of its judged points, and the radius searches are most of the filters' cost.
+    const size_t stride = static_cast<size_t>(config.volume_stride);
+    for (size_t k = 0; config.volume && k < candidates_.size(); k += stride)
     {
       if ((*noise)[candidates_[k]])
         continue;
@@ -119,8 +125,8 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
       cov /= static_cast<float>(found);
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
       eig.computeDirect(cov, Eigen::EigenvaluesOnly);
-      if (eig.eigenvalues()(0) > thick2)
-        (*noise)[candidates_[k]] = kNoiseThick;  // judged per object by the refinement (noise_filter.h)
+      // Both outcomes are recorded: the refinement takes the share of the judged points per object.
+      (*noise)[candidates_[k]] = eig.eigenvalues()(0) > thick2 ? kNoiseThick : kNoiseSurface;
     }
     // (A second pass that also took the rim of a cloud, a candidate most of whose neighbours
     // were in it, was measured: dust F1 0.715 -> 0.746, but 0.3 more false objects per frame
@@ -138,7 +144,7 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
     const float depth = static_cast<float>(config.persistence_depth);
     for (uint32_t i : candidates_)
     {
-      if ((*noise)[i])
+      if ((*noise)[i] == kNoiseRemoved || (*noise)[i] == kNoiseThick)
         continue;
       const int cx = (pixel_of_point[i] % width_) / cell_, cy = (pixel_of_point[i] / width_) / cell_;
       bool seen = false;

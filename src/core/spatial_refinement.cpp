@@ -163,17 +163,20 @@ size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vec
     // Removing those points one by one (as before) left the cloud's thin rim as several false
     // objects and cut the corners of cars; dropping or keeping whole clusters does neither.
     cluster_size_.assign(kept, 0);
+    cluster_judged_.assign(kept, 0);
     cluster_volume_.assign(kept, 0);
     for (size_t j = 0; j < fg_points_.size(); ++j)
       if (fg_cluster_[j] >= 0)
       {
+        const uint8_t v = (*volume)[fg_points_[j]];
         ++cluster_size_[fg_cluster_[j]];
-        cluster_volume_[fg_cluster_[j]] += (*volume)[fg_points_[j]] != 0;
+        cluster_judged_[fg_cluster_[j]] += v == kVolumeInside || v == kVolumeSurface;
+        cluster_volume_[fg_cluster_[j]] += v == kVolumeInside;
       }
     renumber_.assign(kept, -1);
     int32_t next = 0;
     for (size_t c = 0; c < kept; ++c)
-      if (cluster_volume_[c] > volume_share * cluster_size_[c])
+      if (cluster_volume_[c] > 0 && cluster_volume_[c] > volume_share * cluster_judged_[c])
       {
         ++report->volume_objects;
         report->volume_points += cluster_size_[c];

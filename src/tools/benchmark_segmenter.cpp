@@ -187,6 +187,7 @@ int main(int argc, char** argv)
         unfiltered_config.noise.persistence = false;
     BackgroundSegmenter unfiltered(lattice, unfiltered_config);
     std::vector<double> with_ms, without_ms, added_ms, stage_ms;
+    std::vector<double> with_cpu_ms, without_cpu_ms, added_cpu_ms, stage_cpu_ms;  // thread CPU time
     size_t frame_count = 0;
     std::uniform_real_distribution<float> uniform(0.f, 1.f);
 
@@ -258,20 +259,28 @@ int main(int argc, char** argv)
       {
         // The two segmenters take turns going first, so neither always finds the caches warm.
         const bool plain_first = frame_count++ % 2 == 1;
-        double plain_ms = 0.0;
+        double plain_ms = 0.0, plain_cpu_ms = 0.0;
         auto runPlain = [&] {
           const auto c = Clock::now();
+          const double cc = threadCpuSeconds();
           unfiltered.segment(f.cloud, f.stamp_ns, "avia");
+          plain_cpu_ms = 1e3 * (threadCpuSeconds() - cc);
           plain_ms = std::chrono::duration<double, std::milli>(Clock::now() - c).count();
         };
         if (plain_first)
           runPlain();
         const auto b = Clock::now();
+        const double bc = threadCpuSeconds();
         const SegmentationResult res = segmenter.segment(f.cloud, f.stamp_ns, "avia");
+        const double seg_cpu_ms = 1e3 * (threadCpuSeconds() - bc);
         const double seg_ms = std::chrono::duration<double, std::milli>(Clock::now() - b).count();
         if (!plain_first)
           runPlain();
         stage_ms.push_back(res.filter_seconds * 1e3);
+        stage_cpu_ms.push_back(res.filter_cpu_seconds * 1e3);
+        with_cpu_ms.push_back(seg_cpu_ms);
+        without_cpu_ms.push_back(plain_cpu_ms);
+        added_cpu_ms.push_back(seg_cpu_ms - plain_cpu_ms);
         with_ms.push_back(seg_ms);
         without_ms.push_back(plain_ms);
         added_ms.push_back(seg_ms - plain_ms);
@@ -285,7 +294,8 @@ int main(int argc, char** argv)
     }
     report(ours_ms, mog2_ms, points, segmenter, proj);
     const size_t skip = std::min<size_t>(20, with_ms.size() / 2);
-    for (std::vector<double>* v : {&with_ms, &without_ms, &added_ms, &stage_ms})
+    for (std::vector<double>* v :
+         {&with_ms, &without_ms, &added_ms, &stage_ms, &with_cpu_ms, &without_cpu_ms, &added_cpu_ms, &stage_cpu_ms})
       v->erase(v->begin(), v->begin() + skip);
     const double added = median(added_ms), stages = median(stage_ms);
     std::cout << "weather filters (tag filter " << (g_config.noise.tag_filter ? "on" : "off") << ", DROR "
@@ -296,10 +306,18 @@ int main(int argc, char** argv)
               << " ms; the filter stages alone (visibility, DROR, volume, timed inside): median " << median(stage_ms)
               << " ms, 90th percentile " << quantile(stage_ms, 0.9) << " ms = " << 100.0 * median(stage_ms) / median(without_ms)
               << " % of the unfiltered segmenter's median in this run\n";
-    std::cout << "weather filters' cost per frame (issue 11 target <= 0.3 ms per 24,000-point frame on one core): "
-              << "filter stages " << stages << " ms (" << (stages <= 0.3 ? "met" : "missed")
-              << "), whole-call difference " << added << " ms (" << (added <= 0.3 ? "met" : "missed")
-              << "); median " << median(points) << " points per frame\n";
+    // CPU time of this thread: what the filters cost when the core is ours; the wall times above
+    // also count the waits for a core, which on a loaded machine dwarf the filters.
+    const double stages_cpu = median(stage_cpu_ms), added_cpu = median(added_cpu_ms);
+    std::cout << "the same in thread CPU time: segmenter median " << median(with_cpu_ms) << " ms with, "
+              << median(without_cpu_ms) << " ms without; added per frame: median " << added_cpu
+              << " ms, 90th percentile " << quantile(added_cpu_ms, 0.9) << " ms; filter stages median " << stages_cpu
+              << " ms, 90th percentile " << quantile(stage_cpu_ms, 0.9) << " ms\n";
+    std::cout << "weather filters' cost per frame (issue 11 target <= 0.3 ms per " << median(points)
+              << "-point frame on one core), thread CPU time: filter stages " << stages_cpu << " ms ("
+              << (stages_cpu <= 0.3 ? "met" : "missed") << "), whole-call difference " << added_cpu << " ms ("
+              << (added_cpu <= 0.3 ? "met" : "missed") << "); wall time: filter stages " << stages
+              << " ms, whole-call difference " << added << " ms\n";
     return 0;
   }
   catch (const std::exception& e)
