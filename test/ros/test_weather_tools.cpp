@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -91,6 +94,51 @@ TEST(WeatherTools, EvaluateWeatherScoresTheVariantsOnTheSameFrames)
   EXPECT_NE(out.find("tag + DROR "), std::string::npos) << out;
   EXPECT_NE(out.find("false obj/frm"), std::string::npos) << out;
   EXPECT_EQ(out.find("no weather filters"), std::string::npos) << "--only keeps the matching variants";
+}
+
+TEST(WeatherTools, FalseObjectsAreListedOnePerRow)
+{
+  // --false-objects lists every false object the table counts: rows per variant = false objects
+  // per frame x frames, each at least the refinement's minimum size (3 points).
+  livox_surveillance_test::TempDir dir("livox_weather_tools");
+  int status = 0;
+  const std::string out = run(toolPath("evaluate_weather") + " --scene courtyard --duration 4 --warmup 2 "
+                                  "--rain-share 0.05 --flagged 0.3 --only 'DROR + volume' --false-objects " +
+                                  dir.file("false.csv"),
+                              &status);
+  ASSERT_EQ(status, 0) << out;
+  const size_t at = out.find("\ntag + DROR + volume ");
+  ASSERT_NE(at, std::string::npos) << out;
+  std::istringstream line(out.substr(at + 21));
+  double precision = 0, recall = 0, f1 = 0, false_per_frame = -1;
+  line >> precision >> recall >> f1 >> false_per_frame;
+  std::ifstream csv(dir.file("false.csv"));
+  std::string header, row;
+  ASSERT_TRUE(std::getline(csv, header));
+  EXPECT_EQ(header, "variant,time,points,x,y,z,range,extent,weather_points,parts");
+  size_t rows = 0;
+  while (std::getline(csv, row))
+  {
+    if (row.rfind("\"tag + DROR + volume\",", 0) != 0)
+      continue;
+    ++rows;
+    std::vector<std::string> cols;
+    std::stringstream ss(row.substr(row.find("\",") + 2));
+    for (std::string c; std::getline(ss, c, ',');)
+      cols.push_back(c);
+    ASSERT_EQ(cols.size(), 9u) << row;
+    EXPECT_GE(std::stoi(cols[1]), 3) << row;
+    EXPECT_FALSE(cols[8].empty()) << "the scene parts hit: " << row;
+  }
+  std::cout << rows << " false objects listed, " << false_per_frame << " per frame" << std::endl;
+  EXPECT_GT(rows, 0u) << "unflagged heavy rain in the warm-up leaves some: the listing is exercised";
+  EXPECT_NEAR(static_cast<double>(rows), false_per_frame * 20.0, 0.5) << out;  // 20 scored frames
+  // An unwritable file: a clear error, exit 1.
+  const std::string bad = run(toolPath("evaluate_weather") + " --duration 1 --warmup 0 --only 'DROR + volume' "
+                                  "--false-objects " + dir.file("no/such/dir/x.csv"),
+                              &status);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << bad;
+  EXPECT_NE(bad.find("cannot write"), std::string::npos) << bad;
 }
 
 TEST(WeatherTools, BadWeatherOptionsAreRefusedByName)
