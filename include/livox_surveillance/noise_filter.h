@@ -25,7 +25,7 @@ struct NoiseFilterConfig
   double dror_alpha = 0.01;      ///< rad, point spacing of a 100 ms NRCS frame (not the lattice pitch)
   double dror_beta = 3.0;
   double dror_min_radius = 0.1;  ///< m
-  int dror_min_neighbours = 2;
+  int dror_min_neighbours = 3;  ///< 3, not 2: README "Weather" (measured: half the dry false objects, F1 within 0.002)
   /// Volume test (after DROR): a candidate whose candidate neighbours within volume_radius fill a
   /// volume (the smallest principal spread exceeds volume_thickness) is inside a cloud of dust,
   /// spray or fog, not on a surface. Judged per object: the refinement drops an object (a kept
