@@ -294,6 +294,9 @@ TEST_F(WeatherFilters, VolumeTestKeepsTheThickCornersOfACar)
   {
     SegmenterConfig cfg;
     cfg.refinement.cluster = per_object;  // without clusters the points are judged one by one
+    cfg.noise.dror = false;  // the volume test alone: DROR takes a few sparse edge points of this synthetic car
+    if (!per_object)
+      cfg.noise.volume_stride = 1;  // judged one by one, every point (as before the per-object test)
     BackgroundSegmenter seg(kLattice, cfg);
     const int f = learnWall(&seg);
     std::vector<SimPoint> pts = frame(dry_, f);
