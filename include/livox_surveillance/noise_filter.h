@@ -25,7 +25,9 @@ struct NoiseFilterConfig
   double dror_alpha = 0.01;      ///< rad, point spacing of a 100 ms NRCS frame (not the lattice pitch)
   double dror_beta = 3.0;
   double dror_min_radius = 0.1;  ///< m
-  int dror_min_neighbours = 3;  ///< 3, not 2: README "Weather" (measured: half the dry false objects, F1 within 0.002)
+  /// 3, not 2: measured on courtyard and city_center (README "Weather"), it halves the dry false
+  /// objects (small clusters of sparse far returns) at F1 within 0.002; 4 costs far objects points.
+  int dror_min_neighbours = 3;
   /// Volume test (after DROR): a candidate whose candidate neighbours within volume_radius fill a
   /// volume (the smallest principal spread exceeds volume_thickness) is inside a cloud of dust,
   /// spray or fog, not on a surface. Judged per object: the refinement drops an object (a kept

@@ -1,5 +1,6 @@
-// The segmenter's noise filters: DROR among the foreground candidates (PCL's FLANN k-d tree) and
-// the per-cell temporal persistence of foreground; see noise_filter.h and README "Weather".
+// The segmenter's noise filters: DROR among the foreground candidates (PCL's FLANN k-d tree), the
+// volume test (judged here on a sample, decided per object by the refinement) and the per-cell
+// temporal persistence of foreground; see noise_filter.h and README "Weather".
 //
 // Why DROR runs on the foreground candidates only: a k-d tree over all 24,000 points of a frame
 // costs milliseconds, over the few hundred candidates a fraction of one, and what must be judged
@@ -128,9 +129,10 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
       // Both outcomes are recorded: the refinement takes the share of the judged points per object.
       (*noise)[candidates_[k]] = eig.eigenvalues()(0) > thick2 ? kNoiseThick : kNoiseSurface;
     }
-    // (A second pass that also took the rim of a cloud, a candidate most of whose neighbours
-    // were in it, was measured: dust F1 0.715 -> 0.746, but 0.3 more false objects per frame
-    // and 0.002-0.003 less F1 dry and in rain on the courtyard; not kept.)
+    // (Judged and removed point by point, the test left a cloud's thin rim as fragments: dust F1
+    // 0.715 and 2.9 false objects per frame on the courtyard; a second pass for the rim gained
+    // only 0.03 F1 for 0.3 more false objects. Judged per object by the refinement: 0.906 and
+    // 0.33; README "Weather".)
   }
   if (config.persistence)
   {
