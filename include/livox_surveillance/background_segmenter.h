@@ -50,7 +50,8 @@ struct SegmentationResult
   size_t outside = 0;           ///< outside the lattice: labelled background, not judged
   RefinementReport refinement;
   size_t tag_dropped = 0;       ///< returns dropped by the tag filter: background, not judged, not learnt
-  size_t noise_removed = 0;     ///< foreground candidates the noise filter (DROR / persistence) removed: not learnt
+  size_t noise_removed = 0;     ///< foreground candidates the noise filters removed (DROR, persistence, and the
+                                ///< points of objects the volume test dropped): not learnt
   size_t reserved_tags = 0;     ///< points with the tag's reserved bits 6-7 set (those bits are ignored)
   bool tag_missing = false;     ///< the cloud has no usable UINT8 'tag' field: tag filter skipped
   /// Share of the returns the model expects that the frame delivered: the frame's share of points
@@ -59,6 +60,9 @@ struct SegmentationResult
   double visibility = std::numeric_limits<double>::quiet_NaN();
   bool visibility_low = false;  ///< visibility below NoiseFilterConfig::visibility_warn
   double filter_seconds = 0.0;  ///< time of the visibility figure and the noise filters (the tag test is inline)
+  /// The same as CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID): unlike the wall time it
+  /// does not count the time the thread waited for a core on a loaded machine.
+  double filter_cpu_seconds = 0.0;
   ClockReport clock;
   double seconds = 0.0;         ///< processing time of this call
 
@@ -104,6 +108,10 @@ public:
   /// @brief Lattice pixel of each point of the last segment() call (-1: not a return, outside
   /// the lattice, dropped by the tag filter or removed as noise; empty when the frame was skipped before projection); valid until the next call.
   const std::vector<int32_t>& lastPixels() const { return pixel_of_point_; }
+  /// @brief Per point of the last segment() call: the refinement's object (kept cluster, 0 ..
+  /// SegmentationResult::refinement.clusters - 1) holding it, -1 for every other point; empty when
+  /// the frame did not reach the refinement or the refinement is disabled; valid until the next call.
+  const std::vector<int32_t>& lastClusters() const { return refinement_.clusterOfPoint(); }
 
 private:
   // The steps of segment(), in order; refinement (SpatialRefinement) follows them.
@@ -132,7 +140,8 @@ private:
   std::string frame_id_;
   bool warned_no_tag_ = false;
   double clear_share_ = -1.0;  // running clear-weather share of background matches (visibility reference)
-  std::vector<uint8_t> noise_mask_;
+  std::vector<uint8_t> noise_mask_;  // this frame's NoiseFilter::apply() mask (empty: filters off)
+  size_t thick_ = 0;                 // candidates inside a volume left to the refinement's per-object test
   // Per-frame scratch, kept to avoid allocations; per-pixel arrays are cleared where written.
   std::vector<int32_t> pixel_of_point_;
   std::vector<float> range_;
@@ -143,6 +152,9 @@ private:
   std::vector<uint8_t> matched_;        // per point: BackgroundModel::Match of its label
   std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
 };
+
+/// @brief CPU time of the calling thread in seconds (CLOCK_THREAD_CPUTIME_ID).
+double threadCpuSeconds();
 
 /// @brief Names of the tunables, as in cfg/BackgroundSegmenter.cfg and parameter YAML files. The
 /// functions below also take `filter_enabled`, the name of `refinement_enabled` before 0.2.

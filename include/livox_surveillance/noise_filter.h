@@ -25,14 +25,22 @@ struct NoiseFilterConfig
   double dror_alpha = 0.01;      ///< rad, point spacing of a 100 ms NRCS frame (not the lattice pitch)
   double dror_beta = 3.0;
   double dror_min_radius = 0.1;  ///< m
-  int dror_min_neighbours = 2;
+  /// 3, not 2: measured on courtyard and city_center (README "Weather"), it halves the dry false
+  /// objects (small clusters of sparse far returns) at F1 within 0.002; 4 costs far objects points.
+  int dror_min_neighbours = 3;
   /// Volume test (after DROR): a candidate whose candidate neighbours within volume_radius fill a
   /// volume (the smallest principal spread exceeds volume_thickness) is inside a cloud of dust,
-  /// spray or fog, not on a surface.
+  /// spray or fog, not on a surface. Judged per object: the refinement drops an object (a kept
+  /// cluster) when more than volume_object_share of its points are such points, and keeps all of
+  /// it otherwise (with the refinement or its clustering off: every such point is removed).
   bool volume = true;
   double volume_radius = 0.6;      ///< m
   double volume_thickness = 0.1;   ///< m, 1 sigma across the local surface
   int volume_min_neighbours = 5;   ///< fewer neighbours: not judged
+  double volume_object_share = 0.5;  ///< an object with more of its judged points inside a volume is dust
+  /// Judge every volume_stride-th candidate only (1: all): the decision is per object, from the
+  /// share of its judged points, which a sample estimates at a fraction of the cost.
+  int volume_stride = 4;
   /// Temporal persistence: a candidate without foreground at a similar range in its or a
   /// neighbouring cell (persistence_cell px) within persistence_time s is noise.
   bool persistence = false;
@@ -53,6 +61,13 @@ inline bool tagDropped(const NoiseFilterConfig& config, uint8_t tag)
   return (s && (config.tag_drop_spatial >> (s - 1) & 1)) || (i && (config.tag_drop_intensity >> (i - 1) & 1));
 }
 
+/// Values of NoiseFilter::apply()'s mask.
+constexpr uint8_t kNoiseNone = 0;
+constexpr uint8_t kNoiseRemoved = 1;  ///< DROR or persistence: removed from the frame at once
+constexpr uint8_t kNoiseThick = 2;    ///< inside a volume (volume test): judged per object by the refinement
+constexpr uint8_t kNoiseSurface = 3;  ///< judged by the volume test and on a surface (counts for its object)
+// (kVolumeInside and kVolumeSurface of spatial_refinement.h are the same values.)
+
 /// Per-frame removal of unflagged noise among the foreground candidates. Keeps its per-cell
 /// memory of foreground between frames (persistence).
 class NoiseFilter
@@ -60,9 +75,10 @@ class NoiseFilter
 public:
   NoiseFilter(int width, int height);
 
-  /// @brief Marks in @p noise (resized to the points, 1 = noise) the candidates (labels == 1 with
-  /// pixel_of_point >= 0) that the enabled tests reject, then remembers this frame's candidates.
-  /// @return the number marked.
+  /// @brief Marks in @p noise (resized to the points) the candidates (labels == 1 with
+  /// pixel_of_point >= 0) that the enabled tests reject: kNoiseRemoved (DROR, persistence) or
+  /// kNoiseThick (volume test), then remembers this frame's candidates.
+  /// @return the number marked kNoiseRemoved.
   size_t apply(const NoiseFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
                const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                const std::vector<uint8_t>& labels, double stamp, std::vector<uint8_t>* noise);
