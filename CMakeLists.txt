@@ -25,6 +25,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d pho
 find_package(PCL REQUIRED COMPONENTS common io kdtree octree search segmentation registration filters)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(TIFF REQUIRED)  # the range-image reader checks a TIFF header before OpenCV decodes it
 
 add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg PixelBox.msg PixelBoxArray.msg
   InterpolatorStats.msg RegistrationResult.msg Correspondence.msg Correspondences.msg)
@@ -47,7 +48,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${Open
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(${PROJECT_NAME}_core ${CORE_SOURCES})
 target_include_directories(${PROJECT_NAME}_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
-target_link_libraries(${PROJECT_NAME}_core ${OpenCV_LIBS} ${PCL_LIBRARIES} Ceres::ceres yaml-cpp)
+target_link_libraries(${PROJECT_NAME}_core ${OpenCV_LIBS} ${PCL_LIBRARIES} Ceres::ceres yaml-cpp TIFF::TIFF)
 
 # --- ROS adapters: message <-> core conversion, parameters, the per-job ROS classes. ----------
 file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)

@@ -40,6 +40,7 @@
   <depend>libopencv-dev</depend>
   <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
+  <depend>libtiff-dev</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>

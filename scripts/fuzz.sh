@@ -2,6 +2,7 @@
 # Fuzzes every decoder of outside data with libFuzzer under AddressSanitizer and
 # UndefinedBehaviorSanitizer:
 #   bash scripts/fuzz.sh [SECONDS_PER_HARNESS]     (default 60)
+#   LIVOX_FUZZ_HARNESSES="range_tiff params" bash scripts/fuzz.sh 600   (only these harnesses)
 # Installs clang and libFuzzer (Debian packages) when missing, builds the normal workspace (for
 # the generated messages) and the harnesses of test/fuzz/ in .ws/fuzz-build, runs each harness on
 # a private copy of its seed corpus (test/fuzz/corpus/NAME/), and prints one line per harness:
@@ -43,7 +44,7 @@ OUT=$(mktemp -d "${TMPDIR:-/tmp}/livox_fuzz_run.XXXXXX")
 failed=0
 export ASAN_OPTIONS=abort_on_error=1:detect_leaks=1:allocator_may_return_null=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-for h in pcd npy csv scene model cloud custom; do
+for h in ${LIVOX_FUZZ_HARNESSES:-pcd npy csv scene model cloud custom range_tiff correspondences camera_config params}; do
   corpus=$OUT/$h/corpus
   mkdir -p "$corpus" "$OUT/$h/crashes"
   cp "$ROOT/test/fuzz/corpus/$h/"* "$corpus/" 2>/dev/null

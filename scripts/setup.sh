@@ -25,7 +25,7 @@ PACKAGES=(
   build-essential cmake catkin ros-base-dev pluginlib-dev libnodeletlib-dev libnodelet-dev
   libnodelet-topic-tools-dev libtopic-tools-dev libpcl-dev libpcl-ros-dev libpcl-conversions-dev
   libpcl-msgs-dev libopencv-dev libcv-bridge-dev libceres-dev libflann-dev libeigen3-dev
-  libyaml-cpp-dev libgtest-dev libtf2-ros-dev libtf2-eigen-dev libtf2-sensor-msgs-dev
+  libyaml-cpp-dev libtiff-dev libgtest-dev libtf2-ros-dev libtf2-eigen-dev libtf2-sensor-msgs-dev
   libtf2-geometry-msgs-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   libdiagnostic-updater-dev libimage-transport-dev libvisualization-msgs-dev libstd-srvs-dev librosbag-dev python3-rosbag
   librostest-dev python3-rostest python3-roslaunch python3-rostopic python3-rosmsg python3-rosnode

@@ -59,6 +59,17 @@ void setInterpolationParam(InterpolationConfig* config, const std::string& key, 
 /// invalid result throws std::invalid_argument naming the file and the key.
 InterpolationConfig loadInterpolationYaml(const std::string& path, std::string* sensor = nullptr);
 
+/// The largest range image loadRangeImage() reads: validateInterpolationInput()'s side and
+/// validateLattice()'s pixel count.
+constexpr uint32_t kMaxRangeImageSide = 16384;
+constexpr uint64_t kMaxRangeImagePixels = 50000000;
+
+/// @brief Reads a range image file: a single-channel 32-bit float TIFF, metres, NaN = no return
+/// (what cv::imwrite writes for CV_32FC1). The header is checked (TIFF, one float sample, at most
+/// kMaxRangeImageSide per side and kMaxRangeImagePixels in all) before any pixel is allocated.
+/// @throws std::runtime_error naming @p path and the problem.
+cv::Mat loadRangeImage(const std::string& path);
+
 /// One removed object.
 struct ObjectPolygon
 {

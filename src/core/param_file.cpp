@@ -8,12 +8,16 @@ namespace livox_surveillance
 
 namespace
 {
-void flatten(const YAML::Node& node, std::map<std::string, YAML::Node>* out)
+void flatten(const std::string& path, const YAML::Node& node, std::map<std::string, YAML::Node>* out)
 {
   for (const auto& kv : node)
   {
+    // A list or map as key (`? [a, b]: 1`) is valid YAML but no parameter name (yaml-cpp's own
+    // refusal would be a bare "bad conversion").
+    if (!kv.first.IsScalar())
+      throw std::invalid_argument("parameter file " + path + ": a key that is not a name (a list or map)");
     if (kv.second.IsMap())
-      flatten(kv.second, out);
+      flatten(path, kv.second, out);
     else
       (*out)[kv.first.as<std::string>()] = kv.second;
   }
@@ -30,7 +34,7 @@ std::map<std::string, YAML::Node> loadParamFile(const std::string& path)
       return kv;
     if (!root.IsMap())
       throw std::invalid_argument("parameter file " + path + ": expected a map of parameter names");
-    flatten(root, &kv);
+    flatten(path, root, &kv);
   }
   catch (const YAML::Exception& e)
   {

@@ -43,16 +43,14 @@ int main(int argc, char** argv)
   {
     cli.fail(e.what());
   }
-  const cv::Mat range = cv::imread(in_path, cv::IMREAD_UNCHANGED);
-  if (range.empty())
+  cv::Mat range;
+  try
   {
-    std::cerr << "interpolate_background: " << in_path << ": cannot read an image\n";
-    return 1;
+    range = loadRangeImage(in_path);
   }
-  if (range.type() != CV_32FC1)
+  catch (const std::runtime_error& e)
   {
-    std::cerr << "interpolate_background: " << in_path << ": not a range image (needs a single-channel 32-bit float"
-              << " TIFF in metres, got " << range.channels() << " channel(s) of depth code " << range.depth() << ")\n";
+    std::cerr << "interpolate_background: " << e.what() << "\n";
     return 1;
   }
   const cv::Mat objects = cv::imread(objects_path, cv::IMREAD_UNCHANGED);

@@ -19,6 +19,10 @@
 #include "../fuzz/fuzz_npy.cpp"
 #include "../fuzz/fuzz_pcd.cpp"
 #include "../fuzz/fuzz_scene.cpp"
+#include "../fuzz/fuzz_range_tiff.cpp"
+#include "../fuzz/fuzz_correspondences.cpp"
+#include "../fuzz/fuzz_camera_config.cpp"
+#include "../fuzz/fuzz_params.cpp"
 
 namespace
 {
@@ -74,6 +78,10 @@ TEST(FuzzCorpus, Npy) { EXPECT_GE(replay("npy", fuzz_npy), 1u); }
 TEST(FuzzCorpus, Csv) { EXPECT_GE(replay("csv", fuzz_csv), 1u); }
 TEST(FuzzCorpus, Cloud) { EXPECT_GE(replay("cloud", fuzz_cloud), 3u); }
 TEST(FuzzCorpus, Model) { EXPECT_GE(replay("model", fuzz_model), 1u); }
+TEST(FuzzCorpus, RangeTiff) { EXPECT_GE(replay("range_tiff", fuzz_range_tiff), 2u); }
+TEST(FuzzCorpus, Correspondences) { EXPECT_GE(replay("correspondences", fuzz_correspondences), 2u); }
+TEST(FuzzCorpus, CameraConfig) { EXPECT_GE(replay("camera_config", fuzz_camera_config), 2u); }
+TEST(FuzzCorpus, Params) { EXPECT_GE(replay("params", fuzz_params), 3u); }
 
 TEST(FuzzCorpus, SceneAndTheShippedScenes)
 {

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "livox_surveillance/background_interpolation.h"
 #include "livox_surveillance/param_file.h"
 #include "livox_surveillance/pipeline_params.h"
 #include "temp_dir.h"
@@ -292,4 +293,34 @@ TEST(PipelineYaml, NamesOfEveryNodeletAreKnown)
     EXPECT_TRUE(std::binary_search(names.begin(), names.end(), n)) << n;
   for (const char* n : {"max_points_per_message", "model_path", "background_cloud_rate", "sensor", "scene"})
     EXPECT_TRUE(std::binary_search(names.begin(), names.end(), std::string(n))) << n;
+}
+
+// Seen while writing the params fuzz harness (test/fuzz/fuzz_params.cpp): a list or map as a key
+// is valid YAML, and yaml-cpp's "bad conversion" escaped the parameter-file readers without the
+// file's name (before loadParamFile) or as a bare "bad conversion". It is refused by name.
+TEST(PipelineYaml, AKeyThatIsNotANameIsRefusedNamingTheFile)
+{
+  livox_surveillance_test::TempDir dir("test_pipeline_params");
+  const std::string path = dir.file("key.yaml");
+  for (const char* text : {"? [a, b]\n: 1\n", "{? {x: 1} : 2}\n", "frame_integrator:\n  ? [integration_time]\n  : 0.1\n"})
+  {
+    std::ofstream(path) << text;
+    for (int reader = 0; reader < 2; ++reader)
+    {
+      std::string message;
+      try
+      {
+        if (reader == 0)
+          loadPipelineYaml(path);
+        else
+          loadInterpolationYaml(path);
+      }
+      catch (const std::invalid_argument& e)
+      {
+        message = e.what();
+      }
+      EXPECT_NE(message.find("parameter file " + path + ": a key that is not a name"), std::string::npos)
+          << (reader == 0 ? "loadPipelineYaml" : "loadInterpolationYaml") << " on " << text << ": " << message;
+    }
+  }
 }

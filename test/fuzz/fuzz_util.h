@@ -7,6 +7,8 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <new>
 #include <stdexcept>
@@ -67,6 +69,37 @@ int guardedRun(F&& f)
   }
   catch (const std::invalid_argument&)
   {
+  }
+  return 0;
+}
+
+/// @brief As guardedRun(), stricter, for the readers of the files a user gives (parameter,
+/// correspondence, camera and image files): a refusal must be std::runtime_error or
+/// std::invalid_argument whose message names @p path. Anything else is a finding and aborts:
+/// a yaml-cpp or OpenCV exception escaping the reader (a message without the file), or a message
+/// that does not say which file is wrong.
+template <class F>
+int guardedRunNaming(const std::string& path, F&& f)
+{
+  auto check = [&](const std::exception& e, const char* kind) {
+    const std::string what = e.what();
+    if (what.find(path) == std::string::npos)
+    {
+      std::fprintf(stderr, "finding: %s refusal without the file's name: %s\n", kind, what.c_str());
+      std::abort();
+    }
+  };
+  try
+  {
+    f();
+  }
+  catch (const std::invalid_argument& e)
+  {
+    check(e, "std::invalid_argument");
+  }
+  catch (const std::runtime_error& e)  // YAML::Exception is one: it must not escape unnamed either
+  {
+    check(e, "std::runtime_error");
   }
   return 0;
 }

@@ -80,3 +80,56 @@ c.fields = [PointField("x", 0, 7, 1), PointField("y", 4, 7, 1), PointField("z", 
 c.data = pts
 c.is_dense = True
 put("custom", "cloud.bin", b"\x01" + serialized(c))
+
+
+# Range image: a minimal uncompressed little-endian single-strip float TIFF, tags in ascending
+# order (ImageWidth, ImageLength, BitsPerSample, Compression, Photometric, StripOffsets,
+# SamplesPerPixel, RowsPerStrip, StripByteCounts, SampleFormat = IEEE float).
+def float_tiff(width, height, values, big_endian=False):
+    e = ">" if big_endian else "<"
+    pixels = struct.pack(e + "%df" % len(values), *values)
+    tags = [(256, 4, width), (257, 4, height), (258, 3, 32), (259, 3, 1), (262, 3, 1), (273, 4, 0),
+            (277, 3, 1), (278, 4, height), (279, 4, len(pixels)), (339, 3, 3)]
+    ifd_size = 2 + 12 * len(tags) + 4
+    data_offset = 8 + ifd_size
+    ifd = struct.pack(e + "H", len(tags))
+    for tag, typ, val in tags:
+        if tag == 273:
+            val = data_offset
+        if typ == 3:
+            ifd += struct.pack(e + "HHIHH", tag, typ, 1, val, 0)
+        else:
+            ifd += struct.pack(e + "HHII", tag, typ, 1, val)
+    ifd += struct.pack(e + "I", 0)
+    head = (b"MM\x00\x2a" if big_endian else b"II\x2a\x00") + struct.pack(e + "I", 8)
+    return head + ifd + pixels
+
+ranges = [float("nan") if (r * 8 + c) % 7 == 0 else 10.0 + r + 0.1 * c for r in range(6) for c in range(8)]
+put("range_tiff", "float_8x6.tiff", float_tiff(8, 6, ranges))
+put("range_tiff", "float_8x6_big_endian.tiff", float_tiff(8, 6, ranges, big_endian=True))
+
+# Correspondence YAML (solve_pnp's input): a camera, OpenCV distortion, [u, v, x, y, z] rows.
+put("correspondences", "six.yaml", "camera_matrix: [950, 0, 640, 0, 950, 360, 0, 0, 1]\n"
+    "distortion: [-0.1, 0.05, 0, 0, 0.001]\ncorrespondences:\n"
+    "  - [640.0, 360.0, 10.0, 0.0, 0.0]\n  - [735.0, 360.0, 10.0, -1.0, 0.0]\n"
+    "  - [640.0, 265.0, 10.0, 0.0, 1.0]\n  - [545.0, 455.0, 10.0, 1.0, -1.0]\n"
+    "  - [703.3, 296.7, 15.0, -1.0, 1.0]\n  - [608.3, 391.7, 15.0, 0.5, -0.5]\n")
+put("correspondences", "flow_style.yaml", "{camera_matrix: [1000, 0, 320, 0, 1000, 240, 0, 0, 1], "
+    "correspondences: [[1, 2, 5, 0, 0], [3, 4, 5, 1, 0], [5, 6, 5, 0, 1], [7, 8, 6, 1, 1]]}\n")
+
+# Livox camera config (the lane-detection data set's lidarN_config.txt layout, numbers made up):
+# label lines (Chinese text) between the intrinsic, distortion, camera-lidar extrinsic and lidar
+# extrinsic blocks.
+put("camera_config", "lidar_config.txt", "intrinsic(相机内参)\n950.5   0         780.25\n0  951.75  252.5\n"
+    "0         0         1\n\ndistortion(相机畸变参数)\n-0.11 0.1 0 0\n\nextrinsic(相机&Lidar外參)\n"
+    "0 -1 0 0.03\n0 0 -1 0.04\n1 0 0 0.4\n0 0 0 1\n\nLidar外參\n   1 0 0 0\n 0 1 0 0\n 0 0 1 1.9\n 0 0 0 1\n")
+put("camera_config", "three_blocks.txt", "intrinsic\n1000,0,640\n0,1000,360\n0,0,1\ndistortion\n0.01\t0.02\t0\t0\t0.001\n"
+    "extrinsic\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n")
+
+# Parameter files (--params of the tools, rosparam files of the nodelets): flat and sectioned.
+put("params", "pipeline_flat.yaml", "sensor: avia\nintegration_time: 0.1\nmax_points: 300000\n"
+    "model_path: /nonexistent/model.bin\nwidth: 600\nheight: 600\n")
+put("params", "sections.yaml", "frame_integrator:\n  integration_time: 0.2\n  time_field: offset_time\n"
+    "background_segmenter:\n  filter_enabled: true\n  max_points: 1000\n")
+put("params", "interpolation.yaml", "method: binning_mode\nmin_area: 6\nmargin: 3\nepsilon: 1.5\n"
+    "inpaint_radius: 4\nsurface_tolerance: 0.04\nobject_tolerance: 0.5\nextrapolate: false\nbehind_object: true\nsensor: avia\n")

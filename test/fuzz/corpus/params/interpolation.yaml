@@ -1,0 +1,10 @@
+method: binning_mode
+min_area: 6
+margin: 3
+epsilon: 1.5
+inpaint_radius: 4
+surface_tolerance: 0.04
+object_tolerance: 0.5
+extrapolate: false
+behind_object: true
+sensor: avia
