@@ -170,11 +170,11 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests ${PROJECT_NAME}_pipeline_test_bag)
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
   # Rostests known to be unreliable, left out of the suite (and CI) unless asked for with
-  # -DLIVOX_UNRELIABLE_ROSTESTS=ON (see README "Reliability"): pipeline_respawn (kill -9 of the
-  # manager; passed 1 of 3 runs), multi_sensor (three sensors on two cores: the street sensor's
-  # segmenter fell 12 frames behind its integrator in 1 of 3 runs).
+  # -DLIVOX_UNRELIABLE_ROSTESTS=ON (see README "Reliability"). None at present: pipeline_respawn
+  # and multi_sensor came back once their causes were found (a bond that saw one heartbeat never
+  # breaks: loader_watchdog; a segmenter's backlog on two shared cores: the balance is awaited).
   option(LIVOX_UNRELIABLE_ROSTESTS "also build and run the rostests known to be unreliable" OFF)
-  set(UNRELIABLE_ROSTESTS pipeline_respawn multi_sensor)
+  set(UNRELIABLE_ROSTESTS)
   foreach(launch ${ROSTESTS})
     get_filename_component(name ${launch} NAME_WE)
     if(NOT LIVOX_UNRELIABLE_ROSTESTS AND name IN_LIST UNRELIABLE_ROSTESTS)

@@ -36,6 +36,10 @@
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
           required="$(eval not respawn)" respawn="$(arg respawn)"/>
+    <!-- With respawn: restarts the loaders a killed manager left behind (a loader whose bond had
+         seen a single heartbeat never notices the manager's death; see src/tools/loader_watchdog.cpp). -->
+    <node pkg="livox_surveillance" type="loader_watchdog" name="loader_watchdog" args="$(arg manager)"
+          if="$(arg respawn)" respawn="true" output="screen"/>
 
     <!-- Source of points: the simulator, a bag, or a live driver. -->
     <include file="$(find livox_surveillance)/launch/simulator.launch" if="$(arg simulate)">

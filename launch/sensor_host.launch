@@ -22,6 +22,10 @@
   <group ns="$(arg ns)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
           required="$(eval not respawn)" respawn="$(arg respawn)"/>
+    <!-- With respawn: restarts the loaders a killed manager left behind (a loader whose bond had
+         seen a single heartbeat never notices the manager's death; see src/tools/loader_watchdog.cpp). -->
+    <node pkg="livox_surveillance" type="loader_watchdog" name="loader_watchdog" args="$(arg manager)"
+          if="$(arg respawn)" respawn="true" output="screen"/>
     <include file="$(find livox_surveillance)/launch/sensor_chain.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="respawn" value="$(arg respawn)"/>

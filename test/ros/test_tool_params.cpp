@@ -78,7 +78,10 @@ TEST(ToolCommandLines, HelpUnknownOptionsAndBadNumbers)
                                    {"overlay_lidar", "c.txt a.pcd i.jpg o.png --max-range abc"},
                                    {"benchmark_registration", "--runs abc"},
                                    {"benchmark_registration", "--rotation 45"},
-                                   {"benchmark_registration", "--pyramid 0.4,x"}};
+                                   {"benchmark_registration", "--pyramid 0.4,x"},
+                                   // issue 12's supervisor of the loaders (pipeline.launch respawn:=true)
+                                   {"loader_watchdog", "livox_manager --grace abc"},
+                                   {"loader_watchdog", "livox_manager --grace 0.5"}};
   for (const Case& c : cases)
   {
     int status = 0;
