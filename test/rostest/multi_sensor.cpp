@@ -1,6 +1,7 @@
 // rostest of multi_sensor.launch: three sensors in one manager, no cross-talk between them.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <string>
@@ -43,7 +44,19 @@ struct Stream
   sensor_msgs::ImageConstPtr model, truth;
   std::map<std::string, std::string> segmenter, integrator;  // their /diagnostics
   ros::Time segmenter_stamp, integrator_stamp;               // when each was published
+  std::vector<std::pair<ros::Time, long>> made;               // the integrator's frame count over time
 };
+
+// A counter of a diagnostics status, -1 when it is not (yet) there or not a number.
+long count(const std::map<std::string, std::string>& values, const std::string& key)
+{
+  const auto it = values.find(key);
+  if (it == values.end())
+    return -1;
+  char* end = nullptr;
+  const long v = std::strtol(it->second.c_str(), &end, 10);
+  return end != it->second.c_str() && *end == '\0' ? v : -1;
+}
 
 // Median |a - b| over the pixels where both are measured, and how many there are.
 double medianDifference(const sensor_msgs::Image& a, const sensor_msgs::Image& b, size_t* count)
@@ -122,6 +135,8 @@ TEST(MultiSensor, ThreeSensorsInOneManagerEachLabelledAt10HzWithoutCrossTalk)
             into->clear();
             for (const auto& kv : status.values)
               (*into)[kv.key] = kv.value;
+            if (into == &s[k].integrator && count(*into, "frames") >= 0)
+              s[k].made.emplace_back(*stamp, count(*into, "frames"));
           }
       });
 
@@ -144,13 +159,28 @@ TEST(MultiSensor, ThreeSensorsInOneManagerEachLabelledAt10HzWithoutCrossTalk)
     st.frames = 0;
   }
   const ros::WallTime t0 = ros::WallTime::now();
+  std::vector<size_t> made_at_start(kSensors);
+  for (int k = 0; k < kSensors; ++k)
+  {
+    std::lock_guard<std::mutex> lock(s[k].m);
+    made_at_start[k] = s[k].made.size();
+  }
   waitFor([] { return false; }, 5.0);
   const double elapsed = (ros::WallTime::now() - t0).toSec();
   for (int k = 0; k < kSensors; ++k)
   {
     std::lock_guard<std::mutex> lock(s[k].m);
     const double hz = s[k].frames / elapsed;
-    EXPECT_GT(hz, 8.5) << "sensor" << k + 1;
+    // What the sensor's simulator and integrator made meanwhile (from the integrator's
+    // diagnostics): tells a segmenter that falls behind from a machine that makes no 10 Hz at all.
+    double made_hz = NAN;
+    if (made_at_start[k] >= 1 && s[k].made.size() > made_at_start[k])
+    {
+      const auto &a = s[k].made[made_at_start[k] - 1], &b = s[k].made.back();
+      made_hz = (b.second - a.second) / std::max(1e-3, (b.first - a.first).toSec());
+    }
+    std::printf("multi_sensor: sensor%d: %.2f Hz labelled, %.2f Hz made by its integrator\n", k + 1, hz, made_hz);
+    EXPECT_GT(hz, 8.5) << "sensor" << k + 1 << " (its integrator made " << made_hz << " Hz)";
     EXPECT_LT(hz, 11.5) << "sensor" << k + 1;
     EXPECT_EQ(s[k].wrong_frame_id, 0) << "sensor" << k + 1 << " got frames of " << s[k].last_frame_id;
     EXPECT_EQ(s[k].without_label, 0);
@@ -189,17 +219,66 @@ TEST(MultiSensor, ThreeSensorsInOneManagerEachLabelledAt10HzWithoutCrossTalk)
     std::lock_guard<std::mutex> lock(s[k].m);
     EXPECT_EQ(s[k].segmenter["frames skipped"], "0") << "sensor" << k + 1;
     EXPECT_EQ(s[k].segmenter["frames malformed"], "0") << "sensor" << k + 1;
-    // Frames a starved segmenter could not take from its queue are counted as missed.
-    const long made = std::stol(s[k].integrator["frames"]), labelled = std::stol(s[k].segmenter["frames labelled"]),
-               missed = std::stol(s[k].segmenter["frames missed (gaps in header.seq)"]);
-    // The two nodelets publish their diagnostics once a second each, not at the same instant:
-    // the integrator's count is brought to the segmenter's instant at the 10 Hz frame rate. What
-    // remains is what is in flight: at most the segmenter's queue of 5 and the frame it works on.
-    const double offset = (s[k].integrator_stamp - s[k].segmenter_stamp).toSec();
-    const double expected = made - 10.0 * offset;
-    std::printf("multi_sensor: sensor%d: %ld frames made, %ld labelled, %ld missed; diagnostics %.2f s apart, "
-                "%.1f frames expected accounted for\n", k + 1, made, labelled, missed, offset, expected);
-    EXPECT_NEAR(labelled + missed, expected, 7) << "sensor" << k + 1;
+  }
+  // No frame is lost without being counted: the integrator's frames made, less the segmenter's
+  // labelled and missed (gaps in header.seq), stays constant. The constant is what the segmenter
+  // never saw because it was loaded after its integrator had started (seconds under load), plus
+  // what is in flight, which varies: its queue of 5, and the frames its queue dropped that it counts
+  // only when the next one arrives. Each nodelet publishes its diagnostics once a second on its own,
+  // so the integrator's count at the instant of each segmenter diagnostics is interpolated between
+  // the two integrator diagnostics around it. The smallest deficit (the least in flight) of the
+  // first three and of the last three of at least 8 such samples over at least 15 s must agree
+  // within 3 frames: a frame lost silently between them would remain in the second. (Comparing one pair of diagnostics against
+  // a fixed tolerance, as before, failed in CI: a segmenter loaded 1.2 s after its integrator.)
+  std::vector<std::vector<std::pair<double, double>>> deficits(kSensors);  // (wall s since start, made - counted)
+  std::vector<ros::Time> seen(kSensors);
+  const ros::WallTime balance_start = ros::WallTime::now();
+  auto sample = [&] {
+    for (int k = 0; k < kSensors; ++k)
+    {
+      std::lock_guard<std::mutex> lock(s[k].m);
+      if (s[k].segmenter_stamp == seen[k])
+        continue;
+      const long labelled = count(s[k].segmenter, "frames labelled"),
+                 missed = count(s[k].segmenter, "frames missed (gaps in header.seq)");
+      const auto& h = s[k].made;
+      for (size_t i = 1; i < h.size(); ++i)
+        if (h[i - 1].first <= s[k].segmenter_stamp && s[k].segmenter_stamp <= h[i].first && labelled >= 0 &&
+            missed >= 0)
+        {
+          const double span = (h[i].first - h[i - 1].first).toSec();
+          const double f = span > 0 ? (s[k].segmenter_stamp - h[i - 1].first).toSec() / span : 1.0;
+          const double made = h[i - 1].second + f * (h[i].second - h[i - 1].second);
+          deficits[k].emplace_back((ros::WallTime::now() - balance_start).toSec(), made - labelled - missed);
+          seen[k] = s[k].segmenter_stamp;
+          break;
+        }
+    }
+    return false;
+  };
+  waitFor([&] {
+    sample();
+    if ((ros::WallTime::now() - balance_start).toSec() < 15.0)
+      return false;
+    for (const auto& d : deficits)
+      if (d.size() < 8)
+        return false;
+    return true;
+  }, 45.0);
+  for (int k = 0; k < kSensors; ++k)
+  {
+    const auto& d = deficits[k];
+    ASSERT_GE(d.size(), 6u) << "sensor" << k + 1 << ": too few diagnostics in 45 s";
+    double first = INFINITY, last = INFINITY;
+    for (size_t i = 0; i < 3; ++i)
+    {
+      first = std::min(first, d[i].second);
+      last = std::min(last, d[d.size() - 1 - i].second);
+    }
+    std::printf("multi_sensor: sensor%d: frames made less labelled and missed: %.1f (least of the first 3 samples), "
+                "%.1f (least of the last 3, %.1f s later; %zu samples)\n",
+                k + 1, first, last, d.back().first - d.front().first, d.size());
+    EXPECT_LE(last - first, 3.0) << "sensor" << k + 1 << ": frames lost without being counted";
   }
 }
 
