@@ -10,7 +10,7 @@ if(NOT LIVOX_ROOT OR NOT LIVOX_DEVEL)
 endif()
 
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d photo)
 find_package(PCL REQUIRED COMPONENTS common kdtree octree search segmentation registration filters)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
