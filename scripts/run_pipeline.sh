@@ -9,14 +9,8 @@ WS=${LIVOX_WS:-$ROOT/.ws}
 SECONDS_TO_RUN=${1:-30}
 shift || true
 
-bash "$ROOT/scripts/setup.sh"
-set +u
-source "$WS/devel/setup.bash"
-set -u
-# A master of our own on a free port, so a user's running ROS system is not disturbed.
-PORT=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI=http://127.0.0.1:$PORT
-export ROS_HOSTNAME=127.0.0.1
+source "$ROOT/scripts/private_master.sh"
+livox_private_master
 # pipeline.launch puts everything under its ns argument; the monitor must look there too.
 NS=livox_surveillance
 for a in "$@"; do
@@ -26,13 +20,8 @@ LOG=$WS/pipeline.log
 roslaunch -p "$PORT" livox_surveillance pipeline.launch gui:=false "$@" >"$LOG" 2>&1 &
 LAUNCH_PID=$!
 trap 'kill -INT $LAUNCH_PID 2>/dev/null; wait $LAUNCH_PID 2>/dev/null || true' EXIT
-# The monitor starts once the master answers (it also waits itself, quietly), so the first line a
-# user sees is not roscpp's red "Failed to contact master ... Retrying".
-for _ in $(seq 300); do
-  rosnode list >/dev/null 2>&1 && break
-  kill -0 $LAUNCH_PID 2>/dev/null || break
-  sleep 0.1
-done
+# The monitor starts once the master answers (it also waits itself, quietly).
+livox_wait_for_master $LAUNCH_PID || true
 echo "run_pipeline: pipeline.launch started (log: $LOG); watching for $SECONDS_TO_RUN s"
 status=0
 rosrun livox_surveillance pipeline_monitor __ns:="/$NS" _duration:="$SECONDS_TO_RUN" || status=$?

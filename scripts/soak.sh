@@ -15,13 +15,8 @@ RATE=${2:-10}
 /usr/bin/python3 -c "import sys; m=float('$MINUTES'); r=float('$RATE'); sys.exit(0 if 0 < m <= 10080 and 0.01 <= r <= 100 else 1)" 2>/dev/null || {
   echo "usage: soak.sh [MINUTES (0-10080)] [RATE (0.01-100, times an Avia's point rate)]" >&2; exit 2; }
 
-bash "$ROOT/scripts/setup.sh"
-set +u
-source "$WS/devel/setup.bash"
-set -u
-PORT=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI=http://127.0.0.1:$PORT
-export ROS_HOSTNAME=127.0.0.1
+source "$ROOT/scripts/private_master.sh"
+livox_private_master
 NS=soak
 RUN=$(mktemp -d "${TMPDIR:-/tmp}/livox_soak.XXXXXX")
 LOG=$RUN/pipeline.log
