@@ -17,19 +17,13 @@
 
 #include <Eigen/Geometry>
 
+#include "splitmix64.h"
+
 namespace livox_surveillance
 {
 namespace
 {
-// SplitMix64, the simulator's counter-based stream (by hand: a few lines, and the simulator's
-// stream is private to simulator.cpp).
-inline uint64_t mix(uint64_t z)
-{
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+using sim_random::mix;
 
 struct Uniform
 {
@@ -37,7 +31,7 @@ struct Uniform
   double operator()()  // in (0, 1)
   {
     state = mix(state);
-    return (static_cast<double>(state >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+    return sim_random::unitInterval(state);
   }
 };
 

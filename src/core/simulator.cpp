@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "splitmix64.h"
+
 namespace livox_surveillance
 {
 namespace
@@ -18,13 +20,7 @@ namespace
 constexpr double kNoHit = std::numeric_limits<double>::infinity();
 
 // SplitMix64: a counter-based stream, so point i's random numbers depend only on (seed, i).
-inline uint64_t mix(uint64_t z)
-{
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+using sim_random::mix;
 
 class Stream
 {
@@ -33,7 +29,7 @@ public:
   double uniform()  // in (0, 1)
   {
     state_ = mix(state_);
-    return (static_cast<double>(state_ >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+    return sim_random::unitInterval(state_);
   }
   double normal()
   {
