@@ -228,7 +228,8 @@ TEST(MultiSensor, ThreeSensorsInOneManagerEachLabelledAt10HzWithoutCrossTalk)
   // so the integrator's count at the instant of each segmenter diagnostics is interpolated between
   // the two integrator diagnostics around it. The smallest deficit (the least in flight) of the
   // first three and of the last three of at least 8 such samples over at least 15 s must agree
-  // within 3 frames: a frame lost silently between them would remain in the second. (Comparing one pair of diagnostics against
+  // within 7 frames, what may be in flight (the queue of 5, the frame being labelled and one
+  // arriving meanwhile): frames lost silently between them would remain in the second. (Comparing one pair of diagnostics against
   // a fixed tolerance, as before, failed in CI: a segmenter loaded 1.2 s after its integrator.)
   std::vector<std::vector<std::pair<double, double>>> deficits(kSensors);  // (wall s since start, made - counted)
   std::vector<ros::Time> seen(kSensors);
@@ -278,7 +279,7 @@ TEST(MultiSensor, ThreeSensorsInOneManagerEachLabelledAt10HzWithoutCrossTalk)
     std::printf("multi_sensor: sensor%d: frames made less labelled and missed: %.1f (least of the first 3 samples), "
                 "%.1f (least of the last 3, %.1f s later; %zu samples)\n",
                 k + 1, first, last, d.back().first - d.front().first, d.size());
-    EXPECT_LE(last - first, 3.0) << "sensor" << k + 1 << ": frames lost without being counted";
+    EXPECT_LE(last - first, 7.0) << "sensor" << k + 1 << ": frames lost without being counted";
   }
 }
 
