@@ -10,7 +10,10 @@
   <arg name="speed" default="1.0" doc="Simulator speed-up over real time"/>
 
   <arg name="persist" value="$(eval model_dir != '')"/>
-  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+  <arg name="worker_threads" default="6" doc="Worker threads of the one manager (nodelet's default: one per core). With two on two cores the three segmenters fell to 4-9 Hz on a loaded machine while their integrators made 10 Hz; with six they kept 8.6-11 Hz (README, Reliability)"/>
+  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+    <param name="num_worker_threads" value="$(arg worker_threads)"/>
+  </node>
   <include file="$(find livox_surveillance)/launch/sensor_chain.launch" ns="sensor1">
     <arg name="manager" value="/$(arg manager)"/>
     <arg name="sim" value="$(arg sim)"/>

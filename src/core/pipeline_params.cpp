@@ -102,6 +102,8 @@ const std::vector<std::string>& pipelineParamNames()
         // background segmenter, besides its tunables
         "max_points", "model_path", "autosave_interval", "background_cloud_rate",
         "filter_enabled",  // refinement_enabled before its rename
+        // the nodelet manager's own (multi_sensor.launch sets it): in a rosparam dump of a pipeline
+        "num_worker_threads",
         // simulator
         "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
         "scan_pattern", "speed", "duration", "publish_clock", "start_time", "knock_time", "knock_yaw_deg",
