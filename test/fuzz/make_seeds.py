@@ -107,6 +107,8 @@ def float_tiff(width, height, values, big_endian=False):
 ranges = [float("nan") if (r * 8 + c) % 7 == 0 else 10.0 + r + 0.1 * c for r in range(6) for c in range(8)]
 put("range_tiff", "float_8x6.tiff", float_tiff(8, 6, ranges))
 put("range_tiff", "float_8x6_big_endian.tiff", float_tiff(8, 6, ranges, big_endian=True))
+# corpus/range_tiff/cv_imwrite_8x6.tiff is what cv::imwrite writes (11 tags) for that image:
+#   interpolate_background float_8x6.tiff OBJECTS.png cv_imwrite_8x6.tiff  (OBJECTS: 8 x 6, all 0)
 
 # Correspondence YAML (solve_pnp's input): a camera, OpenCV distortion, [u, v, x, y, z] rows.
 put("correspondences", "six.yaml", "camera_matrix: [950, 0, 640, 0, 950, 360, 0, 0, 1]\n"
