@@ -372,7 +372,19 @@ const std::string& currentName(const std::string& name)
 template <typename T>
 void assign(T& dst, double v)
 {
-  dst = static_cast<T>(std::is_same<T, bool>::value ? (v != 0.0) : (std::is_integral<T>::value ? std::llround(v) : v));
+  if constexpr (std::is_same<T, bool>::value)
+    dst = v != 0.0;
+  else if constexpr (std::is_integral<T>::value)
+  {
+    // Clamped to what T holds first (found by the params fuzz harness: 3e95 for min_cluster_size
+    // made llround and the conversion to int undefined); NaN takes T's lowest. validate() then
+    // refuses a value outside the parameter's own range by name.
+    const double lo = static_cast<double>(std::numeric_limits<T>::lowest());
+    const double hi = std::min(static_cast<double>(std::numeric_limits<T>::max()), 9.0e18);  // < 2^63: llround's range
+    dst = std::isnan(v) ? std::numeric_limits<T>::lowest() : static_cast<T>(std::llround(std::min(std::max(v, lo), hi)));
+  }
+  else
+    dst = static_cast<T>(v);
 }
 }  // namespace
 

@@ -1,6 +1,8 @@
 // Tests of the one parameter surface: the defaults of cfg/*.cfg, launch/*.launch and the core
 // structs agree, and a nodelet's parameters load offline unchanged.
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -322,5 +324,34 @@ TEST(PipelineYaml, AKeyThatIsNotANameIsRefusedNamingTheFile)
       EXPECT_NE(message.find("parameter file " + path + ": a key that is not a name"), std::string::npos)
           << (reader == 0 ? "loadPipelineYaml" : "loadInterpolationYaml") << " on " << text << ": " << message;
     }
+  }
+}
+
+// Found by the params fuzz harness (test/fuzz/regressions/params/): `min_cluster_size: 3e95`
+// made the integer conversion of the segmenter's tunables undefined (UBSan: -9.2e18 is outside
+// the range of int). A value beyond an integer's range is clamped, and refused by name.
+TEST(PipelineYaml, AnIntegerTunableBeyondIntIsRefusedByNameNotConvertedUndefined)
+{
+  SegmenterConfig c;
+  ASSERT_TRUE(setSegmenterParam(&c, "min_cluster_size", 3e95));
+  EXPECT_EQ(c.refinement.min_cluster_size, std::numeric_limits<int>::max());
+  ASSERT_TRUE(setSegmenterParam(&c, "min_cluster_size", -3e95));
+  EXPECT_EQ(c.refinement.min_cluster_size, std::numeric_limits<int>::lowest());
+  ASSERT_TRUE(setSegmenterParam(&c, "min_cluster_size", std::nan("")));
+  EXPECT_EQ(c.refinement.min_cluster_size, std::numeric_limits<int>::lowest());
+  livox_surveillance_test::TempDir dir("test_pipeline_params");
+  for (const char* value : {"3e95", "-3e95", ".nan", "1e19"})
+  {
+    std::ofstream(dir.file("big.yaml")) << "min_cluster_size: " << value << "\n";
+    std::string message;
+    try
+    {
+      loadPipelineYaml(dir.file("big.yaml"));
+    }
+    catch (const std::invalid_argument& e)
+    {
+      message = e.what();
+    }
+    EXPECT_NE(message.find("min_cluster_size must be in [1, 100000]"), std::string::npos) << value << ": " << message;
   }
 }
