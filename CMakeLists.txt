@@ -25,6 +25,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d pho
 find_package(PCL REQUIRED COMPONENTS common io kdtree octree search segmentation registration filters)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(TIFF REQUIRED)  # the range-image reader checks a TIFF header before OpenCV decodes it
 
 add_message_files(FILES CustomPoint.msg CustomMsg.msg SegmenterStats.msg PixelBox.msg PixelBoxArray.msg
   InterpolatorStats.msg RegistrationResult.msg Correspondence.msg Correspondences.msg)
@@ -47,7 +48,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${Open
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(${PROJECT_NAME}_core ${CORE_SOURCES})
 target_include_directories(${PROJECT_NAME}_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
-target_link_libraries(${PROJECT_NAME}_core ${OpenCV_LIBS} ${PCL_LIBRARIES} Ceres::ceres yaml-cpp)
+target_link_libraries(${PROJECT_NAME}_core ${OpenCV_LIBS} ${PCL_LIBRARIES} Ceres::ceres yaml-cpp TIFF::TIFF)
 
 # --- ROS adapters: message <-> core conversion, parameters, the per-job ROS classes. ----------
 file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
@@ -169,11 +170,11 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests ${PROJECT_NAME}_pipeline_test_bag)
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
   # Rostests known to be unreliable, left out of the suite (and CI) unless asked for with
-  # -DLIVOX_UNRELIABLE_ROSTESTS=ON (see README "Reliability"): pipeline_respawn (kill -9 of the
-  # manager; passed 1 of 3 runs), multi_sensor (three sensors on two cores: the street sensor's
-  # segmenter fell 12 frames behind its integrator in 1 of 3 runs).
+  # -DLIVOX_UNRELIABLE_ROSTESTS=ON (see README "Reliability"). None at present: pipeline_respawn
+  # and multi_sensor came back once their causes were found (a bond that saw one heartbeat never
+  # breaks: loader_watchdog; a segmenter's backlog on two shared cores: the balance is awaited).
   option(LIVOX_UNRELIABLE_ROSTESTS "also build and run the rostests known to be unreliable" OFF)
-  set(UNRELIABLE_ROSTESTS pipeline_respawn multi_sensor)
+  set(UNRELIABLE_ROSTESTS)
   foreach(launch ${ROSTESTS})
     get_filename_component(name ${launch} NAME_WE)
     if(NOT LIVOX_UNRELIABLE_ROSTESTS AND name IN_LIST UNRELIABLE_ROSTESTS)
