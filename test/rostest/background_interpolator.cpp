@@ -309,7 +309,16 @@ TEST_F(InterpolatorNodelet, MalformedInputIsRefusedAndTheNodeletCarriesOn)
     markers_pub_.publish(markers);
     ros::WallDuration(0.1).sleep();
   }
-  // Still alive and still right.
+  // Still alive and still right. This fixture's labelled frames restarted at t = 0 (a new fixture,
+  // time going back: the object memory starts again), so the object needs min_hits good frames
+  // before an update removes it: feed until one has (one CI run took an update made after two).
+  ASSERT_TRUE(waitFor([&] {
+    labeled_pub_.publish(labeledFrame(t_ += 0.1));
+    image_pub_.publish(backgroundImage());
+    ros::WallDuration(0.05).sleep();
+    const auto s = stats_.get();
+    return s && s->holes > 0;
+  }, 15.0)) << "no update removed the remembered object after the malformed input";
   ASSERT_TRUE(feedUntilOutput());
   const float* d = reinterpret_cast<const float*>(out_.get()->data.data());
   EXPECT_NEAR(d[160 * kProj.width() + 165], 20.f, 0.5f);
