@@ -162,6 +162,18 @@ protected:
     }, seconds);
   }
 
+  // Feeds good input until an update has removed the remembered object (min_hits frames).
+  bool feedUntilRemoved(double seconds = 15.0)
+  {
+    return waitFor([&] {
+      labeled_pub_.publish(labeledFrame(t_ += 0.1));
+      image_pub_.publish(backgroundImage());
+      ros::WallDuration(0.05).sleep();
+      const auto s = stats_.get();
+      return s && s->holes > 0;
+    }, seconds);
+  }
+
   ros::NodeHandle nh_;
   ros::Publisher image_pub_, labeled_pub_, boxes_pub_, markers_pub_;
   ros::Subscriber out_sub_, cloud_sub_, poly_sub_, stats_sub_;
@@ -241,13 +253,7 @@ TEST_F(InterpolatorNodelet, RemovesTheRememberedObjectAndPublishesAllOutputs)
   // The object memory counts an object after min_hits (3) labelled frames, and the first updates
   // (5 Hz here) can come before that: feed until an update has removed it, then take the outputs
   // of the next one (the memory holds the object for object_memory, 300 s).
-  ASSERT_TRUE(waitFor([&] {
-    labeled_pub_.publish(labeledFrame(t_ += 0.1));
-    image_pub_.publish(backgroundImage());
-    ros::WallDuration(0.05).sleep();
-    const auto s = stats_.get();
-    return s && s->holes > 0;
-  }, 15.0)) << "no update removed the remembered object";
+  ASSERT_TRUE(feedUntilRemoved()) << "no update removed the remembered object";
   ASSERT_TRUE(feedUntilOutput());
   ASSERT_TRUE(waitFor([&] { return cloud_.n() > 0 && poly_.n() > 0 && stats_.n() > 0; }, 5.0));
   const auto st = stats_.get();
@@ -312,13 +318,7 @@ TEST_F(InterpolatorNodelet, MalformedInputIsRefusedAndTheNodeletCarriesOn)
   // Still alive and still right. This fixture's labelled frames restarted at t = 0 (a new fixture,
   // time going back: the object memory starts again), so the object needs min_hits good frames
   // before an update removes it: feed until one has (one CI run took an update made after two).
-  ASSERT_TRUE(waitFor([&] {
-    labeled_pub_.publish(labeledFrame(t_ += 0.1));
-    image_pub_.publish(backgroundImage());
-    ros::WallDuration(0.05).sleep();
-    const auto s = stats_.get();
-    return s && s->holes > 0;
-  }, 15.0)) << "no update removed the remembered object after the malformed input";
+  ASSERT_TRUE(feedUntilRemoved()) << "no update removed the remembered object after the malformed input";
   ASSERT_TRUE(feedUntilOutput());
   const float* d = reinterpret_cast<const float*>(out_.get()->data.data());
   EXPECT_NEAR(d[160 * kProj.width() + 165], 20.f, 0.5f);
