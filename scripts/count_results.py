@@ -24,9 +24,16 @@ def main(folders):
         cases = root.iter("testcase")
         for case in cases:
             name = "%s.%s" % (case.get("classname", "?"), case.get("name", "?"))
-            if case.find("failure") is not None or case.find("error") is not None:
+            bad = case.find("failure")
+            if bad is None:
+                bad = case.find("error")
+            if bad is not None:
                 failed += 1
-                failures.append("%s (%s)" % (name, os.path.basename(path)))
+                # The assertion's own text (file:line and the values), so a CI log says why.
+                text = bad.get("message") or bad.text or ""
+                lines = [l for l in text.strip().splitlines() if l.strip()][:12]
+                failures.append("%s (%s)%s" % (name, os.path.basename(path),
+                                               "".join("\n    " + l for l in lines)))
             elif case.find("skipped") is not None or case.get("status") == "notrun":
                 skipped += 1
             else:

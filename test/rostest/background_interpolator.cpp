@@ -174,13 +174,15 @@ protected:
     }, seconds);
   }
 
-  ros::NodeHandle nh_;
-  ros::Publisher image_pub_, labeled_pub_, boxes_pub_, markers_pub_;
-  ros::Subscriber out_sub_, cloud_sub_, poly_sub_, stats_sub_;
+  // The stores before the subscribers that write into them: members are destroyed in reverse, and
+  // the AsyncSpinner's threads may still deliver a message until a subscriber is shut down.
   Latest<InterpolatorStats> stats_;
   Latest<sensor_msgs::Image> out_;
   Latest<sensor_msgs::PointCloud2> cloud_;
   Latest<visualization_msgs::MarkerArray> poly_;
+  ros::NodeHandle nh_;
+  ros::Publisher image_pub_, labeled_pub_, boxes_pub_, markers_pub_;
+  ros::Subscriber out_sub_, cloud_sub_, poly_sub_, stats_sub_;
   double t_ = 0.0;
 };
 }  // namespace
@@ -236,7 +238,11 @@ TEST(InterpolatorLazy, NoSubscriptionNorWorkWithoutListenersAndTheRateWithOne)
   sub.shutdown();
   ASSERT_TRUE(waitFor([&] { return image_pub.getNumSubscribers() == 0 && labeled_pub.getNumSubscribers() == 0; }, 10.0))
       << "the interpolator kept its inputs after the last listener left";
-  ros::WallDuration(1.5).sleep();  // a diagnostics cycle after the last update
+  // The updater publishes at most once per diagnostic_period (1 s) from a 1 s timer, so a cycle can
+  // take 2 s: wait for two arrays made after the subscriptions went (no update can start then),
+  // rather than for a fixed time, before reading the final count.
+  const size_t left = diag.seen();
+  ASSERT_TRUE(waitFor([&] { return diag.seen() > left + 1; }, 10.0));
   const long long updates = diag.get("updates");
   EXPECT_GT(updates, 0);
   const size_t seen = diag.seen();

@@ -90,12 +90,14 @@ protected:
     return toCloudMsg(std::move(b), h);
   }
 
+  // The stores before the subscribers that write into them: members are destroyed in reverse, and
+  // the AsyncSpinner's threads may still deliver a message until a subscriber is shut down.
+  Latest<sensor_msgs::PointCloud2> labeled_, fg_, bg_;
+  Latest<SegmenterStats> stats_;
   ros::NodeHandle nh_;
   livox_surveillance_test::SyntheticScene scene_{latticePreset("mid40")};
   ros::Publisher frames_pub_;
   ros::Subscriber labeled_sub_, fg_sub_, bg_sub_, stats_sub_;
-  Latest<sensor_msgs::PointCloud2> labeled_, fg_, bg_;
-  Latest<SegmenterStats> stats_;
 };
 }  // namespace
 
