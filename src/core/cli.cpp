@@ -1,5 +1,6 @@
 // Option parsing with checked values, help and usage errors; the terminal-aware progress bar.
 #include "livox_surveillance/cli.h"
+#include "livox_surveillance/param_file.h"
 
 #include <unistd.h>
 
@@ -50,9 +51,8 @@ void CommandLine::option(const std::string& name, std::string* value, const std:
 
 std::string CommandLine::number(const std::string& text, double min, double max, double* out, Interval interval)
 {
-  char* end = nullptr;
-  const double d = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(d))
+  double d = 0.0;
+  if (!parseFinite(text, &d))
     return "expected a number, got '" + text + "'";
   const bool open_min = interval != kClosed, open_max = interval == kOpen;
   if (d < min || d > max || (open_min && d == min) || (open_max && d == max))

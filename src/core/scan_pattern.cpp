@@ -1,5 +1,6 @@
 // Livox scan-pattern tables (.npy, .csv), sensor point rates and the built-in rosette model.
 #include "livox_surveillance/scan_pattern.h"
+#include "livox_surveillance/param_file.h"
 
 #include <cmath>
 #include <cstdint>
@@ -127,12 +128,8 @@ bool endsWith(const std::string& s, const std::string& suffix)
 // Parses one CSV cell as a finite double; false when it is not a number.
 bool parseCell(const std::string& cell, double* v)
 {
-  const char* b = cell.c_str();
-  char* e = nullptr;
-  *v = std::strtod(b, &e);
-  while (e && (*e == ' ' || *e == '\t' || *e == '\r'))
-    ++e;
-  return e != b && e && *e == '\0' && std::isfinite(*v);
+  const size_t end = cell.find_last_not_of(" \t\r");
+  return end != std::string::npos && parseFinite(cell.substr(0, end + 1), v);
 }
 }  // namespace
 

@@ -168,6 +168,14 @@ TEST(ScanSource, LivoxCsvTable)
   EXPECT_NEAR(p.azimuth[1], -20.0 * M_PI / 180, 1e-6);
   EXPECT_NEAR(p.elevation[1], -5.5 * M_PI / 180, 1e-6);
   EXPECT_EQ(p.point_rate, 100000.0);
+  // Windows line ends and padded cells, as spreadsheets write them.
+  {
+    std::ofstream f(path);
+    f << "Time/s,Azimuth/deg,Zenith/deg\r\n 0.0 ,10.0\t,80.0\r\n";
+  }
+  const ScanPattern q = loadScanPattern({path}, 100000.0);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_NEAR(q.azimuth[0], 10.0 * M_PI / 180, 1e-6);
 }
 
 TEST(ScanSource, BadCsvNamesFileAndLine)
@@ -185,6 +193,22 @@ TEST(ScanSource, BadCsvNamesFileAndLine)
   catch (const std::runtime_error& e)
   {
     EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
+  }
+  for (const char* cell : {"nan", "inf", "1e999", "1.5x", ""})
+  {
+    {
+      std::ofstream f(path);
+      f << "Time/s,Azimuth/deg,Zenith/deg\n0.0,10.0,80.0\n0.1," << cell << ",80\n";
+    }
+    try
+    {
+      loadScanPatternCsv(path, 1000.0);
+      ADD_FAILURE() << "an azimuth of '" << cell << "' was accepted";
+    }
+    catch (const std::runtime_error& e)
+    {
+      EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
+    }
   }
   EXPECT_THROW(loadScanPatternCsv(tempPath("does_not_exist.csv"), 1000.0), std::runtime_error);
   EXPECT_THROW(loadScanPattern({tempPath("x.txt")}, 1000.0), std::runtime_error);
