@@ -14,6 +14,7 @@
   <arg name="scene" default="courtyard" doc="Simulator scene: courtyard, city_center, street or a .yaml path"/>
   <arg name="seed" default="1" doc="Simulator random seed"/>
   <arg name="speed" default="1.0" doc="Simulator speed-up over real time"/>
+  <arg name="replay_period" default="0.0" doc="Simulator: 0 casts every packet; else the first replay_period seconds are replayed in a loop (soak runs)"/>
   <arg name="scan_pattern" default="" doc="Simulator scan pattern: an official table (.csv, or .npy parts separated by spaces); empty: the built-in Avia rosette"/>
   <arg name="format" default="custom" doc="Points as custom (livox_ros_driver/CustomMsg) or pointcloud2, for simulator and integrator"/>
   <arg name="sensor" default="avia" doc="Lattice preset of the integrator: avia, horizon, mid40, mid70, mid360, hap"/>
@@ -48,6 +49,7 @@
       <arg name="scene" value="$(arg scene)"/>
       <arg name="seed" value="$(arg seed)"/>
       <arg name="speed" value="$(arg speed)"/>
+      <arg name="replay_period" value="$(arg replay_period)"/>
       <arg name="scan_pattern" value="$(arg scan_pattern)"/>
       <arg name="format" value="$(arg format)"/>
       <arg name="knock_time" value="$(arg knock_time)"/>

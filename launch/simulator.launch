@@ -10,6 +10,7 @@
   <arg name="speed" default="1.0" doc="Speed-up over real time (0.01 - 1000)"/>
   <arg name="publish_clock" default="false" doc="Publish /clock from scene time (set /use_sim_time true for the other nodes)"/>
   <arg name="duration" default="0.0" doc="Stop publishing after this many seconds of scene time (0: never)"/>
+  <arg name="replay_period" default="0.0" doc="0: cast every packet; else cast only this many seconds (up to 120) and replay them in a loop, stamps moving on (a cheap load source for soak runs)"/>
   <arg name="scan_pattern" default="" doc="Official pattern table: a .csv, or .npy parts separated by spaces; empty: the built-in Avia rosette"/>
   <arg name="frame_id" default="livox_frame" doc="Sensor frame of the published points (the driver's livox_frame)"/>
 
@@ -28,6 +29,7 @@
     <param name="speed" value="$(arg speed)"/>
     <param name="publish_clock" value="$(arg publish_clock)"/>
     <param name="duration" value="$(arg duration)"/>
+    <param name="replay_period" value="$(arg replay_period)"/>
     <param name="scan_pattern" value="$(arg scan_pattern)"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="knock_time" value="$(arg knock_time)"/>

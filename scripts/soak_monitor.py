@@ -117,6 +117,12 @@ def main():
     cpu0, rss_start = proc_sample(pid)
     in0 = mon.value("frame integrator", "frames")
     labelled0 = mon.value("background segmenter", "frames labelled")
+    # The loss counters at the window's start: what was lost before it is not in frames in.
+    missing0 = mon.value("frame integrator", "missing packets (estimated from the gaps)")
+    empty0 = mon.value("frame integrator", "empty frame windows (frames lost to gaps)")
+    missed0 = mon.value("background segmenter", "frames missed (gaps in header.seq)")
+    skipped0 = mon.value("background segmenter", "frames skipped")
+    gaps0 = mon.seq_gaps
     print("soak: counts since the window opened; missing, duplicates, skipped and missed since the pipeline started")
     print("soak: %s x an Avia (%.2f M points/s) for %.0f s; manager pid %d, resident %.1f MiB at start"
           % (rate, 0.24 * float(rate), seconds, pid, rss_start), flush=True)
@@ -144,7 +150,18 @@ def main():
             next_report += REPORT
     cpu_end, rss_end = proc_sample(pid)
     elapsed = time.time() - start
-    time.sleep(1.5)  # the last diagnostics (published every second)
+    stream_end = mon.last_stamp
+    # Stop the source and let the stages drain, so that their counters (diagnostics, once a
+    # second) and this subscriber's count describe the same frames: the loader of the simulator
+    # unloads it from the manager when asked to shut down.
+    import rosnode
+    rosnode.kill_nodes([ns.rstrip("/") + "/livox_simulator"])
+    quiet_since, seen = time.time(), mon.stats_msgs
+    while time.time() - quiet_since < 2.0 and time.time() - start - elapsed < 30.0:
+        time.sleep(0.2)
+        if mon.stats_msgs != seen:
+            quiet_since, seen = time.time(), mon.stats_msgs
+    time.sleep(2.5)  # two diagnostics cycles after the last frame
     if rss_warm is None:
         rss_warm = rss_start
     integ = mon.diag.get("frame integrator", {})
@@ -174,19 +191,22 @@ def main():
     frames_in = 0 if mon.first_stamp is None else round((mon.last_stamp - mon.first_stamp) / window_ns) + 1
     frames_out = mon.labelled
     lost = max(0, frames_in - frames_out)
-    counted = (mon.value("frame integrator", "missing packets (estimated from the gaps)") + missed
-               + mon.value("background segmenter", "frames skipped") + mon.seq_gaps)
+    missing = mon.value("frame integrator", "missing packets (estimated from the gaps)") - missing0
+    skipped = mon.value("background segmenter", "frames skipped") - skipped0
+    # A gap of n packets loses n frames only when packets and frame windows align: the frames the
+    # integrator never made are its empty windows (the missing packets are printed beside them).
+    empty = mon.value("frame integrator", "empty frame windows (frames lost to gaps)") - empty0
+    counted = empty + (missed - missed0) + skipped + (mon.seq_gaps - gaps0)
     # What the machine delivered: stream time covered per second of wall time (the simulator
     # falls behind the requested speed when it does not get the CPU it needs).
-    stream_s = frames_in * window_ns * 1e-9
+    stream_s = 0.0 if mon.first_stamp is None else (stream_end - mon.first_stamp) * 1e-9 + window_ns * 1e-9
     points = mon.value("frame integrator", "points in")
     print("achieved: %.0f s of stream in %.0f s, %.2fx real time (requested %sx), %.2f M points/s into the integrator "
           "over its whole run" % (stream_s, elapsed, stream_s / elapsed, rate,
-                                  points / max(1e-9, time.time() - mon.t_pipeline) / 1e6))
-    print("lost frames: %d; counted by the stages and this subscriber since the start of the pipeline: %d "
-          "(missing packets %d, missed by the segmenter %d, skipped %d, subscriber gaps %d)"
-          % (lost, counted, mon.value("frame integrator", "missing packets (estimated from the gaps)"), missed,
-             mon.value("background segmenter", "frames skipped"), mon.seq_gaps))
+                                  points / max(1e-9, start + elapsed - mon.t_pipeline) / 1e6))
+    print("lost frames: %d; counted by the stages and this subscriber while the window was open: %d "
+          "(frames the integrator never made %d, from %d missing packets; missed by the segmenter %d, skipped %d, "
+          "subscriber gaps %d)" % (lost, counted, empty, missing, missed - missed0, skipped, mon.seq_gaps - gaps0))
     growth = 100.0 * (rss_end - rss_warm) / rss_warm
     print("soak: %d frames in, %d frames out, %d lost, memory growth %.1f %%" % (frames_in, frames_out, lost, growth),
           flush=True)

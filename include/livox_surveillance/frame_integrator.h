@@ -111,6 +111,7 @@ struct IntegratorStats
   uint64_t dropped_late = 0;     ///< older than the open window by more than late_tolerance
   uint64_t merged_late = 0;      ///< older by less than late_tolerance: kept, in points_out
   uint64_t frames_out = 0;
+  uint64_t empty_windows = 0;    ///< windows with no point between two frames (a gap): frames never made
   uint64_t resets = 0;           ///< backward time jumps
   uint64_t layout_changes = 0;   ///< input layout changed: the open frame was closed early
   uint64_t refused_packets = 0;  ///< packets refused for their times (not in points_in)

@@ -423,6 +423,9 @@ PacketReport FrameIntegrator::addPoints(const PointLayout& layout, const uint8_t
       openWindow(t, layout);
     else if (t >= frame_.stamp_ns + window_ns_)
     {
+      // Whole windows the stream skipped: frames never made (the exact count of frames lost to
+      // a gap, which "missing packets" only estimates: packets and windows need not align).
+      stats_.empty_windows += static_cast<uint64_t>(floorDiv(t, window_ns_) - floorDiv(frame_.stamp_ns, window_ns_) - 1);
       emit(out);
       openWindow(t, layout);
     }

@@ -162,6 +162,7 @@ void FrameIntegratorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "integrating");
   stat.add("points per frame (last)", last_frame_points_);
   stat.add("frames", s.frames_out);
+  stat.add("empty frame windows (frames lost to gaps)", s.empty_windows);
   stat.add("points in", s.points_in);
   stat.add("points out", s.points_out);
   stat.add("dropped: no-return/NaN/Inf", s.dropped_invalid);

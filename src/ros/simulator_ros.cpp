@@ -79,6 +79,19 @@ SimulatorRos::SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
     throw std::invalid_argument(where(pnh_, "duration") + "must be in [0, 1e9] s (0: run until shut down), got " +
                                 std::to_string(duration_));
   pnh_.param("publish_clock", publish_clock_, publish_clock_);
+  pnh_.param("replay_period", replay_period_, replay_period_);
+  // Bounded: the loop is held in memory (120 s of an Avia: 28.8 M points, about 0.6 GB).
+  const double packet_s = 1.0 / spec_.publish_freq;
+  if (!std::isfinite(replay_period_) || replay_period_ < 0.0 || replay_period_ > 120.0 ||
+      (replay_period_ > 0.0 && replay_period_ < packet_s))
+    throw std::invalid_argument(where(pnh_, "replay_period") + "must be 0 (cast every packet) or in [" +
+                                std::to_string(packet_s) + ", 120] s (one packet at ~publish_freq .. 120 s), got " +
+                                std::to_string(replay_period_));
+  if (replay_period_ > 0.0 && spec_.options.knock_time >= 0.0)
+    throw std::invalid_argument(where(pnh_, "replay_period") +
+                                "cannot be combined with ~knock_time: the replayed loop would repeat the knock");
+  if (replay_period_ > 0.0)
+    replay_packets_ = static_cast<uint64_t>(std::max(1.0, std::round(replay_period_ * spec_.publish_freq)));
   double start_time = 0.0;
   pnh_.param("start_time", start_time, start_time);
   if (!std::isfinite(start_time) || start_time < 0.0)
@@ -114,10 +127,12 @@ SimulatorRos::SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   // What the registration needs, with its truth: camera, target correspondences, survey reference.
   camera_.reset(new SimCameraRos(nh_, pnh_, *sim_, spec_.start_ns, spec_.frame_id, spec_.world_frame, &tf_broadcaster_));
 
-  ROS_INFO_NAMED(name_, "%s: simulating scene '%s' (%s, %zu objects, %d dynamic), %s on %s at %.1f Hz, %.2fx real time%s",
+  ROS_INFO_NAMED(name_, "%s: simulating scene '%s' (%s, %zu objects, %d dynamic), %s on %s at %.1f Hz, %.2fx real time%s%s",
                  name_.c_str(), sim_->scene().name.c_str(), sim_->scene().source.c_str(), sim_->scene().objects.size(),
                  sim_->scene().dynamicCount(), spec_.format.c_str(), lidar_pub_.getTopic().c_str(), spec_.publish_freq,
-                 speed_, publish_clock_ ? ", publishing /clock" : "");
+                 speed_, publish_clock_ ? ", publishing /clock" : "",
+                 replay_packets_ ? (", replaying the first " + std::to_string(replay_packets_) + " packets in a loop").c_str()
+                                 : "");
   // An exception leaving a std::thread ends the process: the thread runs inside the guard, and
   // each packet inside it too, so one failing packet is skipped and the next one goes out.
   thread_ = std::thread([this] { guard_.run("publishing thread", [this] { run(); }); });
@@ -162,7 +177,10 @@ void SimulatorRos::run()
     }
     if (stop_ || !ros::ok())
       break;
-    guard_.run("packet", [&] { publishPacket(schedule, k, &points); });
+    if (replay_packets_ > 0 && k >= replay_packets_ && cache_.size() == replay_packets_)
+      guard_.run("packet", [&] { replayPacket(schedule, k); });
+    else
+      guard_.run("packet", [&] { publishPacket(schedule, k, &points); });
     guard_.run("camera", [&] { camera_->tick(ready_ns); });
     const double lag = (ros::WallTime::now() - wall0).toSec() - ready_ns * 1e-9 / speed_;
     if (lag > 0.5)
@@ -179,19 +197,71 @@ void SimulatorRos::publishPacket(const PacketSchedule& schedule, uint64_t k, std
   {
     const uint64_t first = schedule.firstPoint(k);
     sim_->simulate(first, schedule.pointCount(k), &points);
+    // The replay's first loop keeps every message (and builds the truth for later listeners).
+    const bool caching = replay_packets_ > 0 && k < replay_packets_;
+    CachedPacket cached;
     if (spec_.format == "custom")
     {
       CustomMsgPtr msg = toCustomMsg(points, *sim_, first, spec_.start_ns, spec_.frame_id);
       // Ground truth is built only for listeners: most runs are the live pipeline.
-      if (truth_pub_.getNumSubscribers() > 0)
-        truth_pub_.publish(toGroundTruthMsg(points, msg->header));
+      if (truth_pub_.getNumSubscribers() > 0 || caching)
+      {
+        sensor_msgs::PointCloud2Ptr truth = toGroundTruthMsg(points, msg->header);
+        cached.truth = truth;
+        if (truth_pub_.getNumSubscribers() > 0)
+          truth_pub_.publish(truth);
+      }
+      cached.custom = msg;
       lidar_pub_.publish(msg);
     }
     else
-      lidar_pub_.publish(toLidarCloudMsg(points, *sim_, first, spec_.start_ns, spec_.frame_id));
+    {
+      sensor_msgs::PointCloud2Ptr msg = toLidarCloudMsg(points, *sim_, first, spec_.start_ns, spec_.frame_id);
+      cached.cloud = msg;
+      lidar_pub_.publish(msg);
+    }
+    if (caching && cache_.size() == k)
+      cache_.push_back(std::move(cached));
     if (objects_pub_.getNumSubscribers() > 0)
       objects_pub_.publish(toObjectMarkers(*sim_, sim_->pointTimeNs(first) * 1e-9, schedule.stampNs(first),
                                            spec_.world_frame));
+  }
+}
+
+void SimulatorRos::replayPacket(const PacketSchedule& schedule, uint64_t k)
+{
+  const uint64_t n = replay_packets_;
+  const CachedPacket& c = cache_[k % n];
+  // One loop lasts from the first point of packet 0 to the first point of packet n; each later
+  // loop is the first one moved on by whole loops, so stamps keep rising across the seam.
+  const int64_t loop_ns = schedule.stampNs(schedule.firstPoint(n)) - schedule.stampNs(schedule.firstPoint(0));
+  const int64_t shift_ns = static_cast<int64_t>(k / n) * loop_ns;
+  std_msgs::Header header;
+  if (c.custom)
+  {
+    CustomMsgPtr msg(new CustomMsg(*c.custom));  // published messages are shared: a copy to restamp
+    msg->header.stamp = fromNs(toNs(msg->header.stamp) + shift_ns);
+    msg->timebase = static_cast<uint64_t>(static_cast<int64_t>(msg->timebase) + shift_ns);
+    header = msg->header;
+    lidar_pub_.publish(msg);
+    if (c.truth && truth_pub_.getNumSubscribers() > 0)
+    {
+      sensor_msgs::PointCloud2Ptr truth(new sensor_msgs::PointCloud2(*c.truth));
+      truth->header = header;
+      truth_pub_.publish(truth);
+    }
+  }
+  else if (c.cloud)
+  {
+    sensor_msgs::PointCloud2Ptr msg(new sensor_msgs::PointCloud2(*c.cloud));
+    msg->header.stamp = fromNs(toNs(msg->header.stamp) + shift_ns);
+    header = msg->header;
+    lidar_pub_.publish(msg);
+  }
+  if (objects_pub_.getNumSubscribers() > 0)
+  {
+    const uint64_t first = schedule.firstPoint(k % n);
+    objects_pub_.publish(toObjectMarkers(*sim_, sim_->pointTimeNs(first) * 1e-9, toNs(header.stamp), spec_.world_frame));
   }
 }
 

@@ -123,6 +123,26 @@ TEST(Integrator, CutsByPointTimeAndStampsAtWindowStart)
   expectInvariant(integ);
 }
 
+// A gap in the stream: the windows it skips whole are counted, each a frame never made.
+TEST(Integrator, WindowsAGapSkipsAreCountedAsEmpty)
+{
+  Stream s;
+  for (uint32_t i = 0; i < 50; ++i)  // window 0 (the stream starts 50 ms into it)
+    s.add(1.f, 2.f, 3.f, i * 1000000u, 0);
+  for (uint32_t i = 400; i < 420; ++i)  // 450 ms into window 0's start: window 4
+    s.add(1.f, 2.f, 3.f, i * 1000000u, 0);
+  for (uint32_t i = 450; i < 470; ++i)  // window 5: the next one, nothing skipped
+    s.add(1.f, 2.f, 3.f, i * 1000000u, 0);
+  FrameIntegrator integ(config());
+  std::vector<Frame> frames;
+  integ.addPoints(s.layout, s.data.data(), s.size(), s.time(kBase), &frames);
+  integ.flush(&frames);
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(integ.stats().empty_windows, 3u) << "windows 1, 2 and 3";
+  EXPECT_EQ(frames[1].stamp_ns - frames[0].stamp_ns, 4 * kSec / 10);
+  expectInvariant(integ);
+}
+
 TEST(Integrator, APacketSpanningABorderIsSplitExactlyThere)
 {
   Stream s;

@@ -155,16 +155,48 @@ TEST(LivoxSimulator, CameraCorrespondencesReferenceAndTruth)
   EXPECT_EQ(truth.messages.front()->child_frame_id, "livox_frame");
 }
 
-// Bad camera, target or knock parameters: the simulator refuses to start (nothing advertised).
-TEST(LivoxSimulator, BadRegistrationParametersStartNothing)
+// ~replay_period 0.5 s (5 packets): after the first loop the packets come again, point for point,
+// their stamps moving on 100 ms per packet across every seam.
+TEST(LivoxSimulator, ReplayLoopRepeatsThePacketsWithStampsMovingOn)
 {
-  for (const char* ns : {"bad_matches", "bad_knock"})
+  ros::NodeHandle nh("replay");
+  Collector<livox_surveillance::CustomMsg> lidar;
+  ros::Subscriber s = nh.subscribe("livox/lidar", 100, &Collector<livox_surveillance::CustomMsg>::cb, &lidar);
+  ASSERT_TRUE(waitFor([&] { return lidar.size() >= 17; }, 60.0)) << lidar.size() << " packets";
+  std::lock_guard<std::mutex> lock(lidar.mutex);
+  const auto& m = lidar.messages;
+  for (size_t i = 1; i < m.size(); ++i)
+  {
+    EXPECT_EQ(m[i]->header.stamp.toNSec(), m[i]->timebase);
+    EXPECT_EQ(m[i]->header.stamp.toNSec() - m[i - 1]->header.stamp.toNSec(), 100000000u) << "packet " << i;
+  }
+  size_t same = 0;
+  for (size_t i = 0; i + 5 < m.size(); ++i)
+  {
+    ASSERT_EQ(m[i]->points.size(), m[i + 5]->points.size());
+    bool equal = true;
+    for (size_t j = 0; j < m[i]->points.size() && equal; ++j)
+    {
+      const auto &a = m[i]->points[j], &b = m[i + 5]->points[j];
+      equal = a.x == b.x && a.y == b.y && a.z == b.z && a.offset_time == b.offset_time && a.tag == b.tag;
+    }
+    same += equal;
+  }
+  // The packets of the first loop differ from those of a second cast (the scene moves on), so
+  // every pair 5 packets apart being equal shows the loop; the first loop may be before we subscribed.
+  EXPECT_EQ(same, m.size() - 5);
+}
+
+// Bad camera, target, knock or replay parameters: the simulator refuses to start (nothing advertised).
+TEST(LivoxSimulator, BadParametersStartNothing)
+{
+  for (const char* ns : {"bad_matches", "bad_knock", "bad_replay", "bad_replay_knock"})
   {
     ros::NodeHandle nh(ns);
-    ros::Subscriber s = nh.subscribe("livox/lidar", 10, &Collector<livox_surveillance::CustomMsg>::cb,
-                                     new Collector<livox_surveillance::CustomMsg>);
-    ros::Subscriber r = nh.subscribe("reference_cloud", 1, &Collector<sensor_msgs::PointCloud2>::cb,
-                                     new Collector<sensor_msgs::PointCloud2>);
+    Collector<livox_surveillance::CustomMsg> lidar;
+    Collector<sensor_msgs::PointCloud2> reference;
+    ros::Subscriber s = nh.subscribe("livox/lidar", 10, &Collector<livox_surveillance::CustomMsg>::cb, &lidar);
+    ros::Subscriber r = nh.subscribe("reference_cloud", 1, &Collector<sensor_msgs::PointCloud2>::cb, &reference);
     ros::WallDuration(3.0).sleep();
     EXPECT_EQ(s.getNumPublishers(), 0u) << ns << ": a simulator with bad parameters must not advertise";
     EXPECT_EQ(r.getNumPublishers(), 0u) << ns;
