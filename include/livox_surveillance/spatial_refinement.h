@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "livox_surveillance/point_buffer.h"
 
 namespace livox_surveillance
@@ -24,6 +26,16 @@ struct RefinementConfig
   double cluster_tolerance = 0.5;  ///< m across the line of sight at range 0 ...
   double cluster_tolerance_per_metre = 0.02;  ///< ... plus this per metre of range
   int min_cluster_size = 3;     ///< smaller foreground clusters become background
+  /// Object confirmation (issue 11), as a tracker confirms a track (M of N): an object (kept
+  /// cluster) is reported only when it continues a chain of confirm_hits objects, each within the
+  /// gate of one seen at most confirm_time earlier. The gate between two objects' boxes is
+  /// confirm_speed x the time between them plus the clustering tolerance at their range. The
+  /// points of an object not yet confirmed are labelled background for this frame only: the model
+  /// learns them exactly as if they were foreground (never as background, no sway record), so
+  /// confirmation changes what is reported, not what is learnt. 1: off (every object reported).
+  int confirm_hits = 2;
+  double confirm_time = 0.25;   ///< s: earlier objects count this long (2 frames of 100 ms, and a bit)
+  double confirm_speed = 15.0;  ///< m/s: fastest object expected (traffic in a town)
 
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;
@@ -36,6 +48,8 @@ struct RefinementReport
   size_t clusters = 0; ///< foreground clusters kept (objects in the frame); 0 when clustering is off
   size_t volume_objects = 0;  ///< clusters dropped as the inside of a volume (dust, spray): see apply()
   size_t volume_points = 0;   ///< their points
+  size_t unconfirmed = 0;         ///< clusters not reported yet (RefinementConfig::confirm_hits)
+  size_t unconfirmed_points = 0;  ///< their points, labelled background this frame
 };
 
 /// Values of the volume mask SpatialRefinement::apply() takes (those of NoiseFilter's mask).
@@ -44,6 +58,8 @@ constexpr uint8_t kVolumeSurface = 3;
 
 /// Object id of the points of a cluster the refinement dropped as the inside of a volume (dust).
 constexpr int32_t kVolumeObject = -2;
+/// Object id of the points of a cluster not confirmed yet (RefinementConfig::confirm_hits).
+constexpr int32_t kUnconfirmedObject = -3;
 
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
 /// @p points (indices into @p data, float32 x y z at @p xyz, @p step bytes apart; @p range indexed
@@ -87,10 +103,26 @@ public:
                      uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels,
                      const std::vector<uint8_t>* volume = nullptr, double volume_share = 0.5);
 
+  /// @brief Object confirmation, after apply() on the same frame (taken at @p stamp s): the kept
+  /// clusters that do not continue a chain of config.confirm_hits objects (RefinementConfig) are
+  /// not reported: their points get kUnconfirmedObject in clusterOfPoint() and label background,
+  /// the confirmed ones are renumbered 0 .. report->clusters - 1. Remembers this frame's clusters
+  /// (confirmed or not) for the next frames. A time going backwards forgets them (a looped bag).
+  /// Nothing to do when confirm_hits is 1 or clustering is off.
+  void confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range, const uint8_t* data,
+               uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels, RefinementReport* report);
+  /// @brief Forgets the objects of earlier frames (a model reset).
+  void forgetObjects()
+  {
+    memory_.clear();
+    last_stamp_ = -std::numeric_limits<double>::infinity();
+  }
+
   /// @brief Per point of the last apply(): the id (0 .. clusters-1) of the kept cluster holding it
   /// (the objects the refinement reports), kVolumeObject for the points of clusters dropped by the
-  /// volume test, -1 for every other point; all -1 when clustering is off, empty before the first
-  /// call or when the refinement is disabled.
+  /// volume test, kUnconfirmedObject for those of clusters not confirmed yet (confirm()), -1 for
+  /// every other point; all -1 when clustering is off, empty before the first call or when the
+  /// refinement is disabled.
   const std::vector<int32_t>& clusterOfPoint() const { return cluster_of_point_; }
   /// @brief Empties clusterOfPoint() (a frame that never reached the refinement).
   void forgetClusters() { cluster_of_point_.clear(); }
@@ -120,6 +152,16 @@ private:
   std::vector<int32_t> cluster_of_point_;  // per input point: its kept cluster, -1
   std::vector<uint32_t> cluster_size_, cluster_judged_, cluster_volume_;  // per cluster: points, judged, inside
   std::vector<int32_t> renumber_;                        // per cluster: its id after the volume test, -1
+  // Object confirmation: the clusters of recent frames (box, nearest range, chain length, time).
+  struct Seen
+  {
+    Eigen::AlignedBox3f box;
+    float near = 0.f;
+    int hits = 0;
+    double stamp = 0.0;
+  };
+  std::vector<Seen> memory_, current_;
+  double last_stamp_ = -std::numeric_limits<double>::infinity();  // s, the last confirm() call's frame
 };
 
 }  // namespace livox_surveillance

@@ -54,6 +54,7 @@ void BackgroundSegmenter::reset()
 {
   model_.reset();
   noise_.reset();
+  refinement_.forgetObjects();
   frame_id_.clear();
   clear_share_ = -1.0;
 }
@@ -359,6 +360,18 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
         --count_[pixel_of_point_[i]];
       }
   }
+  // Object confirmation (RefinementConfig::confirm_hits): a new object is reported from its
+  // second frame on; its points are learnt as foreground all the same (no sway record), so the
+  // model does not depend on it.
+  refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
+                      &res.refinement);
+  if (res.refinement.unconfirmed > 0)
+  {
+    const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
+    for (size_t i = 0; i < n; ++i)
+      if (objects[i] == kUnconfirmedObject)
+        matched_[i] = BackgroundModel::kNoMatch;
+  }
   if (config_.learn)
     learn(stamp_ns, &res);
   for (int32_t p : touched_)
@@ -408,6 +421,9 @@ void forEachParam(Config& c, F f)
   f("cluster_tolerance", c.refinement.cluster_tolerance);
   f("cluster_tolerance_per_metre", c.refinement.cluster_tolerance_per_metre);
   f("min_cluster_size", c.refinement.min_cluster_size);
+  f("confirm_hits", c.refinement.confirm_hits);
+  f("confirm_time", c.refinement.confirm_time);
+  f("confirm_speed", c.refinement.confirm_speed);
   f("tag_filter", c.noise.tag_filter);
   f("tag_drop_spatial", c.noise.tag_drop_spatial);
   f("tag_drop_intensity", c.noise.tag_drop_intensity);

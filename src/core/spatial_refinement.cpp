@@ -35,6 +35,12 @@ std::string RefinementConfig::validate() const
     e << "cluster_tolerance_per_metre must be in [0, 1], got " << cluster_tolerance_per_metre;
   else if (min_cluster_size < 1 || min_cluster_size > 100000)
     e << "min_cluster_size must be in [1, 100000], got " << min_cluster_size;
+  else if (confirm_hits < 1 || confirm_hits > 100)
+    e << "confirm_hits must be in [1, 100] (1: every object reported at once), got " << confirm_hits;
+  else if (!std::isfinite(confirm_time) || confirm_time < 0.001 || confirm_time > 10.0)
+    e << "confirm_time must be in [0.001, 10] s, got " << confirm_time;
+  else if (!std::isfinite(confirm_speed) || confirm_speed < 0.0 || confirm_speed > 1000.0)
+    e << "confirm_speed must be in [0, 1000] m/s, got " << confirm_speed;
   return e.str();
 }
 
@@ -194,6 +200,89 @@ size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vec
     cluster_of_point_[fg_points_[j]] = fg_cluster_[j];  // kVolumeObject for a dropped volume
   }
   return kept;
+}
+
+void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range,
+                                const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                                std::vector<uint8_t>* labels, RefinementReport* report)
+{
+  if (config.confirm_hits <= 1 || !config.enabled || !config.cluster)
+  {
+    forgetObjects();
+    return;
+  }
+  // A time that does not go forward (a looped bag, a restarted driver): the earlier objects are
+  // not this scene's past, so nothing is confirmed by them.
+  if (!std::isfinite(stamp) || !(stamp > last_stamp_))
+    memory_.clear();
+  last_stamp_ = std::isfinite(stamp) ? stamp : -std::numeric_limits<double>::infinity();
+  const double oldest = stamp - config.confirm_time - 1e-6;  // (a frame exactly confirm_time ago counts)
+  memory_.erase(std::remove_if(memory_.begin(), memory_.end(), [&](const Seen& s) { return s.stamp < oldest; }),
+                memory_.end());
+  // This frame's objects: box and nearest range (one pass over their points).
+  const size_t kept = report->clusters;
+  current_.assign(kept, Seen());
+  for (Seen& c : current_)
+  {
+    c.near = std::numeric_limits<float>::infinity();
+    c.stamp = stamp;
+  }
+  const size_t n = cluster_of_point_.size();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t c = cluster_of_point_[i];
+    if (c < 0)
+      continue;
+    const uint8_t* pt = data + i * step;
+    current_[c].box.extend(Eigen::Vector3f(readAt<float>(pt, xyz.x), readAt<float>(pt, xyz.y), readAt<float>(pt, xyz.z)));
+    current_[c].near = std::min(current_[c].near, range[i]);
+  }
+  // Each object continues the longest chain among the earlier objects within its gate. By hand: a
+  // sweep over the earlier boxes sorted by their lower x bound (Eigen's AlignedBox gives the box
+  // distance), so a frame of thousands of noise clusters costs n log n, not n^2.
+  std::sort(memory_.begin(), memory_.end(),
+            [](const Seen& a, const Seen& b) { return a.box.min().x() < b.box.min().x(); });
+  float widest = 0.f;
+  for (const Seen& s : memory_)
+    widest = std::max(widest, s.box.sizes().x());
+  const float t = static_cast<float>(config.cluster_tolerance), k = static_cast<float>(config.cluster_tolerance_per_metre);
+  renumber_.assign(kept, -1);
+  int32_t next = 0;
+  for (size_t c = 0; c < kept; ++c)
+  {
+    Seen& cur = current_[c];
+    const float tolerance = t + k * cur.near;
+    const float reach = static_cast<float>(config.confirm_speed * config.confirm_time) + tolerance;
+    const float lo = cur.box.min().x() - reach - widest, hi = cur.box.max().x() + reach;
+    auto it = std::lower_bound(memory_.begin(), memory_.end(), lo,
+                               [](const Seen& s, float x) { return s.box.min().x() < x; });
+    int best = 0;
+    for (; it != memory_.end() && it->box.min().x() <= hi; ++it)
+    {
+      const float gate = static_cast<float>(config.confirm_speed * (stamp - it->stamp)) + tolerance;
+      if (it->hits > best && cur.box.squaredExteriorDistance(it->box) <= gate * gate)
+        best = it->hits;
+    }
+    cur.hits = std::min(best + 1, config.confirm_hits);
+    if (cur.hits >= config.confirm_hits)
+      renumber_[c] = next++;
+  }
+  report->unconfirmed = kept - static_cast<size_t>(next);
+  report->clusters = static_cast<size_t>(next);
+  if (report->unconfirmed > 0)
+    for (size_t i = 0; i < n; ++i)
+    {
+      int32_t& c = cluster_of_point_[i];
+      if (c < 0)
+        continue;
+      c = renumber_[c] >= 0 ? renumber_[c] : kUnconfirmedObject;
+      if (c == kUnconfirmedObject)
+      {
+        (*labels)[i] = 0;
+        ++report->unconfirmed_points;
+      }
+    }
+  memory_.insert(memory_.end(), current_.begin(), current_.end());
 }
 
 size_t clusterPoints(const RefinementConfig& config, const std::vector<uint32_t>& points,

@@ -31,7 +31,11 @@ struct Variant
   size_t frames = 0;
   double visibility_sum = 0.0, visibility_min = 1.0;
   size_t low_visibility = 0;
+  // Frames to first detection of the true objects that appear after the first scored frame: the
+  // frame an object first gives kMinVisible returns, and the first frame any of them is foreground.
+  std::map<uint32_t, int> first_visible, first_detected;
 };
+constexpr size_t kMinVisible = 3;  // returns: the refinement's default minimum cluster size
 // One CSV row per false object of the frame: where it is, its size, and which scene parts its
 // points hit ("name:count" by count, "weather" for weather returns).
 void dumpFalseObjects(std::ofstream* out, const std::string& variant, double time, const std::vector<SimPoint>& pts,
@@ -176,6 +180,8 @@ int main(int argc, char** argv)
     const XyzOffsets xyz = xyzOffsets(frame.layout);
     std::vector<SimPoint> pts;
     std::vector<uint8_t> truth, weather;
+    std::map<uint32_t, size_t> returns_of, fg_of;
+    int first_scored = -1;
     const int frames = static_cast<int>(std::floor(duration * 10.0 + 1e-9));
     for (int f = 0; f < frames; ++f)
     {
@@ -196,11 +202,28 @@ int main(int argc, char** argv)
         weather[i] = pts[i].instance == kWeatherInstance;
       }
       const bool scored = f * 0.1 >= warmup;
+      if (scored && first_scored < 0)
+        first_scored = f;
       for (Variant& v : variants)
       {
         const SegmentationResult r = v.segmenter->segment(frame, t0, "livox_frame");
         if (!scored)
           continue;
+        returns_of.clear();
+        fg_of.clear();
+        for (size_t i = 0; i < pts.size(); ++i)
+          if (pts[i].label == 1)
+          {
+            ++returns_of[pts[i].instance];
+            fg_of[pts[i].instance] += r.labels[i];
+          }
+        for (const auto& kv : returns_of)
+        {
+          if (kv.second >= kMinVisible)
+            v.first_visible.emplace(kv.first, f);  // (keeps the first)
+          if (fg_of[kv.first] > 0)
+            v.first_detected.emplace(kv.first, f);
+        }
         v.seconds += r.seconds;
         ++v.frames;
         v.visibility_sum += std::isfinite(r.visibility) ? r.visibility : 0.0;
@@ -231,6 +254,29 @@ int main(int argc, char** argv)
                   s.points.precision(), s.points.recall(), s.points.f1(), s.falseObjectsPerFrame(),
                   static_cast<double>(s.clusters) / s.frames, static_cast<unsigned long>(s.weather_points),
                   100.0 * s.weatherForegroundShare(), 1e3 * v.seconds / v.frames);
+    }
+    for (const Variant& v : variants)
+    {
+      size_t appeared = 0, never = 0;
+      int total = 0, worst = 0;
+      for (const auto& kv : v.first_visible)
+      {
+        if (kv.second <= first_scored)
+          continue;  // in view from the start: not a new object
+        ++appeared;
+        const auto d = v.first_detected.find(kv.first);
+        if (d == v.first_detected.end())
+        {
+          ++never;
+          continue;
+        }
+        const int delay = std::max(0, d->second - kv.second);
+        total += delay;
+        worst = std::max(worst, delay);
+      }
+      std::printf("%-34s new objects %zu: frames to first detection mean %.2f, max %d, never detected %zu\n",
+                  v.name.c_str(), appeared, appeared > never ? static_cast<double>(total) / (appeared - never) : 0.0,
+                  worst, never);
     }
     const Variant& last = variants.back();
     std::printf("mean visibility (last variant): %.3f, lowest %.3f, %zu frames with the visibility WARN\n",

@@ -1,0 +1,244 @@
+// Object confirmation (issue 11): an object is reported from its confirm_hits-th frame on, a
+// one-frame blip never, the model learns the same either way, and bad values are refused.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "livox_surveillance/background_segmenter.h"
+#include "synthetic_scene.h"
+
+using namespace livox_surveillance;
+using livox_surveillance_test::Box;
+using livox_surveillance_test::SyntheticScene;
+
+namespace
+{
+constexpr int64_t kFrameNs = 100000000;
+
+LatticeSpec smallLattice() { return makeLattice("test", 60.0, 40.0, 240, 160); }
+
+SegmenterConfig withHits(int hits)
+{
+  SegmenterConfig c;
+  c.refinement.confirm_hits = hits;
+  return c;
+}
+
+// Foreground points among the true object's points of a frame.
+size_t objectForeground(const PointBuffer& f, const SegmentationResult& r)
+{
+  const uint32_t gt = f.layout.fields[f.layout.find("gt_label")].offset;
+  size_t n = 0;
+  for (size_t i = 0; i < f.size(); ++i)
+    n += f.point(i)[gt] != 0 && r.labels[i] == kForeground;
+  return n;
+}
+
+// Runs the same frames through two segmenters: frames 0-99 the empty scene (warm-up), then the
+// boxes of @p at (frame -> boxes). Returns per frame from 100 on the reported objects and the
+// foreground points of the true objects, for each segmenter.
+struct Trace
+{
+  std::vector<size_t> objects, object_fg, truth_points;
+};
+
+void run(const std::vector<std::vector<Box>>& boxes_after_warmup, BackgroundSegmenter* a, BackgroundSegmenter* b,
+         Trace* ta, Trace* tb, int64_t time_offset_ns = 0)
+{
+  SyntheticScene scene(smallLattice());
+  for (int i = 0; i < 100 + static_cast<int>(boxes_after_warmup.size()); ++i)
+  {
+    const std::vector<Box> boxes = i < 100 ? std::vector<Box>() : boxes_after_warmup[i - 100];
+    const PointBuffer f = scene.frame(4000, boxes);
+    const int64_t t = time_offset_ns + i * kFrameNs;
+    const SegmentationResult ra = a->segment(f, t, "livox"), rb = b->segment(f, t, "livox");
+    ASSERT_EQ(ra.status, SegmentationResult::kOk);
+    if (i < 100)
+      continue;
+    const uint32_t gt = f.layout.fields[f.layout.find("gt_label")].offset;
+    size_t truth = 0;
+    for (size_t k = 0; k < f.size(); ++k)
+      truth += f.point(k)[gt] != 0;
+    ta->objects.push_back(ra.refinement.clusters);
+    ta->object_fg.push_back(objectForeground(f, ra));
+    ta->truth_points.push_back(truth);
+    tb->objects.push_back(rb.refinement.clusters);
+    tb->object_fg.push_back(objectForeground(f, rb));
+    tb->truth_points.push_back(truth);
+  }
+}
+}  // namespace
+
+TEST(ObjectConfirmation, NewPersonIsReportedFromItsSecondFrameAndTheModelLearnsTheSame)
+{
+  // A person appears at once (out of a door) at frame 100 and walks at 1.4 m/s.
+  SyntheticScene geometry(smallLattice());
+  std::vector<std::vector<Box>> boxes;
+  for (int k = 0; k < 30; ++k)
+    boxes.push_back({geometry.pedestrian(7.f, -1.f + 0.14f * k)});
+  BackgroundSegmenter off(smallLattice(), withHits(1)), on(smallLattice(), SegmenterConfig());
+  Trace t_off, t_on;
+  run(boxes, &off, &on, &t_off, &t_on);
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  ASSERT_GT(t_on.truth_points[0], 30u) << "the person is in view in its first frame";
+  EXPECT_EQ(t_off.objects[0], 1u) << "without confirmation: reported in its first frame";
+  EXPECT_GT(t_off.object_fg[0], 0u);
+  EXPECT_EQ(t_on.objects[0], 0u) << "with confirm_hits 2: not reported in its first frame";
+  EXPECT_EQ(t_on.object_fg[0], 0u) << "its points are background until it is confirmed";
+  // From the second frame on it is reported in every frame, as without confirmation.
+  for (size_t k = 1; k < t_on.objects.size(); ++k)
+  {
+    EXPECT_EQ(t_on.objects[k], t_off.objects[k]) << "frame " << k;
+    EXPECT_EQ(t_on.object_fg[k], t_off.object_fg[k]) << "frame " << k;
+  }
+  // Confirmation changes what is reported, never what is learnt.
+  EXPECT_TRUE(on.model() == off.model());
+}
+
+TEST(ObjectConfirmation, ThreeHitsWaitTwoFramesAndFastTrafficStaysConfirmed)
+{
+  // A car-sized box crossing at 12 m/s (1.2 m per frame: more than a car's own length in 0.1 s
+  // would not matter, the gate is 15 m/s x dt plus the clustering tolerance).
+  SyntheticScene geometry(smallLattice());
+  std::vector<std::vector<Box>> boxes;
+  for (int k = 0; k < 12; ++k)
+  {
+    const float y = -5.f + 1.2f * k;
+    boxes.push_back({Box{Eigen::Vector3f(8.f, y - 2.f, -1.5f), Eigen::Vector3f(9.8f, y + 2.f, 0.f)}});
+  }
+  BackgroundSegmenter three(smallLattice(), withHits(3)), two(smallLattice(), SegmenterConfig());
+  Trace t3, t2;
+  run(boxes, &three, &two, &t3, &t2);
+  EXPECT_EQ(t3.objects[0], 0u);
+  EXPECT_EQ(t3.objects[1], 0u);
+  EXPECT_EQ(t2.objects[0], 0u);
+  for (size_t k = 2; k < t3.objects.size(); ++k)
+  {
+    EXPECT_EQ(t3.objects[k], 1u) << "frame " << k;
+    EXPECT_GT(t3.object_fg[k], 0u) << "frame " << k;
+  }
+  for (size_t k = 1; k < t2.objects.size(); ++k)
+    EXPECT_EQ(t2.objects[k], 1u) << "frame " << k;
+}
+
+TEST(ObjectConfirmation, OneFrameBlipAndJumpsBeyondTheGateAreNotConfirmed)
+{
+  SyntheticScene geometry(smallLattice());
+  // Frame 0: a blip; frames 2-3: a person at y = -4; frame 4: a person 8 m away (beyond 15 m/s x
+  // 0.1 s + 0.5 m + 0.02 m/m x 7 m), frame 5 there again.
+  const std::vector<std::vector<Box>> boxes = {{geometry.pedestrian(7.f, 2.f)},  {},
+                                               {geometry.pedestrian(7.f, -4.f)}, {geometry.pedestrian(7.f, -4.f)},
+                                               {geometry.pedestrian(7.f, 4.f)},  {geometry.pedestrian(7.f, 4.f)}};
+  BackgroundSegmenter off(smallLattice(), withHits(1)), on(smallLattice(), SegmenterConfig());
+  Trace t_off, t_on;
+  run(boxes, &off, &on, &t_off, &t_on);
+  const std::vector<size_t> expected_off = {1, 0, 1, 1, 1, 1}, expected_on = {0, 0, 0, 1, 0, 1};
+  EXPECT_EQ(t_off.objects, expected_off);
+  EXPECT_EQ(t_on.objects, expected_on);
+}
+
+TEST(ObjectConfirmation, TimeGoingBackForgetsTheEarlierObjects)
+{
+  // A person standing still; after frame 4 the stream restarts 10 s earlier (a looped bag).
+  SyntheticScene scene(smallLattice());
+  BackgroundSegmenter seg(smallLattice(), SegmenterConfig());
+  for (int i = 0; i < 100; ++i)
+    ASSERT_EQ(seg.segment(scene.frame(4000, {}), i * kFrameNs, "livox").status, SegmentationResult::kOk);
+  const std::vector<Box> person = {scene.pedestrian(7.f, 0.f)};
+  std::vector<size_t> objects;
+  for (int i = 100; i < 105; ++i)
+    objects.push_back(seg.segment(scene.frame(4000, person), i * kFrameNs, "livox").refinement.clusters);
+  for (int i = 0; i < 2; ++i)
+  {
+    const SegmentationResult r = seg.segment(scene.frame(4000, person), (5 + i) * kFrameNs, "livox");
+    objects.push_back(r.refinement.clusters);
+    if (i == 0)
+      EXPECT_EQ(r.refinement.unconfirmed, 1u) << r.message;
+  }
+  const std::vector<size_t> expected = {0, 1, 1, 1, 1, 0, 1};
+  EXPECT_EQ(objects, expected);
+}
+
+TEST(ObjectConfirmation, AFrameOfThousandsOfClustersIsHandled)
+{
+  // Pure noise that survives as many small clusters: 3,000 clusters of 3 points each, the same
+  // frame twice. The first time none is confirmed, the second time all are (each is within its own
+  // gate); the sweep keeps this fast.
+  const int clusters = 3000;
+  PointBuffer f;
+  f.layout.append("x", kFloat32);
+  f.layout.append("y", kFloat32);
+  f.layout.append("z", kFloat32);
+  f.data.resize(static_cast<size_t>(clusters) * 3 * f.layout.point_step);
+  std::vector<int32_t> pixel(clusters * 3);
+  std::vector<float> range(clusters * 3);
+  std::vector<int32_t> touched;
+  const int w = 600, h = 600;
+  for (int c = 0; c < clusters; ++c)
+    for (int j = 0; j < 3; ++j)
+    {
+      const size_t i = static_cast<size_t>(c) * 3 + j;
+      // 60 x 50 grid of clusters 3 m apart at x = 20 m, points 5 cm apart.
+      const float y = -90.f + 3.f * (c % 60) + 0.05f * j, z = -75.f + 3.f * (c / 60);
+      writeAt<float>(f.point(i), 0, 20.f);
+      writeAt<float>(f.point(i), 4, y);
+      writeAt<float>(f.point(i), 8, z);
+      range[i] = std::sqrt(400.f + y * y + z * z);
+      pixel[i] = static_cast<int32_t>(i);  // one point per pixel: the vote sees each point alone
+      touched.push_back(pixel[i]);
+    }
+  RefinementConfig cfg;
+  cfg.vote_radius = 0;  // keep every point foreground: the clustering alone decides
+  cfg.cluster_tolerance_per_metre = 0.0;  // a fixed 0.5 m: the clusters 3 m apart stay apart at any range
+  SpatialRefinement refinement(w, h);
+  const XyzOffsets xyz = xyzOffsets(f.layout);
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    std::vector<uint8_t> labels(pixel.size(), 1);
+    RefinementReport report = refinement.apply(cfg, pixel, range, touched, f.data.data(), f.layout.point_step, xyz,
+                                               &labels);
+    ASSERT_EQ(report.clusters, static_cast<size_t>(clusters));
+    refinement.confirm(cfg, 0.1 * pass, range, f.data.data(), f.layout.point_step, xyz, &labels, &report);
+    size_t fg = 0;
+    for (uint8_t l : labels)
+      fg += l;
+    if (pass == 0)
+    {
+      EXPECT_EQ(report.clusters, 0u);
+      EXPECT_EQ(report.unconfirmed, static_cast<size_t>(clusters));
+      EXPECT_EQ(report.unconfirmed_points, pixel.size());
+      EXPECT_EQ(fg, 0u);
+      EXPECT_EQ(refinement.clusterOfPoint()[0], kUnconfirmedObject);
+    }
+    else
+    {
+      EXPECT_EQ(report.clusters, static_cast<size_t>(clusters));
+      EXPECT_EQ(report.unconfirmed, 0u);
+      EXPECT_EQ(fg, pixel.size());
+    }
+  }
+}
+
+TEST(ObjectConfirmation, BadConfirmationParametersAreRefusedWithTheirName)
+{
+  const struct
+  {
+    const char* name;
+    double value;
+  } bad[] = {{"confirm_hits", 0},      {"confirm_hits", 101},     {"confirm_hits", NAN},
+             {"confirm_time", 0},      {"confirm_time", 11},      {"confirm_time", NAN},
+             {"confirm_time", INFINITY}, {"confirm_speed", -1},   {"confirm_speed", NAN},
+             {"confirm_speed", 1e4}};
+  for (const auto& b : bad)
+  {
+    SegmenterConfig c;
+    ASSERT_TRUE(setSegmenterParam(&c, b.name, b.value)) << b.name << " is not a segmenter parameter";
+    const std::string e = c.validate();
+    EXPECT_NE(e.find(b.name), std::string::npos) << b.name << " = " << b.value << " accepted: '" << e << "'";
+    EXPECT_THROW(BackgroundSegmenter(smallLattice(), c), std::invalid_argument) << b.name;
+  }
+  SegmenterConfig off;
+  ASSERT_TRUE(setSegmenterParam(&off, "confirm_hits", 1));
+  EXPECT_EQ(off.validate(), "") << "confirm_hits 1 switches confirmation off";
+}
