@@ -29,6 +29,9 @@ struct BackgroundModelConfig
   int sway_radius = 6;               ///< px, largest half size of the wide match (0: off)
   double sway_reach = 0.6;           ///< m, lateral reach of the wide match: radius = reach / (range x pixel pitch), capped by sway_radius
   double sway_hops = 0.5;            ///< a pixel is moving when this share of its background points matched only in another pixel
+  /// An object (refined cluster) more than this share of whose points lie near a swaying surface
+  /// (BackgroundModel::nearSwayingSurface()) is foliage and not reported (1: off). Measured in README "Strong sway".
+  double sway_object_share = 0.5;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
   double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once
@@ -110,6 +113,15 @@ public:
   /// is a point matched this way, so a person in front of a wall or on open ground is never
   /// matched far away, and one in front of a canopy only at the canopy's own ranges.
   float swayEvidence(int p, float d) const;
+
+  /// @brief Strong sway, per object (BackgroundSegmenter): true when a moving() pixel within the
+  /// range-aware window of @p p (the neighbourhood, widened to sway_reach / (d x pixel pitch) px,
+  /// at most sway_radius) holds a component of at least recover_weight whose mean lies within
+  /// sway_reach of @p d: the point lies where a swaying surface reaches, laterally and along the
+  /// line of sight. Unlike swayEvidence() it does not need the point's own pixel to be moving (a
+  /// canopy seen against a wall or the sky at the far end of its swing) nor a match within the
+  /// components' sigmas (a canopy swinging along the line of sight).
+  bool nearSwayingSurface(int p, float d) const;
 
   /// @brief The sway record of pixel p: a pixel is moving when sway_hops of its background points
   /// matched only in another pixel (leaves hop between pixels; a wall, the ground or a car hardly

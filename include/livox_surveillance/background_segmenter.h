@@ -129,6 +129,8 @@ private:
                    SegmentationResult* res);
   /// Labels and evidence of the projected points against the model as it was before the frame.
   void label(SegmentationResult* res);
+  /// Drops the objects most of whose points lie near a swaying surface (sway_object_share).
+  void dropSwayingObjects(size_t n, SegmentationResult* res);
   /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
   void learn(int64_t stamp_ns, SegmentationResult* res);
 
@@ -151,6 +153,8 @@ private:
   std::vector<float> grouped_;
   std::vector<uint8_t> matched_;        // per point: BackgroundModel::Match of its label
   std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
+  std::vector<uint32_t> sway_total_, sway_near_;  // per object: points, of which near a swaying surface
+  std::vector<uint8_t> sway_drop_;                // per object: dropped as foliage
 };
 
 /// @brief CPU time of the calling thread in seconds (CLOCK_THREAD_CPUTIME_ID).

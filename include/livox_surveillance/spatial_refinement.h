@@ -48,6 +48,8 @@ struct RefinementReport
   size_t clusters = 0; ///< foreground clusters kept (objects in the frame); 0 when clustering is off
   size_t volume_objects = 0;  ///< clusters dropped as the inside of a volume (dust, spray): see apply()
   size_t volume_points = 0;   ///< their points
+  size_t sway_objects = 0;        ///< clusters dropped as swaying foliage (BackgroundModelConfig::sway_object_share)
+  size_t sway_points = 0;         ///< their points, labelled background
   size_t unconfirmed = 0;         ///< clusters not reported yet (RefinementConfig::confirm_hits)
   size_t unconfirmed_points = 0;  ///< their points, labelled background this frame
 };
@@ -60,6 +62,8 @@ constexpr uint8_t kVolumeSurface = 3;
 constexpr int32_t kVolumeObject = -2;
 /// Object id of the points of a cluster not confirmed yet (RefinementConfig::confirm_hits).
 constexpr int32_t kUnconfirmedObject = -3;
+/// Object id of the points of a cluster dropped as swaying foliage (BackgroundModelConfig::sway_object_share).
+constexpr int32_t kSwayObject = -4;
 
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
 /// @p points (indices into @p data, float32 x y z at @p xyz, @p step bytes apart; @p range indexed
@@ -111,6 +115,11 @@ public:
   /// Nothing to do when confirm_hits is 1 or clustering is off.
   void confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range, const uint8_t* data,
                uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels, RefinementReport* report);
+  /// @brief Drops the kept clusters c with @p drop[c] != 0 after apply(): their points get @p mark
+  /// in clusterOfPoint() and label background, the others are renumbered 0 .. kept - 1.
+  /// @return the points dropped; report->clusters becomes the clusters kept.
+  size_t dropClusters(const std::vector<uint8_t>& drop, int32_t mark, std::vector<uint8_t>* labels,
+                      RefinementReport* report);
   /// @brief Forgets the objects of earlier frames (a model reset).
   void forgetObjects()
   {
@@ -161,6 +170,7 @@ private:
     double stamp = 0.0;
   };
   std::vector<Seen> memory_, current_;
+  std::vector<uint8_t> drop_;  // per cluster: not confirmed
   double last_stamp_ = -std::numeric_limits<double>::infinity();  // s, the last confirm() call's frame
 };
 

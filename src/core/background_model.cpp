@@ -123,6 +123,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_reach must be in [0, 10] m, got " << sway_reach;
   else if (bad(sway_hops, 0.0, 1.0))
     e << "sway_hops must be in [0, 1], got " << sway_hops;
+  else if (bad(sway_object_share, 0.0, 1.0))
+    e << "sway_object_share must be in [0, 1] (1: off), got " << sway_object_share;
   else if (bad(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (bad(max_time_step, 0.001, 3600.0))
@@ -315,6 +317,32 @@ float BackgroundModel::swayEvidence(int p, float d) const
     }
   }
   return best;
+}
+
+bool BackgroundModel::nearSwayingSurface(int p, float d) const
+{
+  const int cap = config_.sway_radius, inner = config_.neighbourhood;
+  if (cap <= 0 || !(d > 0.f) || !std::isfinite(d))
+    return false;
+  const float reach = static_cast<float>(config_.sway_reach);
+  const int rx = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_azimuth_))));
+  const int ry = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_elevation_))));
+  const int w = lattice_.width, h = lattice_.height;
+  const int row = p / w, col = p % w;
+  const float min_w = static_cast<float>(config_.recover_weight);
+  // by hand: a plain window scan, as swayEvidence(); moving() rejects most pixels first.
+  for (int y = std::max(0, row - ry); y <= std::min(h - 1, row + ry); ++y)
+    for (int x = std::max(0, col - rx); x <= std::min(w - 1, col + rx); ++x)
+    {
+      const int q = y * w + x;
+      if (!moving(q))
+        continue;
+      const size_t b = idx(q, 0);
+      for (int k = 0; k < kComponents && weight_[b + k] >= min_w; ++k)
+        if (std::fabs(mean_[b + k] - d) <= reach)
+          return true;
+    }
+  return false;
 }
 
 void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* matched)

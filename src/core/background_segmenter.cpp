@@ -220,6 +220,41 @@ void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const 
   }
 }
 
+void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
+{
+  // Strong sway, per object: what the wide match leaves of a canopy in a strong wind are small
+  // objects whose points lie where the canopy's surface reaches (a canopy seen at the far end of
+  // its swing, against a wall or the sky, where its own pixels record no motion; or swinging along
+  // the line of sight beyond the components' sigmas). A person in front of or beside foliage lies
+  // nearer than sway_reach in front of it or beyond the window beside it, so most of its points
+  // are not near a swaying surface.
+  const size_t kept = res->refinement.clusters;
+  if (kept == 0 || config_.model.sway_object_share >= 1.0 || config_.model.sway_radius <= 0)
+    return;
+  const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
+  sway_total_.assign(kept, 0);
+  sway_near_.assign(kept, 0);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t c = objects[i];
+    if (c < 0)
+      continue;
+    ++sway_total_[c];
+    sway_near_[c] += model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
+  }
+  sway_drop_.assign(kept, 0);
+  bool any = false;
+  for (size_t c = 0; c < kept; ++c)
+  {
+    sway_drop_[c] = sway_near_[c] > config_.model.sway_object_share * sway_total_[c];
+    any = any || sway_drop_[c];
+  }
+  if (!any)
+    return;
+  res->refinement.sway_points = refinement_.dropClusters(sway_drop_, kSwayObject, &res->labels, &res->refinement);
+  res->refinement.sway_objects = kept - res->refinement.clusters;
+}
+
 void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
 {
   // Group the ranges by pixel (a counting sort over the hit pixels only) and update those pixels.
@@ -360,16 +395,17 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
         --count_[pixel_of_point_[i]];
       }
   }
+  dropSwayingObjects(n, &res);
   // Object confirmation (RefinementConfig::confirm_hits): a new object is reported from its
   // second frame on; its points are learnt as foreground all the same (no sway record), so the
   // model does not depend on it.
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement);
-  if (res.refinement.unconfirmed > 0)
+  if (res.refinement.unconfirmed > 0 || res.refinement.sway_objects > 0)
   {
     const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
     for (size_t i = 0; i < n; ++i)
-      if (objects[i] == kUnconfirmedObject)
+      if (objects[i] == kUnconfirmedObject || objects[i] == kSwayObject)
         matched_[i] = BackgroundModel::kNoMatch;
   }
   if (config_.learn)
@@ -408,6 +444,7 @@ void forEachParam(Config& c, F f)
   f("sway_radius", c.model.sway_radius);
   f("sway_reach", c.model.sway_reach);
   f("sway_hops", c.model.sway_hops);
+  f("sway_object_share", c.model.sway_object_share);
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);

@@ -202,6 +202,36 @@ size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vec
   return kept;
 }
 
+size_t SpatialRefinement::dropClusters(const std::vector<uint8_t>& drop, int32_t mark, std::vector<uint8_t>* labels,
+                                       RefinementReport* report)
+{
+  const size_t kept = report->clusters;
+  if (drop.size() != kept)
+    return 0;
+  renumber_.assign(kept, -1);
+  int32_t next = 0;
+  for (size_t c = 0; c < kept; ++c)
+    if (!drop[c])
+      renumber_[c] = next++;
+  if (static_cast<size_t>(next) == kept)
+    return 0;
+  size_t points = 0;
+  for (size_t i = 0; i < cluster_of_point_.size(); ++i)
+  {
+    int32_t& c = cluster_of_point_[i];
+    if (c < 0)
+      continue;
+    c = renumber_[c] >= 0 ? renumber_[c] : mark;
+    if (c == mark)
+    {
+      (*labels)[i] = 0;
+      ++points;
+    }
+  }
+  report->clusters = static_cast<size_t>(next);
+  return points;
+}
+
 void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range,
                                 const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                                 std::vector<uint8_t>* labels, RefinementReport* report)
@@ -246,8 +276,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   for (const Seen& s : memory_)
     widest = std::max(widest, s.box.sizes().x());
   const float t = static_cast<float>(config.cluster_tolerance), k = static_cast<float>(config.cluster_tolerance_per_metre);
-  renumber_.assign(kept, -1);
-  int32_t next = 0;
+  drop_.assign(kept, 0);
   for (size_t c = 0; c < kept; ++c)
   {
     Seen& cur = current_[c];
@@ -264,24 +293,10 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
         best = it->hits;
     }
     cur.hits = std::min(best + 1, config.confirm_hits);
-    if (cur.hits >= config.confirm_hits)
-      renumber_[c] = next++;
+    drop_[c] = cur.hits < config.confirm_hits;
   }
-  report->unconfirmed = kept - static_cast<size_t>(next);
-  report->clusters = static_cast<size_t>(next);
-  if (report->unconfirmed > 0)
-    for (size_t i = 0; i < n; ++i)
-    {
-      int32_t& c = cluster_of_point_[i];
-      if (c < 0)
-        continue;
-      c = renumber_[c] >= 0 ? renumber_[c] : kUnconfirmedObject;
-      if (c == kUnconfirmedObject)
-      {
-        (*labels)[i] = 0;
-        ++report->unconfirmed_points;
-      }
-    }
+  report->unconfirmed_points += dropClusters(drop_, kUnconfirmedObject, labels, report);
+  report->unconfirmed = kept - report->clusters;
   memory_.insert(memory_.end(), current_.begin(), current_.end());
 }
 

@@ -106,7 +106,8 @@ int main(int argc, char** argv)
   cli.repeated("--scan-pattern", &spec.scan_pattern, "FILE", "official pattern table (.npy parts in order)");
   cli.option("--params", &params_path, "FILE.yaml", "segmenter parameters (as process_bag's); variants change only "
                                                     "the weather filters");
-  cli.option("--only", &only, "WORD", "run only the variants whose name contains WORD");
+  cli.option("--only", &only, "WORD", "run only the variants whose name contains WORD (only the one named WORD when\n"
+                                     "                      there is one: --only \"tag + DROR + volume\" runs the defaults alone)");
   cli.option("--false-objects", &dump_path, "FILE.csv",
              "write every false object of every scored frame (variant, time, points, centroid, range, extent,\n"
              "                      the scene parts its points hit) to FILE.csv");
@@ -152,9 +153,12 @@ int main(int argc, char** argv)
     }
     if (!only.empty())
     {
+      // A variant whose whole name is WORD is run alone ("tag + DROR + volume" is also part of the
+      // persistence variant's name).
+      const bool exact = std::any_of(variants.begin(), variants.end(), [&](const Variant& v) { return v.name == only; });
       std::vector<Variant> kept;
       for (Variant& v : variants)
-        if (v.name.find(only) != std::string::npos)
+        if (exact ? v.name == only : v.name.find(only) != std::string::npos)
           kept.push_back(std::move(v));
       if (kept.empty())
         throw std::invalid_argument("--only " + only + " matches no variant");

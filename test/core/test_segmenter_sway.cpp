@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,10 @@ struct SwayRun
 {
   size_t people = 0, people_fg = 0;      // points of the walkers, and of those labelled foreground
   size_t swaying = 0, swaying_fg = 0;    // points of the canopy and the hedge, and of those foreground
+  size_t frames = 0, false_objects = 0;  // scored frames; reported objects holding no walker point
+  size_t walker_frames = 0, walker_found = 0;  // frames a walker gave >= 20 points; of those, reported as an object
+  double falseObjectsPerFrame() const { return frames ? static_cast<double>(false_objects) / frames : 0.0; }
+  double walkersFound() const { return walker_frames ? static_cast<double>(walker_found) / walker_frames : 0.0; }
   double recall() const { return people ? static_cast<double>(people_fg) / people : 0.0; }
   double swayForeground() const { return swaying ? static_cast<double>(swaying_fg) / swaying : 1.0; }
 };
@@ -123,6 +128,30 @@ SwayRun run(const Simulator& sim, const SegmenterConfig& cfg)
     EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
     if (f < 100)
       continue;
+    ++out.frames;
+    const std::vector<int32_t>& objects = seg.lastClusters();
+    std::vector<uint8_t> real(r.refinement.clusters, 0);
+    std::map<uint16_t, std::pair<size_t, bool>> walker;  // instance -> points, in a reported object
+    for (size_t i = 0; i < kept.size(); ++i)
+    {
+      const int32_t o = i < objects.size() ? objects[i] : -1;
+      if (kept[i].label)
+      {
+        if (o >= 0)
+          real[o] = 1;
+        auto& w = walker[kept[i].instance];
+        ++w.first;
+        w.second = w.second || o >= 0;
+      }
+    }
+    for (uint8_t x : real)
+      out.false_objects += !x;
+    for (const auto& kv : walker)
+      if (kv.second.first >= 20)
+      {
+        ++out.walker_frames;
+        out.walker_found += kv.second.second;
+      }
     for (size_t i = 0; i < kept.size(); ++i)
     {
       if (kept[i].label)
@@ -178,6 +207,25 @@ TEST(SegmenterSway, PeopleWalkingInFrontOfAndBesideSwayingFoliageStayForeground)
   EXPECT_LT(on.swayForeground(), 0.95 * off.swayForeground());
 }
 
+TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
+{
+  // The per-object test (sway_object_share): an object most of whose points lie where the moving
+  // foliage reaches is not reported; the walkers in front of the hedge and beside the trunk are.
+  const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
+                      SimulatorOptions());
+  SegmenterConfig per_point_only;
+  per_point_only.model.sway_object_share = 1.0;
+  const SwayRun off = run(sim, per_point_only), on = run(sim, SegmenterConfig());
+  std::cout << "false objects per frame: " << off.falseObjectsPerFrame() << " without the per-object test, "
+            << on.falseObjectsPerFrame() << " with it; walkers reported in " << off.walkersFound() << " -> "
+            << on.walkersFound() << " of their frames; recall " << off.recall() << " -> " << on.recall() << std::endl;
+  ASSERT_GT(on.walker_frames, 200u);
+  EXPECT_LT(on.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
+  EXPECT_GT(on.walkersFound(), 0.95);
+  EXPECT_GT(on.walkersFound(), off.walkersFound() - 0.02);
+  EXPECT_GT(on.recall(), off.recall() - 0.02);
+}
+
 TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
 {
   const struct
@@ -185,7 +233,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
     const char* name;
     double value;
   } bad[] = {{"sway_radius", -1}, {"sway_radius", 33}, {"sway_reach", -0.1}, {"sway_reach", NAN},
-             {"sway_reach", INFINITY}, {"sway_hops", 1.5}, {"sway_hops", NAN}};
+             {"sway_reach", INFINITY}, {"sway_hops", 1.5}, {"sway_hops", NAN}, {"sway_object_share", -0.1},
+             {"sway_object_share", 1.5}, {"sway_object_share", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
