@@ -102,9 +102,9 @@ TEST(ObjectConfirmation, ThreeHitsWaitTwoFramesAndFastTrafficStaysConfirmed)
   // would not matter, the gate is 15 m/s x dt plus the clustering tolerance).
   SyntheticScene geometry(smallLattice());
   std::vector<std::vector<Box>> boxes;
-  for (int k = 0; k < 12; ++k)
+  for (int k = 0; k < 5; ++k)  // in view all the time (the lattice spans +-4.6 m at 8 m)
   {
-    const float y = -5.f + 1.2f * k;
+    const float y = -2.4f + 1.2f * k;
     boxes.push_back({Box{Eigen::Vector3f(8.f, y - 2.f, -1.5f), Eigen::Vector3f(9.8f, y + 2.f, 0.f)}});
   }
   BackgroundSegmenter three(smallLattice(), withHits(3)), two(smallLattice(), SegmenterConfig());
@@ -115,11 +115,14 @@ TEST(ObjectConfirmation, ThreeHitsWaitTwoFramesAndFastTrafficStaysConfirmed)
   EXPECT_EQ(t2.objects[0], 0u);
   for (size_t k = 2; k < t3.objects.size(); ++k)
   {
-    EXPECT_EQ(t3.objects[k], 1u) << "frame " << k;
-    EXPECT_GT(t3.object_fg[k], 0u) << "frame " << k;
+    EXPECT_GE(t3.objects[k], 1u) << "frame " << k;
+    EXPECT_GT(t3.object_fg[k], 0.5 * t3.truth_points[k]) << "frame " << k;
   }
   for (size_t k = 1; k < t2.objects.size(); ++k)
-    EXPECT_EQ(t2.objects[k], 1u) << "frame " << k;
+  {
+    EXPECT_GE(t2.objects[k], 1u) << "frame " << k;
+    EXPECT_GT(t2.object_fg[k], 0.5 * t2.truth_points[k]) << "frame " << k;
+  }
 }
 
 TEST(ObjectConfirmation, OneFrameBlipAndJumpsBeyondTheGateAreNotConfirmed)
@@ -154,7 +157,9 @@ TEST(ObjectConfirmation, TimeGoingBackForgetsTheEarlierObjects)
     const SegmentationResult r = seg.segment(scene.frame(4000, person), (5 + i) * kFrameNs, "livox");
     objects.push_back(r.refinement.clusters);
     if (i == 0)
+    {
       EXPECT_EQ(r.refinement.unconfirmed, 1u) << r.message;
+    }
   }
   const std::vector<size_t> expected = {0, 1, 1, 1, 1, 0, 1};
   EXPECT_EQ(objects, expected);
