@@ -32,6 +32,9 @@ struct BackgroundModelConfig
   /// An object (refined cluster) more than this share of whose points lie near a swaying surface
   /// (BackgroundModel::nearSwayingSurface()) is foliage and not reported (1: off). Measured in README "Strong sway".
   double sway_object_share = 0.5;
+  /// ... unless the object has been followed for this many frames (its chain of objects,
+  /// RefinementConfig::confirm_hits; 0: every object is judged).
+  int sway_object_hits = 10;
   /// Grazing incidence: a point the match leaves foreground is judged again with every component's
   /// sigma widened by this share of the range change across one pixel, learnt from the pixel's
   /// four neighbours (far ground and facades seen at a grazing angle: a pixel spans metres of

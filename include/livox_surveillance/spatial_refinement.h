@@ -115,6 +115,11 @@ public:
   /// Nothing to do when confirm_hits is 1 or clustering is off.
   void confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range, const uint8_t* data,
                uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels, RefinementReport* report);
+  /// @brief Per object reported by the last confirm() (0 .. clusters - 1): the length of its chain,
+  /// the frames it has been followed (at most kMaxHits); empty when confirmation is off.
+  const std::vector<int>& objectHits() const { return hits_; }
+  static constexpr int kMaxHits = 100000;
+
   /// @brief Drops the kept clusters c with @p drop[c] != 0 after apply(): their points get @p mark
   /// in clusterOfPoint() and label background, the others are renumbered 0 .. kept - 1.
   /// @return the points dropped; report->clusters becomes the clusters kept.
@@ -171,6 +176,7 @@ private:
   };
   std::vector<Seen> memory_, current_;
   std::vector<uint8_t> drop_;  // per cluster: not confirmed
+  std::vector<int> hits_;      // per reported object: its chain length
   double last_stamp_ = -std::numeric_limits<double>::infinity();  // s, the last confirm() call's frame
 };
 

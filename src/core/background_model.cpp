@@ -125,6 +125,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_hops must be in [0, 1], got " << sway_hops;
   else if (bad(sway_object_share, 0.0, 1.0))
     e << "sway_object_share must be in [0, 1] (1: off), got " << sway_object_share;
+  else if (sway_object_hits < 0 || sway_object_hits > 100000)
+    e << "sway_object_hits must be in [0, 100000] frames (0: every object judged), got " << sway_object_hits;
   else if (bad(grazing_factor, 0.0, 10.0))
     e << "grazing_factor must be in [0, 10] (0: off), got " << grazing_factor;
   else if (bad(recover_weight, 0.0, 1.0))

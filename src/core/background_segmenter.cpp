@@ -254,8 +254,14 @@ void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
   }
   sway_drop_.assign(kept, 0);
   bool any = false;
+  // An object followed for sway_object_hits frames is not judged: a person walking past trees is
+  // followed from frame to frame, while what foliage leaves comes and goes (measured: README "Strong sway").
+  const std::vector<int>& hits = refinement_.objectHits();
+  const int established = config_.model.sway_object_hits;
   for (size_t c = 0; c < kept; ++c)
   {
+    if (established > 0 && hits.size() == kept && hits[c] >= established)
+      continue;
     sway_drop_[c] = sway_near_[c] > config_.model.sway_object_share * sway_total_[c];
     any = any || sway_drop_[c];
   }
@@ -405,12 +411,12 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
         --count_[pixel_of_point_[i]];
       }
   }
-  dropSwayingObjects(n, &res);
   // Object confirmation (RefinementConfig::confirm_hits): a new object is reported from its
   // second frame on; its points are learnt as foreground all the same (no sway record), so the
-  // model does not depend on it.
+  // model does not depend on it. Then the foliage test, for objects not followed for long.
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement);
+  dropSwayingObjects(n, &res);
   if (res.refinement.unconfirmed > 0 || res.refinement.sway_objects > 0)
   {
     const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
@@ -455,6 +461,7 @@ void forEachParam(Config& c, F f)
   f("sway_reach", c.model.sway_reach);
   f("sway_hops", c.model.sway_hops);
   f("sway_object_share", c.model.sway_object_share);
+  f("sway_object_hits", c.model.sway_object_hits);
   f("grazing_factor", c.model.grazing_factor);
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);

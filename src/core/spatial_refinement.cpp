@@ -236,6 +236,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
                                 const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                                 std::vector<uint8_t>* labels, RefinementReport* report)
 {
+  hits_.clear();
   if (config.confirm_hits <= 1 || !config.enabled || !config.cluster)
   {
     forgetObjects();
@@ -292,10 +293,14 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       if (it->hits > best && cur.box.squaredExteriorDistance(it->box) <= gate * gate)
         best = it->hits;
     }
-    cur.hits = std::min(best + 1, config.confirm_hits);
+    cur.hits = std::min(best + 1, kMaxHits);  // the chain's length: how long the object has been followed
     drop_[c] = cur.hits < config.confirm_hits;
   }
   report->unconfirmed_points += dropClusters(drop_, kUnconfirmedObject, labels, report);
+  hits_.clear();
+  for (size_t c = 0; c < kept; ++c)
+    if (!drop_[c])
+      hits_.push_back(current_[c].hits);
   report->unconfirmed = kept - report->clusters;
   memory_.insert(memory_.end(), current_.begin(), current_.end());
 }
