@@ -35,11 +35,6 @@ struct BackgroundModelConfig
   /// ... unless the object has been followed for this many frames (its chain of objects,
   /// RefinementConfig::confirm_hits; 0: every object is judged).
   int sway_object_hits = 10;
-  /// Grazing incidence: a point the match leaves foreground is judged again with every component's
-  /// sigma widened by this share of the range change across one pixel, learnt from the pixel's
-  /// four neighbours (far ground and facades seen at a grazing angle: a pixel spans metres of
-  /// range, and a point's range depends on where in the pixel it fell). 0: off.
-  double grazing_factor = 0.0;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
   double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once
@@ -121,14 +116,6 @@ public:
   /// is a point matched this way, so a person in front of a wall or on open ground is never
   /// matched far away, and one in front of a canopy only at the canopy's own ranges.
   float swayEvidence(int p, float d) const;
-
-  /// @brief Grazing incidence: the largest background evidence at range @p d over the
-  /// neighbourhood of @p p with each component's sigma widened (in quadrature) by grazing_factor x
-  /// the range change per pixel at p (half the larger of the differences between the top-component
-  /// means of p's opposite neighbours, at most kGrazingCap x d: a depth edge is not a slope). 0
-  /// when off, or when a neighbour is unseen.
-  float grazingEvidence(int p, float d) const;
-  static constexpr float kGrazingCap = 0.05f;  ///< the widening is at most 5 % of the range (by hand: a slope, not an edge)
 
   /// @brief Strong sway, per object (BackgroundSegmenter): true when a moving() pixel within the
   /// range-aware window of @p p (the neighbourhood, widened to sway_reach / (d x pixel pitch) px,

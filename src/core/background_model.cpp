@@ -127,8 +127,6 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_object_share must be in [0, 1] (1: off), got " << sway_object_share;
   else if (sway_object_hits < 0 || sway_object_hits > 100000)
     e << "sway_object_hits must be in [0, 100000] frames (0: every object judged), got " << sway_object_hits;
-  else if (bad(grazing_factor, 0.0, 10.0))
-    e << "grazing_factor must be in [0, 10] (0: off), got " << grazing_factor;
   else if (bad(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (bad(max_time_step, 0.001, 3600.0))
@@ -320,46 +318,6 @@ float BackgroundModel::swayEvidence(int p, float d) const
         return best;
     }
   }
-  return best;
-}
-
-float BackgroundModel::grazingEvidence(int p, float d) const
-{
-  if (!(config_.grazing_factor > 0.0) || !(d > 0.f))
-    return 0.f;
-  const int w = lattice_.width, h = lattice_.height;
-  const int row = p / w, col = p % w;
-  if (row < 1 || col < 1 || row + 1 >= h || col + 1 >= w)
-    return 0.f;
-  const float l = backgroundRange(p - 1), r = backgroundRange(p + 1), u = backgroundRange(p - w),
-              dn = backgroundRange(p + w);
-  if (!std::isfinite(l) || !std::isfinite(r) || !std::isfinite(u) || !std::isfinite(dn))
-    return 0.f;
-  const float per_pixel = std::min(0.5f * std::max(std::fabs(r - l), std::fabs(dn - u)), kGrazingCap * d);
-  const float widen = static_cast<float>(config_.grazing_factor) * per_pixel;
-  if (!(widen > 0.f))
-    return 0.f;
-  const int rad = config_.neighbourhood;
-  const float thr = static_cast<float>(config_.evidence_threshold);
-  float best = 0.f;
-  for (int y = std::max(0, row - rad); y <= std::min(h - 1, row + rad); ++y)
-    for (int x = std::max(0, col - rad); x <= std::min(w - 1, col + rad); ++x)
-    {
-      const int q = y * w + x;
-      const size_t b = idx(q, 0);
-      const int nb = backgroundCount(q);
-      float f = 0.f;
-      for (int k = 0; k < nb; ++k)
-      {
-        const float s = std::sqrt(sigma_[b + k] * sigma_[b + k] + widen * widen);
-        const float z = (d - mean_[b + k]) / s;
-        if (z * z <= 50.f)
-          f += weight_[b + k] * kInvSqrt2Pi / s * std::exp(-0.5f * z * z);
-      }
-      best = std::max(best, f);
-      if (best >= thr)
-        return best;
-    }
   return best;
 }
 

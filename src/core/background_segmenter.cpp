@@ -150,16 +150,6 @@ void BackgroundSegmenter::label(SegmentationResult* res)
         f = s;
         where = model_.backgroundCount(p) > 0 ? BackgroundModel::kElsewhere : BackgroundModel::kUnknown;
       }
-      else
-      {
-        // Grazing incidence: a slope's range changes across the pixel (grazing_factor).
-        const float g = model_.grazingEvidence(p, range_[i]);
-        if (g >= thr)
-        {
-          f = g;
-          where = BackgroundModel::kUnknown;  // not recorded as a hop: a slope is not motion
-        }
-      }
     }
     matched_[i] = where;
     res->evidence[i] = f;
@@ -462,7 +452,6 @@ void forEachParam(Config& c, F f)
   f("sway_hops", c.model.sway_hops);
   f("sway_object_share", c.model.sway_object_share);
   f("sway_object_hits", c.model.sway_object_hits);
-  f("grazing_factor", c.model.grazing_factor);
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);
