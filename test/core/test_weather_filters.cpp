@@ -132,9 +132,21 @@ TEST_F(WeatherFilters, TagFilterDropsTheConfiguredLevelsAndCountsThem)
   }
 }
 
+namespace
+{
+// The tests below judge the objects of one frame: object confirmation (RefinementConfig::
+// confirm_hits) would hold any new object back for that frame (test_object_confirmation tests it).
+SegmenterConfig oneFrame()
+{
+  SegmenterConfig c;
+  c.refinement.confirm_hits = 1;
+  return c;
+}
+}  // namespace
+
 TEST_F(WeatherFilters, CloudWithoutTagFieldIsSegmentedWithOneWarning)
 {
-  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  BackgroundSegmenter seg(kLattice, oneFrame());
   const SegmentationResult first = seg.segment(toBuffer(frame(dry_, 0), false), 0, "livox_frame");
   EXPECT_TRUE(first.tag_missing);
   EXPECT_NE(first.message.find("no 'tag' field"), std::string::npos) << first.message;
@@ -242,7 +254,7 @@ TEST_F(WeatherFilters, VolumeTestRemovesADustCloudAndKeepsASurface)
 {
   for (bool volume : {false, true})
   {
-    SegmenterConfig cfg;
+    SegmenterConfig cfg = oneFrame();
     cfg.noise.volume = volume;
     BackgroundSegmenter seg(kLattice, cfg);
     const int f = learnWall(&seg);
@@ -292,7 +304,7 @@ TEST_F(WeatherFilters, VolumeTestKeepsTheThickCornersOfACar)
   size_t kept[2] = {0, 0}, judged_thick = 0;
   for (int per_object = 0; per_object < 2; ++per_object)
   {
-    SegmenterConfig cfg;
+    SegmenterConfig cfg = oneFrame();
     cfg.refinement.cluster = per_object;  // without clusters the points are judged one by one
     cfg.noise.dror = false;  // the volume test alone: DROR takes a few sparse edge points of this synthetic car
     if (!per_object)
@@ -375,7 +387,7 @@ TEST_F(WeatherFilters, ObjectsAreTheRefinementsClusters)
 {
   // Two bodies: one a true object, one not (a false object); the segmenter's own clusters count
   // them, and re-clustering the labels as the refinement does finds the same.
-  BackgroundSegmenter seg(kLattice, SegmenterConfig());
+  BackgroundSegmenter seg(kLattice, oneFrame());
   const int f = learnWall(&seg);
   std::vector<SimPoint> pts = frame(dry_, f);
   const size_t first = pts.size();
