@@ -211,19 +211,27 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
 {
   // The per-object test (sway_object_share): an object most of whose points lie where the moving
   // foliage reaches is not reported; the walkers in front of the hedge and beside the trunk are.
+  // Judged on every object (sway_object_hits 0) and with the default exemption of objects followed
+  // for 10 frames, which keeps this scene's persistent foliage objects too (README "Strong sway").
   const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
                       SimulatorOptions());
-  SegmenterConfig per_point_only;
+  SegmenterConfig per_point_only, every_object;
   per_point_only.model.sway_object_share = 1.0;
-  const SwayRun off = run(sim, per_point_only), on = run(sim, SegmenterConfig());
+  every_object.model.sway_object_hits = 0;
+  const SwayRun off = run(sim, per_point_only), all = run(sim, every_object), def = run(sim, SegmenterConfig());
   std::cout << "false objects per frame: " << off.falseObjectsPerFrame() << " without the per-object test, "
-            << on.falseObjectsPerFrame() << " with it; walkers reported in " << off.walkersFound() << " -> "
-            << on.walkersFound() << " of their frames; recall " << off.recall() << " -> " << on.recall() << std::endl;
-  ASSERT_GT(on.walker_frames, 200u);
-  EXPECT_LT(on.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
-  EXPECT_GT(on.walkersFound(), 0.95);
-  EXPECT_GT(on.walkersFound(), off.walkersFound() - 0.02);
-  EXPECT_GT(on.recall(), off.recall() - 0.02);
+            << all.falseObjectsPerFrame() << " judging every object, " << def.falseObjectsPerFrame()
+            << " with the default exemption; walkers reported in " << off.walkersFound() << ", "
+            << all.walkersFound() << ", " << def.walkersFound() << " of their frames; recall " << off.recall() << ", "
+            << all.recall() << ", " << def.recall() << std::endl;
+  ASSERT_GT(all.walker_frames, 200u);
+  EXPECT_LT(all.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
+  EXPECT_GT(all.walkersFound(), 0.95);
+  EXPECT_GT(all.walkersFound(), off.walkersFound() - 0.02);
+  EXPECT_GT(all.recall(), off.recall() - 0.02);
+  EXPECT_LE(def.falseObjectsPerFrame(), off.falseObjectsPerFrame());
+  EXPECT_GE(def.walkersFound(), off.walkersFound() - 0.005) << "followed walkers are never judged";
+  EXPECT_GE(def.recall(), off.recall() - 0.005);
 }
 
 TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
