@@ -101,10 +101,13 @@ TEST(WeatherTools, FalseObjectsAreListedOnePerRow)
   // --false-objects lists every false object the table counts: rows per variant = false objects
   // per frame x frames, each at least the refinement's minimum size (3 points).
   livox_surveillance_test::TempDir dir("livox_weather_tools");
+  // Object confirmation off: this checks the listing, and with it on a 2 s run may hold no false
+  // object at all (it removes most of them).
+  std::ofstream(dir.file("params.yaml")) << "background_segmenter:\n  confirm_hits: 1\n";
   int status = 0;
   const std::string out = run(toolPath("evaluate_weather") + " --scene courtyard --duration 4 --warmup 2 "
-                                  "--rain-share 0.05 --flagged 0.3 --only 'DROR + volume' --false-objects " +
-                                  dir.file("false.csv"),
+                                  "--rain-share 0.05 --flagged 0.3 --only 'DROR + volume' --params " +
+                                  dir.file("params.yaml") + " --false-objects " + dir.file("false.csv"),
                               &status);
   ASSERT_EQ(status, 0) << out;
   const size_t at = out.find("\ntag + DROR + volume ");
