@@ -75,8 +75,11 @@ struct SegmentationResult
 
 /// The whole per-frame algorithm, used by the nodelet, process_bag, evaluate and the benchmark.
 /// Each frame is first labelled against the model as it was before the frame, the labels are
-/// refined spatially, then the model learns the frame (only the hit pixels; the sway record only
-/// from the points that ended up background).
+/// refined spatially, the objects confirmed (RefinementConfig::confirm_hits: a new object is
+/// reported from its second frame) and foliage objects dropped (BackgroundModelConfig::
+/// sway_object_share), then the model learns the frame (only the hit pixels; the sway record only
+/// from the points that ended up background). Confirmation and the foliage test change what is
+/// reported (labels, objects), never what is learnt: their points are learnt as foreground.
 class BackgroundSegmenter
 {
 public:
