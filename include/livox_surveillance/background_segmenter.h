@@ -75,8 +75,11 @@ struct SegmentationResult
 
 /// The whole per-frame algorithm, used by the nodelet, process_bag, evaluate and the benchmark.
 /// Each frame is first labelled against the model as it was before the frame, the labels are
-/// refined spatially, then the model learns the frame (only the hit pixels; the sway record only
-/// from the points that ended up background).
+/// refined spatially, the objects confirmed (RefinementConfig::confirm_hits: a new object is
+/// reported from its second frame) and foliage objects dropped (BackgroundModelConfig::
+/// sway_object_share), then the model learns the frame (only the hit pixels; the sway record only
+/// from the points that ended up background). Confirmation and the foliage test change what is
+/// reported (labels, objects), never what is learnt: their points are learnt as foreground.
 class BackgroundSegmenter
 {
 public:
@@ -129,6 +132,8 @@ private:
                    SegmentationResult* res);
   /// Labels and evidence of the projected points against the model as it was before the frame.
   void label(SegmentationResult* res);
+  /// Drops the objects most of whose points lie near a swaying surface (sway_object_share).
+  void dropSwayingObjects(size_t n, SegmentationResult* res);
   /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
   void learn(int64_t stamp_ns, SegmentationResult* res);
 
@@ -151,6 +156,8 @@ private:
   std::vector<float> grouped_;
   std::vector<uint8_t> matched_;        // per point: BackgroundModel::Match of its label
   std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
+  std::vector<uint32_t> sway_total_, sway_near_;  // per object: points, of which near a swaying surface
+  std::vector<uint8_t> sway_drop_;                // per object: dropped as foliage
 };
 
 /// @brief CPU time of the calling thread in seconds (CLOCK_THREAD_CPUTIME_ID).

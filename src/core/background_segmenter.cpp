@@ -54,6 +54,7 @@ void BackgroundSegmenter::reset()
 {
   model_.reset();
   noise_.reset();
+  refinement_.forgetObjects();
   frame_id_.clear();
   clear_share_ = -1.0;
 }
@@ -219,6 +220,47 @@ void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const 
   }
 }
 
+void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
+{
+  // Strong sway, per object: what the wide match leaves of a canopy in a strong wind are small
+  // objects whose points lie where the canopy's surface reaches (a canopy seen at the far end of
+  // its swing, against a wall or the sky, where its own pixels record no motion; or swinging along
+  // the line of sight beyond the components' sigmas). A person in front of or beside foliage lies
+  // nearer than sway_reach in front of it or beyond the window beside it, so most of its points
+  // are not near a swaying surface.
+  const size_t kept = res->refinement.clusters;
+  if (kept == 0 || config_.model.sway_object_share >= 1.0 || config_.model.sway_radius <= 0)
+    return;
+  const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
+  sway_total_.assign(kept, 0);
+  sway_near_.assign(kept, 0);
+  for (size_t i = 0; i < n; ++i)
+  {
+    const int32_t c = objects[i];
+    if (c < 0)
+      continue;
+    ++sway_total_[c];
+    sway_near_[c] += model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
+  }
+  sway_drop_.assign(kept, 0);
+  bool any = false;
+  // An object followed for sway_object_hits frames is not judged: a person walking past trees is
+  // followed from frame to frame, while what foliage leaves comes and goes (measured: README "Strong sway").
+  const std::vector<int>& hits = refinement_.objectHits();
+  const int established = config_.model.sway_object_hits;
+  for (size_t c = 0; c < kept; ++c)
+  {
+    if (established > 0 && hits.size() == kept && hits[c] >= established)
+      continue;
+    sway_drop_[c] = sway_near_[c] > config_.model.sway_object_share * sway_total_[c];
+    any = any || sway_drop_[c];
+  }
+  if (!any)
+    return;
+  res->refinement.sway_points = refinement_.dropClusters(sway_drop_, kSwayObject, &res->labels, &res->refinement);
+  res->refinement.sway_objects = kept - res->refinement.clusters;
+}
+
 void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
 {
   // Group the ranges by pixel (a counting sort over the hit pixels only) and update those pixels.
@@ -359,6 +401,19 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
         --count_[pixel_of_point_[i]];
       }
   }
+  // Object confirmation (RefinementConfig::confirm_hits): a new object is reported from its
+  // second frame on; its points are learnt as foreground all the same (no sway record), so the
+  // model does not depend on it. Then the foliage test, for objects not followed for long.
+  refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
+                      &res.refinement);
+  dropSwayingObjects(n, &res);
+  if (res.refinement.unconfirmed > 0 || res.refinement.sway_objects > 0)
+  {
+    const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
+    for (size_t i = 0; i < n; ++i)
+      if (objects[i] == kUnconfirmedObject || objects[i] == kSwayObject)
+        matched_[i] = BackgroundModel::kNoMatch;
+  }
   if (config_.learn)
     learn(stamp_ns, &res);
   for (int32_t p : touched_)
@@ -395,6 +450,8 @@ void forEachParam(Config& c, F f)
   f("sway_radius", c.model.sway_radius);
   f("sway_reach", c.model.sway_reach);
   f("sway_hops", c.model.sway_hops);
+  f("sway_object_share", c.model.sway_object_share);
+  f("sway_object_hits", c.model.sway_object_hits);
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);
@@ -408,6 +465,9 @@ void forEachParam(Config& c, F f)
   f("cluster_tolerance", c.refinement.cluster_tolerance);
   f("cluster_tolerance_per_metre", c.refinement.cluster_tolerance_per_metre);
   f("min_cluster_size", c.refinement.min_cluster_size);
+  f("confirm_hits", c.refinement.confirm_hits);
+  f("confirm_time", c.refinement.confirm_time);
+  f("confirm_speed", c.refinement.confirm_speed);
   f("tag_filter", c.noise.tag_filter);
   f("tag_drop_spatial", c.noise.tag_drop_spatial);
   f("tag_drop_intensity", c.noise.tag_drop_intensity);
