@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "livox_surveillance/point_buffer.h"
+#include "livox_surveillance/spherical_projection.h"
 
 namespace livox_surveillance
 {
@@ -48,6 +49,10 @@ struct NoiseFilterConfig
   double persistence_time = 0.25;  ///< s
   double persistence_depth = 1.0;  ///< m
   double visibility_warn = 0.5;    ///< WARN when the visibility figure drops below (0: never)
+  /// Not a tunable (no parameter name): DROR and the volume test through PCL's FLANN k-d tree, as
+  /// before issue 11's speed work, instead of the lattice grid. Kept as the reference the grid is
+  /// checked against (test_weather_filters, benchmark_segmenter): both give the same marks.
+  bool kdtree_reference = false;
 
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;
@@ -73,7 +78,7 @@ constexpr uint8_t kNoiseSurface = 3;  ///< judged by the volume test and on a su
 class NoiseFilter
 {
 public:
-  NoiseFilter(int width, int height);
+  explicit NoiseFilter(const LatticeSpec& lattice);
 
   /// @brief Marks in @p noise (resized to the points) the candidates (labels == 1 with
   /// pixel_of_point >= 0) that the enabled tests reject: kNoiseRemoved (DROR, persistence) or
@@ -85,7 +90,32 @@ public:
   void reset();
 
 private:
+  /// DROR and the volume test with PCL's k-d tree (NoiseFilterConfig::kdtree_reference).
+  size_t kdtreeTests(const NoiseFilterConfig& config, const std::vector<float>& range, const uint8_t* data,
+                     uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* noise);
+  /// The same marks from the candidates bucketed in the lattice (the default).
+  size_t gridTests(const NoiseFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                   const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                   std::vector<uint8_t>* noise);
+  /// Cell range of the grid that holds every candidate within @p radius of candidate @p k (a superset).
+  void window(uint32_t k, double radius, int* cy0, int* cy1, int* cx0, int* cx1) const;
+
   int width_, height_, cells_x_ = 0, cells_y_ = 0, cell_ = 0;
+  // The lattice, for the angular window of a radius (gridTests()).
+  double az_max_, el_max_, az_scale_, el_scale_;
+  bool wraps_;  // 360 deg lattice: the first and the last column are neighbours
+  int grid_x_, grid_y_;  // grid cells across and down (kGridCell px each)
+  struct GridPoint
+  {
+    float x, y, z;
+    uint32_t k;  // index into candidates_
+  };
+  std::vector<uint32_t> grid_begin_;  // per cell + 1: first entry of grid_points_
+  std::vector<GridPoint> grid_points_;
+  std::vector<int32_t> cand_row_, cand_col_;  // lattice pixel of each candidate
+  std::vector<uint32_t> cand_slot_;           // entry of each candidate in grid_points_
+  std::vector<float> range_of_;               // range of each candidate
+  std::vector<std::pair<float, uint32_t>> near_;  // volume test: (squared distance, entry) within the radius
   struct Memory
   {
     double time = -1e300;

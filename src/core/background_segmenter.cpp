@@ -32,7 +32,7 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   , projection_(lattice)
   , model_(lattice, config.model)
   , refinement_(lattice.width, lattice.height)
-  , noise_(lattice.width, lattice.height)
+  , noise_(lattice)
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
 {

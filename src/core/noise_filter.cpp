@@ -57,7 +57,38 @@ std::string NoiseFilterConfig::validate() const
   return e.str();
 }
 
-NoiseFilter::NoiseFilter(int width, int height) : width_(width), height_(height) {}
+namespace
+{
+constexpr int kGridCell = 8;      // px per side of a cell of the candidates' grid
+constexpr int kVolumeNearest = 32;  // the volume test's neighbourhood: the nearest 32 within volume_radius
+constexpr int kMarginPx = 2;      // window margin: the pixel a direction falls in (1) and float rounding (1)
+
+// The squared distance as FLANN's L2_Simple<float> adds it up (x, y, z in order, in float), so a
+// neighbour exactly at the radius is decided the same way by the grid and by the k-d tree.
+inline float squaredDistance(float ax, float ay, float az, float bx, float by, float bz)
+{
+  const float dx = ax - bx, dy = ay - by, dz = az - bz;
+  float s = 0.f;
+  s += dx * dx;
+  s += dy * dy;
+  s += dz * dz;
+  return s;
+}
+}  // namespace
+
+NoiseFilter::NoiseFilter(const LatticeSpec& lattice)
+  : width_(lattice.width)
+  , height_(lattice.height)
+  , az_max_(lattice.azimuth_max)
+  , el_max_(lattice.elevation_max)
+  , az_scale_(lattice.width / (lattice.azimuth_max - lattice.azimuth_min))
+  , el_scale_(lattice.height / (lattice.elevation_max - lattice.elevation_min))
+  , wraps_(lattice.azimuth_max - lattice.azimuth_min > 2.0 * M_PI - 2.0 / (lattice.width / (lattice.azimuth_max - lattice.azimuth_min)))
+  , grid_x_((lattice.width + kGridCell - 1) / kGridCell)
+  , grid_y_((lattice.height + kGridCell - 1) / kGridCell)
+  , grid_begin_(static_cast<size_t>(grid_x_) * grid_y_ + 1, 0)
+{
+}
 
 void NoiseFilter::reset()
 {
@@ -77,63 +108,8 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
       candidates_.push_back(static_cast<uint32_t>(i));
   size_t marked = 0;
   if ((config.dror || config.volume) && !candidates_.empty())
-  {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-    cloud->resize(candidates_.size());
-    for (size_t k = 0; k < candidates_.size(); ++k)
-    {
-      const uint8_t* p = data + static_cast<size_t>(candidates_[k]) * step;
-      (*cloud)[k] = pcl::PointXYZ(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z));
-    }
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree(false);
-    tree.setInputCloud(cloud);
-    std::vector<int> idx;
-    std::vector<float> d2;
-    const unsigned int need = static_cast<unsigned int>(config.dror_min_neighbours) + 1;  // itself included
-    for (size_t k = 0; config.dror && k < candidates_.size(); ++k)
-    {
-      const double r = std::max(config.dror_min_radius, config.dror_beta * config.dror_alpha * range[candidates_[k]]);
-      if (static_cast<unsigned int>(tree.radiusSearch(static_cast<int>(k), r, idx, d2, need)) < need)
-      {
-        (*noise)[candidates_[k]] = kNoiseRemoved;
-        ++marked;
-      }
-    }
-    // Volume test: the spread of the neighbourhood across its flattest direction. A surface (a
-    // person, a car) is thin there (range noise, body curvature); a dust or spray cloud is not.
-    const double thick2 = config.volume_thickness * config.volume_thickness;
-    // Every volume_stride-th candidate only (by hand: a plain stride over the candidates, which lie
-    // in scan order, so the sample spreads over every object): the refinement decides per object
-    // from the share of its judged points, and the radius searches are most of the filters' cost.
-    const size_t stride = static_cast<size_t>(config.volume_stride);
-    for (size_t k = 0; config.volume && k < candidates_.size(); k += stride)
-    {
-      if ((*noise)[candidates_[k]])
-        continue;
-      const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, 32);
-      if (found < config.volume_min_neighbours)
-        continue;
-      Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-      for (int j : idx)
-        mean += (*cloud)[j].getVector3fMap();
-      mean /= static_cast<float>(found);
-      Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-      for (int j : idx)
-      {
-        const Eigen::Vector3f d = (*cloud)[j].getVector3fMap() - mean;
-        cov += d * d.transpose();
-      }
-      cov /= static_cast<float>(found);
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
-      eig.computeDirect(cov, Eigen::EigenvaluesOnly);
-      // Both outcomes are recorded: the refinement takes the share of the judged points per object.
-      (*noise)[candidates_[k]] = eig.eigenvalues()(0) > thick2 ? kNoiseThick : kNoiseSurface;
-    }
-    // (Judged and removed point by point, the test left a cloud's thin rim as fragments: dust F1
-    // 0.715 and 2.9 false objects per frame on the courtyard; a second pass for the rim gained
-    // only 0.03 F1 for 0.3 more false objects. Judged per object by the refinement: 0.906 and
-    // 0.33; README "Weather".)
-  }
+    marked = config.kdtree_reference ? kdtreeTests(config, range, data, step, xyz, noise)
+                                     : gridTests(config, pixel_of_point, range, data, step, xyz, noise);
   if (config.persistence)
   {
     if (cell_ != config.persistence_cell || memory_.empty())
@@ -180,6 +156,225 @@ size_t NoiseFilter::apply(const NoiseFilterConfig& config, const std::vector<int
         m.far = std::max(m.far, range[i]);
       }
     }
+  }
+  return marked;
+}
+
+size_t NoiseFilter::kdtreeTests(const NoiseFilterConfig& config, const std::vector<float>& range, const uint8_t* data,
+                                uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* noise)
+{
+  size_t marked = 0;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->resize(candidates_.size());
+  for (size_t k = 0; k < candidates_.size(); ++k)
+  {
+    const uint8_t* p = data + static_cast<size_t>(candidates_[k]) * step;
+    (*cloud)[k] = pcl::PointXYZ(readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z));
+  }
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree(false);
+  tree.setInputCloud(cloud);
+  std::vector<int> idx;
+  std::vector<float> d2;
+  const unsigned int need = static_cast<unsigned int>(config.dror_min_neighbours) + 1;  // itself included
+  for (size_t k = 0; config.dror && k < candidates_.size(); ++k)
+  {
+    const double r = std::max(config.dror_min_radius, config.dror_beta * config.dror_alpha * range[candidates_[k]]);
+    if (static_cast<unsigned int>(tree.radiusSearch(static_cast<int>(k), r, idx, d2, need)) < need)
+    {
+      (*noise)[candidates_[k]] = kNoiseRemoved;
+      ++marked;
+    }
+  }
+  // Volume test: the spread of the neighbourhood across its flattest direction. A surface (a
+  // person, a car) is thin there (range noise, body curvature); a dust or spray cloud is not.
+  const double thick2 = config.volume_thickness * config.volume_thickness;
+  // Every volume_stride-th candidate only (by hand: a plain stride over the candidates, which lie
+  // in scan order, so the sample spreads over every object): the refinement decides per object
+  // from the share of its judged points, and the radius searches are most of the filters' cost.
+  const size_t stride = static_cast<size_t>(config.volume_stride);
+  for (size_t k = 0; config.volume && k < candidates_.size(); k += stride)
+  {
+    if ((*noise)[candidates_[k]])
+      continue;
+    const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, 32);
+    if (found < config.volume_min_neighbours)
+      continue;
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    for (int j : idx)
+      mean += (*cloud)[j].getVector3fMap();
+    mean /= static_cast<float>(found);
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+    for (int j : idx)
+    {
+      const Eigen::Vector3f d = (*cloud)[j].getVector3fMap() - mean;
+      cov += d * d.transpose();
+    }
+    cov /= static_cast<float>(found);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+    eig.computeDirect(cov, Eigen::EigenvaluesOnly);
+    // Both outcomes are recorded: the refinement takes the share of the judged points per object.
+    (*noise)[candidates_[k]] = eig.eigenvalues()(0) > thick2 ? kNoiseThick : kNoiseSurface;
+  }
+  // (Judged and removed point by point, the test left a cloud's thin rim as fragments: dust F1
+  // 0.715 and 2.9 false objects per frame on the courtyard; a second pass for the rim gained
+  // only 0.03 F1 for 0.3 more false objects. Judged per object by the refinement: 0.906 and
+  // 0.33; README "Weather".)
+
+  return marked;
+}
+
+void NoiseFilter::window(uint32_t k, double radius, int* cy0, int* cy1, int* cx0, int* cx1) const
+{
+  // A point q within radius r of a candidate p at range d > r is seen within the angle
+  // t = asin(r / d) of p's direction. Its elevation then differs by at most t, and by the haversine
+  // formula, hav(t) = hav(d_el) + cos(el_p) cos(el_q) hav(d_az), its azimuth by at most
+  // 2 asin(sqrt(hav(t) / (cos(el_p) cos(el_q)))), with |el_q| <= |el_p| + t. The window is
+  // widened by kMarginPx for the pixel a direction falls in and for float rounding; a window
+  // larger than needed only costs time (every point in it is tested by its distance).
+  const int row = cand_row_[k], col = cand_col_[k];
+  const double d = range_of_[k];
+  *cy0 = 0, *cy1 = grid_y_ - 1, *cx0 = 0, *cx1 = grid_x_ - 1;
+  if (!(radius < d))
+    return;  // the sphere holds the sensor: any direction
+  const double t = std::asin(radius / d);
+  const int dr = static_cast<int>(std::ceil(t * el_scale_)) + kMarginPx;
+  *cy0 = std::max(0, row - dr) / kGridCell;
+  *cy1 = std::min(height_ - 1, row + dr) / kGridCell;
+  // |elevation| of p at most that of its row's farther border (with the margin); |.| is convex.
+  const double e_top = el_max_ - (row - kMarginPx) / el_scale_, e_bottom = el_max_ - (row + 1 + kMarginPx) / el_scale_;
+  const double el_p = std::max(std::fabs(e_top), std::fabs(e_bottom)), el_q = el_p + t;
+  if (el_q >= 0.5 * M_PI)
+    return;
+  const double s = std::sin(0.5 * t);
+  const double hav = s * s / (std::cos(el_p) * std::cos(el_q));
+  if (hav >= 1.0)
+    return;
+  const int dc = static_cast<int>(std::ceil(2.0 * std::asin(std::sqrt(hav)) * az_scale_)) + kMarginPx;
+  if (wraps_ && (col - dc < 0 || col + dc >= width_))
+    return;  // across the seam of a 360 deg lattice: every column (a superset, simply)
+  *cx0 = std::max(0, col - dc) / kGridCell;
+  *cx1 = std::min(width_ - 1, col + dc) / kGridCell;
+}
+
+size_t NoiseFilter::gridTests(const NoiseFilterConfig& config, const std::vector<int32_t>& pixel_of_point,
+                              const std::vector<float>& range, const uint8_t* data, uint32_t step,
+                              const XyzOffsets& xyz, std::vector<uint8_t>* noise)
+{
+  // by hand: a neighbour search in the lattice instead of a k-d tree. The candidates are a few
+  // hundred to a few thousand points, sparse in a 600 x 660 lattice, and the lattice already is
+  // a spatial index: the candidates within r of one at range d lie in a small window of pixels
+  // around it (window()). Bucketing them into kGridCell-px cells is one counting sort; DROR then
+  // counts neighbours only up to dror_min_neighbours + 1 and stops (FLANN, through PCL, keeps the
+  // nearest max_nn, allocates per query and needs its tree built each frame; nanoflann, whose
+  // radius search can stop at a count, is not a Debian package). Same marks as kdtreeTests(): a
+  // neighbour counts when its squared distance, added up as FLANN does, is below r^2 in float.
+  const size_t m = candidates_.size();
+  const size_t cells = static_cast<size_t>(grid_x_) * grid_y_;
+  std::fill(grid_begin_.begin(), grid_begin_.end(), 0u);
+  cand_row_.resize(m);
+  cand_col_.resize(m);
+  cand_slot_.resize(m);
+  range_of_.resize(m);
+  for (size_t k = 0; k < m; ++k)
+  {
+    const int32_t p = pixel_of_point[candidates_[k]];
+    cand_row_[k] = p / width_;
+    cand_col_[k] = p % width_;
+    range_of_[k] = range[candidates_[k]];
+    ++grid_begin_[(cand_row_[k] / kGridCell) * grid_x_ + cand_col_[k] / kGridCell + 1];
+  }
+  for (size_t c = 0; c < cells; ++c)
+    grid_begin_[c + 1] += grid_begin_[c];
+  grid_points_.resize(m);
+  for (size_t k = 0; k < m; ++k)
+  {
+    const size_t c = static_cast<size_t>(cand_row_[k] / kGridCell) * grid_x_ + cand_col_[k] / kGridCell;
+    // grid_begin_[c] runs ahead while filling; it is put back below.
+    const uint32_t slot = grid_begin_[c]++;
+    const uint8_t* p = data + static_cast<size_t>(candidates_[k]) * step;
+    grid_points_[slot] = GridPoint{readAt<float>(p, xyz.x), readAt<float>(p, xyz.y), readAt<float>(p, xyz.z),
+                                   static_cast<uint32_t>(k)};
+    cand_slot_[k] = slot;
+  }
+  for (size_t c = cells; c > 0; --c)
+    grid_begin_[c] = grid_begin_[c - 1];
+  grid_begin_[0] = 0;
+
+  size_t marked = 0;
+  const unsigned int need = static_cast<unsigned int>(config.dror_min_neighbours) + 1;  // itself included
+  for (size_t k = 0; config.dror && k < m; ++k)
+  {
+    const double r = std::max(config.dror_min_radius, config.dror_beta * config.dror_alpha * range_of_[k]);
+    const float r2 = static_cast<float>(r * r);
+    const GridPoint& q = grid_points_[cand_slot_[k]];
+    int cy0, cy1, cx0, cx1;
+    window(static_cast<uint32_t>(k), r, &cy0, &cy1, &cx0, &cx1);
+    unsigned int found = 0;
+    // The own cell first: a point of an object finds its neighbours there and stops.
+    const size_t own = static_cast<size_t>(cand_row_[k] / kGridCell) * grid_x_ + cand_col_[k] / kGridCell;
+    for (uint32_t j = grid_begin_[own]; j < grid_begin_[own + 1] && found < need; ++j)
+      found += squaredDistance(q.x, q.y, q.z, grid_points_[j].x, grid_points_[j].y, grid_points_[j].z) < r2;
+    for (int cy = cy0; cy <= cy1 && found < need; ++cy)
+      for (int cx = cx0; cx <= cx1 && found < need; ++cx)
+      {
+        const size_t c = static_cast<size_t>(cy) * grid_x_ + cx;
+        if (c == own)
+          continue;
+        for (uint32_t j = grid_begin_[c]; j < grid_begin_[c + 1] && found < need; ++j)
+          found += squaredDistance(q.x, q.y, q.z, grid_points_[j].x, grid_points_[j].y, grid_points_[j].z) < r2;
+      }
+    if (found < need)
+    {
+      (*noise)[candidates_[k]] = kNoiseRemoved;
+      ++marked;
+    }
+  }
+  // Volume test, as kdtreeTests(): the nearest kVolumeNearest candidates within volume_radius.
+  const double thick2 = config.volume_thickness * config.volume_thickness;
+  const float vr2 = static_cast<float>(config.volume_radius * config.volume_radius);
+  const size_t stride = static_cast<size_t>(config.volume_stride);
+  for (size_t k = 0; config.volume && k < m; k += stride)
+  {
+    if ((*noise)[candidates_[k]])
+      continue;
+    const GridPoint& q = grid_points_[cand_slot_[k]];
+    int cy0, cy1, cx0, cx1;
+    window(static_cast<uint32_t>(k), config.volume_radius, &cy0, &cy1, &cx0, &cx1);
+    near_.clear();
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx)
+      {
+        const size_t c = static_cast<size_t>(cy) * grid_x_ + cx;
+        for (uint32_t j = grid_begin_[c]; j < grid_begin_[c + 1]; ++j)
+        {
+          const float d2 = squaredDistance(q.x, q.y, q.z, grid_points_[j].x, grid_points_[j].y, grid_points_[j].z);
+          if (d2 < vr2)
+            near_.emplace_back(d2, j);
+        }
+      }
+    if (near_.size() > static_cast<size_t>(kVolumeNearest))
+    {
+      std::nth_element(near_.begin(), near_.begin() + (kVolumeNearest - 1), near_.end());
+      near_.resize(kVolumeNearest);
+    }
+    const int found = static_cast<int>(near_.size());
+    if (found < config.volume_min_neighbours)
+      continue;
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    for (const auto& e : near_)
+      mean += Eigen::Vector3f(grid_points_[e.second].x, grid_points_[e.second].y, grid_points_[e.second].z);
+    mean /= static_cast<float>(found);
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+    for (const auto& e : near_)
+    {
+      const Eigen::Vector3f d =
+          Eigen::Vector3f(grid_points_[e.second].x, grid_points_[e.second].y, grid_points_[e.second].z) - mean;
+      cov += d * d.transpose();
+    }
+    cov /= static_cast<float>(found);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+    eig.computeDirect(cov, Eigen::EigenvaluesOnly);
+    (*noise)[candidates_[k]] = eig.eigenvalues()(0) > thick2 ? kNoiseThick : kNoiseSurface;
   }
   return marked;
 }

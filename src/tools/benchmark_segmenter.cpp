@@ -96,6 +96,14 @@ double mog2Frame(Mog2Baseline& mog2, const SphericalProjection& proj, const Poin
 
 SegmenterConfig g_config;  // set once in main from --params
 
+std::vector<double> points_of(const std::vector<Frame>& frames)
+{
+  std::vector<double> v;
+  for (const Frame& f : frames)
+    v.push_back(static_cast<double>(f.cloud.size()));
+  return v;
+}
+
 
 int benchmarkBag(const std::string& path)
 {
@@ -177,18 +185,6 @@ int main(int argc, char** argv)
     const LatticeSpec lattice = latticePreset("avia");
     const SphericalProjection proj(lattice);
     FrameIntegrator integrator(IntegratorConfig{});
-    BackgroundSegmenter segmenter(lattice, g_config);
-    Mog2Baseline mog2(lattice.width, lattice.height);
-    // The same segmenter without the weather filters, on the same frames: what the filters cost.
-    SegmenterConfig unfiltered_config = g_config;
-    // Every weather filter off (the volume test too: left on, it alone builds the candidates'
-    // k-d tree, so the difference measured would leave out most of what the filters cost).
-    unfiltered_config.noise.tag_filter = unfiltered_config.noise.dror = unfiltered_config.noise.volume =
-        unfiltered_config.noise.persistence = false;
-    BackgroundSegmenter unfiltered(lattice, unfiltered_config);
-    std::vector<double> with_ms, without_ms, added_ms, stage_ms;
-    std::vector<double> with_cpu_ms, without_cpu_ms, added_cpu_ms, stage_cpu_ms;  // thread CPU time
-    size_t frame_count = 0;
     std::uniform_real_distribution<float> uniform(0.f, 1.f);
 
     PointLayout layout;
@@ -209,10 +205,9 @@ int main(int argc, char** argv)
 
     const int64_t t0_ns = 1700000000LL * 1000000000LL;
     const size_t total = static_cast<size_t>(seconds * pattern.point_rate);
-    std::vector<Frame> frames;
-    std::vector<double> ours_ms, mog2_ms, points;
+    std::vector<Frame> frames, all_frames;
+    std::vector<double> integrator_ms;  // per frame: the integrator's time for its packets
     double integrator_acc = 0.0;
-    RangeImage range;
     for (size_t start = 0; start < total; start += packet)
     {
       const int64_t base = t0_ns + static_cast<int64_t>(start * 1e9 / pattern.point_rate);
@@ -257,45 +252,109 @@ int main(int argc, char** argv)
       integrator_acc += std::chrono::duration<double, std::milli>(Clock::now() - a).count();
       for (Frame& f : frames)
       {
-        // The two segmenters take turns going first, so neither always finds the caches warm.
-        const bool plain_first = frame_count++ % 2 == 1;
-        double plain_ms = 0.0, plain_cpu_ms = 0.0;
-        auto runPlain = [&] {
-          const auto c = Clock::now();
-          const double cc = threadCpuSeconds();
-          unfiltered.segment(f.cloud, f.stamp_ns, "avia");
-          plain_cpu_ms = 1e3 * (threadCpuSeconds() - cc);
-          plain_ms = std::chrono::duration<double, std::milli>(Clock::now() - c).count();
-        };
-        if (plain_first)
-          runPlain();
-        const auto b = Clock::now();
-        const double bc = threadCpuSeconds();
-        const SegmentationResult res = segmenter.segment(f.cloud, f.stamp_ns, "avia");
-        const double seg_cpu_ms = 1e3 * (threadCpuSeconds() - bc);
-        const double seg_ms = std::chrono::duration<double, std::milli>(Clock::now() - b).count();
-        if (!plain_first)
-          runPlain();
-        stage_ms.push_back(res.filter_seconds * 1e3);
-        stage_cpu_ms.push_back(res.filter_cpu_seconds * 1e3);
-        with_cpu_ms.push_back(seg_cpu_ms);
-        without_cpu_ms.push_back(plain_cpu_ms);
-        added_cpu_ms.push_back(seg_cpu_ms - plain_cpu_ms);
-        with_ms.push_back(seg_ms);
-        without_ms.push_back(plain_ms);
-        added_ms.push_back(seg_ms - plain_ms);
-        ours_ms.push_back(integrator_acc + seg_ms);
+        all_frames.push_back(std::move(f));
+        integrator_ms.push_back(integrator_acc);
         integrator_acc = 0.0;
-        points.push_back(static_cast<double>(f.cloud.size()));
-        mog2_ms.push_back(mog2Frame(mog2, proj, f.cloud, &range));
-        (void)res;
       }
       frames.clear();
     }
-    report(ours_ms, mog2_ms, points, segmenter, proj);
+    // The frames are made first and kept (about 0.5 MB each), so that every pass below sees the
+    // same frames and times nothing but what it names.
+
+    // Pass 1, the segmenter beside MOG2 (one model in the process, as in a running nodelet):
+    // integrator + segment() against projection + MOG2, frame by frame.
+    {
+      BackgroundSegmenter segmenter(lattice, g_config);
+      Mog2Baseline mog2(lattice.width, lattice.height);
+      std::vector<double> ours_ms, mog2_ms, ours_cpu, mog2_cpu, points;
+      RangeImage range;
+      for (size_t k = 0; k < all_frames.size(); ++k)
+      {
+        const Frame& f = all_frames[k];
+        const auto b = Clock::now();
+        const double bc = threadCpuSeconds();
+        segmenter.segment(f.cloud, f.stamp_ns, "avia");
+        ours_cpu.push_back(1e3 * (threadCpuSeconds() - bc));
+        ours_ms.push_back(integrator_ms[k] + std::chrono::duration<double, std::milli>(Clock::now() - b).count());
+        const double mc = threadCpuSeconds();
+        mog2_ms.push_back(mog2Frame(mog2, proj, f.cloud, &range));
+        mog2_cpu.push_back(1e3 * (threadCpuSeconds() - mc));
+        points.push_back(static_cast<double>(f.cloud.size()));
+      }
+      report(ours_ms, mog2_ms, points, segmenter, proj);
+      const size_t skip = std::min<size_t>(20, ours_cpu.size() / 2);
+      ours_cpu.erase(ours_cpu.begin(), ours_cpu.begin() + skip);
+      mog2_cpu.erase(mog2_cpu.begin(), mog2_cpu.begin() + skip);
+      std::cout << "the same in thread CPU time (segment() alone, MOG2 with its projection): median " << median(ours_cpu)
+                << " ms beside " << median(mog2_cpu) << " ms, ratio " << median(ours_cpu) / median(mog2_cpu) << "\n";
+    }
+
+    // Pass 2, what the weather filters cost: three segmenters on the same frames, taking turns at
+    // going first so that none always finds the caches warm: every weather filter off (the
+    // volume test too: left on, it alone would gather the candidates), the filters with PCL's k-d
+    // tree (kdtree_reference, the implementation before the lattice grid), and the configured
+    // filters (the grid). The k-d tree and the grid must label every frame alike: compared below.
+    SegmenterConfig unfiltered_config = g_config, reference_config = g_config;
+    unfiltered_config.noise.tag_filter = unfiltered_config.noise.dror = unfiltered_config.noise.volume =
+        unfiltered_config.noise.persistence = false;
+    reference_config.noise.kdtree_reference = true;
+    BackgroundSegmenter filtered(lattice, g_config), unfiltered(lattice, unfiltered_config),
+        reference(lattice, reference_config);
+    std::vector<double> with_ms, without_ms, added_ms, stage_ms, ref_stage_cpu_ms;
+    std::vector<double> with_cpu_ms, without_cpu_ms, added_cpu_ms, stage_cpu_ms;  // thread CPU time
+    size_t differing_frames = 0, candidates_removed = 0;
+    uint64_t checksum = 1469598103934665603ull, ref_checksum = checksum;  // FNV-1a over every label and object id
+    auto fnv = [](uint64_t h, const void* p, size_t n) {
+      const uint8_t* b = static_cast<const uint8_t*>(p);
+      for (size_t i = 0; i < n; ++i)
+        h = (h ^ b[i]) * 1099511628211ull;
+      return h;
+    };
+    for (size_t k = 0; k < all_frames.size(); ++k)
+    {
+      const Frame& f = all_frames[k];
+      SegmentationResult res, ref_res;
+      double seg_ms = 0, seg_cpu = 0, plain_ms = 0, plain_cpu = 0;
+      auto run = [&](BackgroundSegmenter& s, SegmentationResult* out, double* wall, double* cpu) {
+        const auto c = Clock::now();
+        const double cc = threadCpuSeconds();
+        SegmentationResult r = s.segment(f.cloud, f.stamp_ns, "avia");
+        if (cpu)
+          *cpu = 1e3 * (threadCpuSeconds() - cc);
+        if (wall)
+          *wall = std::chrono::duration<double, std::milli>(Clock::now() - c).count();
+        if (out)
+          *out = std::move(r);
+      };
+      for (int turn = 0; turn < 3; ++turn)
+        switch ((turn + k) % 3)
+        {
+          case 0: run(filtered, &res, &seg_ms, &seg_cpu); break;
+          case 1: run(unfiltered, nullptr, &plain_ms, &plain_cpu); break;
+          default: run(reference, &ref_res, nullptr, nullptr); break;
+        }
+      const std::vector<int32_t>& objects = filtered.lastClusters();
+      const std::vector<int32_t>& ref_objects = reference.lastClusters();
+      differing_frames += res.labels != ref_res.labels || objects != ref_objects ||
+                          res.noise_removed != ref_res.noise_removed;
+      checksum = fnv(fnv(checksum, res.labels.data(), res.labels.size()), objects.data(), objects.size() * 4);
+      ref_checksum =
+          fnv(fnv(ref_checksum, ref_res.labels.data(), ref_res.labels.size()), ref_objects.data(), ref_objects.size() * 4);
+      candidates_removed += res.noise_removed;
+      stage_ms.push_back(res.filter_seconds * 1e3);
+      stage_cpu_ms.push_back(res.filter_cpu_seconds * 1e3);
+      ref_stage_cpu_ms.push_back(ref_res.filter_cpu_seconds * 1e3);
+      with_cpu_ms.push_back(seg_cpu);
+      without_cpu_ms.push_back(plain_cpu);
+      added_cpu_ms.push_back(seg_cpu - plain_cpu);
+      with_ms.push_back(seg_ms);
+      without_ms.push_back(plain_ms);
+      added_ms.push_back(seg_ms - plain_ms);
+    }
+    const double median_points = median(points_of(all_frames));
     const size_t skip = std::min<size_t>(20, with_ms.size() / 2);
-    for (std::vector<double>* v :
-         {&with_ms, &without_ms, &added_ms, &stage_ms, &with_cpu_ms, &without_cpu_ms, &added_cpu_ms, &stage_cpu_ms})
+    for (std::vector<double>* v : {&with_ms, &without_ms, &added_ms, &stage_ms, &with_cpu_ms, &without_cpu_ms,
+                                   &added_cpu_ms, &stage_cpu_ms, &ref_stage_cpu_ms})
       v->erase(v->begin(), v->begin() + skip);
     const double added = median(added_ms), stages = median(stage_ms);
     std::cout << "weather filters (tag filter " << (g_config.noise.tag_filter ? "on" : "off") << ", DROR "
@@ -313,7 +372,13 @@ int main(int argc, char** argv)
               << median(without_cpu_ms) << " ms without; added per frame: median " << added_cpu
               << " ms, 90th percentile " << quantile(added_cpu_ms, 0.9) << " ms; filter stages median " << stages_cpu
               << " ms, 90th percentile " << quantile(stage_cpu_ms, 0.9) << " ms\n";
-    std::cout << "weather filters' cost per frame (issue 11 target <= 0.3 ms per " << median(points)
+    std::cout << "filter stages with PCL's k-d tree (the reference) on the same frames: median "
+              << median(ref_stage_cpu_ms) << " ms CPU, the lattice grid " << stages_cpu << " ms (ratio "
+              << stages_cpu / median(ref_stage_cpu_ms) << "); labels and objects "
+              << (differing_frames == 0 ? "identical" : "DIFFERENT") << " in " << all_frames.size() - differing_frames
+              << " of " << all_frames.size() << " frames (checksum grid " << std::hex << checksum << ", k-d tree "
+              << ref_checksum << std::dec << "; " << candidates_removed << " candidates removed by the filters)\n";
+    std::cout << "weather filters' cost per frame (issue 11 target <= 0.3 ms per " << median_points
               << "-point frame on one core), thread CPU time: filter stages " << stages_cpu << " ms ("
               << (stages_cpu <= 0.3 ? "met" : "missed") << "), whole-call difference " << added_cpu << " ms ("
               << (added_cpu <= 0.3 ? "met" : "missed") << "); wall time: filter stages " << stages
