@@ -496,3 +496,113 @@ TEST(WeatherFilterParams, BadValuesAreRefusedWithTheirName)
     EXPECT_THROW(BackgroundSegmenter(kLattice, cfg), std::invalid_argument);
   }
 }
+
+TEST_F(WeatherFilters, TheLatticeGridMarksWhatTheKdTreeMarks)
+{
+  // The default neighbour search (candidates bucketed in the lattice) against PCL's k-d tree
+  // (kdtree_reference, the implementation before it) on the same frames: rain (unflagged drops
+  // for DROR), a dust ball (the volume test) and the wall behind. Every frame must get the same
+  // labels, the same objects and the same count of removed candidates.
+  const Simulator weather(wall("  rain: {share: 0.05}\n  flagged: 0.5\n"
+                               "  dust: {centre: [10, 0, 0], radius: 1.5, density: 2, drift: [0, 0.3, 0], start: 4}\n"),
+                          ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  SegmenterConfig grid_cfg, tree_cfg;
+  tree_cfg.noise.kdtree_reference = true;
+  BackgroundSegmenter grid(kLattice, grid_cfg), tree(kLattice, tree_cfg);
+  size_t removed = 0, volume_objects = 0, candidates = 0;
+  for (int f = 0; f < 70; ++f)
+  {
+    const PointBuffer b = toBuffer(frame(f < 40 ? dry_ : weather, f));
+    const SegmentationResult g = grid.segment(b, f * 100000000LL, "livox_frame");
+    const SegmentationResult t = tree.segment(b, f * 100000000LL, "livox_frame");
+    ASSERT_EQ(g.labels, t.labels) << "frame " << f;
+    ASSERT_EQ(grid.lastClusters(), tree.lastClusters()) << "frame " << f;
+    ASSERT_EQ(g.noise_removed, t.noise_removed) << "frame " << f;
+    removed += g.noise_removed;
+    volume_objects += g.refinement.volume_objects;
+    candidates += g.foreground + g.noise_removed;
+  }
+  std::cout << removed << " candidates removed, " << volume_objects << " objects dropped as a volume" << std::endl;
+  EXPECT_GT(removed, 1000u) << "the frames must exercise DROR";
+  EXPECT_GT(volume_objects, 0u) << "the frames must exercise the volume test";
+  EXPECT_GT(candidates, removed);
+}
+
+TEST(WeatherFilterGrid, MarksAsTheKdTreeAcrossTheSeamAndNearThePoleOfA360Lattice)
+{
+  // The grid's window must hold every candidate within the radius also where the lattice's
+  // columns are not a Euclidean neighbourhood: across the +-180 deg seam of the Mid-360's lattice
+  // and at its top rows (52.5 deg elevation), where a metre spans many columns. Clusters and
+  // isolated points scattered there, every point a candidate; the masks of both searches agree.
+  const LatticeSpec lattice = latticePreset("mid360");
+  const SphericalProjection proj(lattice);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector3f> pts;
+  const double el_top = lattice.elevation_max - 0.01;
+  for (int c = 0; c < 60; ++c)
+  {
+    // Cluster centres at the seam, near the top, and anywhere; ranges 0.3-25 m (also below the radii).
+    const double az = c % 3 != 0 ? (u(rng) * 2.0 - 1.0) * M_PI : c % 2 ? M_PI - 0.02 * u(rng) : -M_PI + 0.02 * u(rng);
+    const double el = c % 3 == 1 ? el_top - 0.05 * u(rng) : lattice.elevation_min + u(rng) * (el_top - lattice.elevation_min);
+    const double r = 0.3 + 25.0 * u(rng) * u(rng);
+    const Eigen::Vector3f centre(static_cast<float>(r * std::cos(el) * std::cos(az)),
+                                 static_cast<float>(r * std::cos(el) * std::sin(az)), static_cast<float>(r * std::sin(el)));
+    const int n = c % 4 == 0 ? 1 : static_cast<int>(3 + 40 * u(rng));  // isolated points and clusters
+    const double spread = 0.05 + 0.8 * u(rng);
+    for (int i = 0; i < n; ++i)
+      pts.push_back(centre + spread * Eigen::Vector3f(static_cast<float>(u(rng) - 0.5), static_cast<float>(u(rng) - 0.5),
+                                                      static_cast<float>(u(rng) - 0.5)));
+  }
+  PointBuffer b;
+  b.layout.append("x", kFloat32);
+  b.layout.append("y", kFloat32);
+  b.layout.append("z", kFloat32);
+  b.data.assign(pts.size() * b.layout.point_step, 0);
+  std::vector<int32_t> pixel(pts.size(), -1);
+  std::vector<float> range(pts.size(), 0.f);
+  std::vector<uint8_t> labels(pts.size(), 1);
+  size_t seam = 0, top = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    writeAt<float>(&b.data[i * 12], 0, pts[i].x());
+    writeAt<float>(&b.data[i * 12], 4, pts[i].y());
+    writeAt<float>(&b.data[i * 12], 8, pts[i].z());
+    pixel[i] = proj.pixelOf(pts[i].x(), pts[i].y(), pts[i].z());
+    range[i] = pts[i].norm();
+    if (pixel[i] >= 0)
+    {
+      const int col = pixel[i] % lattice.width, row = pixel[i] / lattice.width;
+      seam += col < 20 || col >= lattice.width - 20;
+      top += row < 20;
+    }
+  }
+  ASSERT_GT(seam, 50u);
+  ASSERT_GT(top, 50u);
+  for (int stride : {1, 4})
+  {
+    NoiseFilterConfig grid_cfg, tree_cfg;
+    grid_cfg.volume_stride = tree_cfg.volume_stride = stride;
+    tree_cfg.kdtree_reference = true;
+    NoiseFilter grid(lattice), tree(lattice);
+    std::vector<uint8_t> grid_mask, tree_mask;
+    const size_t g = grid.apply(grid_cfg, pixel, range, b.data.data(), b.layout.point_step, xyzOffsets(b.layout),
+                                labels, 1.0, &grid_mask);
+    const size_t t = tree.apply(tree_cfg, pixel, range, b.data.data(), b.layout.point_step, xyzOffsets(b.layout),
+                                labels, 1.0, &tree_mask);
+    EXPECT_EQ(g, t);
+    EXPECT_EQ(grid_mask, tree_mask);
+    size_t removed = 0, thick = 0, surface = 0;
+    for (uint8_t m : grid_mask)
+    {
+      removed += m == kNoiseRemoved;
+      thick += m == kNoiseThick;
+      surface += m == kNoiseSurface;
+    }
+    std::cout << "stride " << stride << ": " << removed << " removed, " << thick << " inside a volume, " << surface
+              << " on a surface of " << pts.size() << std::endl;
+    EXPECT_GT(removed, 5u);
+    EXPECT_GT(thick, 5u);
+    EXPECT_GT(surface, 5u);
+  }
+}
