@@ -122,12 +122,17 @@ public:
 
   /// @brief Asks the CPU to start loading pixel @p p's model state (the model is tens of MB, far
   /// larger than the caches): call it a few pixels ahead of evidence() or update().
-  void prefetch(int p) const
+  /// @p sway_record false: the components only (what evidence() reads; labelling needs the sway
+  /// record only for the few points their own pixel does not explain, and two more cache lines
+  /// per point made the labelling half as slow again).
+  void prefetch(int p, bool sway_record = true) const
   {
     const size_t b = idx(p, 0);
     __builtin_prefetch(&weight_[b]);
     __builtin_prefetch(&mean_[b]);
     __builtin_prefetch(&sigma_[b]);
+    if (!sway_record)
+      return;
     __builtin_prefetch(&hops_[p]);
     __builtin_prefetch(&sway_count_[p]);
   }

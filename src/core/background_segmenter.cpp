@@ -133,7 +133,7 @@ void BackgroundSegmenter::label(SegmentationResult* res)
   for (size_t i = 0; i < n; ++i)
   {
     if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
-      model_.prefetch(pixel_of_point_[i + kAhead]);
+      model_.prefetch(pixel_of_point_[i + kAhead], false);
     const int32_t p = pixel_of_point_[i];
     if (p < 0)
       continue;

@@ -63,6 +63,17 @@ constexpr int kGridCell = 8;      // px per side of a cell of the candidates' gr
 constexpr int kVolumeNearest = 32;  // the volume test's neighbourhood: the nearest 32 within volume_radius
 constexpr int kMarginPx = 2;      // window margin: the pixel a direction falls in (1) and float rounding (1)
 
+// Whether the volume test judges point @p i of the frame, one in @p stride (by hand: a
+// multiplicative hash of the point's index, Knuth's 2654435761). The sample is a property of the
+// point, not of its place among the candidates: it was every stride-th candidate, so a point
+// relabelled anywhere earlier in the frame (a leaf the sway match explained) shifted the sample
+// of every object after it, and on the courtyard's dust (seed 1) that flipped the per-object
+// decision of whole dust clouds in single frames (F1 0.894; every candidate judged: 0.905).
+inline bool volumeSample(uint32_t i, size_t stride)
+{
+  return stride <= 1 || ((static_cast<uint32_t>(i * 2654435761u) >> 16) % stride) == 0;
+}
+
 // The squared distance as FLANN's L2_Simple<float> adds it up (x, y, z in order, in float), so a
 // neighbour exactly at the radius is decided the same way by the grid and by the k-d tree.
 inline float squaredDistance(float ax, float ay, float az, float bx, float by, float bz)
@@ -188,13 +199,12 @@ size_t NoiseFilter::kdtreeTests(const NoiseFilterConfig& config, const std::vect
   // Volume test: the spread of the neighbourhood across its flattest direction. A surface (a
   // person, a car) is thin there (range noise, body curvature); a dust or spray cloud is not.
   const double thick2 = config.volume_thickness * config.volume_thickness;
-  // Every volume_stride-th candidate only (by hand: a plain stride over the candidates, which lie
-  // in scan order, so the sample spreads over every object): the refinement decides per object
-  // from the share of its judged points, and the radius searches are most of the filters' cost.
+  // One candidate in volume_stride only (volumeSample()): the refinement decides per object from
+  // the share of its judged points, and the radius searches are most of the filters' cost.
   const size_t stride = static_cast<size_t>(config.volume_stride);
-  for (size_t k = 0; config.volume && k < candidates_.size(); k += stride)
+  for (size_t k = 0; config.volume && k < candidates_.size(); ++k)
   {
-    if ((*noise)[candidates_[k]])
+    if ((*noise)[candidates_[k]] || !volumeSample(candidates_[k], stride))
       continue;
     const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, 32);
     if (found < config.volume_min_neighbours)
@@ -333,9 +343,9 @@ size_t NoiseFilter::gridTests(const NoiseFilterConfig& config, const std::vector
   const double thick2 = config.volume_thickness * config.volume_thickness;
   const float vr2 = static_cast<float>(config.volume_radius * config.volume_radius);
   const size_t stride = static_cast<size_t>(config.volume_stride);
-  for (size_t k = 0; config.volume && k < m; k += stride)
+  for (size_t k = 0; config.volume && k < m; ++k)
   {
-    if ((*noise)[candidates_[k]])
+    if ((*noise)[candidates_[k]] || !volumeSample(candidates_[k], stride))
       continue;
     const GridPoint& q = grid_points_[cand_slot_[k]];
     int cy0, cy1, cx0, cx1;
