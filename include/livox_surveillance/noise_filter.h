@@ -39,8 +39,9 @@ struct NoiseFilterConfig
   double volume_thickness = 0.1;   ///< m, 1 sigma across the local surface
   int volume_min_neighbours = 5;   ///< fewer neighbours: not judged
   double volume_object_share = 0.5;  ///< an object with more of its judged points inside a volume is dust
-  /// Judge every volume_stride-th candidate only (1: all): the decision is per object, from the
-  /// share of its judged points, which a sample estimates at a fraction of the cost.
+  /// Judge one candidate in volume_stride only (1: all), chosen by a hash of its point index (not
+  /// by its place among the candidates, which other points' labels shift): the decision is per
+  /// object, from the share of its judged points, which a sample estimates at a fraction of the cost.
   int volume_stride = 4;
   /// Temporal persistence: a candidate without foreground at a similar range in its or a
   /// neighbouring cell (persistence_cell px) within persistence_time s is noise.
