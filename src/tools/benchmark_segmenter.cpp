@@ -158,7 +158,8 @@ int main(int argc, char** argv)
                   "'taskset -c 0' for one core.");
   cli.option("--data", &dir, "DIR",
              "real-data folder (default $LIVOX_DATA_DIR, else ../shared/data/livox beside the package's checkout)");
-  cli.option("--seconds", &seconds, "S", "seconds of the table to replay (default 30)", 0.1, 3600.0);
+  // At most 120 s: the frames are made first and kept in memory (about 0.5 MB each, 0.6 GB for 120 s).
+  cli.option("--seconds", &seconds, "S", "seconds of the table to replay (default 30, at most 120: the frames are kept in memory)", 0.1, 120.0);
   cli.option("--packet", &packet, "N", "points per driver packet (default 96)", 1, 1000000);
   cli.option("--bag", &bag_path, "FILE.bag",
              "time the same on the lidar topic of a bag (e.g. simulate_bag's output), with the FrameAssembler\n"
