@@ -32,7 +32,7 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   , projection_(lattice)
   , model_(lattice, config.model)
   , refinement_(lattice.width, lattice.height)
-  , noise_(lattice.width, lattice.height)
+  , noise_(lattice)
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
 {
@@ -134,7 +134,7 @@ void BackgroundSegmenter::label(SegmentationResult* res)
   for (size_t i = 0; i < n; ++i)
   {
     if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
-      model_.prefetch(pixel_of_point_[i + kAhead]);
+      model_.prefetch(pixel_of_point_[i + kAhead], false);
     const int32_t p = pixel_of_point_[i];
     if (p < 0)
       continue;
