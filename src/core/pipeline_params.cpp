@@ -106,7 +106,7 @@ const std::vector<std::string>& pipelineParamNames()
         "num_worker_threads",
         // simulator
         "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
-        "scan_pattern", "speed", "duration", "publish_clock", "start_time", "knock_time", "knock_yaw_deg",
+        "scan_pattern", "speed", "duration", "publish_clock", "start_time", "knock_time", "knock_yaw_deg", "replay_period",
         // simulator: camera, targets and survey reference for the registration (sim_camera_ros.h)
         "camera", "camera_rate", "pixel_noise", "wrong_matches", "target_time", "reference", "site_frame",
         "reference_noise", "camera_pose_frame",
