@@ -85,6 +85,28 @@ inline float squaredDistance(float ax, float ay, float az, float bx, float by, f
   s += dz * dz;
   return s;
 }
+
+// The volume test's judgement of one neighbourhood of @p n points (@p at(j) the j-th), for both
+// neighbour searches: inside a volume when its spread across its flattest direction (the smallest
+// eigenvalue of the covariance) is above @p thick2 (squared metres).
+template <typename PointAt>
+bool insideVolume(int n, const PointAt& at, double thick2)
+{
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (int j = 0; j < n; ++j)
+    mean += at(j);
+  mean /= static_cast<float>(n);
+  Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+  for (int j = 0; j < n; ++j)
+  {
+    const Eigen::Vector3f d = at(j) - mean;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<float>(n);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+  eig.computeDirect(cov, Eigen::EigenvaluesOnly);
+  return eig.eigenvalues()(0) > thick2;
+}
 }  // namespace
 
 NoiseFilter::NoiseFilter(const LatticeSpec& lattice)
@@ -209,21 +231,9 @@ size_t NoiseFilter::kdtreeTests(const NoiseFilterConfig& config, const std::vect
     const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, 32);
     if (found < config.volume_min_neighbours)
       continue;
-    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-    for (int j : idx)
-      mean += (*cloud)[j].getVector3fMap();
-    mean /= static_cast<float>(found);
-    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-    for (int j : idx)
-    {
-      const Eigen::Vector3f d = (*cloud)[j].getVector3fMap() - mean;
-      cov += d * d.transpose();
-    }
-    cov /= static_cast<float>(found);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
-    eig.computeDirect(cov, Eigen::EigenvaluesOnly);
+    const auto at = [&](int j) -> Eigen::Vector3f { return (*cloud)[idx[j]].getVector3fMap(); };
     // Both outcomes are recorded: the refinement takes the share of the judged points per object.
-    (*noise)[candidates_[k]] = eig.eigenvalues()(0) > thick2 ? kNoiseThick : kNoiseSurface;
+    (*noise)[candidates_[k]] = insideVolume(found, at, thick2) ? kNoiseThick : kNoiseSurface;
   }
   // (Judged and removed point by point, the test left a cloud's thin rim as fragments: dust F1
   // 0.715 and 2.9 false objects per frame on the courtyard; a second pass for the rim gained
@@ -370,21 +380,11 @@ size_t NoiseFilter::gridTests(const NoiseFilterConfig& config, const std::vector
     const int found = static_cast<int>(near_.size());
     if (found < config.volume_min_neighbours)
       continue;
-    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-    for (const auto& e : near_)
-      mean += Eigen::Vector3f(grid_points_[e.second].x, grid_points_[e.second].y, grid_points_[e.second].z);
-    mean /= static_cast<float>(found);
-    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-    for (const auto& e : near_)
-    {
-      const Eigen::Vector3f d =
-          Eigen::Vector3f(grid_points_[e.second].x, grid_points_[e.second].y, grid_points_[e.second].z) - mean;
-      cov += d * d.transpose();
-    }
-    cov /= static_cast<float>(found);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
-    eig.computeDirect(cov, Eigen::EigenvaluesOnly);
-    (*noise)[candidates_[k]] = eig.eigenvalues()(0) > thick2 ? kNoiseThick : kNoiseSurface;
+    const auto at = [&](int j) -> Eigen::Vector3f {
+      const GridPoint& g = grid_points_[near_[j].second];
+      return Eigen::Vector3f(g.x, g.y, g.z);
+    };
+    (*noise)[candidates_[k]] = insideVolume(found, at, thick2) ? kNoiseThick : kNoiseSurface;
   }
   return marked;
 }
