@@ -32,9 +32,12 @@ struct BackgroundModelConfig
   /// An object (refined cluster) more than this share of whose points lie near a swaying surface
   /// (BackgroundModel::nearSwayingSurface()) is foliage and not reported (1: off). Measured in README "Strong sway".
   double sway_object_share = 0.5;
-  /// ... unless the object has been followed for this many frames (its chain of objects,
-  /// RefinementConfig::confirm_hits; 0: every object is judged).
+  /// ... unless the object has been followed for this many frames (its track: the confirmation
+  /// chain continued one to one, SpatialRefinement::ObjectChain; 0: every object is judged) ...
   int sway_object_hits = 10;
+  /// ... and fewer than sway_object_share of its track's recent frames (an exponential share over
+  /// about this many frames) were near a swaying surface (0: followed objects are never judged).
+  int sway_object_memory = 20;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
   double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once

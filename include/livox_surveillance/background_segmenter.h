@@ -132,7 +132,10 @@ private:
                    SegmentationResult* res);
   /// Labels and evidence of the projected points against the model as it was before the frame.
   void label(SegmentationResult* res);
-  /// Drops the objects most of whose points lie near a swaying surface (sway_object_share).
+  /// Per kept cluster (before confirmation): more than sway_object_share of its points near a
+  /// swaying surface, into sway_flag_ (empty when the foliage test is off).
+  void nearSwayingObjects(size_t n, const SegmentationResult& res);
+  /// Drops the reported objects judged foliage (sway_object_share and the chain's history).
   void dropSwayingObjects(size_t n, SegmentationResult* res);
   /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
   void learn(int64_t stamp_ns, SegmentationResult* res);
@@ -158,6 +161,7 @@ private:
   std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
   std::vector<uint32_t> sway_total_, sway_near_;  // per object: points, of which near a swaying surface
   std::vector<uint8_t> sway_drop_;                // per object: dropped as foliage
+  std::vector<uint8_t> sway_flag_;                // per kept cluster before confirmation: near a swaying surface
 };
 
 /// @brief CPU time of the calling thread in seconds (CLOCK_THREAD_CPUTIME_ID).

@@ -113,12 +113,28 @@ public:
   /// the confirmed ones are renumbered 0 .. report->clusters - 1. Remembers this frame's clusters
   /// (confirmed or not) for the next frames. A time going backwards forgets them (a looped bag).
   /// Nothing to do when confirm_hits is 1 or clustering is off.
+  /// @p near_sway (optional, one entry per kept cluster of apply(), before confirmation): nonzero
+  /// where the cluster lies near a swaying surface in this frame (the segmenter's foliage test);
+  /// each chain carries the history of these flags (ObjectChain).
   void confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range, const uint8_t* data,
-               uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels, RefinementReport* report);
+               uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels, RefinementReport* report,
+               const std::vector<uint8_t>* near_sway = nullptr, int sway_memory = 20);
   /// @brief Per object reported by the last confirm() (0 .. clusters - 1): the length of its chain,
   /// the frames it has been followed (at most kMaxHits); empty when confirmation is off.
   const std::vector<int>& objectHits() const { return hits_; }
   static constexpr int kMaxHits = 100000;
+  /// What a confirmation chain remembers of the near_sway flags and of where it went.
+  struct ObjectChain
+  {
+    int hits = 0;           ///< the chain's length (objectHits())
+    int track = 0;          ///< the track's length: the chain continued one to one (nearest first)
+    int sway_frames = 0;    ///< of its frames, those near a swaying surface (inherited along the chain)
+    float sway_share = 0.f; ///< exponential share of near-sway frames, over about sway_memory frames
+    bool sway_now = false;  ///< near a swaying surface in this frame
+    float travel = 0.f;     ///< m: farthest box centre from the chain's first box centre
+  };
+  /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
+  const std::vector<ObjectChain>& objectChains() const { return chains_; }
 
   /// @brief Drops the kept clusters c with @p drop[c] != 0 after apply(): their points get @p mark
   /// in clusterOfPoint() and label background, the others are renumbered 0 .. kept - 1.
@@ -173,10 +189,25 @@ private:
     float near = 0.f;
     int hits = 0;
     double stamp = 0.0;
+    int track = 0;             // one-to-one track length
+    bool continued = false;    // a later object continues this one's track
+    int sway_frames = 0;       // track frames near a swaying surface
+    float sway_share = 0.f;    // exponential share of them
+    bool sway_now = false;
+    Eigen::Vector3f origin = Eigen::Vector3f::Zero();  // box centre where the chain began
+    float travel = 0.f;        // farthest centre from origin
   };
   std::vector<Seen> memory_, current_;
   std::vector<uint8_t> drop_;  // per cluster: not confirmed
   std::vector<int> hits_;      // per reported object: its chain length
+  std::vector<ObjectChain> chains_;  // per reported object: its chain's memory
+  struct Pair
+  {
+    float d2;                  // squared distance of the box centres
+    uint32_t current, earlier; // this frame's object, index into memory_
+  };
+  std::vector<Pair> pairs_;    // candidate track continuations of this frame
+  std::vector<uint8_t> taken_; // per object of this frame: continues a track
   double last_stamp_ = -std::numeric_limits<double>::infinity();  // s, the last confirm() call's frame
 };
 

@@ -127,6 +127,9 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_object_share must be in [0, 1] (1: off), got " << sway_object_share;
   else if (sway_object_hits < 0 || sway_object_hits > 100000)
     e << "sway_object_hits must be in [0, 100000] frames (0: every object judged), got " << sway_object_hits;
+  else if (sway_object_memory < 0 || sway_object_memory > 100000)
+    e << "sway_object_memory must be in [0, 100000] frames (0: followed objects never judged), got "
+      << sway_object_memory;
   else if (bad(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (bad(max_time_step, 0.001, 3600.0))

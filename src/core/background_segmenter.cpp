@@ -220,15 +220,17 @@ void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const 
   }
 }
 
-void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
+void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult& res)
 {
   // Strong sway, per object: what the wide match leaves of a canopy in a strong wind are small
   // objects whose points lie where the canopy's surface reaches (a canopy seen at the far end of
   // its swing, against a wall or the sky, where its own pixels record no motion; or swinging along
   // the line of sight beyond the components' sigmas). A person in front of or beside foliage lies
   // nearer than sway_reach in front of it or beyond the window beside it, so most of its points
-  // are not near a swaying surface.
-  const size_t kept = res->refinement.clusters;
+  // are not near a swaying surface. Judged on every kept cluster before confirmation, so that each
+  // confirmation chain carries the history of the judgement.
+  sway_flag_.clear();
+  const size_t kept = res.refinement.clusters;
   if (kept == 0 || config_.model.sway_object_share >= 1.0 || config_.model.sway_radius <= 0)
     return;
   const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
@@ -242,19 +244,44 @@ void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
     ++sway_total_[c];
     sway_near_[c] += model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
   }
+  sway_flag_.assign(kept, 0);
+  for (size_t c = 0; c < kept; ++c)
+    sway_flag_[c] = sway_near_[c] > config_.model.sway_object_share * sway_total_[c];
+}
+
+void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
+{
+  const size_t kept = res->refinement.clusters;
+  if (kept == 0 || sway_flag_.empty())
+    return;
   sway_drop_.assign(kept, 0);
   bool any = false;
-  // An object followed for sway_object_hits frames is not judged: a person walking past trees is
-  // followed from frame to frame, while what foliage leaves comes and goes (measured: README "Strong sway").
-  const std::vector<int>& hits = refinement_.objectHits();
-  const int established = config_.model.sway_object_hits;
-  for (size_t c = 0; c < kept; ++c)
+  const std::vector<SpatialRefinement::ObjectChain>& tracks = refinement_.objectChains();
+  if (tracks.size() != kept)
   {
-    if (established > 0 && hits.size() == kept && hits[c] >= established)
-      continue;
-    sway_drop_[c] = sway_near_[c] > config_.model.sway_object_share * sway_total_[c];
-    any = any || sway_drop_[c];
+    // Confirmation off: every object judged by this frame alone (the flags are the reported objects').
+    for (size_t c = 0; c < kept && c < sway_flag_.size(); ++c)
+      any = (sway_drop_[c] = sway_flag_[c]) || any;
   }
+  else
+  {
+    // An object followed one to one for sway_object_hits frames (its track, not the shared chain:
+    // a leaf beside a walker continued the walker's chain and was exempt) is not judged by this
+    // frame alone: a person walking past trees is followed from frame to frame, what foliage
+    // leaves comes and goes. It is still foliage when most of its track's recent frames
+    // (sway_object_memory) were near a swaying surface: fragments that recur in place form tracks
+    // too. Measured: README "Strong sway".
+    const int established = config_.model.sway_object_hits, memory = config_.model.sway_object_memory;
+    const float share = static_cast<float>(config_.model.sway_object_share);
+    for (size_t c = 0; c < kept; ++c)
+    {
+      const SpatialRefinement::ObjectChain& h = tracks[c];
+      const bool young = established <= 0 || h.track < established;
+      sway_drop_[c] = h.sway_now && (young || (memory > 0 && h.sway_share > share));
+      any = any || sway_drop_[c];
+    }
+  }
+  (void)n;
   if (!any)
     return;
   res->refinement.sway_points = refinement_.dropClusters(sway_drop_, kSwayObject, &res->labels, &res->refinement);
@@ -404,8 +431,9 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   // Object confirmation (RefinementConfig::confirm_hits): a new object is reported from its
   // second frame on; its points are learnt as foreground all the same (no sway record), so the
   // model does not depend on it. Then the foliage test, for objects not followed for long.
+  nearSwayingObjects(n, res);
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
-                      &res.refinement);
+                      &res.refinement, &sway_flag_, config_.model.sway_object_memory);
   dropSwayingObjects(n, &res);
   if (res.refinement.unconfirmed > 0 || res.refinement.sway_objects > 0)
   {
@@ -452,6 +480,7 @@ void forEachParam(Config& c, F f)
   f("sway_hops", c.model.sway_hops);
   f("sway_object_share", c.model.sway_object_share);
   f("sway_object_hits", c.model.sway_object_hits);
+  f("sway_object_memory", c.model.sway_object_memory);
   f("recover_weight", c.model.recover_weight);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);

@@ -234,9 +234,11 @@ size_t SpatialRefinement::dropClusters(const std::vector<uint8_t>& drop, int32_t
 
 void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range,
                                 const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
-                                std::vector<uint8_t>* labels, RefinementReport* report)
+                                std::vector<uint8_t>* labels, RefinementReport* report,
+                                const std::vector<uint8_t>* near_sway, int sway_memory)
 {
   hits_.clear();
+  chains_.clear();
   if (config.confirm_hits <= 1 || !config.enabled || !config.cluster)
   {
     forgetObjects();
@@ -278,6 +280,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     widest = std::max(widest, s.box.sizes().x());
   const float t = static_cast<float>(config.cluster_tolerance), k = static_cast<float>(config.cluster_tolerance_per_metre);
   drop_.assign(kept, 0);
+  pairs_.clear();
   for (size_t c = 0; c < kept; ++c)
   {
     Seen& cur = current_[c];
@@ -290,17 +293,66 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     for (; it != memory_.end() && it->box.min().x() <= hi; ++it)
     {
       const float gate = static_cast<float>(config.confirm_speed * (stamp - it->stamp)) + tolerance;
-      if (it->hits > best && cur.box.squaredExteriorDistance(it->box) <= gate * gate)
-        best = it->hits;
+      if (cur.box.squaredExteriorDistance(it->box) > gate * gate)
+        continue;
+      best = std::max(best, it->hits);
+      pairs_.push_back({(cur.box.center() - it->box.center()).squaredNorm(), static_cast<uint32_t>(c),
+                        static_cast<uint32_t>(it - memory_.begin())});
     }
     cur.hits = std::min(best + 1, kMaxHits);  // the chain's length: how long the object has been followed
     drop_[c] = cur.hits < config.confirm_hits;
   }
+  // The tracks (what the foliage test reads): unlike the chains above, which an object may share
+  // with any neighbour in its gate (a leaf beside a walker continues the walker's chain, and a
+  // canopy's fragments pass the longest chain among them on), each earlier object is continued by
+  // one object at most, the nearest centres first (greedy one-to-one association, by hand), so a
+  // track's history is one object's.
+  std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2 < y.d2; });
+  taken_.assign(kept, 0);
+  for (const Pair& q : pairs_)
+  {
+    Seen& from = memory_[q.earlier];
+    if (taken_[q.current] || from.continued)
+      continue;
+    taken_[q.current] = 1;
+    from.continued = true;
+    Seen& cur = current_[q.current];
+    cur.track = std::min(from.track + 1, kMaxHits);
+    cur.sway_now = near_sway && near_sway->size() == kept && (*near_sway)[q.current] != 0;
+    cur.sway_frames = std::min(from.sway_frames + (cur.sway_now ? 1 : 0), kMaxHits);
+    const float rate = std::max(1.f / static_cast<float>(cur.track), 1.f / static_cast<float>(std::max(1, sway_memory)));
+    cur.sway_share = from.sway_share + rate * ((cur.sway_now ? 1.f : 0.f) - from.sway_share);
+    cur.origin = from.origin;
+    cur.travel = std::max(from.travel, (cur.box.center() - cur.origin).norm());
+  }
+  pairs_.clear();
+  for (size_t c = 0; c < kept; ++c)
+    if (!taken_[c])  // a new track
+    {
+      Seen& cur = current_[c];
+      cur.track = 1;
+      cur.sway_now = near_sway && near_sway->size() == kept && (*near_sway)[c] != 0;
+      cur.sway_frames = cur.sway_now ? 1 : 0;
+      cur.sway_share = cur.sway_now ? 1.f : 0.f;
+      cur.origin = cur.box.center();
+      cur.travel = 0.f;
+    }
   report->unconfirmed_points += dropClusters(drop_, kUnconfirmedObject, labels, report);
   hits_.clear();
   for (size_t c = 0; c < kept; ++c)
     if (!drop_[c])
-      hits_.push_back(current_[c].hits);
+    {
+      const Seen& s = current_[c];
+      hits_.push_back(s.hits);
+      ObjectChain oc;
+      oc.hits = s.hits;
+      oc.track = s.track;
+      oc.sway_frames = s.sway_frames;
+      oc.sway_share = s.sway_share;
+      oc.sway_now = s.sway_now;
+      oc.travel = s.travel;
+      chains_.push_back(oc);
+    }
   report->unconfirmed = kept - report->clusters;
   memory_.insert(memory_.end(), current_.begin(), current_.end());
 }
