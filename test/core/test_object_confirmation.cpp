@@ -247,3 +247,83 @@ TEST(ObjectConfirmation, BadConfirmationParametersAreRefusedWithTheirName)
   ASSERT_TRUE(setSegmenterParam(&off, "confirm_hits", 1));
   EXPECT_EQ(off.validate(), "") << "confirm_hits 1 switches confirmation off";
 }
+
+TEST(ObjectConfirmation, ALeafBesideAWalkerStartsItsOwnTrackAndCarriesItsOwnSwayHistory)
+{
+  // A walker (a column of points at 10 m, 1.2 m/s) followed for 16 frames; from frame 8 on a leaf
+  // fragment 1.4 m beside it and 0.85 m above its head, within the walker's confirmation gate
+  // (15 m/s x 0.1 s + 0.5 m). The leaf continues the walker's chain (its hits are the walker's
+  // plus one: that exempted it from the foliage test), but not the walker's track: each earlier
+  // object is continued by one object at most, the nearest first. The near-sway flags (the
+  // segmenter's foliage judgement) are remembered per track: the leaf is always near a swaying
+  // surface, the walker only in its last 3 frames.
+  const int w = 400, h = 100;
+  RefinementConfig cfg;
+  cfg.vote_radius = 0;
+  cfg.cluster_tolerance_per_metre = 0.0;
+  SpatialRefinement refinement(w, h);
+  PointBuffer f;
+  f.layout.append("x", kFloat32);
+  f.layout.append("y", kFloat32);
+  f.layout.append("z", kFloat32);
+  const XyzOffsets xyz = xyzOffsets(f.layout);
+  const int walker_points = 12, leaf_points = 6, frames = 16;
+  for (int k = 0; k < frames; ++k)
+  {
+    const bool leaf = k >= 8;
+    const int n = walker_points + (leaf ? leaf_points : 0);
+    f.data.assign(static_cast<size_t>(n) * f.layout.point_step, 0);
+    std::vector<int32_t> pixel(n), touched;
+    std::vector<float> range(n);
+    const float y = -3.f + 0.12f * k;
+    for (int i = 0; i < n; ++i)
+    {
+      const bool walker = i < walker_points;
+      const float py = walker ? y : y + 1.4f, pz = walker ? 0.15f * i : 2.5f + 0.05f * (i - walker_points);
+      writeAt<float>(f.point(i), 0, 10.f);
+      writeAt<float>(f.point(i), 4, py);
+      writeAt<float>(f.point(i), 8, pz);
+      range[i] = std::sqrt(100.f + py * py + pz * pz);
+      pixel[i] = i;
+      touched.push_back(i);
+    }
+    std::vector<uint8_t> labels(n, 1);
+    RefinementReport report = refinement.apply(cfg, pixel, range, touched, f.data.data(), f.layout.point_step, xyz,
+                                               &labels);
+    ASSERT_EQ(report.clusters, leaf ? 2u : 1u) << "frame " << k;
+    // Flags per kept cluster, before confirmation: the leaf's cluster near sway, the walker's in
+    // its last 3 frames.
+    const std::vector<int32_t>& before = refinement.clusterOfPoint();
+    std::vector<uint8_t> near(report.clusters, 0);
+    near[before[0]] = k >= frames - 3;
+    if (leaf)
+      near[before[walker_points]] = 1;
+    refinement.confirm(cfg, 0.1 * k, range, f.data.data(), f.layout.point_step, xyz, &labels, &report, &near, 20);
+    const std::vector<SpatialRefinement::ObjectChain>& chains = refinement.objectChains();
+    ASSERT_EQ(chains.size(), report.clusters);
+    ASSERT_EQ(refinement.objectHits().size(), report.clusters);
+    const std::vector<int32_t>& after = refinement.clusterOfPoint();
+    if (k == 0)
+    {
+      EXPECT_EQ(report.clusters, 0u) << "the walker's first frame is not confirmed";
+      continue;
+    }
+    ASSERT_GE(after[0], 0) << "frame " << k;
+    const SpatialRefinement::ObjectChain& wk = chains[after[0]];
+    EXPECT_EQ(wk.hits, k + 1);
+    EXPECT_EQ(wk.track, k + 1) << "the walker keeps its own track";
+    EXPECT_EQ(wk.sway_now, k >= frames - 3);
+    EXPECT_EQ(wk.sway_frames, std::max(0, k - (frames - 3) + 1));
+    EXPECT_NEAR(wk.travel, 0.12f * k, 1e-3f);
+    EXPECT_LT(wk.sway_share, 0.5f) << "3 near-sway frames of " << k + 1 << " are not a foliage history";
+    if (!leaf)
+      continue;
+    ASSERT_GE(after[walker_points], 0) << "the leaf continues the walker's chain: confirmed at once";
+    const SpatialRefinement::ObjectChain& lf = chains[after[walker_points]];
+    EXPECT_EQ(lf.hits, k + 1) << "the shared chain: the walker's length (what exempted leaves before)";
+    EXPECT_EQ(lf.track, k - 7) << "its own track starts where the leaf first appears";
+    EXPECT_TRUE(lf.sway_now);
+    EXPECT_EQ(lf.sway_frames, k - 7);
+    EXPECT_FLOAT_EQ(lf.sway_share, 1.f);
+  }
+}
