@@ -38,6 +38,9 @@ struct BackgroundModelConfig
   /// ... and fewer than sway_object_share of its track's recent frames (an exponential share over
   /// about this many frames) were near a swaying surface (0: followed objects are never judged).
   int sway_object_memory = 20;
+  /// For the per-object test a pixel is moving when this share of its background points matched
+  /// only elsewhere (a lower bar than sway_hops, which the per-point wide match keeps).
+  double sway_object_hops = 0.15;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
   double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once
@@ -120,9 +123,10 @@ public:
   /// matched far away, and one in front of a canopy only at the canopy's own ranges.
   float swayEvidence(int p, float d) const;
 
-  /// @brief Strong sway, per object (BackgroundSegmenter): true when a moving() pixel within the
+  /// @brief Strong sway, per object (BackgroundSegmenter): true when a pixel whose sway record
+  /// reaches sway_object_hops (a lower bar than moving()'s sway_hops) within the
   /// range-aware window of @p p (the neighbourhood, widened to sway_reach / (d x pixel pitch) px,
-  /// at most sway_radius) holds a component of at least recover_weight whose mean lies within
+  /// at most sway_radius) holds a background component whose mean lies within
   /// sway_reach of @p d: the point lies where a swaying surface reaches, laterally and along the
   /// line of sight. Unlike swayEvidence() it does not need the point's own pixel to be moving (a
   /// canopy seen against a wall or the sky at the far end of its swing) nor a match within the

@@ -127,6 +127,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_object_share must be in [0, 1] (1: off), got " << sway_object_share;
   else if (sway_object_hits < 0 || sway_object_hits > 100000)
     e << "sway_object_hits must be in [0, 100000] frames (0: every object judged), got " << sway_object_hits;
+  else if (bad(sway_object_hops, 0.0, 1.0) || sway_object_hops <= 0.0)
+    e << "sway_object_hops must be in (0, 1], got " << sway_object_hops;
   else if (sway_object_memory < 0 || sway_object_memory > 100000)
     e << "sway_object_memory must be in [0, 100000] frames (0: followed objects never judged), got "
       << sway_object_memory;
@@ -330,6 +332,10 @@ bool BackgroundModel::nearSwayingSurface(int p, float d) const
   if (cap <= 0 || !(d > 0.f) || !std::isfinite(d))
     return false;
   const float reach = static_cast<float>(config_.sway_reach);
+  // A lower bar than moving(): the pixels a canopy covers only at the far end of its swing (its
+  // edge against a wall or the sky) record hops less often than those it always covers, and the
+  // fragments it leaves there are the foliage objects (measured: README "Strong sway").
+  const float hops = static_cast<float>(config_.sway_object_hops);
   const int rx = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_azimuth_))));
   const int ry = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_elevation_))));
   const int w = lattice_.width, h = lattice_.height;
@@ -339,7 +345,7 @@ bool BackgroundModel::nearSwayingSurface(int p, float d) const
     for (int x = std::max(0, col - rx); x <= std::min(w - 1, col + rx); ++x)
     {
       const int q = y * w + x;
-      if (!moving(q))
+      if (hops_[q] < hops)
         continue;
       // The background components only: weaker ones may be passing traffic's.
       const size_t b = idx(q, 0);

@@ -479,6 +479,7 @@ void forEachParam(Config& c, F f)
   f("sway_reach", c.model.sway_reach);
   f("sway_hops", c.model.sway_hops);
   f("sway_object_share", c.model.sway_object_share);
+  f("sway_object_hops", c.model.sway_object_hops);
   f("sway_object_hits", c.model.sway_object_hits);
   f("sway_object_memory", c.model.sway_object_memory);
   f("recover_weight", c.model.recover_weight);

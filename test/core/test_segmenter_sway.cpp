@@ -243,7 +243,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
   } bad[] = {{"sway_radius", -1}, {"sway_radius", 33}, {"sway_reach", -0.1}, {"sway_reach", NAN},
              {"sway_reach", INFINITY}, {"sway_hops", 1.5}, {"sway_hops", NAN}, {"sway_object_share", -0.1},
              {"sway_object_share", 1.5}, {"sway_object_share", NAN}, {"sway_object_hits", -1}, {"sway_object_hits", 100001},
-             {"sway_object_memory", -1}, {"sway_object_memory", 100001}, {"sway_object_memory", NAN}};
+             {"sway_object_memory", -1}, {"sway_object_memory", 100001}, {"sway_object_memory", NAN},
+             {"sway_object_hops", 0}, {"sway_object_hops", -0.5}, {"sway_object_hops", 1.5}, {"sway_object_hops", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
