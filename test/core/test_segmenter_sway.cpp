@@ -211,8 +211,9 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
 {
   // The per-object test (sway_object_share): an object most of whose points lie where the moving
   // foliage reaches is not reported; the walkers in front of the hedge and beside the trunk are.
-  // Judged on every object (sway_object_hits 0) and with the default exemption of objects followed
-  // for 10 frames, which keeps this scene's persistent foliage objects too (README "Strong sway").
+  // With the defaults (objects followed one to one for 10 frames are judged only when their
+  // track's recent frames were mostly near the foliage) and judging every object by this frame
+  // alone (sway_object_hits 0), which costs the walkers: the reason for the exemption.
   const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
                       SimulatorOptions());
   SegmenterConfig per_point_only, every_object;
@@ -221,17 +222,119 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   const SwayRun off = run(sim, per_point_only), all = run(sim, every_object), def = run(sim, SegmenterConfig());
   std::cout << "false objects per frame: " << off.falseObjectsPerFrame() << " without the per-object test, "
             << all.falseObjectsPerFrame() << " judging every object, " << def.falseObjectsPerFrame()
-            << " with the default exemption; walkers reported in " << off.walkersFound() << ", "
+            << " with the defaults; walkers reported in " << off.walkersFound() << ", "
             << all.walkersFound() << ", " << def.walkersFound() << " of their frames; recall " << off.recall() << ", "
             << all.recall() << ", " << def.recall() << std::endl;
-  ASSERT_GT(all.walker_frames, 200u);
+  ASSERT_GT(def.walker_frames, 200u);
+  // Measured: 2.385 -> 0.145 false objects per frame (2.245 when objects followed by the shared
+  // confirmation chain for 10 frames were exempt and moving pixels needed sway_hops 0.5).
+  EXPECT_LT(def.falseObjectsPerFrame(), 0.15 * off.falseObjectsPerFrame());
   EXPECT_LT(all.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
-  EXPECT_GT(all.walkersFound(), 0.95);
-  EXPECT_GT(all.walkersFound(), off.walkersFound() - 0.02);
-  EXPECT_GT(all.recall(), off.recall() - 0.02);
-  EXPECT_LE(def.falseObjectsPerFrame(), off.falseObjectsPerFrame());
-  EXPECT_GE(def.walkersFound(), off.walkersFound() - 0.005) << "followed walkers are never judged";
+  EXPECT_GT(def.walkersFound(), 0.95);
+  EXPECT_GE(def.walkersFound(), off.walkersFound() - 0.005) << "followed walkers are judged by their own track";
   EXPECT_GE(def.recall(), off.recall() - 0.005);
+  EXPECT_GT(def.walkersFound(), all.walkersFound()) << "judging every object by one frame costs walkers";
+}
+
+TEST(SegmenterSway, APersonStandingBesideTheSwayingHedgeIsReportedOnceItWalksOff)
+{
+  // A person walks in from outside the view (from 4.2 s), stands 0.7 m beside the hedge (0.1 m
+  // beyond its farthest swing) from 10 to 12 s, then walks off at 1.2 m/s. However its track's history reads while it stands there, it is reported
+  // within 3 frames of starting to walk and in nearly every frame while it walks.
+  std::string scene = swayScene(false);
+  scene += R"(  - name: stander
+    dynamic: true
+    reflectivity: 0.3
+    parts:
+      - {shape: cylinder, radius: 0.21, height: 1.5, offset: [0, 0, 0.75]}
+      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.62], reflectivity: 0.15}
+    path:
+      speed: 1.2
+      loop: false
+      start_time: 4.185
+      waypoints:
+        - {position: [6.0, 6.0, 0]}
+        - {position: [7.4, -2.2, 0], pause: 2.0}
+        - {position: [8.2, 5.0, 0]}
+)";
+  const Simulator sim(parseScene(scene, "sway_test"), ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  struct Watch
+  {
+    int standing = 0, standing_found = 0, walking = 0, walking_found = 0, first_found = -1;
+  };
+  auto watch = [&](const SegmenterConfig& cfg) {
+  Watch out;
+  int& standing = out.standing; int& standing_found = out.standing_found; int& walking = out.walking;
+  int& walking_found = out.walking_found; int& first_found = out.first_found;
+  BackgroundSegmenter seg(latticePreset("avia"), cfg);
+  PointBuffer frame;
+  frame.layout.append("x", kFloat32);
+  frame.layout.append("y", kFloat32);
+  frame.layout.append("z", kFloat32);
+  std::vector<SimPoint> pts, kept;
+  const uint64_t per_frame = sim.firstIndexAt(100000000);
+  for (int f = 0; f < 170; ++f)  // to 17 s: it walks 4.4 m in 3.7 s, then stands at the end
+  {
+    sim.simulate(f * per_frame, per_frame, &pts);
+    kept.clear();
+    frame.data.clear();
+    for (const SimPoint& p : pts)
+    {
+      if (p.object < 0)
+        continue;
+      kept.push_back(p);
+      const size_t at = frame.data.size();
+      frame.data.resize(at + frame.layout.point_step);
+      writeAt<float>(&frame.data[at], 0, p.x);
+      writeAt<float>(&frame.data[at], 4, p.y);
+      writeAt<float>(&frame.data[at], 8, p.z);
+    }
+    const SegmentationResult r = seg.segment(frame, static_cast<int64_t>(f) * 100000000, "livox_frame");
+    EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
+    if (f < 100)
+      continue;
+    const std::vector<int32_t>& objects = seg.lastClusters();
+    size_t points = 0;
+    bool found = false;
+    for (size_t i = 0; i < kept.size(); ++i)
+      if (kept[i].label)
+      {
+        ++points;
+        found = found || (i < objects.size() && objects[i] >= 0);
+      }
+    if (points < 20)
+      continue;
+    if (f < 120)
+    {
+      ++standing;
+      standing_found += found;
+    }
+    else if (f < 157)
+    {
+      ++walking;
+      walking_found += found;
+      if (found && first_found < 0)
+        first_found = f - 120;
+    }
+  }
+  return out;
+  };
+  SegmenterConfig no_foliage_test;
+  no_foliage_test.model.sway_object_share = 1.0;
+  const Watch off = watch(no_foliage_test), on = watch(SegmenterConfig());
+  const int standing = on.standing, standing_found = on.standing_found, walking = on.walking,
+            walking_found = on.walking_found, first_found = on.first_found;
+  std::cout << "without the foliage test: reported in " << off.standing_found << " of " << off.standing
+            << " frames standing, " << off.walking_found << " of " << off.walking << " walking" << std::endl;
+  std::cout << "person in front of the hedge reported in " << standing_found << " of " << standing
+            << " frames standing, " << walking_found << " of " << walking << " walking, first at frame "
+            << first_found << " of its walk" << std::endl;
+  ASSERT_GT(walking, 30);
+  ASSERT_GT(standing, 15);
+  EXPECT_GE(standing_found, off.standing_found - 1) << "standing still must not make a person foliage";
+  EXPECT_GE(first_found, 0);
+  EXPECT_LE(first_found, 3);
+  EXPECT_GE(walking_found, walking - 3);
 }
 
 TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
