@@ -236,11 +236,14 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   EXPECT_GT(def.walkersFound(), all.walkersFound()) << "judging every object by one frame costs walkers";
 }
 
-TEST(SegmenterSway, APersonStandingBesideTheSwayingHedgeIsReportedOnceItWalksOff)
+TEST(SegmenterSway, APersonStandingInFrontOfTheSwayingHedgeIsReportedStandingAndWalkingOff)
 {
-  // A person walks in from outside the view (from 4.2 s), stands 0.7 m beside the hedge (0.1 m
-  // beyond its farthest swing) from 10 to 12 s, then walks off at 1.2 m/s. However its track's history reads while it stands there, it is reported
-  // within 3 frames of starting to walk and in nearly every frame while it walks.
+  // A person walks in from outside the view (from 4.2 s), stands in front of the hedge (0.4 m
+  // before its surface, within its lateral swing) from 10 to 12 s, then walks off at 1.2 m/s: its
+  // track is established and its recent frames are not mostly near the foliage, so it is reported
+  // while it stands (as without the foliage test: measured 20 of 20 frames; standing still does
+  // not make a person foliage), within 3 frames of starting to walk and in nearly every frame while
+  // it walks.
   std::string scene = swayScene(false);
   scene += R"(  - name: stander
     dynamic: true
