@@ -123,7 +123,7 @@ public:
   /// the frames it has been followed (at most kMaxHits); empty when confirmation is off.
   const std::vector<int>& objectHits() const { return hits_; }
   static constexpr int kMaxHits = 100000;
-  /// What a confirmation chain remembers of the near_sway flags and of where it went.
+  /// What a confirmation chain and its track remember of the near_sway flags.
   struct ObjectChain
   {
     int hits = 0;           ///< the chain's length (objectHits())
@@ -131,7 +131,6 @@ public:
     int sway_frames = 0;    ///< of its frames, those near a swaying surface (inherited along the chain)
     float sway_share = 0.f; ///< exponential share of near-sway frames, over about sway_memory frames
     bool sway_now = false;  ///< near a swaying surface in this frame
-    float travel = 0.f;     ///< m: farthest box centre from the chain's first box centre
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
   const std::vector<ObjectChain>& objectChains() const { return chains_; }
@@ -194,8 +193,6 @@ private:
     int sway_frames = 0;       // track frames near a swaying surface
     float sway_share = 0.f;    // exponential share of them
     bool sway_now = false;
-    Eigen::Vector3f origin = Eigen::Vector3f::Zero();  // box centre where the chain began
-    float travel = 0.f;        // farthest centre from origin
   };
   std::vector<Seen> memory_, current_;
   std::vector<uint8_t> drop_;  // per cluster: not confirmed

@@ -322,8 +322,6 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     cur.sway_frames = std::min(from.sway_frames + (cur.sway_now ? 1 : 0), kMaxHits);
     const float rate = std::max(1.f / static_cast<float>(cur.track), 1.f / static_cast<float>(std::max(1, sway_memory)));
     cur.sway_share = from.sway_share + rate * ((cur.sway_now ? 1.f : 0.f) - from.sway_share);
-    cur.origin = from.origin;
-    cur.travel = std::max(from.travel, (cur.box.center() - cur.origin).norm());
   }
   pairs_.clear();
   for (size_t c = 0; c < kept; ++c)
@@ -334,8 +332,6 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       cur.sway_now = near_sway && near_sway->size() == kept && (*near_sway)[c] != 0;
       cur.sway_frames = cur.sway_now ? 1 : 0;
       cur.sway_share = cur.sway_now ? 1.f : 0.f;
-      cur.origin = cur.box.center();
-      cur.travel = 0.f;
     }
   report->unconfirmed_points += dropClusters(drop_, kUnconfirmedObject, labels, report);
   hits_.clear();
@@ -350,7 +346,6 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       oc.sway_frames = s.sway_frames;
       oc.sway_share = s.sway_share;
       oc.sway_now = s.sway_now;
-      oc.travel = s.travel;
       chains_.push_back(oc);
     }
   report->unconfirmed = kept - report->clusters;

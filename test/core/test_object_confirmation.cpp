@@ -314,7 +314,6 @@ TEST(ObjectConfirmation, ALeafBesideAWalkerStartsItsOwnTrackAndCarriesItsOwnSway
     EXPECT_EQ(wk.track, k + 1) << "the walker keeps its own track";
     EXPECT_EQ(wk.sway_now, k >= frames - 3);
     EXPECT_EQ(wk.sway_frames, std::max(0, k - (frames - 3) + 1));
-    EXPECT_NEAR(wk.travel, 0.12f * k, 1e-3f);
     EXPECT_LT(wk.sway_share, 0.5f) << "3 near-sway frames of " << k + 1 << " are not a foliage history";
     if (!leaf)
       continue;
