@@ -128,8 +128,8 @@ public:
   {
     int hits = 0;           ///< the chain's length (objectHits())
     int track = 0;          ///< the track's length: the chain continued one to one (nearest first)
-    int sway_frames = 0;    ///< of its frames, those near a swaying surface (inherited along the chain)
-    float sway_share = 0.f; ///< exponential share of near-sway frames, over about sway_memory frames
+    int sway_frames = 0;    ///< of its track's frames, those near a swaying surface (inherited along the track)
+    float sway_share = 0.f; ///< exponential share of the track's near-sway frames, over about sway_memory frames
     bool sway_now = false;  ///< near a swaying surface in this frame
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
