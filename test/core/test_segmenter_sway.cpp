@@ -187,8 +187,9 @@ TEST(SegmenterSway, StronglySwayingCanopyAndHedgeStayBackground)
             << on.swaying << " points)" << std::endl;
   ASSERT_GT(on.swaying, 20000u) << "the canopy and the hedge are in view";
   EXPECT_EQ(on.people, 0u);
-  // Measured: 2.80 % -> 2.44 %. Most of what is left lies where the canopy swings along the line of
-  // sight, which the lateral match cannot cover (README "Strong sway").
+  // Measured: 2.80 % -> 2.44 % with the per-point match alone (before object confirmation and the
+  // foliage test); with this round's defaults 2.20 % -> 0 %: the foliage test drops every fragment
+  // the per-point match leaves where the canopy swings along the line of sight (README "Strong sway").
   EXPECT_LT(on.swayForeground(), 0.03);
   EXPECT_LT(on.swayForeground(), 0.95 * off.swayForeground()) << "the sway match must do some of the work";
 }
