@@ -36,6 +36,11 @@ struct BackgroundModelConfig
   /// RefinementConfig::confirm_hits; 0: every object is judged).
   int sway_object_hits = 10;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
+  /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
+  /// surface is background when, in the same frame, a return within this many pixels (0: the own
+  /// pixel only) matched that pixel's own top surface and that surface lies in front of the return:
+  /// the ray went through a gap of a surface that is still there. -1: off.
+  int pore_radius = 1;
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
   double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once
 
@@ -94,6 +99,22 @@ public:
   /// at least recover_weight also count: a lidar cannot see through a solid object, so seeing the
   /// remembered surface behind means the object that covered it has gone.
   float evidence(int p, float d) const;
+
+  /// @brief True when range @p d matches the top background component of pixel @p p (within
+  /// match_sigmas x its sigma): the pixel's established surface was seen.
+  bool onTopSurface(int p, float d) const;
+
+  /// @brief Pore returns: true when @p d lies farther than the top background surface of pixel @p p
+  /// (beyond match_sigmas x its sigma) and a pixel q within pore_radius of p whose @p front_seen
+  /// flag is set (a return of this frame matched q's own top surface: onTopSurface()) has that
+  /// surface in front of @p d too. A lidar cannot see through a solid surface: a return from behind
+  /// a surface still seen around it in the same frame came through a gap of it (foliage, a hedge,
+  /// the edge of a bush: the ground or the facade behind, at whatever depth the gap lets the ray
+  /// go), not from an object in front of the background. An object in front is nearer and never
+  /// qualifies; where the front surface has gone (a car or a person that stood there and left) no
+  /// return matches it any more, so what appears behind it stays foreground.
+  /// @p front_seen: one flag per pixel, for this frame.
+  bool poreReturn(int p, float d, const uint8_t* front_seen) const;
 
   /// Where neighbourhoodEvidence() / swayEvidence() found the background of a point.
   enum Match : uint8_t

@@ -129,6 +129,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_object_hits must be in [0, 100000] frames (0: every object judged), got " << sway_object_hits;
   else if (bad(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
+  else if (pore_radius < -1 || pore_radius > 5)
+    e << "pore_radius must be in [-1, 5] pixels (-1: off), got " << pore_radius;
   else if (bad(max_time_step, 0.001, 3600.0))
     e << "max_time_step must be in [0.001, 3600] s, got " << max_time_step;
   else if (bad(warmup_time, 0.0, 86400.0))
@@ -260,6 +262,39 @@ float BackgroundModel::evidence(int p, float d) const
       f += componentDensity(i, d);
   }
   return f;
+}
+
+bool BackgroundModel::onTopSurface(int p, float d) const
+{
+  const size_t b = idx(p, 0);
+  return backgroundCount(p) > 0 && std::fabs(d - mean_[b]) <= static_cast<float>(config_.match_sigmas) * sigma_[b];
+}
+
+bool BackgroundModel::poreReturn(int p, float d, const uint8_t* front_seen) const
+{
+  const int r = config_.pore_radius;
+  if (r < 0 || !front_seen || !(d > 0.f) || !std::isfinite(d) || backgroundCount(p) == 0)
+    return false;
+  const float gate = static_cast<float>(config_.match_sigmas);
+  {
+    const size_t b = idx(p, 0);
+    if (d <= mean_[b] + gate * sigma_[b])
+      return false;  // not behind the own pixel's surface: whatever it is, it is not a pore return
+  }
+  const int w = lattice_.width, h = lattice_.height;
+  const int row = p / w, col = p % w;
+  // by hand: a plain (2r+1)^2 window scan over this frame's flags.
+  for (int y = std::max(0, row - r); y <= std::min(h - 1, row + r); ++y)
+    for (int x = std::max(0, col - r); x <= std::min(w - 1, col + r); ++x)
+    {
+      const int q = y * w + x;
+      if (!front_seen[q])
+        continue;
+      const size_t b = idx(q, 0);
+      if (d > mean_[b] + gate * sigma_[b])
+        return true;
+    }
+  return false;
 }
 
 float BackgroundModel::neighbourhoodEvidence(int p, float d, Match* where) const

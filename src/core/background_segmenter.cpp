@@ -34,6 +34,7 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   , refinement_(lattice.width, lattice.height)
   , noise_(lattice)
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
+  , front_seen_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
 {
   const std::string e = config.validate();
@@ -131,6 +132,17 @@ void BackgroundSegmenter::label(SegmentationResult* res)
   const float thr = static_cast<float>(config_.model.evidence_threshold);
   const size_t n = pixel_of_point_.size();
   matched_.assign(n, BackgroundModel::kNoMatch);
+  const bool pores = config_.model.pore_radius >= 0;
+  if (pores)
+  {
+    // Pore returns need to know which pixels saw their own top surface in this frame.
+    for (size_t i = 0; i < n; ++i)
+    {
+      const int32_t p = pixel_of_point_[i];
+      if (p >= 0 && !front_seen_[p] && model_.onTopSurface(p, range_[i]))
+        front_seen_[p] = 1;
+    }
+  }
   for (size_t i = 0; i < n; ++i)
   {
     if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
@@ -150,11 +162,21 @@ void BackgroundSegmenter::label(SegmentationResult* res)
         f = s;
         where = model_.backgroundCount(p) > 0 ? BackgroundModel::kElsewhere : BackgroundModel::kUnknown;
       }
+      else if (pores && model_.poreReturn(p, range_[i], front_seen_.data()))
+      {
+        // A return from behind a surface seen around it in this frame: through a gap of it, not an
+        // object in front (BackgroundModel::poreReturn()). It carries the threshold as its evidence.
+        f = thr;
+        where = BackgroundModel::kOwnPixel;
+      }
     }
     matched_[i] = where;
     res->evidence[i] = f;
     res->labels[i] = f < thr ? kForeground : kBackground;
   }
+  if (pores)
+    for (int32_t p : touched_)
+      front_seen_[p] = 0;
 }
 
 void BackgroundSegmenter::visibility(size_t n, SegmentationResult* res)
@@ -453,6 +475,7 @@ void forEachParam(Config& c, F f)
   f("sway_object_share", c.model.sway_object_share);
   f("sway_object_hits", c.model.sway_object_hits);
   f("recover_weight", c.model.recover_weight);
+  f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);
   f("refinement_enabled", c.refinement.enabled);
