@@ -287,3 +287,60 @@ TEST(BackgroundModel, InvalidConfigurationIsRefusedWithItsName)
   EXPECT_THROW(m.setConfig(c), std::invalid_argument);
   EXPECT_EQ(m.config().neighbourhood, 1);
 }
+
+TEST(BackgroundModel, PoreReturnOnlyBehindASurfaceSeenAroundItInTheSameFrame)
+{
+  // A bush at 5 m learnt by pixel 11 (row 1, col 1), its 3 x 3 neighbours, pixel 13 and pixel 45;
+  // a wall at 9 m by pixel 55 (below 45). 10 s at 10 Hz, one return per pixel and frame.
+  BackgroundModelConfig c;
+  BackgroundModel m(tiny(), c);
+  const std::vector<int> bush = {0, 1, 2, 10, 11, 12, 20, 21, 22, 13, 45};
+  double t = 0.0;
+  for (int i = 0; i < 100; ++i)
+  {
+    m.advanceClock(t += 0.1);
+    const float near = 5.f, far = 9.f;
+    for (int p : bush)
+      m.update(p, &near, 1);
+    m.update(55, &far, 1);
+  }
+  std::vector<uint8_t> seen(m.pixelCount(), 0);
+  ASSERT_TRUE(m.onTopSurface(12, 5.02f));
+  ASSERT_FALSE(m.onTopSurface(12, 7.f));
+  ASSERT_FALSE(m.onTopSurface(99, 5.f)) << "an unseen pixel has no surface";
+  EXPECT_LT(m.neighbourhoodEvidence(11, 7.f), c.evidence_threshold) << "the MoG alone calls the gap's return foreground";
+  // Nothing seen around it this frame: the bush may have gone (as a parked car that left): no pore.
+  EXPECT_FALSE(m.poreReturn(11, 7.f, seen.data()));
+  // The bush seen in a neighbour this frame: a return from behind it came through a gap.
+  seen[12] = 1;
+  EXPECT_TRUE(m.poreReturn(11, 7.f, seen.data()));
+  EXPECT_TRUE(m.poreReturn(11, 30.f, seen.data()));
+  // In front of the bush or on it: never a pore return (a person in front stays foreground).
+  EXPECT_FALSE(m.poreReturn(11, 4.f, seen.data()));
+  EXPECT_FALSE(m.poreReturn(11, 5.05f, seen.data()));
+  // Bad ranges, no flags, an unseen pixel.
+  EXPECT_FALSE(m.poreReturn(11, NAN, seen.data()));
+  EXPECT_FALSE(m.poreReturn(11, INFINITY, seen.data()));
+  EXPECT_FALSE(m.poreReturn(11, -3.f, seen.data()));
+  EXPECT_FALSE(m.poreReturn(11, 7.f, nullptr));
+  EXPECT_FALSE(m.poreReturn(99, 7.f, seen.data()));
+  // A surface seen farther than the return does not hide it: the wall at 9 m seen below pixel 45.
+  seen.assign(seen.size(), 0);
+  seen[55] = 1;
+  EXPECT_FALSE(m.poreReturn(45, 7.f, seen.data()));
+  EXPECT_TRUE(m.poreReturn(45, 9.5f, seen.data()));
+  // Two pixels away counts with pore_radius 2, not with the default 1; -1 switches the rule off.
+  seen.assign(seen.size(), 0);
+  seen[13] = 1;
+  EXPECT_FALSE(m.poreReturn(11, 7.f, seen.data()));
+  c.pore_radius = 2;
+  m.setConfig(c);
+  EXPECT_TRUE(m.poreReturn(11, 7.f, seen.data()));
+  c.pore_radius = -1;
+  m.setConfig(c);
+  seen[12] = 1;
+  EXPECT_FALSE(m.poreReturn(11, 7.f, seen.data()));
+  c.pore_radius = 6;
+  EXPECT_THROW(m.setConfig(c), std::invalid_argument);
+  EXPECT_EQ(m.config().pore_radius, -1) << "the old value stays";
+}

@@ -1,0 +1,228 @@
+// Pore returns (issue 11, the dry false objects): a return from behind a porous surface that is
+// seen around it in the same frame (the ground or a wall seen through the gaps of a bush) stays
+// background, and people walking in front of the bush or behind it stay foreground. Every figure is
+// compared with the same segmenter without the rule (pore_radius -1) on the same frames, so the
+// tests can fail.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/simulator.h"
+
+using namespace livox_surveillance;
+
+namespace
+{
+// A wall-mounted Avia 5 m up, tilted 25 deg down, over a sidewalk with two porous planter bushes
+// 5 m out (the street scene's planter: the ground behind them seen through their gaps gave most of
+// its dry false objects) and a facade at 16 m, in calm air; optionally one person walking across
+// just in front of the bushes and one walking behind them (seen above them and through their gaps).
+std::string poreScene(bool people)
+{
+  std::string s = R"(name: pore_test
+sensor: {model: avia, position: [0, 0, 5.0], rpy_deg: [0, 25, 0]}
+objects:
+  - {name: ground, shape: plane, size: [60, 40], position: [20, 0, 0], reflectivity: 0.12}
+  - {name: sidewalk, shape: box, size: [8.0, 40, 0.15], position: [4.0, 0, 0.075], reflectivity: 0.3}
+  - {name: facade, shape: box, size: [0.5, 40, 12], position: [16.25, 0, 6], reflectivity: 0.35}
+  - name: planter
+    shape: ellipsoid
+    radii: [0.6, 1.4, 0.5]
+    position: [5.0, -3.0, 0.5]
+    reflectivity: 0.35
+    sway: {amplitude: 0.04, frequency: 1.0, porosity: 0.15, depth: 0.15}
+  - name: planter_2
+    shape: ellipsoid
+    radii: [0.6, 1.4, 0.5]
+    position: [5.0, 1.5, 0.5]
+    reflectivity: 0.35
+    sway: {amplitude: 0.04, frequency: 0.9, porosity: 0.15, depth: 0.15}
+)";
+  if (people)
+    s += R"(  - name: walker_in_front
+    dynamic: true
+    reflectivity: 0.3
+    parts:
+      - {shape: cylinder, radius: 0.21, height: 1.5, offset: [0, 0, 0.75]}
+      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.62], reflectivity: 0.15}
+    path:
+      speed: 1.2
+      loop: true
+      start_time: 10.0
+      waypoints:
+        - {position: [4.0, -6.0, 0]}
+        - {position: [4.0, 6.0, 0]}
+  - name: walker_behind
+    dynamic: true
+    reflectivity: 0.4
+    parts:
+      - {shape: cylinder, radius: 0.2, height: 1.55, offset: [0, 0, 0.775]}
+      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.68], reflectivity: 0.15}
+    path:
+      speed: 1.0
+      loop: true
+      start_time: 11.0
+      waypoints:
+        - {position: [6.2, 6.0, 0]}
+        - {position: [6.2, -6.0, 0]}
+)";
+  return s;
+}
+
+struct PoreRun
+{
+  size_t static_pts = 0, static_fg = 0;  // points of the ground, the facade and the bushes; of those foreground
+  size_t frames = 0, false_objects = 0;  // scored frames; reported objects holding no walker point
+  std::map<std::string, size_t> walker_pts, walker_fg;      // per walker: points, of those foreground
+  std::map<std::string, size_t> walker_frames, walker_found;  // frames with >= 20 points; of those reported
+  double falseObjectsPerFrame() const { return frames ? static_cast<double>(false_objects) / frames : 0.0; }
+  double staticForeground() const { return static_pts ? static_cast<double>(static_fg) / static_pts : 0.0; }
+  double recall(const std::string& w) const
+  {
+    const auto p = walker_pts.find(w);
+    return p == walker_pts.end() || p->second == 0 ? 0.0 : static_cast<double>(walker_fg.at(w)) / p->second;
+  }
+  double found(const std::string& w) const
+  {
+    const auto p = walker_frames.find(w);
+    return p == walker_frames.end() || p->second == 0 ? 0.0 : static_cast<double>(walker_found.at(w)) / p->second;
+  }
+};
+
+// 10 s of warm-up with nobody in view (the walkers start at 10 s), then 20 s scored.
+PoreRun run(const Simulator& sim, const SegmenterConfig& cfg)
+{
+  BackgroundSegmenter seg(latticePreset("avia"), cfg);
+  PointBuffer frame;
+  frame.layout.append("x", kFloat32);
+  frame.layout.append("y", kFloat32);
+  frame.layout.append("z", kFloat32);
+  std::vector<SimPoint> pts, kept;
+  PoreRun out;
+  const uint64_t per_frame = sim.firstIndexAt(100000000);
+  for (int f = 0; f < 300; ++f)
+  {
+    sim.simulate(f * per_frame, per_frame, &pts);
+    kept.clear();
+    frame.data.clear();
+    for (const SimPoint& p : pts)
+    {
+      if (p.object < 0)
+        continue;  // no-return
+      kept.push_back(p);
+      const size_t at = frame.data.size();
+      frame.data.resize(at + frame.layout.point_step);
+      writeAt<float>(&frame.data[at], 0, p.x);
+      writeAt<float>(&frame.data[at], 4, p.y);
+      writeAt<float>(&frame.data[at], 8, p.z);
+    }
+    const SegmentationResult r = seg.segment(frame, static_cast<int64_t>(f) * 100000000, "livox_frame");
+    EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
+    if (f < 100)
+      continue;
+    ++out.frames;
+    const std::vector<int32_t>& objects = seg.lastClusters();
+    std::vector<uint8_t> real(r.refinement.clusters, 0);
+    std::map<std::string, std::pair<size_t, bool>> walker;  // name -> points, in a reported object
+    for (size_t i = 0; i < kept.size(); ++i)
+    {
+      const int32_t o = i < objects.size() ? objects[i] : -1;
+      if (kept[i].label)
+      {
+        const std::string& name = sim.scene().objects[kept[i].object].name;
+        if (o >= 0)
+          real[o] = 1;
+        auto& w = walker[name];
+        ++w.first;
+        w.second = w.second || o >= 0;
+        ++out.walker_pts[name];
+        out.walker_fg[name] += r.labels[i];
+      }
+      else
+      {
+        ++out.static_pts;
+        out.static_fg += r.labels[i];
+      }
+    }
+    for (uint8_t x : real)
+      out.false_objects += !x;
+    for (const auto& kv : walker)
+      if (kv.second.first >= 20)
+      {
+        ++out.walker_frames[kv.first];
+        out.walker_found[kv.first] += kv.second.second;
+      }
+  }
+  return out;
+}
+
+SegmenterConfig withoutPores()
+{
+  SegmenterConfig c;
+  c.model.pore_radius = -1;
+  return c;
+}
+}  // namespace
+
+TEST(SegmenterPores, PoreReturnsOfPorousBushesStayBackground)
+{
+  const Simulator sim(parseScene(poreScene(false), "pore_test"), ScanSource::fromModel(RosetteModel::avia()),
+                      SimulatorOptions());
+  PoreRun off = run(sim, withoutPores()), on = run(sim, SegmenterConfig());
+  std::cout << "static points labelled foreground: " << 100.0 * off.staticForeground() << " % without the pore rule, "
+            << 100.0 * on.staticForeground() << " % with it (" << on.static_pts << " points); false objects per frame "
+            << off.falseObjectsPerFrame() << " -> " << on.falseObjectsPerFrame() << std::endl;
+  ASSERT_GT(on.static_pts, 200000u) << "the scene is in view";
+  // Measured: 0.0025 % -> 0.00086 % of the static points, 0.095 -> 0.035 false objects per frame.
+  ASSERT_GT(off.falseObjectsPerFrame(), 0.05) << "without the rule the gaps of the bushes give false objects";
+  EXPECT_LT(on.staticForeground(), 0.6 * off.staticForeground()) << "the pore rule must do the work";
+  EXPECT_LT(on.falseObjectsPerFrame(), 0.6 * off.falseObjectsPerFrame());
+}
+
+TEST(SegmenterPores, PeopleWalkingInFrontOfAndBehindAPorousBushStayForeground)
+{
+  const Simulator sim(parseScene(poreScene(true), "pore_test"), ScanSource::fromModel(RosetteModel::avia()),
+                      SimulatorOptions());
+  PoreRun off = run(sim, withoutPores()), on = run(sim, SegmenterConfig());
+  for (const char* w : {"walker_in_front", "walker_behind"})
+    std::cout << w << ": recall " << off.recall(w) << " without the pore rule, " << on.recall(w) << " with it ("
+              << on.walker_pts[w] << " points); reported in " << off.found(w) << " / " << on.found(w)
+              << " of its frames" << std::endl;
+  std::cout << "static foreground " << 100.0 * off.staticForeground() << " % -> " << 100.0 * on.staticForeground()
+            << " %" << std::endl;
+  ASSERT_GT(on.walker_pts["walker_in_front"], 5000u) << "both walkers cross the view during the 20 s";
+  ASSERT_GT(on.walker_pts["walker_behind"], 3000u);
+  // In front of the bush nothing changes: its points are nearer than the bush's surface.
+  EXPECT_GT(on.recall("walker_in_front"), 0.9);
+  EXPECT_GE(on.recall("walker_in_front"), off.recall("walker_in_front") - 0.002);
+  EXPECT_GE(on.found("walker_in_front"), off.found("walker_in_front") - 0.005);
+  // Behind it, what is seen through the bush's gaps may go (the lidar cannot tell it from the ground
+  // seen through them), the person above it stays.
+  EXPECT_GE(on.found("walker_behind"), off.found("walker_behind") - 0.02);
+  EXPECT_GE(on.recall("walker_behind"), off.recall("walker_behind") - 0.03);
+  EXPECT_LT(on.staticForeground(), off.staticForeground());
+}
+
+TEST(SegmenterPores, BadPoreRadiusIsRefusedWithItsName)
+{
+  for (double bad : {-2.0, 6.0, 1000.0, -1e9})
+  {
+    SegmenterConfig c;
+    ASSERT_TRUE(setSegmenterParam(&c, "pore_radius", bad)) << "pore_radius is not a segmenter parameter";
+    const std::string e = c.validate();
+    EXPECT_NE(e.find("pore_radius"), std::string::npos) << "pore_radius = " << bad << " accepted: '" << e << "'";
+    EXPECT_THROW(BackgroundSegmenter(latticePreset("avia"), c), std::invalid_argument) << bad;
+  }
+  for (double good : {-1.0, 0.0, 5.0})
+  {
+    SegmenterConfig c;
+    ASSERT_TRUE(setSegmenterParam(&c, "pore_radius", good));
+    EXPECT_EQ(c.validate(), "") << "pore_radius " << good << " (-1: off)";
+  }
+}
