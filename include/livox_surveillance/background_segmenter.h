@@ -155,6 +155,7 @@ private:
   std::vector<int32_t> touched_;
   std::vector<float> grouped_;
   std::vector<uint8_t> front_seen_;     // per pixel, this frame: a return matched its top surface (pore returns)
+  std::vector<uint32_t> pore_candidates_;  // this frame's points left foreground by the matches, judged as pore returns
   std::vector<uint8_t> matched_;        // per point: BackgroundModel::Match of its label
   std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
   std::vector<uint32_t> sway_total_, sway_near_;  // per object: points, of which near a swaying surface

@@ -133,16 +133,7 @@ void BackgroundSegmenter::label(SegmentationResult* res)
   const size_t n = pixel_of_point_.size();
   matched_.assign(n, BackgroundModel::kNoMatch);
   const bool pores = config_.model.pore_radius >= 0;
-  if (pores)
-  {
-    // Pore returns need to know which pixels saw their own top surface in this frame.
-    for (size_t i = 0; i < n; ++i)
-    {
-      const int32_t p = pixel_of_point_[i];
-      if (p >= 0 && !front_seen_[p] && model_.onTopSurface(p, range_[i]))
-        front_seen_[p] = 1;
-    }
-  }
+  pore_candidates_.clear();
   for (size_t i = 0; i < n; ++i)
   {
     if (i + kAhead < n && pixel_of_point_[i + kAhead] >= 0)
@@ -152,6 +143,10 @@ void BackgroundSegmenter::label(SegmentationResult* res)
       continue;
     BackgroundModel::Match where;
     float f = model_.neighbourhoodEvidence(p, range_[i], &where);
+    // Pore returns need to know which pixels saw their own top surface in this frame (read here,
+    // while the pixel's model is in the cache: a separate pass over the points cost 1.3 ms a frame).
+    if (pores && !front_seen_[p] && model_.onTopSurface(p, range_[i]))
+      front_seen_[p] = 1;
     if (f < thr)
     {
       // Strong sway: a canopy that moved farther than the neighbourhood, matched where the model
@@ -162,21 +157,26 @@ void BackgroundSegmenter::label(SegmentationResult* res)
         f = s;
         where = model_.backgroundCount(p) > 0 ? BackgroundModel::kElsewhere : BackgroundModel::kUnknown;
       }
-      else if (pores && model_.poreReturn(p, range_[i], front_seen_.data()))
-      {
-        // A return from behind a surface seen around it in this frame: through a gap of it, not an
-        // object in front (BackgroundModel::poreReturn()). It carries the threshold as its evidence.
-        f = thr;
-        where = BackgroundModel::kOwnPixel;
-      }
+      else if (pores)
+        pore_candidates_.push_back(static_cast<uint32_t>(i));  // judged once every pixel's flag is known
     }
     matched_[i] = where;
     res->evidence[i] = f;
     res->labels[i] = f < thr ? kForeground : kBackground;
   }
-  if (pores)
-    for (int32_t p : touched_)
-      front_seen_[p] = 0;
+  if (!pores)
+    return;
+  for (uint32_t i : pore_candidates_)
+    if (model_.poreReturn(pixel_of_point_[i], range_[i], front_seen_.data()))
+    {
+      // A return from behind a surface seen around it in this frame: through a gap of it, not an
+      // object in front (BackgroundModel::poreReturn()). It carries the threshold as its evidence.
+      matched_[i] = BackgroundModel::kOwnPixel;
+      res->evidence[i] = thr;
+      res->labels[i] = kBackground;
+    }
+  for (int32_t p : touched_)
+    front_seen_[p] = 0;
 }
 
 void BackgroundSegmenter::visibility(size_t n, SegmentationResult* res)
