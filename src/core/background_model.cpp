@@ -267,7 +267,9 @@ float BackgroundModel::evidence(int p, float d) const
 bool BackgroundModel::onTopSurface(int p, float d) const
 {
   const size_t b = idx(p, 0);
-  return backgroundCount(p) > 0 && std::fabs(d - mean_[b]) <= static_cast<float>(config_.match_sigmas) * sigma_[b];
+  // The gate first: two floats, where backgroundCount() sums the weights.
+  return weight_[b] > 0.f && std::fabs(d - mean_[b]) <= static_cast<float>(config_.match_sigmas) * sigma_[b] &&
+         backgroundCount(p) > 0;
 }
 
 bool BackgroundModel::poreReturn(int p, float d, const uint8_t* front_seen) const
