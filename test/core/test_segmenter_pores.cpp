@@ -168,18 +168,27 @@ SegmenterConfig withoutPores()
   c.model.pore_radius = -1;
   return c;
 }
+
+// The per-object foliage test (sway_object_share) drops the bushes' fragments as objects too, and
+// with it on neither run reports any here: the mechanism itself is measured with it off in both.
+SegmenterConfig withoutFoliageTest(SegmenterConfig c)
+{
+  c.model.sway_object_share = 1.0;
+  return c;
+}
 }  // namespace
 
 TEST(SegmenterPores, PoreReturnsOfPorousBushesStayBackground)
 {
   const Simulator sim(parseScene(poreScene(false), "pore_test"), ScanSource::fromModel(RosetteModel::avia()),
                       SimulatorOptions());
-  PoreRun off = run(sim, withoutPores()), on = run(sim, SegmenterConfig());
-  std::cout << "static points labelled foreground: " << 100.0 * off.staticForeground() << " % without the pore rule, "
+  PoreRun off = run(sim, withoutFoliageTest(withoutPores())), on = run(sim, withoutFoliageTest(SegmenterConfig()));
+  std::cout << "(foliage test off in both) static points labelled foreground: " << 100.0 * off.staticForeground() << " % without the pore rule, "
             << 100.0 * on.staticForeground() << " % with it (" << on.static_pts << " points); false objects per frame "
             << off.falseObjectsPerFrame() << " -> " << on.falseObjectsPerFrame() << std::endl;
   ASSERT_GT(on.static_pts, 200000u) << "the scene is in view";
-  // Measured: 0.0025 % -> 0.00086 % of the static points, 0.095 -> 0.035 false objects per frame.
+  // Measured (foliage test off in both): 0.0091 % -> 0.0028 % of the static points, 0.32 -> 0.135 false
+  // objects per frame; with the defaults (foliage test on) neither run reports any.
   ASSERT_GT(off.falseObjectsPerFrame(), 0.05) << "without the rule the gaps of the bushes give false objects";
   EXPECT_LT(on.staticForeground(), 0.6 * off.staticForeground()) << "the pore rule must do the work";
   EXPECT_LT(on.falseObjectsPerFrame(), 0.6 * off.falseObjectsPerFrame());
