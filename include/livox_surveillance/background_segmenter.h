@@ -136,7 +136,7 @@ private:
   /// swaying surface, into sway_flag_ (empty when the foliage test is off).
   void nearSwayingObjects(size_t n, const SegmentationResult& res);
   /// Drops the reported objects judged foliage (sway_object_share and the chain's history).
-  void dropSwayingObjects(size_t n, SegmentationResult* res);
+  void dropSwayingObjects(SegmentationResult* res);
   /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
   void learn(int64_t stamp_ns, SegmentationResult* res);
 

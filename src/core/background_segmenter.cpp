@@ -271,7 +271,7 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
     sway_flag_[c] = sway_near_[c] > config_.model.sway_object_share * sway_total_[c];
 }
 
-void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
+void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
 {
   const size_t kept = res->refinement.clusters;
   if (kept == 0 || sway_flag_.empty())
@@ -303,7 +303,6 @@ void BackgroundSegmenter::dropSwayingObjects(size_t n, SegmentationResult* res)
       any = any || sway_drop_[c];
     }
   }
-  (void)n;
   if (!any)
     return;
   res->refinement.sway_points = refinement_.dropClusters(sway_drop_, kSwayObject, &res->labels, &res->refinement);
@@ -456,7 +455,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   nearSwayingObjects(n, res);
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement, &sway_flag_, config_.model.sway_object_memory);
-  dropSwayingObjects(n, &res);
+  dropSwayingObjects(&res);
   if (res.refinement.unconfirmed > 0 || res.refinement.sway_objects > 0)
   {
     const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
