@@ -14,8 +14,10 @@
 
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/simulator.h"
+#include "scene_yaml.h"
 
 using namespace livox_surveillance;
+using livox_surveillance_test::walkerYaml;
 
 namespace
 {
@@ -45,33 +47,8 @@ objects:
     sway: {amplitude: 0.04, frequency: 0.9, porosity: 0.15, depth: 0.15}
 )";
   if (people)
-    s += R"(  - name: walker_in_front
-    dynamic: true
-    reflectivity: 0.3
-    parts:
-      - {shape: cylinder, radius: 0.21, height: 1.5, offset: [0, 0, 0.75]}
-      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.62], reflectivity: 0.15}
-    path:
-      speed: 1.2
-      loop: true
-      start_time: 10.0
-      waypoints:
-        - {position: [4.0, -6.0, 0]}
-        - {position: [4.0, 6.0, 0]}
-  - name: walker_behind
-    dynamic: true
-    reflectivity: 0.4
-    parts:
-      - {shape: cylinder, radius: 0.2, height: 1.55, offset: [0, 0, 0.775]}
-      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.68], reflectivity: 0.15}
-    path:
-      speed: 1.0
-      loop: true
-      start_time: 11.0
-      waypoints:
-        - {position: [6.2, 6.0, 0]}
-        - {position: [6.2, -6.0, 0]}
-)";
+    s += walkerYaml("walker_in_front", 0.3, 0.21, 1.5, 1.62, 1.2, 10, 4, -6, 4, 6) +
+         walkerYaml("walker_behind", 0.4, 0.2, 1.55, 1.68, 1, 11, 6.2, 6, 6.2, -6);
   return s;
 }
 

@@ -17,8 +17,10 @@
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/simulator.h"
 #include "temp_dir.h"
+#include "scene_yaml.h"
 
 using namespace livox_surveillance;
+using livox_surveillance_test::walkerYaml;
 
 namespace
 {
@@ -51,33 +53,8 @@ objects:
     sway: {amplitude: 0.6, frequency: 1.1, porosity: 0.15, depth: 0.25}
 )";
   if (people)
-    s += R"(  - name: walker_in_front
-    dynamic: true
-    reflectivity: 0.3
-    parts:
-      - {shape: cylinder, radius: 0.21, height: 1.5, offset: [0, 0, 0.75]}
-      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.62], reflectivity: 0.15}
-    path:
-      speed: 1.2
-      loop: true
-      start_time: 10.0
-      waypoints:
-        - {position: [7.2, -6.0, 0]}
-        - {position: [7.2, 5.0, 0]}
-  - name: walker_beside
-    dynamic: true
-    reflectivity: 0.4
-    parts:
-      - {shape: cylinder, radius: 0.2, height: 1.55, offset: [0, 0, 0.775]}
-      - {shape: sphere, radius: 0.11, offset: [0, 0, 1.68], reflectivity: 0.15}
-    path:
-      speed: 1.0
-      loop: true
-      start_time: 11.0
-      waypoints:
-        - {position: [11.3, 5.0, 0]}
-        - {position: [11.3, -6.0, 0]}
-)";
+    s += walkerYaml("walker_in_front", 0.3, 0.21, 1.5, 1.62, 1.2, 10, 7.2, -6, 7.2, 5) +
+         walkerYaml("walker_beside", 0.4, 0.2, 1.55, 1.68, 1, 11, 11.3, 5, 11.3, -6);
   return s;
 }
 
