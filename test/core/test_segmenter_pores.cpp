@@ -14,9 +14,10 @@
 
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/simulator.h"
-#include "scene_yaml.h"
+#include "sim_helpers.h"
 
 using namespace livox_surveillance;
+using livox_surveillance_test::returnsFrame;
 using livox_surveillance_test::walkerYaml;
 
 namespace
@@ -77,28 +78,13 @@ PoreRun run(const Simulator& sim, const SegmenterConfig& cfg)
 {
   BackgroundSegmenter seg(latticePreset("avia"), cfg);
   PointBuffer frame;
-  frame.layout.append("x", kFloat32);
-  frame.layout.append("y", kFloat32);
-  frame.layout.append("z", kFloat32);
   std::vector<SimPoint> pts, kept;
   PoreRun out;
   const uint64_t per_frame = sim.firstIndexAt(100000000);
   for (int f = 0; f < 300; ++f)
   {
     sim.simulate(f * per_frame, per_frame, &pts);
-    kept.clear();
-    frame.data.clear();
-    for (const SimPoint& p : pts)
-    {
-      if (p.object < 0)
-        continue;  // no-return
-      kept.push_back(p);
-      const size_t at = frame.data.size();
-      frame.data.resize(at + frame.layout.point_step);
-      writeAt<float>(&frame.data[at], 0, p.x);
-      writeAt<float>(&frame.data[at], 4, p.y);
-      writeAt<float>(&frame.data[at], 8, p.z);
-    }
+    returnsFrame(pts, &frame, &kept);
     const SegmentationResult r = seg.segment(frame, static_cast<int64_t>(f) * 100000000, "livox_frame");
     EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
     if (f < 100)

@@ -17,9 +17,10 @@
 #include "livox_surveillance/background_segmenter.h"
 #include "livox_surveillance/simulator.h"
 #include "temp_dir.h"
-#include "scene_yaml.h"
+#include "sim_helpers.h"
 
 using namespace livox_surveillance;
+using livox_surveillance_test::returnsFrame;
 using livox_surveillance_test::walkerYaml;
 
 namespace
@@ -79,28 +80,13 @@ SwayRun run(const Simulator& sim, const SegmenterConfig& cfg)
       swaying_objects.push_back(static_cast<int>(k));
   BackgroundSegmenter seg(latticePreset("avia"), cfg);
   PointBuffer frame;
-  frame.layout.append("x", kFloat32);
-  frame.layout.append("y", kFloat32);
-  frame.layout.append("z", kFloat32);
   std::vector<SimPoint> pts, kept;
   SwayRun out;
   const uint64_t per_frame = sim.firstIndexAt(100000000);
   for (int f = 0; f < 300; ++f)
   {
     sim.simulate(f * per_frame, per_frame, &pts);
-    kept.clear();
-    frame.data.clear();
-    for (const SimPoint& p : pts)
-    {
-      if (p.object < 0)
-        continue;  // no-return
-      kept.push_back(p);
-      const size_t at = frame.data.size();
-      frame.data.resize(at + frame.layout.point_step);
-      writeAt<float>(&frame.data[at], 0, p.x);
-      writeAt<float>(&frame.data[at], 4, p.y);
-      writeAt<float>(&frame.data[at], 8, p.z);
-    }
+    returnsFrame(pts, &frame, &kept);
     const SegmentationResult r = seg.segment(frame, static_cast<int64_t>(f) * 100000000, "livox_frame");
     EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
     if (f < 100)
@@ -249,27 +235,12 @@ TEST(SegmenterSway, APersonStandingInFrontOfTheSwayingHedgeIsReportedStandingAnd
   int& walking_found = out.walking_found; int& first_found = out.first_found;
   BackgroundSegmenter seg(latticePreset("avia"), cfg);
   PointBuffer frame;
-  frame.layout.append("x", kFloat32);
-  frame.layout.append("y", kFloat32);
-  frame.layout.append("z", kFloat32);
   std::vector<SimPoint> pts, kept;
   const uint64_t per_frame = sim.firstIndexAt(100000000);
   for (int f = 0; f < 170; ++f)  // to 17 s: it walks 4.4 m in 3.7 s, then stands at the end
   {
     sim.simulate(f * per_frame, per_frame, &pts);
-    kept.clear();
-    frame.data.clear();
-    for (const SimPoint& p : pts)
-    {
-      if (p.object < 0)
-        continue;
-      kept.push_back(p);
-      const size_t at = frame.data.size();
-      frame.data.resize(at + frame.layout.point_step);
-      writeAt<float>(&frame.data[at], 0, p.x);
-      writeAt<float>(&frame.data[at], 4, p.y);
-      writeAt<float>(&frame.data[at], 8, p.z);
-    }
+    returnsFrame(pts, &frame, &kept);
     const SegmentationResult r = seg.segment(frame, static_cast<int64_t>(f) * 100000000, "livox_frame");
     EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
     if (f < 100)

@@ -1,8 +1,13 @@
-// Scene-file snippets shared by the simulated segmenter tests (test_segmenter_sway, test_segmenter_pores).
+// Helpers shared by the simulated segmenter tests (test_segmenter_sway, test_segmenter_pores): scene-file
+// snippets and simulated points as a segmenter frame.
 #pragma once
 
 #include <cstdio>
 #include <string>
+#include <vector>
+
+#include "livox_surveillance/point_buffer.h"
+#include "livox_surveillance/simulator.h"
 
 namespace livox_surveillance_test
 {
@@ -30,5 +35,32 @@ inline std::string walkerYaml(const std::string& name, double reflectivity, doub
                 "        - {position: [%g, %g, 0]}\n",
                 name.c_str(), reflectivity, radius, height, height / 2, head_z, speed, start_time, x0, y0, x1, y1);
   return buf;
+}
+
+/// @brief The returns of @p pts (no-return rays dropped) as an x y z float frame in @p frame, and
+/// the same points in @p kept, so kept[i] is the truth of the frame's point i.
+inline void returnsFrame(const std::vector<livox_surveillance::SimPoint>& pts, livox_surveillance::PointBuffer* frame,
+                         std::vector<livox_surveillance::SimPoint>* kept)
+{
+  using livox_surveillance::kFloat32;
+  if (frame->layout.point_step == 0)
+  {
+    frame->layout.append("x", kFloat32);
+    frame->layout.append("y", kFloat32);
+    frame->layout.append("z", kFloat32);
+  }
+  kept->clear();
+  frame->data.clear();
+  for (const livox_surveillance::SimPoint& p : pts)
+  {
+    if (p.object < 0)
+      continue;  // no-return
+    kept->push_back(p);
+    const size_t at = frame->data.size();
+    frame->data.resize(at + frame->layout.point_step);
+    livox_surveillance::writeAt<float>(&frame->data[at], 0, p.x);
+    livox_surveillance::writeAt<float>(&frame->data[at], 4, p.y);
+    livox_surveillance::writeAt<float>(&frame->data[at], 8, p.z);
+  }
 }
 }  // namespace livox_surveillance_test
