@@ -228,7 +228,7 @@ size_t NoiseFilter::kdtreeTests(const NoiseFilterConfig& config, const std::vect
   {
     if ((*noise)[candidates_[k]] || !volumeSample(candidates_[k], stride))
       continue;
-    const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, 32);
+    const int found = tree.radiusSearch(static_cast<int>(k), config.volume_radius, idx, d2, kVolumeNearest);
     if (found < config.volume_min_neighbours)
       continue;
     const auto at = [&](int j) -> Eigen::Vector3f { return (*cloud)[idx[j]].getVector3fMap(); };
