@@ -41,6 +41,14 @@ struct BackgroundModelConfig
   /// For the per-object test a pixel is moving when this share of its background points matched
   /// only elsewhere (a lower bar than sway_hops, which the per-point wide match keeps).
   double sway_object_hops = 0.15;
+  /// Recurring foliage (SpatialRefinement::ObjectChain::flicker): an object followed fewer than
+  /// sway_object_hits frames more than sway_flicker_share of whose points lie near a swaying
+  /// surface is foliage too when at least sway_flicker_count short tracks (followed fewer than
+  /// sway_object_hits frames, partly near a swaying surface) ended within its clustering tolerance
+  /// in the last sway_flicker_time s (0: off). Measured in README "Strong sway".
+  double sway_flicker_time = 5.0;
+  int sway_flicker_count = 3;
+  double sway_flicker_share = 0.2;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own

@@ -65,6 +65,24 @@ constexpr int32_t kUnconfirmedObject = -3;
 /// Object id of the points of a cluster dropped as swaying foliage (BackgroundModelConfig::sway_object_share).
 constexpr int32_t kSwayObject = -4;
 
+/// The segmenter's foliage judgement of one cluster of a frame (SpatialRefinement::confirm()'s near_sway).
+enum NearSway : uint8_t
+{
+  kNotNearSway = 0,
+  kNearSway = 1,         ///< more than sway_object_share of its points lie near a swaying surface
+  kPartlyNearSway = 2,   ///< more than sway_flicker_share of them (a lower bar), not kNearSway
+};
+
+/// What SpatialRefinement::confirm() remembers of the foliage judgements along the tracks.
+struct TrackMemory
+{
+  int sway_memory = 20;       ///< frames of ObjectChain::sway_share's exponential share
+  /// s: the short tracks near sway that ended this long ago at most are counted in
+  /// ObjectChain::flicker (0: not counted, flicker stays 0).
+  double flicker_time = 0.0;
+  int flicker_young = 10;     ///< frames: a track followed fewer frames than this is short
+};
+
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
 /// @p points (indices into @p data, float32 x y z at @p xyz, @p step bytes apart; @p range indexed
 /// like @p data), with the range-adaptive tolerance and the octree leaves of
@@ -113,16 +131,21 @@ public:
   /// the confirmed ones are renumbered 0 .. report->clusters - 1. Remembers this frame's clusters
   /// (confirmed or not) for the next frames. A time going backwards forgets them (a looped bag).
   /// Nothing to do when confirm_hits is 1 or clustering is off.
-  /// @p near_sway (optional, one entry per kept cluster of apply(), before confirmation): nonzero
-  /// where the cluster lies near a swaying surface in this frame (the segmenter's foliage test);
-  /// each chain carries the history of these flags (ObjectChain).
+  /// @p near_sway (optional, one NearSway per kept cluster of apply(), before confirmation): where
+  /// the cluster lies near a swaying surface in this frame (the segmenter's foliage test); each
+  /// track carries the history of these judgements (ObjectChain), as @p memory says.
   void confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range, const uint8_t* data,
                uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels, RefinementReport* report,
-               const std::vector<uint8_t>* near_sway = nullptr, int sway_memory = 20);
+               const std::vector<uint8_t>* near_sway = nullptr, const TrackMemory& memory = TrackMemory());
   /// @brief Per object reported by the last confirm() (0 .. clusters - 1): the length of its chain,
   /// the frames it has been followed (at most kMaxHits); empty when confirmation is off.
   const std::vector<int>& objectHits() const { return hits_; }
   static constexpr int kMaxHits = 100000;
+  /// At most this many ended short tracks are remembered for ObjectChain::flicker (the newest; a
+  /// storm of noise clusters near foliage with a long TrackMemory::flicker_time cannot grow it).
+  static constexpr size_t kMaxEndedTracks = 100000;
+  /// @brief The ended short tracks remembered for ObjectChain::flicker (at most kMaxEndedTracks).
+  size_t endedTracks() const { return ended_.size(); }
   /// What a confirmation chain and its track remember of the near_sway flags.
   struct ObjectChain
   {
@@ -130,7 +153,14 @@ public:
     int track = 0;          ///< the track's length: the chain continued one to one (nearest first)
     int sway_frames = 0;    ///< of its track's frames, those near a swaying surface (inherited along the track)
     float sway_share = 0.f; ///< exponential share of the track's near-sway frames, over about sway_memory frames
-    bool sway_now = false;  ///< near a swaying surface in this frame
+    bool sway_now = false;  ///< near a swaying surface in this frame (kNearSway)
+    bool partly_near = false;  ///< kNearSway or kPartlyNearSway in this frame
+    /// Recurring foliage: the short tracks (followed fewer than TrackMemory::flicker_young frames,
+    /// partly near a swaying surface in at least one of them) that ended within the clustering
+    /// tolerance of this object's box in the last TrackMemory::flicker_time s. A canopy in a strong
+    /// wind leaves fragments at the same place swing after swing, each followed for a few frames;
+    /// a person is followed from frame to frame. 0 for a track that is not short.
+    int flicker = 0;
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
   const std::vector<ObjectChain>& objectChains() const { return chains_; }
@@ -144,6 +174,7 @@ public:
   void forgetObjects()
   {
     memory_.clear();
+    ended_.clear();
     last_stamp_ = -std::numeric_limits<double>::infinity();
   }
 
@@ -165,6 +196,13 @@ private:
   size_t cluster(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                  const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                  const std::vector<uint8_t>* volume, double volume_share, RefinementReport* report);
+
+  struct Seen;
+  /// Sets @p s's judgements from @p near_sway's entry @p c (absent: not near).
+  void judge(const std::vector<uint8_t>* near_sway, size_t c, Seen* s);
+  /// Counts into each current_ object followed fewer than @p young frames the ended_ tracks within
+  /// its clustering tolerance (ObjectChain::flicker).
+  void countFlicker(const RefinementConfig& config, int young);
 
   int width_, height_;
   struct Cell
@@ -193,8 +231,12 @@ private:
     int sway_frames = 0;       // track frames near a swaying surface
     float sway_share = 0.f;    // exponential share of them
     bool sway_now = false;
+    bool partly_near = false;  // this frame's judgement
+    bool ever_near = false;    // partly near in some frame of the track
+    int flicker = 0;
   };
   std::vector<Seen> memory_, current_;
+  std::vector<Seen> ended_;    // the last frames of short tracks near sway, for ObjectChain::flicker
   std::vector<uint8_t> drop_;  // per cluster: not confirmed
   std::vector<int> hits_;      // per reported object: its chain length
   std::vector<ObjectChain> chains_;  // per reported object: its chain's memory

@@ -132,6 +132,12 @@ std::string BackgroundModelConfig::validate() const
   else if (sway_object_memory < 0 || sway_object_memory > 100000)
     e << "sway_object_memory must be in [0, 100000] frames (0: followed objects never judged), got "
       << sway_object_memory;
+  else if (bad(sway_flicker_time, 0.0, 600.0))
+    e << "sway_flicker_time must be in [0, 600] s (0: off), got " << sway_flicker_time;
+  else if (sway_flicker_count < 1 || sway_flicker_count > 10000)
+    e << "sway_flicker_count must be in [1, 10000] tracks, got " << sway_flicker_count;
+  else if (bad(sway_flicker_share, 0.0, 1.0))
+    e << "sway_flicker_share must be in [0, 1], got " << sway_flicker_share;
   else if (bad(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (pore_radius < -1 || pore_radius > 5)

@@ -34,8 +34,8 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   , refinement_(lattice.width, lattice.height)
   , noise_(lattice)
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
-  , front_seen_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
+  , front_seen_(static_cast<size_t>(lattice.width) * lattice.height, 0)
 {
   const std::string e = config.validate();
   if (!e.empty())
@@ -266,9 +266,13 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
     ++sway_total_[c];
     sway_near_[c] += model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
   }
-  sway_flag_.assign(kept, 0);
+  sway_flag_.assign(kept, kNotNearSway);
+  const double flicker_share = config_.model.sway_flicker_time > 0.0 ? config_.model.sway_flicker_share : 1.0;
   for (size_t c = 0; c < kept; ++c)
-    sway_flag_[c] = sway_near_[c] > config_.model.sway_object_share * sway_total_[c];
+    if (sway_near_[c] > config_.model.sway_object_share * sway_total_[c])
+      sway_flag_[c] = kNearSway;
+    else if (sway_near_[c] > flicker_share * sway_total_[c])
+      sway_flag_[c] = kPartlyNearSway;
 }
 
 void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
@@ -283,7 +287,7 @@ void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
   {
     // Confirmation off: every object judged by this frame alone (the flags are the reported objects').
     for (size_t c = 0; c < kept && c < sway_flag_.size(); ++c)
-      any = (sway_drop_[c] = sway_flag_[c]) || any;
+      any = (sway_drop_[c] = sway_flag_[c] == kNearSway) || any;
   }
   else
   {
@@ -292,14 +296,19 @@ void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
     // frame alone: a person walking past trees is followed from frame to frame, what foliage
     // leaves comes and goes. It is still foliage when most of its track's recent frames
     // (sway_object_memory) were near a swaying surface: fragments that recur in place form tracks
-    // too. Measured: README "Strong sway".
+    // too. A short track partly near a swaying surface is foliage too where short tracks keep
+    // ending, swing after swing (ObjectChain::flicker): the fragments a canopy leaves in a strong
+    // wind where its record is weak (near canopies, whose swing spans more pixels than the
+    // window; the lower edge of a crown). Measured: README "Strong sway".
     const int established = config_.model.sway_object_hits, memory = config_.model.sway_object_memory;
     const float share = static_cast<float>(config_.model.sway_object_share);
+    const int flicker = config_.model.sway_flicker_time > 0.0 ? config_.model.sway_flicker_count : 0;
     for (size_t c = 0; c < kept; ++c)
     {
       const SpatialRefinement::ObjectChain& h = tracks[c];
       const bool young = established <= 0 || h.track < established;
-      sway_drop_[c] = h.sway_now && (young || (memory > 0 && h.sway_share > share));
+      sway_drop_[c] = (h.sway_now && (young || (memory > 0 && h.sway_share > share))) ||
+                      (flicker > 0 && young && h.partly_near && h.flicker >= flicker);
       any = any || sway_drop_[c];
     }
   }
@@ -453,8 +462,14 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   // second frame on; its points are learnt as foreground all the same (no sway record), so the
   // model does not depend on it. Then the foliage test, for objects not followed for long.
   nearSwayingObjects(n, res);
+  TrackMemory memory;
+  memory.sway_memory = config_.model.sway_object_memory;
+  memory.flicker_time = config_.model.sway_flicker_time;
+  // (sway_object_hits 0: every object is judged as a young one, so every track counts as short)
+  memory.flicker_young =
+      config_.model.sway_object_hits > 0 ? config_.model.sway_object_hits : SpatialRefinement::kMaxHits + 1;
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
-                      &res.refinement, &sway_flag_, config_.model.sway_object_memory);
+                      &res.refinement, &sway_flag_, memory);
   dropSwayingObjects(&res);
   if (res.refinement.unconfirmed > 0 || res.refinement.sway_objects > 0)
   {
@@ -503,6 +518,9 @@ void forEachParam(Config& c, F f)
   f("sway_object_hops", c.model.sway_object_hops);
   f("sway_object_hits", c.model.sway_object_hits);
   f("sway_object_memory", c.model.sway_object_memory);
+  f("sway_flicker_time", c.model.sway_flicker_time);
+  f("sway_flicker_count", c.model.sway_flicker_count);
+  f("sway_flicker_share", c.model.sway_flicker_share);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/octree/octree_pointcloud_pointvector.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -235,7 +236,7 @@ size_t SpatialRefinement::dropClusters(const std::vector<uint8_t>& drop, int32_t
 void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, const std::vector<float>& range,
                                 const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                                 std::vector<uint8_t>* labels, RefinementReport* report,
-                                const std::vector<uint8_t>* near_sway, int sway_memory)
+                                const std::vector<uint8_t>* near_sway, const TrackMemory& track_memory)
 {
   hits_.clear();
   chains_.clear();
@@ -247,9 +248,31 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // A time that does not go forward (a looped bag, a restarted driver): the earlier objects are
   // not this scene's past, so nothing is confirmed by them.
   if (!std::isfinite(stamp) || !(stamp > last_stamp_))
+  {
     memory_.clear();
+    ended_.clear();
+  }
   last_stamp_ = std::isfinite(stamp) ? stamp : -std::numeric_limits<double>::infinity();
   const double oldest = stamp - config.confirm_time - 1e-6;  // (a frame exactly confirm_time ago counts)
+  const bool flicker = track_memory.flicker_time > 0.0;
+  if (flicker)
+  {
+    // A track ends when its last object leaves the memory without having been continued.
+    for (const Seen& s : memory_)
+      if (s.stamp < oldest && !s.continued && s.track < track_memory.flicker_young && s.ever_near)
+        ended_.push_back(s);
+    const double forget = stamp - track_memory.flicker_time;
+    ended_.erase(std::remove_if(ended_.begin(), ended_.end(), [&](const Seen& s) { return s.stamp < forget; }),
+                 ended_.end());
+    if (ended_.size() > kMaxEndedTracks)
+    {
+      std::nth_element(ended_.begin(), ended_.begin() + kMaxEndedTracks, ended_.end(),
+                       [](const Seen& a, const Seen& b) { return a.stamp > b.stamp; });
+      ended_.resize(kMaxEndedTracks);
+    }
+  }
+  else
+    ended_.clear();
   memory_.erase(std::remove_if(memory_.begin(), memory_.end(), [&](const Seen& s) { return s.stamp < oldest; }),
                 memory_.end());
   // This frame's objects: box and nearest range (one pass over their points).
@@ -318,9 +341,11 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     from.continued = true;
     Seen& cur = current_[q.current];
     cur.track = std::min(from.track + 1, kMaxHits);
-    cur.sway_now = near_sway && near_sway->size() == kept && (*near_sway)[q.current] != 0;
+    judge(near_sway, q.current, &cur);
+    cur.ever_near = from.ever_near || cur.partly_near;
     cur.sway_frames = std::min(from.sway_frames + (cur.sway_now ? 1 : 0), kMaxHits);
-    const float rate = std::max(1.f / static_cast<float>(cur.track), 1.f / static_cast<float>(std::max(1, sway_memory)));
+    const float rate = std::max(1.f / static_cast<float>(cur.track),
+                                1.f / static_cast<float>(std::max(1, track_memory.sway_memory)));
     cur.sway_share = from.sway_share + rate * ((cur.sway_now ? 1.f : 0.f) - from.sway_share);
   }
   pairs_.clear();
@@ -329,10 +354,13 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     {
       Seen& cur = current_[c];
       cur.track = 1;
-      cur.sway_now = near_sway && near_sway->size() == kept && (*near_sway)[c] != 0;
+      judge(near_sway, c, &cur);
+      cur.ever_near = cur.partly_near;
       cur.sway_frames = cur.sway_now ? 1 : 0;
       cur.sway_share = cur.sway_now ? 1.f : 0.f;
     }
+  if (flicker && !ended_.empty())
+    countFlicker(config, track_memory.flicker_young);
   report->unconfirmed_points += dropClusters(drop_, kUnconfirmedObject, labels, report);
   hits_.clear();
   for (size_t c = 0; c < kept; ++c)
@@ -346,10 +374,53 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       oc.sway_frames = s.sway_frames;
       oc.sway_share = s.sway_share;
       oc.sway_now = s.sway_now;
+      oc.partly_near = s.partly_near;
+      oc.flicker = s.flicker;
       chains_.push_back(oc);
     }
   report->unconfirmed = kept - report->clusters;
   memory_.insert(memory_.end(), current_.begin(), current_.end());
+}
+
+void SpatialRefinement::judge(const std::vector<uint8_t>* near_sway, size_t c, Seen* s)
+{
+  const uint8_t v = near_sway && near_sway->size() == current_.size() ? (*near_sway)[c]
+                                                                      : static_cast<uint8_t>(kNotNearSway);
+  s->sway_now = v == kNearSway;
+  s->partly_near = v == kNearSway || v == kPartlyNearSway;
+}
+
+void SpatialRefinement::countFlicker(const RefinementConfig& config, int young)
+{
+  // The ended boxes' centres in a FLANN k-d tree (up to kMaxEndedTracks of them: a sweep along one
+  // axis, as the chain search does, degrades to all pairs when the boxes line up across it, e.g. a
+  // wall of noise clusters at one range). A box within the tolerance of the current one has its
+  // centre within the tolerance plus both half diagonals; the box distance decides.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr centres(new pcl::PointCloud<pcl::PointXYZ>);
+  centres->reserve(ended_.size());
+  float widest = 0.f;
+  for (const Seen& s : ended_)
+  {
+    const Eigen::Vector3f c = s.box.center();
+    centres->push_back(pcl::PointXYZ(c.x(), c.y(), c.z()));
+    widest = std::max(widest, 0.5f * s.box.diagonal().norm());
+  }
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree(false);  // unsorted: only the set matters
+  tree.setInputCloud(centres);
+  pcl::Indices found;
+  std::vector<float> d2;
+  const float t = static_cast<float>(config.cluster_tolerance), k = static_cast<float>(config.cluster_tolerance_per_metre);
+  for (Seen& cur : current_)
+  {
+    if (cur.track >= young)
+      continue;
+    const float tolerance = t + k * cur.near;
+    const Eigen::Vector3f c = cur.box.center();
+    const double radius = tolerance + widest + 0.5f * cur.box.diagonal().norm();
+    tree.radiusSearch(pcl::PointXYZ(c.x(), c.y(), c.z()), radius, found, d2);
+    for (const auto j : found)
+      cur.flicker += cur.box.squaredExteriorDistance(ended_[j].box) <= tolerance * tolerance;
+  }
 }
 
 size_t clusterPoints(const RefinementConfig& config, const std::vector<uint32_t>& points,

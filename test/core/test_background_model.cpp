@@ -106,7 +106,9 @@ TEST(BackgroundModel, WeightsStaySortedAndNormalised)
     {
       sum += m.weight(0, k);
       if (k > 0)
+      {
         EXPECT_GE(m.weight(0, k - 1), m.weight(0, k));
+      }
     }
     EXPECT_NEAR(sum, 1.f, 1e-4);
   }

@@ -298,7 +298,7 @@ TEST(ObjectConfirmation, ALeafBesideAWalkerStartsItsOwnTrackAndCarriesItsOwnSway
     near[before[0]] = k >= frames - 3;
     if (leaf)
       near[before[walker_points]] = 1;
-    refinement.confirm(cfg, 0.1 * k, range, f.data.data(), f.layout.point_step, xyz, &labels, &report, &near, 20);
+    refinement.confirm(cfg, 0.1 * k, range, f.data.data(), f.layout.point_step, xyz, &labels, &report, &near);
     const std::vector<SpatialRefinement::ObjectChain>& chains = refinement.objectChains();
     ASSERT_EQ(chains.size(), report.clusters);
     ASSERT_EQ(refinement.objectHits().size(), report.clusters);
@@ -324,5 +324,183 @@ TEST(ObjectConfirmation, ALeafBesideAWalkerStartsItsOwnTrackAndCarriesItsOwnSway
     EXPECT_TRUE(lf.sway_now);
     EXPECT_EQ(lf.sway_frames, k - 7);
     EXPECT_FLOAT_EQ(lf.sway_share, 1.f);
+  }
+}
+
+namespace
+{
+// One frame of column clusters (12 points 0.15 m apart at x = 10 m) at the given y positions,
+// through apply() and confirm() with one NearSway judgement per column. Returns the chains of the
+// confirmed objects, by column (an empty chain where the column's object was not confirmed).
+std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refinement, const RefinementConfig& cfg,
+                                                         double stamp, const std::vector<float>& ys,
+                                                         const std::vector<uint8_t>& judged, const TrackMemory& memory)
+{
+  PointBuffer f;
+  f.layout.append("x", kFloat32);
+  f.layout.append("y", kFloat32);
+  f.layout.append("z", kFloat32);
+  const XyzOffsets xyz = xyzOffsets(f.layout);
+  const int per = 12, n = per * static_cast<int>(ys.size());
+  f.data.assign(static_cast<size_t>(n) * f.layout.point_step, 0);
+  std::vector<int32_t> pixel(n), touched;
+  std::vector<float> range(n);
+  for (int i = 0; i < n; ++i)
+  {
+    const float y = ys[i / per], z = 0.15f * (i % per);
+    writeAt<float>(f.point(i), 0, 10.f);
+    writeAt<float>(f.point(i), 4, y);
+    writeAt<float>(f.point(i), 8, z);
+    range[i] = std::sqrt(100.f + y * y + z * z);
+    pixel[i] = i;
+    touched.push_back(i);
+  }
+  std::vector<uint8_t> labels(n, 1);
+  RefinementReport report =
+      refinement->apply(cfg, pixel, range, touched, f.data.data(), f.layout.point_step, xyz, &labels);
+  EXPECT_EQ(report.clusters, ys.size());
+  const std::vector<int32_t>& before = refinement->clusterOfPoint();
+  std::vector<uint8_t> near(report.clusters, kNotNearSway);
+  for (size_t c = 0; c < ys.size() && c < judged.size(); ++c)
+    if (before[c * per] >= 0)
+      near[before[c * per]] = judged[c];
+  refinement->confirm(cfg, stamp, range, f.data.data(), f.layout.point_step, xyz, &labels, &report, &near, memory);
+  const std::vector<int32_t>& after = refinement->clusterOfPoint();
+  std::vector<SpatialRefinement::ObjectChain> out(ys.size());
+  for (size_t c = 0; c < ys.size(); ++c)
+    if (after[c * per] >= 0)
+      out[c] = refinement->objectChains()[after[c * per]];
+  return out;
+}
+}  // namespace
+
+TEST(ObjectConfirmation, RecurringFragmentsCountTheShortTracksThatEndedAtTheirPlace)
+{
+  // A fragment at y = 0 for 2 frames of every 10 (a canopy's swing of 1 s), judged partly near a
+  // swaying surface, and one at y = 4 m judged not near: each appearance is a new short track. The
+  // fragment's n-th appearance counts the n - 1 earlier ones that ended at its place (within
+  // flicker_time), the unjudged one none; a walker (y from -6 m at 1.2 m/s, followed from frame
+  // to frame) counts none once followed for flicker_young frames, even where the fragments were.
+  RefinementConfig cfg;
+  cfg.vote_radius = 0;
+  cfg.cluster_tolerance_per_metre = 0.0;
+  TrackMemory memory;
+  memory.flicker_time = 5.0;
+  memory.flicker_young = 10;
+  TrackMemory short_memory = memory;
+  short_memory.flicker_time = 2.5;
+  SpatialRefinement refinement(400, 100), forgetful(400, 100), off(400, 100);
+  TrackMemory none = memory;
+  none.flicker_time = 0.0;
+  for (int k = 0; k < 60; ++k)
+  {
+    const double t = 0.1 * k;
+    const bool shown = k % 10 < 2;
+    const float walker = -6.f + 0.12f * k;
+    std::vector<float> ys{walker};
+    std::vector<uint8_t> judged{kPartlyNearSway};
+    if (shown)
+    {
+      ys.push_back(0.f);
+      judged.push_back(kPartlyNearSway);
+      ys.push_back(4.f);
+      judged.push_back(kNotNearSway);
+    }
+    if (std::fabs(walker) < 1.5f || std::fabs(walker - 4.f) < 1.5f)
+    {
+      ys.resize(1);  // the walker passing the fragments' places: alone there, so it stays one object
+      judged.resize(1);
+    }
+    const auto chains = columnsFrame(&refinement, cfg, t, ys, judged, memory);
+    const auto short_chains = columnsFrame(&forgetful, cfg, t, ys, judged, short_memory);
+    const auto off_chains = columnsFrame(&off, cfg, t, ys, judged, none);
+    if (k >= 1)
+    {
+      EXPECT_TRUE(chains[0].partly_near) << "frame " << k;
+      EXPECT_EQ(chains[0].track, k + 1);
+      if (chains[0].track >= memory.flicker_young)
+      {
+        EXPECT_EQ(chains[0].flicker, 0) << "a followed walker is never recurring foliage (frame " << k << ")";
+      }
+    }
+    if (ys.size() < 3 || k % 10 != 1)
+      continue;
+    const int earlier = k / 10;  // appearances before this one, all ended
+    EXPECT_EQ(chains[1].track, 2) << "frame " << k;
+    EXPECT_TRUE(chains[1].partly_near);
+    EXPECT_FALSE(chains[1].sway_now) << "partly near is not near (kNearSway)";
+    EXPECT_EQ(chains[1].flicker, earlier) << "frame " << k;
+    EXPECT_EQ(short_chains[1].flicker, std::min(earlier, 2)) << "only the endings of the last 2.5 s count (frame " << k << ")";
+    EXPECT_EQ(off_chains[1].flicker, 0) << "flicker_time 0: not counted";
+    EXPECT_EQ(chains[2].flicker, 0) << "tracks never near a swaying surface are not recorded (frame " << k << ")";
+  }
+  // A time going backwards (a looped bag) forgets the ended tracks with the rest.
+  const auto chains = columnsFrame(&refinement, cfg, 0.0, {20.f, 0.f}, {kPartlyNearSway, kPartlyNearSway}, memory);
+  const auto again = columnsFrame(&refinement, cfg, 0.1, {20.f, 0.f}, {kPartlyNearSway, kPartlyNearSway}, memory);
+  EXPECT_EQ(again[1].track, 2);
+  EXPECT_EQ(again[1].flicker, 0);
+}
+
+TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)
+{
+  // 3,000 clusters (a 60 x 50 grid, 3 m apart) shown every third frame, each judged partly near a
+  // swaying surface, with ended tracks remembered for 600 s: every appearance is a short track that
+  // ends (0.3 s > confirm_time), 3,000 endings per appearance. After 40 appearances (120,000
+  // endings) the memory holds the newest kMaxEndedTracks, and every cluster counts the ones at its
+  // place among them (33 or 34 of its 39 earlier appearances: 100,000 / 3,000).
+  const int clusters = 3000;
+  PointBuffer f;
+  f.layout.append("x", kFloat32);
+  f.layout.append("y", kFloat32);
+  f.layout.append("z", kFloat32);
+  f.data.resize(static_cast<size_t>(clusters) * 3 * f.layout.point_step);
+  std::vector<int32_t> pixel(clusters * 3);
+  std::vector<float> range(clusters * 3);
+  std::vector<int32_t> touched;
+  for (int c = 0; c < clusters; ++c)
+    for (int j = 0; j < 3; ++j)
+    {
+      const size_t i = static_cast<size_t>(c) * 3 + j;
+      const float y = -90.f + 3.f * (c % 60) + 0.05f * j, z = -75.f + 3.f * (c / 60);
+      writeAt<float>(f.point(i), 0, 20.f);
+      writeAt<float>(f.point(i), 4, y);
+      writeAt<float>(f.point(i), 8, z);
+      range[i] = std::sqrt(400.f + y * y + z * z);
+      pixel[i] = static_cast<int32_t>(i);
+      touched.push_back(pixel[i]);
+    }
+  RefinementConfig cfg;
+  cfg.vote_radius = 0;
+  cfg.cluster_tolerance_per_metre = 0.0;
+  cfg.confirm_hits = 1 + 1;  // the default 2: the first frame of each appearance unconfirmed
+  TrackMemory memory;
+  memory.flicker_time = 600.0;
+  SpatialRefinement refinement(600, 600);
+  const XyzOffsets xyz = xyzOffsets(f.layout);
+  std::vector<uint8_t> near(clusters, kPartlyNearSway);
+  for (int appearance = 0; appearance < 41; ++appearance)
+  {
+    std::vector<uint8_t> labels(pixel.size(), 1);
+    RefinementReport report = refinement.apply(cfg, pixel, range, touched, f.data.data(), f.layout.point_step, xyz,
+                                               &labels);
+    ASSERT_EQ(report.clusters, static_cast<size_t>(clusters));
+    refinement.confirm(cfg, 0.3 * appearance, range, f.data.data(), f.layout.point_step, xyz, &labels, &report,
+                       &near, memory);
+    EXPECT_EQ(report.clusters, 0u) << "each appearance starts a new chain: its first frame is not confirmed";
+    EXPECT_LE(refinement.endedTracks(), SpatialRefinement::kMaxEndedTracks);
+  }
+  EXPECT_EQ(refinement.endedTracks(), SpatialRefinement::kMaxEndedTracks) << "40 x 3,000 endings, capped";
+  // One more frame 0.1 s later continues every track: each object reports what its place has seen.
+  std::vector<uint8_t> labels(pixel.size(), 1);
+  RefinementReport report =
+      refinement.apply(cfg, pixel, range, touched, f.data.data(), f.layout.point_step, xyz, &labels);
+  refinement.confirm(cfg, 0.3 * 40 + 0.1, range, f.data.data(), f.layout.point_step, xyz, &labels, &report, &near,
+                     memory);
+  ASSERT_EQ(report.clusters, static_cast<size_t>(clusters));
+  for (const SpatialRefinement::ObjectChain& c : refinement.objectChains())
+  {
+    EXPECT_EQ(c.track, 2);
+    EXPECT_GE(c.flicker, 33);
+    EXPECT_LE(c.flicker, 34);
   }
 }

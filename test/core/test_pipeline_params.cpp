@@ -127,7 +127,9 @@ TEST(Defaults, SegmenterCfgAndCoreAgreeOnEveryTunable)
   }
   for (const auto& kv : cfg)
     if (kv.first != "background_cloud_rate")  // an output rate of the nodelet, not a core tunable
+    {
       EXPECT_TRUE(isSegmenterParam(kv.first)) << kv.first << " is in the cfg but unknown to the core";
+    }
 }
 
 TEST(Defaults, IntegratorCfgAndCoreAgree)

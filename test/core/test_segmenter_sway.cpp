@@ -200,6 +200,29 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   EXPECT_GT(def.walkersFound(), all.walkersFound()) << "judging every object by one frame costs walkers";
 }
 
+TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
+{
+  // Recurring foliage (sway_flicker_*): the fragments the hedge at 9 m leaves in a 0.6 m swing
+  // (the swing spans ~30 pixels there, far more than the foliage test's window) come back at the
+  // same place swing after swing, each followed for a few frames; a short track there that is
+  // partly near the swaying surface is foliage too. The walkers, followed from frame to frame, are
+  // still reported.
+  const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
+                      SimulatorOptions());
+  SegmenterConfig no_flicker;
+  no_flicker.model.sway_flicker_time = 0.0;
+  const SwayRun off = run(sim, no_flicker), def = run(sim, SegmenterConfig());
+  std::cout << "false objects per frame: " << off.falseObjectsPerFrame() << " without the recurring-foliage test, "
+            << def.falseObjectsPerFrame() << " with it; walkers reported in " << off.walkersFound() << ", "
+            << def.walkersFound() << " of their frames; recall " << off.recall() << ", " << def.recall() << std::endl;
+  ASSERT_GT(def.walker_frames, 200u);
+  // Measured: 0.095 -> 0.070 false objects per frame, walkers found and recall unchanged
+  // (0.962, 0.940).
+  EXPECT_LT(def.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
+  EXPECT_GE(def.walkersFound(), off.walkersFound() - 0.005);
+  EXPECT_GE(def.recall(), off.recall() - 0.005);
+}
+
 TEST(SegmenterSway, APersonStandingInFrontOfTheSwayingHedgeIsReportedStandingAndWalkingOff)
 {
   // A person walks in from outside the view (from 4.2 s), stands in front of the hedge (0.4 m
@@ -299,7 +322,11 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_reach", INFINITY}, {"sway_hops", 1.5}, {"sway_hops", NAN}, {"sway_object_share", -0.1},
              {"sway_object_share", 1.5}, {"sway_object_share", NAN}, {"sway_object_hits", -1}, {"sway_object_hits", 100001},
              {"sway_object_memory", -1}, {"sway_object_memory", 100001}, {"sway_object_memory", NAN},
-             {"sway_object_hops", 0}, {"sway_object_hops", -0.5}, {"sway_object_hops", 1.5}, {"sway_object_hops", NAN}};
+             {"sway_object_hops", 0}, {"sway_object_hops", -0.5}, {"sway_object_hops", 1.5}, {"sway_object_hops", NAN},
+             {"sway_flicker_time", -1}, {"sway_flicker_time", 601}, {"sway_flicker_time", NAN},
+             {"sway_flicker_time", INFINITY}, {"sway_flicker_count", 0}, {"sway_flicker_count", 10001},
+             {"sway_flicker_count", NAN}, {"sway_flicker_share", -0.1}, {"sway_flicker_share", 1.5},
+             {"sway_flicker_share", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
