@@ -18,6 +18,32 @@ constexpr int64_t kFrameNs = 100000000;
 
 LatticeSpec smallLattice() { return makeLattice("test", 60.0, 40.0, 240, 160); }
 
+// @p clusters clusters of 3 points (5 cm apart) on a 60-wide grid 3 m apart at x = 20 m, one point
+// per pixel (the vote sees each point alone): what pure noise that survives as small clusters looks like.
+void clusterGrid(int clusters, PointBuffer* f, std::vector<int32_t>* pixel, std::vector<float>* range,
+                 std::vector<int32_t>* touched)
+{
+  f->layout.append("x", kFloat32);
+  f->layout.append("y", kFloat32);
+  f->layout.append("z", kFloat32);
+  f->data.resize(static_cast<size_t>(clusters) * 3 * f->layout.point_step);
+  pixel->assign(static_cast<size_t>(clusters) * 3, 0);
+  range->assign(static_cast<size_t>(clusters) * 3, 0.f);
+  touched->clear();
+  for (int c = 0; c < clusters; ++c)
+    for (int j = 0; j < 3; ++j)
+    {
+      const size_t i = static_cast<size_t>(c) * 3 + j;
+      const float y = -90.f + 3.f * (c % 60) + 0.05f * j, z = -75.f + 3.f * (c / 60);
+      writeAt<float>(f->point(i), 0, 20.f);
+      writeAt<float>(f->point(i), 4, y);
+      writeAt<float>(f->point(i), 8, z);
+      (*range)[i] = std::sqrt(400.f + y * y + z * z);
+      (*pixel)[i] = static_cast<int32_t>(i);
+      touched->push_back((*pixel)[i]);
+    }
+}
+
 SegmenterConfig withHits(int hits)
 {
   SegmenterConfig c;
@@ -172,27 +198,10 @@ TEST(ObjectConfirmation, AFrameOfThousandsOfClustersIsHandled)
   // gate); the sweep keeps this fast.
   const int clusters = 3000;
   PointBuffer f;
-  f.layout.append("x", kFloat32);
-  f.layout.append("y", kFloat32);
-  f.layout.append("z", kFloat32);
-  f.data.resize(static_cast<size_t>(clusters) * 3 * f.layout.point_step);
-  std::vector<int32_t> pixel(clusters * 3);
-  std::vector<float> range(clusters * 3);
-  std::vector<int32_t> touched;
+  std::vector<int32_t> pixel, touched;
+  std::vector<float> range;
+  clusterGrid(clusters, &f, &pixel, &range, &touched);
   const int w = 600, h = 600;
-  for (int c = 0; c < clusters; ++c)
-    for (int j = 0; j < 3; ++j)
-    {
-      const size_t i = static_cast<size_t>(c) * 3 + j;
-      // 60 x 50 grid of clusters 3 m apart at x = 20 m, points 5 cm apart.
-      const float y = -90.f + 3.f * (c % 60) + 0.05f * j, z = -75.f + 3.f * (c / 60);
-      writeAt<float>(f.point(i), 0, 20.f);
-      writeAt<float>(f.point(i), 4, y);
-      writeAt<float>(f.point(i), 8, z);
-      range[i] = std::sqrt(400.f + y * y + z * z);
-      pixel[i] = static_cast<int32_t>(i);  // one point per pixel: the vote sees each point alone
-      touched.push_back(pixel[i]);
-    }
   RefinementConfig cfg;
   cfg.vote_radius = 0;  // keep every point foreground: the clustering alone decides
   cfg.cluster_tolerance_per_metre = 0.0;  // a fixed 0.5 m: the clusters 3 m apart stay apart at any range
@@ -450,29 +459,13 @@ TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)
   // place among them (33 or 34 of its 39 earlier appearances: 100,000 / 3,000).
   const int clusters = 3000;
   PointBuffer f;
-  f.layout.append("x", kFloat32);
-  f.layout.append("y", kFloat32);
-  f.layout.append("z", kFloat32);
-  f.data.resize(static_cast<size_t>(clusters) * 3 * f.layout.point_step);
-  std::vector<int32_t> pixel(clusters * 3);
-  std::vector<float> range(clusters * 3);
-  std::vector<int32_t> touched;
-  for (int c = 0; c < clusters; ++c)
-    for (int j = 0; j < 3; ++j)
-    {
-      const size_t i = static_cast<size_t>(c) * 3 + j;
-      const float y = -90.f + 3.f * (c % 60) + 0.05f * j, z = -75.f + 3.f * (c / 60);
-      writeAt<float>(f.point(i), 0, 20.f);
-      writeAt<float>(f.point(i), 4, y);
-      writeAt<float>(f.point(i), 8, z);
-      range[i] = std::sqrt(400.f + y * y + z * z);
-      pixel[i] = static_cast<int32_t>(i);
-      touched.push_back(pixel[i]);
-    }
+  std::vector<int32_t> pixel, touched;
+  std::vector<float> range;
+  clusterGrid(clusters, &f, &pixel, &range, &touched);
   RefinementConfig cfg;
   cfg.vote_radius = 0;
   cfg.cluster_tolerance_per_metre = 0.0;
-  cfg.confirm_hits = 1 + 1;  // the default 2: the first frame of each appearance unconfirmed
+  cfg.confirm_hits = 2;  // (the default) the first frame of each appearance is not confirmed
   TrackMemory memory;
   memory.flicker_time = 600.0;
   SpatialRefinement refinement(600, 600);
