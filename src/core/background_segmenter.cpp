@@ -267,11 +267,10 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
     sway_near_[c] += model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
   }
   sway_flag_.assign(kept, kNotNearSway);
-  const double flicker_share = config_.model.sway_flicker_time > 0.0 ? config_.model.sway_flicker_share : 1.0;
   for (size_t c = 0; c < kept; ++c)
     if (sway_near_[c] > config_.model.sway_object_share * sway_total_[c])
       sway_flag_[c] = kNearSway;
-    else if (sway_near_[c] > flicker_share * sway_total_[c])
+    else if (sway_near_[c] > config_.model.sway_flicker_share * sway_total_[c])
       sway_flag_[c] = kPartlyNearSway;
 }
 
@@ -302,13 +301,13 @@ void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
     // window; the lower edge of a crown). Measured: README "Strong sway".
     const int established = config_.model.sway_object_hits, memory = config_.model.sway_object_memory;
     const float share = static_cast<float>(config_.model.sway_object_share);
-    const int flicker = config_.model.sway_flicker_time > 0.0 ? config_.model.sway_flicker_count : 0;
+    // (sway_flicker_time 0: confirm() counts nothing, every flicker stays 0 < sway_flicker_count)
     for (size_t c = 0; c < kept; ++c)
     {
       const SpatialRefinement::ObjectChain& h = tracks[c];
       const bool young = established <= 0 || h.track < established;
       sway_drop_[c] = (h.sway_now && (young || (memory > 0 && h.sway_share > share))) ||
-                      (flicker > 0 && young && h.partly_near && h.flicker >= flicker);
+                      (young && h.partly_near && h.flicker >= config_.model.sway_flicker_count);
       any = any || sway_drop_[c];
     }
   }
