@@ -49,6 +49,12 @@ struct BackgroundModelConfig
   double sway_flicker_time = 5.0;
   int sway_flicker_count = 3;
   double sway_flicker_share = 0.2;
+  /// px: the largest half size of the recurring-foliage test's wider window (range-aware as
+  /// sway_reach): an object more than sway_object_share of whose points lie near a swaying surface
+  /// in it counts as partly near too. A canopy near the sensor swings over more pixels than
+  /// sway_radius spans (0.5 m at 10 m: 25 px). At most sway_radius (0): the narrow window only.
+  /// Measured in README "Strong sway".
+  int sway_flicker_radius = 16;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own
@@ -159,8 +165,9 @@ public:
   /// sway_reach of @p d: the point lies where a swaying surface reaches, laterally and along the
   /// line of sight. Unlike swayEvidence() it does not need the point's own pixel to be moving (a
   /// canopy seen against a wall or the sky at the far end of its swing) nor a match within the
-  /// components' sigmas (a canopy swinging along the line of sight).
-  bool nearSwayingSurface(int p, float d) const;
+  /// components' sigmas (a canopy swinging along the line of sight). @p radius (>= 0) replaces
+  /// sway_radius as the window's largest half size (BackgroundModelConfig::sway_flicker_radius).
+  bool nearSwayingSurface(int p, float d, int radius = -1) const;
 
   /// @brief The sway record of pixel p: a pixel is moving when sway_hops of its background points
   /// matched only in another pixel (leaves hop between pixels; a wall, the ground or a car hardly

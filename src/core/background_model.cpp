@@ -138,6 +138,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_flicker_count must be in [1, 10000] tracks, got " << sway_flicker_count;
   else if (bad(sway_flicker_share, 0.0, 1.0))
     e << "sway_flicker_share must be in [0, 1], got " << sway_flicker_share;
+  else if (sway_flicker_radius < 0 || sway_flicker_radius > 64)
+    e << "sway_flicker_radius must be in [0, 64] pixels (0: the narrow window only), got " << sway_flicker_radius;
   else if (bad(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (pore_radius < -1 || pore_radius > 5)
@@ -369,10 +371,10 @@ float BackgroundModel::swayEvidence(int p, float d) const
   return best;
 }
 
-bool BackgroundModel::nearSwayingSurface(int p, float d) const
+bool BackgroundModel::nearSwayingSurface(int p, float d, int radius) const
 {
-  const int cap = config_.sway_radius, inner = config_.neighbourhood;
-  if (cap <= 0 || !(d > 0.f) || !std::isfinite(d))
+  const int cap = radius >= 0 ? radius : config_.sway_radius, inner = config_.neighbourhood;
+  if (config_.sway_radius <= 0 || cap <= 0 || !(d > 0.f) || !std::isfinite(d))
     return false;
   const float reach = static_cast<float>(config_.sway_reach);
   // A lower bar than moving(): the pixels a canopy covers only at the far end of its swing (its

@@ -258,20 +258,59 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
   const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
   sway_total_.assign(kept, 0);
   sway_near_.assign(kept, 0);
+  sway_point_near_.assign(n, 0);
   for (size_t i = 0; i < n; ++i)
   {
     const int32_t c = objects[i];
     if (c < 0)
       continue;
     ++sway_total_[c];
-    sway_near_[c] += model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
+    sway_point_near_[i] = model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
+    sway_near_[c] += sway_point_near_[i];
   }
+  const double share = config_.model.sway_object_share;
   sway_flag_.assign(kept, kNotNearSway);
   for (size_t c = 0; c < kept; ++c)
-    if (sway_near_[c] > config_.model.sway_object_share * sway_total_[c])
+    if (sway_near_[c] > share * sway_total_[c])
       sway_flag_[c] = kNearSway;
     else if (sway_near_[c] > config_.model.sway_flicker_share * sway_total_[c])
       sway_flag_[c] = kPartlyNearSway;
+  // The recurring-foliage test's wider window (sway_flicker_radius), for the objects neither near
+  // nor partly near in the narrow one: a canopy near the sensor swings over more pixels than
+  // sway_radius spans, and what it leaves at the far end of its swing lies beyond that window
+  // from any pixel whose record shows motion. More than sway_object_share of the points near in
+  // it make the object partly near (the bar is a half, not sway_flicker_share: at 20 % a truck
+  // passing under a tree was dropped whole, README "Strong sway"). Counted object by object, each
+  // stopping once its share is decided either way (a truck under a tree would otherwise scan the
+  // wide window for each of its thousands of points).
+  const int wide = config_.model.sway_flicker_radius;
+  if (wide <= config_.model.sway_radius || config_.model.sway_flicker_time <= 0.0)
+    return;  // (the same window, or the test is off)
+  sway_start_.assign(kept + 1, 0);  // the clusters' points, grouped (a counting sort)
+  for (size_t c = 0; c < kept; ++c)
+    sway_start_[c + 1] = sway_start_[c] + sway_total_[c];
+  sway_order_.resize(sway_start_[kept]);
+  sway_cursor_.assign(sway_start_.begin(), sway_start_.end() - 1);
+  for (size_t i = 0; i < n; ++i)
+    if (objects[i] >= 0)
+      sway_order_[sway_cursor_[objects[i]]++] = static_cast<uint32_t>(i);
+  for (size_t c = 0; c < kept; ++c)
+  {
+    if (sway_flag_[c] != kNotNearSway)
+      continue;
+    const uint32_t first = sway_start_[c], total = sway_start_[c + 1] - first;
+    const double bar = share * total;
+    uint32_t near = 0;
+    for (uint32_t j = 0; j < total; ++j)
+    {
+      const uint32_t i = sway_order_[first + j];
+      near += sway_point_near_[i] || model_.nearSwayingSurface(pixel_of_point_[i], range_[i], wide);
+      if (near > bar || near + (total - j - 1) <= bar)
+        break;
+    }
+    if (near > bar)
+      sway_flag_[c] = kPartlyNearSway;
+  }
 }
 
 void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
@@ -295,10 +334,11 @@ void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
     // frame alone: a person walking past trees is followed from frame to frame, what foliage
     // leaves comes and goes. It is still foliage when most of its track's recent frames
     // (sway_object_memory) were near a swaying surface: fragments that recur in place form tracks
-    // too. A short track partly near a swaying surface is foliage too where short tracks keep
-    // ending, swing after swing (ObjectChain::flicker): the fragments a canopy leaves in a strong
-    // wind where its record is weak (near canopies, whose swing spans more pixels than the
-    // window; the lower edge of a crown). Measured: README "Strong sway".
+    // too. A short track partly near a swaying surface (kPartlyNearSway: a lower bar, or the
+    // wider window of sway_flicker_radius) is foliage too where short tracks keep ending, swing
+    // after swing (ObjectChain::flicker): the fragments a canopy leaves in a strong wind where its
+    // record is weak (near canopies, whose swing spans more pixels than the window; the lower edge
+    // of a crown). Measured: README "Strong sway".
     const int established = config_.model.sway_object_hits, memory = config_.model.sway_object_memory;
     const float share = static_cast<float>(config_.model.sway_object_share);
     // (sway_flicker_time 0: confirm() counts nothing, every flicker stays 0 < sway_flicker_count)
@@ -520,6 +560,7 @@ void forEachParam(Config& c, F f)
   f("sway_flicker_time", c.model.sway_flicker_time);
   f("sway_flicker_count", c.model.sway_flicker_count);
   f("sway_flicker_share", c.model.sway_flicker_share);
+  f("sway_flicker_radius", c.model.sway_flicker_radius);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

@@ -190,7 +190,8 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
             << all.walkersFound() << ", " << def.walkersFound() << " of their frames; recall " << off.recall() << ", "
             << all.recall() << ", " << def.recall() << std::endl;
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 2.385 -> 0.145 false objects per frame (2.245 when objects followed by the shared
+  // Measured: 2.30 -> 0.060 false objects per frame (0.070 with sway_flicker_radius 0; 2.385 ->
+  // 0.145 before the recurring-foliage test; 2.245 when objects followed by the shared
   // confirmation chain for 10 frames were exempt and moving pixels needed sway_hops 0.5).
   EXPECT_LT(def.falseObjectsPerFrame(), 0.15 * off.falseObjectsPerFrame());
   EXPECT_LT(all.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
@@ -205,22 +206,31 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   // Recurring foliage (sway_flicker_*): the fragments the hedge at 9 m leaves in a 0.6 m swing
   // (the swing spans ~30 pixels there, far more than the foliage test's window) come back at the
   // same place swing after swing, each followed for a few frames; a short track there that is
-  // partly near the swaying surface is foliage too. The walkers, followed from frame to frame, are
-  // still reported.
+  // partly near the swaying surface is foliage too. Partly near includes more than half of the
+  // points near in the wider window (sway_flicker_radius 16 px): what the hedge leaves at the end
+  // of its swing lies beyond sway_radius's 6 px from any pixel whose record shows motion. The
+  // walkers, followed from frame to frame, are still reported.
   const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
                       SimulatorOptions());
-  SegmenterConfig no_flicker;
+  SegmenterConfig no_flicker, narrow;
   no_flicker.model.sway_flicker_time = 0.0;
-  const SwayRun off = run(sim, no_flicker), def = run(sim, SegmenterConfig());
+  narrow.model.sway_flicker_radius = 0;
+  const SwayRun off = run(sim, no_flicker), near = run(sim, narrow), def = run(sim, SegmenterConfig());
   std::cout << "false objects per frame: " << off.falseObjectsPerFrame() << " without the recurring-foliage test, "
-            << def.falseObjectsPerFrame() << " with it; walkers reported in " << off.walkersFound() << ", "
-            << def.walkersFound() << " of their frames; recall " << off.recall() << ", " << def.recall() << std::endl;
+            << near.falseObjectsPerFrame() << " with it in the narrow window only, " << def.falseObjectsPerFrame()
+            << " with the wider one; walkers reported in " << off.walkersFound() << ", " << near.walkersFound() << ", "
+            << def.walkersFound() << " of their frames; recall " << off.recall() << ", " << near.recall() << ", "
+            << def.recall() << std::endl;
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 0.095 -> 0.070 false objects per frame, walkers found and recall unchanged
-  // (0.962, 0.940).
-  EXPECT_LT(def.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
-  EXPECT_GE(def.walkersFound(), off.walkersFound() - 0.005);
-  EXPECT_GE(def.recall(), off.recall() - 0.005);
+  // Measured: 0.095 -> 0.070 (narrow window only) -> 0.060 false objects per frame (14 -> 12 in 200
+  // frames from the wider window); walkers found and recall unchanged (0.962, 0.940) in all three.
+  EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
+  EXPECT_LT(def.falseObjectsPerFrame(), 0.9 * near.falseObjectsPerFrame()) << "the wider window must do some of the work";
+  for (const SwayRun* r : {&near, &def})
+  {
+    EXPECT_GE(r->walkersFound(), off.walkersFound() - 0.005);
+    EXPECT_GE(r->recall(), off.recall() - 0.005);
+  }
 }
 
 TEST(SegmenterSway, APersonStandingInFrontOfTheSwayingHedgeIsReportedStandingAndWalkingOff)
@@ -326,7 +336,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_flicker_time", -1}, {"sway_flicker_time", 601}, {"sway_flicker_time", NAN},
              {"sway_flicker_time", INFINITY}, {"sway_flicker_count", 0}, {"sway_flicker_count", 10001},
              {"sway_flicker_count", NAN}, {"sway_flicker_share", -0.1}, {"sway_flicker_share", 1.5},
-             {"sway_flicker_share", NAN}};
+             {"sway_flicker_share", NAN}, {"sway_flicker_radius", -1}, {"sway_flicker_radius", 65},
+             {"sway_flicker_radius", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -338,6 +349,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
   SegmenterConfig off;
   ASSERT_TRUE(setSegmenterParam(&off, "sway_radius", 0));
   EXPECT_EQ(off.validate(), "") << "sway_radius 0 switches the wide match off";
+  SegmenterConfig narrow;
+  ASSERT_TRUE(setSegmenterParam(&narrow, "sway_flicker_radius", 0));
+  EXPECT_EQ(narrow.validate(), "") << "sway_flicker_radius 0: the narrow window only";
 }
 
 TEST(SegmenterSway, SwayRecordIsLearntOnlyFromBackgroundAndSurvivesSaveAndLoad)
