@@ -163,7 +163,7 @@ private:
   std::vector<uint8_t> grouped_match_;  // the same, grouped by pixel as grouped_
   std::vector<uint32_t> sway_total_, sway_near_;  // per object: points, of which near a swaying surface
   std::vector<uint8_t> sway_point_near_;          // per point of an object: near a swaying surface
-  std::vector<uint32_t> sway_start_, sway_order_, sway_cursor_;  // objects' points grouped by object (sway_flicker_radius)
+  PixelPointIndex sway_points_;  // the objects' points grouped by object id (sway_flicker_radius)
   std::vector<uint8_t> sway_drop_;                // per object: dropped as foliage
   std::vector<uint8_t> sway_flag_;                // per kept cluster before confirmation: near a swaying surface
 };

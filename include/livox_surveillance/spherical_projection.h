@@ -149,6 +149,8 @@ void projectPixels(const SphericalProjection& proj, const uint8_t* data, size_t 
 
 /// From a pixel to the points that fell in it: the points of pixel p are
 /// points[begin[p]] .. points[begin[p+1]-1], in input order (a counting sort of pixel_of_point).
+/// Any per-point label in [0, count) groups the same way, negatives left out (the segmenter groups
+/// the refinement's objects with it).
 struct PixelPointIndex
 {
   std::vector<uint32_t> begin;   ///< pixelCount + 1 entries

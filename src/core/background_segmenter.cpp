@@ -286,24 +286,17 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
   const int wide = config_.model.sway_flicker_radius;
   if (wide <= config_.model.sway_radius || config_.model.sway_flicker_time <= 0.0)
     return;  // (the same window, or the test is off)
-  sway_start_.assign(kept + 1, 0);  // the clusters' points, grouped (a counting sort)
-  for (size_t c = 0; c < kept; ++c)
-    sway_start_[c + 1] = sway_start_[c] + sway_total_[c];
-  sway_order_.resize(sway_start_[kept]);
-  sway_cursor_.assign(sway_start_.begin(), sway_start_.end() - 1);
-  for (size_t i = 0; i < n; ++i)
-    if (objects[i] >= 0)
-      sway_order_[sway_cursor_[objects[i]]++] = static_cast<uint32_t>(i);
+  sway_points_.build(objects, static_cast<int>(kept));  // the objects' points, grouped by object
   for (size_t c = 0; c < kept; ++c)
   {
     if (sway_flag_[c] != kNotNearSway)
       continue;
-    const uint32_t first = sway_start_[c], total = sway_start_[c + 1] - first;
+    const uint32_t first = sway_points_.begin[c], total = sway_points_.begin[c + 1] - first;
     const double bar = share * total;
     uint32_t near = 0;
     for (uint32_t j = 0; j < total; ++j)
     {
-      const uint32_t i = sway_order_[first + j];
+      const uint32_t i = sway_points_.points[first + j];
       near += sway_point_near_[i] || model_.nearSwayingSurface(pixel_of_point_[i], range_[i], wide);
       if (near > bar || near + (total - j - 1) <= bar)
         break;
