@@ -10,6 +10,7 @@
 #include <iterator>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -132,6 +133,14 @@ SwayRun run(const Simulator& sim, const SegmenterConfig& cfg)
   return out;
 }
 
+// One line per configuration of a test: false objects per frame, walkers' frames reported, recall.
+void printRuns(const std::vector<std::pair<const char*, const SwayRun*>>& runs)
+{
+  for (const auto& r : runs)
+    std::cout << r.first << ": " << r.second->falseObjectsPerFrame() << " false objects per frame, walkers reported in "
+              << r.second->walkersFound() << " of their frames, recall " << r.second->recall() << std::endl;
+}
+
 SegmenterConfig withoutSwayMatch()
 {
   SegmenterConfig c;
@@ -184,11 +193,7 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   per_point_only.model.sway_object_share = 1.0;
   every_object.model.sway_object_hits = 0;
   const SwayRun off = run(sim, per_point_only), all = run(sim, every_object), def = run(sim, SegmenterConfig());
-  std::cout << "false objects per frame: " << off.falseObjectsPerFrame() << " without the per-object test, "
-            << all.falseObjectsPerFrame() << " judging every object, " << def.falseObjectsPerFrame()
-            << " with the defaults; walkers reported in " << off.walkersFound() << ", "
-            << all.walkersFound() << ", " << def.walkersFound() << " of their frames; recall " << off.recall() << ", "
-            << all.recall() << ", " << def.recall() << std::endl;
+  printRuns({{"without the per-object test", &off}, {"judging every object", &all}, {"the defaults", &def}});
   ASSERT_GT(def.walker_frames, 200u);
   // Measured: 2.30 -> 0.060 false objects per frame (0.070 with sway_flicker_radius 0; 2.385 ->
   // 0.145 before the recurring-foliage test; 2.245 when objects followed by the shared
@@ -216,11 +221,8 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   no_flicker.model.sway_flicker_time = 0.0;
   narrow.model.sway_flicker_radius = 0;
   const SwayRun off = run(sim, no_flicker), near = run(sim, narrow), def = run(sim, SegmenterConfig());
-  std::cout << "false objects per frame: " << off.falseObjectsPerFrame() << " without the recurring-foliage test, "
-            << near.falseObjectsPerFrame() << " with it in the narrow window only, " << def.falseObjectsPerFrame()
-            << " with the wider one; walkers reported in " << off.walkersFound() << ", " << near.walkersFound() << ", "
-            << def.walkersFound() << " of their frames; recall " << off.recall() << ", " << near.recall() << ", "
-            << def.recall() << std::endl;
+  printRuns({{"without the recurring-foliage test", &off}, {"with it in the narrow window only", &near},
+             {"with the wider one (the defaults)", &def}});
   ASSERT_GT(def.walker_frames, 200u);
   // Measured: 0.095 -> 0.070 (narrow window only) -> 0.060 false objects per frame (14 -> 12 in 200
   // frames from the wider window); walkers found and recall unchanged (0.962, 0.940) in all three.
