@@ -60,6 +60,21 @@ objects:
   return s;
 }
 
+// The simulator of swayScene() (with or without the people), built once and shared by the tests
+// (Simulator::simulate() is const: every run casts the same frames).
+const Simulator& swaySimulator(bool people)
+{
+  if (people)
+  {
+    static const Simulator with(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
+                                SimulatorOptions());
+    return with;
+  }
+  static const Simulator without(parseScene(swayScene(false), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
+                                 SimulatorOptions());
+  return without;
+}
+
 struct SwayRun
 {
   size_t people = 0, people_fg = 0;      // points of the walkers, and of those labelled foreground
@@ -151,8 +166,7 @@ SegmenterConfig withoutSwayMatch()
 
 TEST(SegmenterSway, StronglySwayingCanopyAndHedgeStayBackground)
 {
-  const Simulator sim(parseScene(swayScene(false), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
-                      SimulatorOptions());
+  const Simulator& sim = swaySimulator(false);
   const SwayRun off = run(sim, withoutSwayMatch()), on = run(sim, SegmenterConfig());
   std::cout << "canopy and hedge points labelled foreground: " << 100.0 * off.swayForeground()
             << " % with the 3 x 3 match only, " << 100.0 * on.swayForeground() << " % with the sway match ("
@@ -168,8 +182,7 @@ TEST(SegmenterSway, StronglySwayingCanopyAndHedgeStayBackground)
 
 TEST(SegmenterSway, PeopleWalkingInFrontOfAndBesideSwayingFoliageStayForeground)
 {
-  const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
-                      SimulatorOptions());
+  const Simulator& sim = swaySimulator(true);
   const SwayRun off = run(sim, withoutSwayMatch()), on = run(sim, SegmenterConfig());
   std::cout << "walkers' recall: " << off.recall() << " with the 3 x 3 match only, " << on.recall()
             << " with the sway match (" << on.people << " points); canopy and hedge foreground "
@@ -187,8 +200,7 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   // With the defaults (objects followed one to one for 10 frames are judged only when their
   // track's recent frames were mostly near the foliage) and judging every object by this frame
   // alone (sway_object_hits 0), which costs the walkers: the reason for the exemption.
-  const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
-                      SimulatorOptions());
+  const Simulator& sim = swaySimulator(true);
   SegmenterConfig per_point_only, every_object;
   per_point_only.model.sway_object_share = 1.0;
   every_object.model.sway_object_hits = 0;
@@ -215,8 +227,7 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   // points near in the wider window (sway_flicker_radius 16 px): what the hedge leaves at the end
   // of its swing lies beyond sway_radius's 6 px from any pixel whose record shows motion. The
   // walkers, followed from frame to frame, are still reported.
-  const Simulator sim(parseScene(swayScene(true), "sway_test"), ScanSource::fromModel(RosetteModel::avia()),
-                      SimulatorOptions());
+  const Simulator& sim = swaySimulator(true);
   SegmenterConfig no_flicker, narrow;
   no_flicker.model.sway_flicker_time = 0.0;
   narrow.model.sway_flicker_radius = 0;
