@@ -15,8 +15,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "range_check.h"
+
 namespace livox_surveillance
 {
+using validation::outOfRange;
 namespace
 {
 constexpr float kInvSqrt2Pi = 0.3989422804f;
@@ -98,55 +101,54 @@ bool writeAll(int fd, const void* data, size_t n)
 std::string BackgroundModelConfig::validate() const
 {
   std::ostringstream e;
-  auto bad = [](double v, double lo, double hi) { return !std::isfinite(v) || v < lo || v > hi; };
-  if (bad(background_ratio, 0.01, 0.999))
+  if (outOfRange(background_ratio, 0.01, 0.999))
     e << "background_ratio must be in [0.01, 0.999], got " << background_ratio;
-  else if (bad(absorb_time, 0.1, 86400.0))
+  else if (outOfRange(absorb_time, 0.1, 86400.0))
     e << "absorb_time must be in [0.1, 86400] s, got " << absorb_time;
-  else if (bad(match_sigmas, 0.5, 10.0))
+  else if (outOfRange(match_sigmas, 0.5, 10.0))
     e << "match_sigmas must be in [0.5, 10], got " << match_sigmas;
-  else if (bad(min_sigma, 1e-4, 10.0))
+  else if (outOfRange(min_sigma, 1e-4, 10.0))
     e << "min_sigma must be in [0.0001, 10] m, got " << min_sigma;
-  else if (bad(min_sigma_per_metre, 0.0, 1.0))
+  else if (outOfRange(min_sigma_per_metre, 0.0, 1.0))
     e << "min_sigma_per_metre must be in [0, 1], got " << min_sigma_per_metre;
-  else if (bad(initial_sigma, min_sigma, 100.0))
+  else if (outOfRange(initial_sigma, min_sigma, 100.0))
     e << "initial_sigma must be in [min_sigma, 100] m, got " << initial_sigma;
-  else if (bad(compact_factor, 0.0, 100.0))
+  else if (outOfRange(compact_factor, 0.0, 100.0))
     e << "compact_factor must be in [0, 100], got " << compact_factor;
-  else if (bad(evidence_threshold, 0.0, 1000.0))
+  else if (outOfRange(evidence_threshold, 0.0, 1000.0))
     e << "evidence_threshold must be in [0, 1000] 1/m, got " << evidence_threshold;
   else if (neighbourhood < 0 || neighbourhood > 5)
     e << "neighbourhood must be in [0, 5] pixels, got " << neighbourhood;
   else if (sway_radius < 0 || sway_radius > 32)
     e << "sway_radius must be in [0, 32] pixels, got " << sway_radius;
-  else if (bad(sway_reach, 0.0, 10.0))
+  else if (outOfRange(sway_reach, 0.0, 10.0))
     e << "sway_reach must be in [0, 10] m, got " << sway_reach;
-  else if (bad(sway_hops, 0.0, 1.0))
+  else if (outOfRange(sway_hops, 0.0, 1.0))
     e << "sway_hops must be in [0, 1], got " << sway_hops;
-  else if (bad(sway_object_share, 0.0, 1.0))
+  else if (outOfRange(sway_object_share, 0.0, 1.0))
     e << "sway_object_share must be in [0, 1] (1: off), got " << sway_object_share;
   else if (sway_object_hits < 0 || sway_object_hits > 100000)
     e << "sway_object_hits must be in [0, 100000] frames (0: every object judged), got " << sway_object_hits;
-  else if (bad(sway_object_hops, 0.0, 1.0) || sway_object_hops <= 0.0)
+  else if (outOfRange(sway_object_hops, 0.0, 1.0) || sway_object_hops <= 0.0)
     e << "sway_object_hops must be in (0, 1], got " << sway_object_hops;
   else if (sway_object_memory < 0 || sway_object_memory > 100000)
     e << "sway_object_memory must be in [0, 100000] frames (0: followed objects never judged), got "
       << sway_object_memory;
-  else if (bad(sway_flicker_time, 0.0, 600.0))
+  else if (outOfRange(sway_flicker_time, 0.0, 600.0))
     e << "sway_flicker_time must be in [0, 600] s (0: off), got " << sway_flicker_time;
   else if (sway_flicker_count < 1 || sway_flicker_count > 10000)
     e << "sway_flicker_count must be in [1, 10000] tracks, got " << sway_flicker_count;
-  else if (bad(sway_flicker_share, 0.0, 1.0))
+  else if (outOfRange(sway_flicker_share, 0.0, 1.0))
     e << "sway_flicker_share must be in [0, 1], got " << sway_flicker_share;
   else if (sway_flicker_radius < 0 || sway_flicker_radius > 64)
     e << "sway_flicker_radius must be in [0, 64] pixels (0: the narrow window only), got " << sway_flicker_radius;
-  else if (bad(recover_weight, 0.0, 1.0))
+  else if (outOfRange(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (pore_radius < -1 || pore_radius > 5)
     e << "pore_radius must be in [-1, 5] pixels (-1: off), got " << pore_radius;
-  else if (bad(max_time_step, 0.001, 3600.0))
+  else if (outOfRange(max_time_step, 0.001, 3600.0))
     e << "max_time_step must be in [0.001, 3600] s, got " << max_time_step;
-  else if (bad(warmup_time, 0.0, 86400.0))
+  else if (outOfRange(warmup_time, 0.0, 86400.0))
     e << "warmup_time must be in [0, 86400] s, got " << warmup_time;
   return e.str();
 }

@@ -16,43 +16,45 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
+#include "range_check.h"
+
 namespace livox_surveillance
 {
+using validation::outOfRange;
 
 std::string NoiseFilterConfig::validate() const
 {
   std::ostringstream e;
-  auto bad = [](double v, double lo, double hi) { return !std::isfinite(v) || v < lo || v > hi; };
   if (tag_drop_spatial < 0 || tag_drop_spatial > 7)
     e << "tag_drop_spatial must be a mask of levels in [0, 7] (1 high, 2 moderate, 4 low), got " << tag_drop_spatial;
   else if (tag_drop_intensity < 0 || tag_drop_intensity > 7)
     e << "tag_drop_intensity must be a mask of levels in [0, 7] (1 high, 2 moderate, 4 low), got "
       << tag_drop_intensity;
-  else if (bad(dror_alpha, 1e-5, 0.5))
+  else if (outOfRange(dror_alpha, 1e-5, 0.5))
     e << "dror_alpha must be in [1e-5, 0.5] rad, got " << dror_alpha;
-  else if (bad(dror_beta, 0.1, 100.0))
+  else if (outOfRange(dror_beta, 0.1, 100.0))
     e << "dror_beta must be in [0.1, 100], got " << dror_beta;
-  else if (bad(dror_min_radius, 0.001, 10.0))
+  else if (outOfRange(dror_min_radius, 0.001, 10.0))
     e << "dror_min_radius must be in [0.001, 10] m, got " << dror_min_radius;
   else if (dror_min_neighbours < 1 || dror_min_neighbours > 100)
     e << "dror_min_neighbours must be in [1, 100], got " << dror_min_neighbours;
-  else if (bad(volume_radius, 0.01, 10.0))
+  else if (outOfRange(volume_radius, 0.01, 10.0))
     e << "volume_radius must be in [0.01, 10] m, got " << volume_radius;
-  else if (bad(volume_thickness, 0.0, 10.0))
+  else if (outOfRange(volume_thickness, 0.0, 10.0))
     e << "volume_thickness must be in [0, 10] m, got " << volume_thickness;
   else if (volume_min_neighbours < 3 || volume_min_neighbours > 1000)
     e << "volume_min_neighbours must be in [3, 1000], got " << volume_min_neighbours;
-  else if (bad(volume_object_share, 0.0, 1.0))
+  else if (outOfRange(volume_object_share, 0.0, 1.0))
     e << "volume_object_share must be in [0, 1], got " << volume_object_share;
   else if (volume_stride < 1 || volume_stride > 1000)
     e << "volume_stride must be in [1, 1000], got " << volume_stride;
   else if (persistence_cell < 1 || persistence_cell > 64)
     e << "persistence_cell must be in [1, 64] px, got " << persistence_cell;
-  else if (bad(persistence_time, 0.001, 10.0))
+  else if (outOfRange(persistence_time, 0.001, 10.0))
     e << "persistence_time must be in [0.001, 10] s, got " << persistence_time;
-  else if (bad(persistence_depth, 0.0, 100.0))
+  else if (outOfRange(persistence_depth, 0.0, 100.0))
     e << "persistence_depth must be in [0, 100] m, got " << persistence_depth;
-  else if (bad(visibility_warn, 0.0, 1.0))
+  else if (outOfRange(visibility_warn, 0.0, 1.0))
     e << "visibility_warn must be in [0, 1], got " << visibility_warn;
   return e.str();
 }

@@ -17,10 +17,12 @@
 
 #include <Eigen/Geometry>
 
+#include "range_check.h"
 #include "splitmix64.h"
 
 namespace livox_surveillance
 {
+using validation::outOfRange;
 namespace
 {
 using sim_random::mix;
@@ -37,7 +39,6 @@ struct Uniform
 
 constexpr double kRainShare = 0.0025, kSnowShare = 0.01, kExponent = 0.9;
 
-bool bad(double v, double lo, double hi) { return !std::isfinite(v) || v < lo || v > hi; }
 }  // namespace
 
 double Precipitation::rayShare() const
@@ -75,31 +76,31 @@ std::string Weather::validate() const
 {
   std::ostringstream e;
   const Precipitation& p = precipitation;
-  if (bad(p.rate_mm_h, 0.0, 500.0))
+  if (outOfRange(p.rate_mm_h, 0.0, 500.0))
     e << "precipitation rate_mm_h must be in [0, 500], got " << p.rate_mm_h;
   else if (!std::isfinite(p.share) || p.share > 0.9)
     e << "precipitation share must be at most 0.9 (negative: from the rate), got " << p.share;
-  else if (bad(p.min_range, 0.0, 1000.0) || bad(p.max_range, p.min_range, 1000.0))
+  else if (outOfRange(p.min_range, 0.0, 1000.0) || outOfRange(p.max_range, p.min_range, 1000.0))
     e << "precipitation ranges must satisfy 0 <= min_range <= max_range <= 1000, got " << p.min_range << " .. "
       << p.max_range;
-  else if (fog.visibility != 0.0 && bad(fog.visibility, 1.0, 1e6))
+  else if (fog.visibility != 0.0 && outOfRange(fog.visibility, 1.0, 1e6))
     e << "fog visibility must be 0 (no fog) or in [1, 1e6] m, got " << fog.visibility;
   else if (!std::isfinite(fog.share) || fog.share > 0.9)
     e << "fog share must be at most 0.9 (negative: from the visibility), got " << fog.share;
-  else if (bad(fog.start, 0.0, 1e9))
+  else if (outOfRange(fog.start, 0.0, 1e9))
     e << "fog start must be in [0, 1e9] s, got " << fog.start;
-  else if (bad(fog.mean_range, 0.01, 100.0))
+  else if (outOfRange(fog.mean_range, 0.01, 100.0))
     e << "fog mean_range must be in [0.01, 100] m, got " << fog.mean_range;
-  else if (bad(dust.radius, 0.0, 1000.0) || bad(dust.density, 0.0, 100.0) || !dust.centre.allFinite() ||
-           !dust.drift.allFinite() || bad(dust.start, 0.0, 1e9) || bad(dust.duration, 0.0, 1e9))
+  else if (outOfRange(dust.radius, 0.0, 1000.0) || outOfRange(dust.density, 0.0, 100.0) || !dust.centre.allFinite() ||
+           !dust.drift.allFinite() || outOfRange(dust.start, 0.0, 1e9) || outOfRange(dust.duration, 0.0, 1e9))
     e << "dust burst needs finite centre and drift, radius in [0, 1000] m, density in [0, 100] /m, start and "
          "duration >= 0 s";
-  else if (bad(wind.amplitude, 0.0, 10.0) || bad(wind.frequency, 0.0, 20.0) || bad(wind.gust, 0.0, 10.0) ||
-           bad(wind.gust_period, 0.1, 3600.0))
+  else if (outOfRange(wind.amplitude, 0.0, 10.0) || outOfRange(wind.frequency, 0.0, 20.0) || outOfRange(wind.gust, 0.0, 10.0) ||
+           outOfRange(wind.gust_period, 0.1, 3600.0))
     e << "wind needs amplitude in [0, 10] m, frequency in [0, 20] Hz, gust in [0, 10], gust_period in [0.1, 3600] s";
-  else if (bad(flagged, 0.0, 1.0))
+  else if (outOfRange(flagged, 0.0, 1.0))
     e << "flagged must be a share in [0, 1], got " << flagged;
-  else if (bad(false_flags, 0.0, 1.0))
+  else if (outOfRange(false_flags, 0.0, 1.0))
     e << "false_flags must be a share in [0, 1], got " << false_flags;
   return e.str();
 }
