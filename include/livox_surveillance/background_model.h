@@ -55,6 +55,15 @@ struct BackgroundModelConfig
   /// sway_radius spans (0.5 m at 10 m: 25 px). At most sway_radius (0): the narrow window only.
   /// Measured in README "Strong sway".
   int sway_flicker_radius = 16;
+  /// s: foliage places (BackgroundSegmenter). For the per-object foliage tests, a point within the
+  /// neighbourhood of a pixel where the foliage tests dropped a young object between 1 s and this
+  /// long ago, at a range within sway_reach of that object's return there, counts as near a
+  /// swaying surface (0: off). Recorded only for objects clear of every object still reported, in
+  /// pixels whose sway record shows some motion. Once the model has settled, a canopy in a strong
+  /// wind leaves its fragments where earlier ones were dropped. Off by default: 10 s halves the
+  /// settled windy false objects but cost held-out city_center recall up to 0.017, calm or not.
+  /// Measured in README "Foliage places".
+  double sway_place_time = 0.0;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own

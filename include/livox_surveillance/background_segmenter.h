@@ -135,8 +135,16 @@ private:
   /// Per kept cluster (before confirmation): more than sway_object_share of its points near a
   /// swaying surface, into sway_flag_ (empty when the foliage test is off).
   void nearSwayingObjects(size_t n, const SegmentationResult& res);
-  /// Drops the reported objects judged foliage (sway_object_share and the chain's history).
-  void dropSwayingObjects(SegmentationResult* res);
+  /// Drops the reported objects judged foliage (sway_object_share and the chain's history), after
+  /// recording where the young ones were (recordFoliagePlaces()).
+  void dropSwayingObjects(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
+  /// Foliage places (BackgroundModelConfig::sway_place_time): the pixels and ranges of the young
+  /// objects about to be dropped as foliage (sway_drop_) that lie clear of every object still
+  /// reported, in pixels whose sway record shows some motion.
+  void recordFoliagePlaces(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, size_t kept);
+  /// True when a pixel within the neighbourhood of @p p holds a foliage place recorded between
+  /// kPlaceDelay and sway_place_time s ago whose range lies within sway_reach of @p d.
+  bool atFoliagePlace(int p, float d) const;
   /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
   void learn(int64_t stamp_ns, SegmentationResult* res);
 
@@ -166,6 +174,12 @@ private:
   PixelPointIndex sway_points_;  // the objects' points grouped by object id (sway_flicker_radius)
   std::vector<uint8_t> sway_drop_;                // per object: dropped as foliage
   std::vector<uint8_t> sway_flag_;                // per kept cluster before confirmation: near a swaying surface
+  std::vector<float> place_range_;   // per pixel: range of the last foliage place recorded there
+  std::vector<double> place_clock_;  // per pixel: the model clock it was recorded at (-inf: none)
+  std::vector<Eigen::AlignedBox3f> place_box_;  // per object of this frame: its box (recordFoliagePlaces())
+  std::vector<float> place_nearest_;            // per object of this frame: its nearest range
+  std::vector<uint32_t> place_reported_;        // the objects still reported, by the lower x of their box
+  std::vector<uint8_t> place_object_;           // per object of this frame: a young drop clear of them (a place)
 };
 
 /// @brief CPU time of the calling thread in seconds (CLOCK_THREAD_CPUTIME_ID).

@@ -142,6 +142,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_flicker_share must be in [0, 1], got " << sway_flicker_share;
   else if (sway_flicker_radius < 0 || sway_flicker_radius > 64)
     e << "sway_flicker_radius must be in [0, 64] pixels (0: the narrow window only), got " << sway_flicker_radius;
+  else if (outOfRange(sway_place_time, 0.0, 3600.0))
+    e << "sway_place_time must be in [0, 3600] s (0: off), got " << sway_place_time;
   else if (outOfRange(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (pore_radius < -1 || pore_radius > 5)

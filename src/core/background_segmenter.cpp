@@ -36,6 +36,8 @@ BackgroundSegmenter::BackgroundSegmenter(const LatticeSpec& lattice, const Segme
   , count_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , start_(static_cast<size_t>(lattice.width) * lattice.height, 0)
   , front_seen_(static_cast<size_t>(lattice.width) * lattice.height, 0)
+  , place_range_(static_cast<size_t>(lattice.width) * lattice.height, 0.f)
+  , place_clock_(static_cast<size_t>(lattice.width) * lattice.height, -std::numeric_limits<double>::infinity())
 {
   const std::string e = config.validate();
   if (!e.empty())
@@ -58,6 +60,7 @@ void BackgroundSegmenter::reset()
   refinement_.forgetObjects();
   frame_id_.clear();
   clear_share_ = -1.0;
+  std::fill(place_clock_.begin(), place_clock_.end(), -std::numeric_limits<double>::infinity());
 }
 
 static_assert(kNoiseThick == kVolumeInside && kNoiseSurface == kVolumeSurface,
@@ -66,6 +69,17 @@ static_assert(kNoiseThick == kVolumeInside && kNoiseSurface == kVolumeSurface,
 namespace
 {
 constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
+// Foliage places (BackgroundModelConfig::sway_place_time), measured in README "Foliage places":
+// a place counts from this age on (s): a person dropped by mistake has walked on by then (1.2 m at
+// a walk), and the test never feeds on the drops of the frames just before.
+constexpr double kPlaceDelay = 1.0;
+// A place is recorded only in a pixel whose own sway record shows some motion (returns there
+// matched only in another pixel now and then): a waiting tram's flat side, dropped in fragments
+// beside a tram stop's thin roof, shows none; a crown's edge, seen at the end of its swing, does.
+constexpr float kPlaceHops = 0.02f;
+// ... and only for an object farther than this many clustering tolerances (at its nearest range)
+// from every object still reported: a fragment beside a reported object may be part of it.
+constexpr float kPlaceClearance = 2.f;
 }  // namespace
 
 int BackgroundSegmenter::tagOffset(const PointLayout& layout, SegmentationResult* res)
@@ -265,7 +279,8 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
     if (c < 0)
       continue;
     ++sway_total_[c];
-    sway_point_near_[i] = model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
+    sway_point_near_[i] = atFoliagePlace(pixel_of_point_[i], range_[i]) ||
+                          model_.nearSwayingSurface(pixel_of_point_[i], range_[i]);
     sway_near_[c] += sway_point_near_[i];
   }
   const double share = config_.model.sway_object_share;
@@ -306,7 +321,29 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
   }
 }
 
-void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
+bool BackgroundSegmenter::atFoliagePlace(int p, float d) const
+{
+  const double time = config_.model.sway_place_time;
+  if (time <= 0.0 || p < 0)
+    return false;
+  const double now = model_.clock();
+  const float reach = static_cast<float>(config_.model.sway_reach);
+  const int r = config_.model.neighbourhood, w = projection_.width(), h = projection_.height();
+  const int row = p / w, col = p % w;
+  // by hand: a plain (2r+1)^2 window scan over two per-pixel arrays.
+  for (int y = std::max(0, row - r); y <= std::min(h - 1, row + r); ++y)
+    for (int x = std::max(0, col - r); x <= std::min(w - 1, col + r); ++x)
+    {
+      const int q = y * w + x;
+      const double age = now - place_clock_[q];
+      if (age >= kPlaceDelay && age <= time && std::fabs(place_range_[q] - d) <= reach)
+        return true;
+    }
+  return false;
+}
+
+void BackgroundSegmenter::dropSwayingObjects(const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                                             SegmentationResult* res)
 {
   const size_t kept = res->refinement.clusters;
   if (kept == 0 || sway_flag_.empty())
@@ -346,8 +383,73 @@ void BackgroundSegmenter::dropSwayingObjects(SegmentationResult* res)
   }
   if (!any)
     return;
+  if (config_.model.sway_place_time > 0.0)
+    recordFoliagePlaces(data, step, xyz, kept);
   res->refinement.sway_points = refinement_.dropClusters(sway_drop_, kSwayObject, &res->labels, &res->refinement);
   res->refinement.sway_objects = kept - res->refinement.clusters;
+}
+
+void BackgroundSegmenter::recordFoliagePlaces(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, size_t kept)
+{
+  // Once the model has settled (a few times its time constant, absorb_time / ln 2), a canopy in a
+  // strong wind leaves its fragments where its swing reaches but its pixels see it too seldom to
+  // hold it in the background, and they keep coming back to the same places, most of them caught
+  // by the foliage tests as they come. Recorded from the young objects dropped only: a person
+  // dropped by mistake is soon followed long enough to stop feeding the record, so a mistake fades
+  // after sway_place_time.
+  const std::vector<SpatialRefinement::ObjectChain>& tracks = refinement_.objectChains();
+  const int established = config_.model.sway_object_hits;
+  const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
+  place_box_.assign(kept, Eigen::AlignedBox3f());
+  place_object_.assign(kept, 0);
+  place_nearest_.assign(kept, std::numeric_limits<float>::infinity());
+  for (size_t i = 0; i < objects.size(); ++i)
+  {
+    const int32_t c = objects[i];
+    if (c < 0)
+      continue;
+    const uint8_t* pt = data + i * step;
+    place_box_[c].extend(Eigen::Vector3f(readAt<float>(pt, xyz.x), readAt<float>(pt, xyz.y), readAt<float>(pt, xyz.z)));
+    place_nearest_[c] = std::min(place_nearest_[c], range_[i]);
+  }
+  // Which young drops lie clear of the objects still reported. By hand: a sweep over the reported
+  // boxes sorted by their lower x bound (as confirm()'s), so a frame of many objects is not n^2.
+  place_reported_.clear();
+  float widest = 0.f;
+  for (size_t c = 0; c < kept; ++c)
+    if (!sway_drop_[c])
+    {
+      place_reported_.push_back(static_cast<uint32_t>(c));
+      widest = std::max(widest, place_box_[c].sizes().x());
+    }
+  std::sort(place_reported_.begin(), place_reported_.end(),
+            [&](uint32_t a, uint32_t b) { return place_box_[a].min().x() < place_box_[b].min().x(); });
+  const float t = static_cast<float>(config_.refinement.cluster_tolerance),
+              k = static_cast<float>(config_.refinement.cluster_tolerance_per_metre);
+  for (size_t c = 0; c < kept; ++c)
+  {
+    if (!sway_drop_[c])
+      continue;
+    const bool young = tracks.size() != kept || established <= 0 || tracks[c].track < established;
+    bool clear = young;
+    const float clearance = kPlaceClearance * (t + k * place_nearest_[c]);
+    const float lo = place_box_[c].min().x() - clearance - widest, hi = place_box_[c].max().x() + clearance;
+    auto it = std::lower_bound(place_reported_.begin(), place_reported_.end(), lo,
+                               [&](uint32_t r, float x) { return place_box_[r].min().x() < x; });
+    for (; clear && it != place_reported_.end() && place_box_[*it].min().x() <= hi; ++it)
+      clear = place_box_[c].squaredExteriorDistance(place_box_[*it]) > clearance * clearance;
+    place_object_[c] = clear;
+  }
+  const double now = model_.clock();
+  for (size_t i = 0; i < objects.size(); ++i)
+  {
+    const int32_t c = objects[i], p = pixel_of_point_[i];
+    if (c >= 0 && place_object_[c] && p >= 0 && model_.hops(p) >= kPlaceHops)
+    {
+      place_range_[p] = range_[i];
+      place_clock_[p] = now;
+    }
+  }
 }
 
 void BackgroundSegmenter::learn(int64_t stamp_ns, SegmentationResult* res)
@@ -502,7 +604,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
       config_.model.sway_object_hits > 0 ? config_.model.sway_object_hits : SpatialRefinement::kMaxHits + 1;
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement, &sway_flag_, memory);
-  dropSwayingObjects(&res);
+  dropSwayingObjects(data, layout.point_step, xyz, &res);
   if (res.refinement.unconfirmed > 0 || res.refinement.sway_objects > 0)
   {
     const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
@@ -554,6 +656,7 @@ void forEachParam(Config& c, F f)
   f("sway_flicker_count", c.model.sway_flicker_count);
   f("sway_flicker_share", c.model.sway_flicker_share);
   f("sway_flicker_radius", c.model.sway_flicker_radius);
+  f("sway_place_time", c.model.sway_place_time);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

@@ -87,8 +87,9 @@ struct SwayRun
   double swayForeground() const { return swaying ? static_cast<double>(swaying_fg) / swaying : 1.0; }
 };
 
-// 10 s of warm-up with nobody in view (the walkers start at 10 s), then 20 s scored.
-SwayRun run(const Simulator& sim, const SegmenterConfig& cfg)
+// 10 s of warm-up with nobody in view (the walkers start at 10 s), then 20 s scored; or the
+// frames from @p first_scored to @p frames.
+SwayRun run(const Simulator& sim, const SegmenterConfig& cfg, int first_scored = 100, int frames = 300)
 {
   std::vector<int> swaying_objects;
   for (size_t k = 0; k < sim.scene().objects.size(); ++k)
@@ -99,13 +100,13 @@ SwayRun run(const Simulator& sim, const SegmenterConfig& cfg)
   std::vector<SimPoint> pts, kept;
   SwayRun out;
   const uint64_t per_frame = sim.firstIndexAt(100000000);
-  for (int f = 0; f < 300; ++f)
+  for (int f = 0; f < frames; ++f)
   {
     sim.simulate(f * per_frame, per_frame, &pts);
     returnsFrame(pts, &frame, &kept);
     const SegmentationResult r = seg.segment(frame, static_cast<int64_t>(f) * 100000000, "livox_frame");
     EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
-    if (f < 100)
+    if (f < first_scored)
       continue;
     ++out.frames;
     const std::vector<int32_t>& objects = seg.lastClusters();
@@ -246,6 +247,25 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   }
 }
 
+TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAreFound)
+{
+  // Foliage places (sway_place_time, off by default): once the model has settled (two minutes
+  // here, about three times its 43 s time constant), the canopy's and the hedge's fragments come
+  // back where earlier ones were dropped as foliage; a point there (within the neighbourhood, at a
+  // range within sway_reach, recorded 1 to 10 s before) counts as near swaying foliage. The
+  // walkers, who cross the same places every few seconds, are still reported.
+  const Simulator& sim = swaySimulator(true);
+  SegmenterConfig places;
+  places.model.sway_place_time = 10.0;
+  const SwayRun off = run(sim, SegmenterConfig(), 1200, 1500), on = run(sim, places, 1200, 1500);
+  printRuns({{"without foliage places (the defaults)", &off}, {"with them (10 s)", &on}});
+  ASSERT_GT(on.walker_frames, 200u);
+  // Measured: 0.207 -> 0.040 false objects per frame; walkers found (0.967) and recall (0.935) the same.
+  EXPECT_LT(on.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
+  EXPECT_GE(on.walkersFound(), off.walkersFound() - 0.01);
+  EXPECT_GE(on.recall(), off.recall() - 0.01);
+}
+
 TEST(SegmenterSway, APersonStandingInFrontOfTheSwayingHedgeIsReportedStandingAndWalkingOff)
 {
   // A person walks in from outside the view (from 4.2 s), stands in front of the hedge (0.4 m
@@ -350,7 +370,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_flicker_time", INFINITY}, {"sway_flicker_count", 0}, {"sway_flicker_count", 10001},
              {"sway_flicker_count", NAN}, {"sway_flicker_share", -0.1}, {"sway_flicker_share", 1.5},
              {"sway_flicker_share", NAN}, {"sway_flicker_radius", -1}, {"sway_flicker_radius", 65},
-             {"sway_flicker_radius", NAN}};
+             {"sway_flicker_radius", NAN}, {"sway_place_time", -1}, {"sway_place_time", 3601},
+             {"sway_place_time", NAN}, {"sway_place_time", INFINITY}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -365,6 +386,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
   SegmenterConfig narrow;
   ASSERT_TRUE(setSegmenterParam(&narrow, "sway_flicker_radius", 0));
   EXPECT_EQ(narrow.validate(), "") << "sway_flicker_radius 0: the narrow window only";
+  SegmenterConfig places;
+  ASSERT_TRUE(setSegmenterParam(&places, "sway_place_time", 3600));
+  EXPECT_EQ(places.validate(), "") << "sway_place_time up to an hour is accepted";
 }
 
 TEST(SegmenterSway, SwayRecordIsLearntOnlyFromBackgroundAndSurvivesSaveAndLoad)
