@@ -266,6 +266,36 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   EXPECT_GE(on.recall(), off.recall() - 0.01);
 }
 
+TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
+{
+  // The places are stamped with the model clock, which a backward jump (a looped bag) does not
+  // take back (BackgroundModel::advanceClock()): with them on, every frame after a jump of 25 s is
+  // still labelled, the jump is reported and the foliage tests go on dropping the canopy's fragments.
+  const Simulator& sim = swaySimulator(true);
+  SegmenterConfig places;
+  places.model.sway_place_time = 10.0;
+  BackgroundSegmenter seg(latticePreset("avia"), places);
+  const uint64_t per_frame = sim.firstIndexAt(100000000);
+  PointBuffer frame;
+  std::vector<SimPoint> pts, kept;
+  size_t dropped_before = 0, dropped_after = 0;
+  for (int f = 0; f < 300; ++f)
+  {
+    sim.simulate(f * per_frame, per_frame, &pts);
+    returnsFrame(pts, &frame, &kept);
+    const int64_t stamp = static_cast<int64_t>(f < 250 ? f : f - 250) * 100000000;  // back to 0 s at frame 250
+    const SegmentationResult r = seg.segment(frame, stamp, "livox_frame");
+    EXPECT_EQ(r.status, SegmentationResult::kOk) << r.message;
+    if (f == 250)
+    {
+      EXPECT_NE(r.message.find("time jumped back"), std::string::npos) << r.message;
+    }
+    (f < 250 ? dropped_before : dropped_after) += r.refinement.sway_objects;
+  }
+  EXPECT_GT(dropped_before, 0u);
+  EXPECT_GT(dropped_after, 0u) << "the foliage tests go on after the jump";
+}
+
 TEST(SegmenterSway, APersonStandingInFrontOfTheSwayingHedgeIsReportedStandingAndWalkingOff)
 {
   // A person walks in from outside the view (from 4.2 s), stands in front of the hedge (0.4 m
