@@ -63,6 +63,7 @@ namespace
 {
 constexpr int kGridCell = 8;      // px per side of a cell of the candidates' grid
 constexpr int kVolumeNearest = 32;  // the volume test's neighbourhood: the nearest 32 within volume_radius
+constexpr int kVolumeSpheres = 4;   // the volume test's search spheres: volume_radius / 8, / 4, / 2, and itself
 constexpr int kMarginPx = 2;      // window margin: the pixel a direction falls in (1) and float rounding (1)
 
 // Whether the volume test judges point @p i of the frame, one in @p stride (by hand: a
@@ -360,20 +361,50 @@ size_t NoiseFilter::gridTests(const NoiseFilterConfig& config, const std::vector
     if ((*noise)[candidates_[k]] || !volumeSample(candidates_[k], stride))
       continue;
     const GridPoint& q = grid_points_[cand_slot_[k]];
+    // The nearest kVolumeNearest within volume_radius. Where the whole window holds many
+    // candidates (a dense surface near the sensor: a bus at 5 m gives thousands, and the 0.6 m
+    // window there is over 100 px wide) they are searched in growing spheres: when a sphere of
+    // radius s < volume_radius already holds kVolumeNearest candidates, every farther one lies
+    // outside it, so those nearest are the same as over the whole radius. Where the window holds
+    // few (most frames: a few hundred candidates in all) it is scanned once, as spheres would
+    // only add scans.
     int cy0, cy1, cx0, cx1;
     window(static_cast<uint32_t>(k), config.volume_radius, &cy0, &cy1, &cx0, &cx1);
-    near_.clear();
+    size_t in_window = 0;
     for (int cy = cy0; cy <= cy1; ++cy)
-      for (int cx = cx0; cx <= cx1; ++cx)
-      {
-        const size_t c = static_cast<size_t>(cy) * grid_x_ + cx;
-        for (uint32_t j = grid_begin_[c]; j < grid_begin_[c + 1]; ++j)
+    {
+      const size_t row = static_cast<size_t>(cy) * grid_x_;
+      in_window += grid_begin_[row + cx1 + 1] - grid_begin_[row + cx0];  // (a row's cells are contiguous)
+    }
+    // The first sphere is the smallest expected to hold 2 x kVolumeNearest when the window's
+    // candidates spread over a surface (a sphere of half the radius: a quarter of them).
+    int sphere = kVolumeSpheres - 1;
+    while (sphere > 0 && (in_window >> (2 * (kVolumeSpheres - sphere))) >= 2 * kVolumeNearest)
+      --sphere;
+    double s = config.volume_radius / static_cast<double>(1 << (kVolumeSpheres - 1 - sphere));
+    for (; sphere < kVolumeSpheres; ++sphere, s *= 2.0)
+    {
+      const bool last = sphere == kVolumeSpheres - 1;
+      const float s2 = last ? vr2 : static_cast<float>(s * s);
+      if (!last)
+        window(static_cast<uint32_t>(k), s, &cy0, &cy1, &cx0, &cx1);
+      else if (sphere > 0)
+        window(static_cast<uint32_t>(k), config.volume_radius, &cy0, &cy1, &cx0, &cx1);
+      near_.clear();
+      for (int cy = cy0; cy <= cy1; ++cy)
+        for (int cx = cx0; cx <= cx1; ++cx)
         {
-          const float d2 = squaredDistance(q.x, q.y, q.z, grid_points_[j].x, grid_points_[j].y, grid_points_[j].z);
-          if (d2 < vr2)
-            near_.emplace_back(d2, j);
+          const size_t c = static_cast<size_t>(cy) * grid_x_ + cx;
+          for (uint32_t j = grid_begin_[c]; j < grid_begin_[c + 1]; ++j)
+          {
+            const float d2 = squaredDistance(q.x, q.y, q.z, grid_points_[j].x, grid_points_[j].y, grid_points_[j].z);
+            if (d2 < s2)
+              near_.emplace_back(d2, j);
+          }
         }
-      }
+      if (near_.size() >= static_cast<size_t>(kVolumeNearest))
+        break;
+    }
     if (near_.size() > static_cast<size_t>(kVolumeNearest))
     {
       std::nth_element(near_.begin(), near_.begin() + (kVolumeNearest - 1), near_.end());

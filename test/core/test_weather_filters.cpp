@@ -49,6 +49,37 @@ PointBuffer toBuffer(const std::vector<SimPoint>& pts, bool with_tag = true)
   return b;
 }
 
+/// Points as NoiseFilter::apply() takes them: an x, y, z buffer, each point's pixel of
+/// @p lattice (-1 outside) and its range; every point a candidate (label 1).
+struct Candidates
+{
+  PointBuffer buffer;
+  std::vector<int32_t> pixel;
+  std::vector<float> range;
+  std::vector<uint8_t> labels;
+};
+
+Candidates candidates(const LatticeSpec& lattice, const std::vector<Eigen::Vector3f>& pts)
+{
+  const SphericalProjection proj(lattice);
+  Candidates c;
+  c.buffer.layout.append("x", kFloat32);
+  c.buffer.layout.append("y", kFloat32);
+  c.buffer.layout.append("z", kFloat32);
+  c.buffer.data.assign(pts.size() * c.buffer.layout.point_step, 0);
+  c.labels.assign(pts.size(), 1);
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    uint8_t* p = &c.buffer.data[i * c.buffer.layout.point_step];
+    writeAt<float>(p, 0, pts[i].x());
+    writeAt<float>(p, 4, pts[i].y());
+    writeAt<float>(p, 8, pts[i].z());
+    c.pixel.push_back(proj.pixelOf(pts[i].x(), pts[i].y(), pts[i].z()));
+    c.range.push_back(pts[i].norm());
+  }
+  return c;
+}
+
 class WeatherFilters : public ::testing::Test
 {
 protected:
@@ -547,7 +578,6 @@ TEST(WeatherFilterGrid, MarksAsTheKdTreeAcrossTheSeamAndNearThePoleOfA360Lattice
   // and at its top rows (52.5 deg elevation), where a metre spans many columns. Clusters and
   // isolated points scattered there, every point a candidate; the masks of both searches agree.
   const LatticeSpec lattice = latticePreset("mid360");
-  const SphericalProjection proj(lattice);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Eigen::Vector3f> pts;
@@ -566,29 +596,19 @@ TEST(WeatherFilterGrid, MarksAsTheKdTreeAcrossTheSeamAndNearThePoleOfA360Lattice
       pts.push_back(centre + spread * Eigen::Vector3f(static_cast<float>(u(rng) - 0.5), static_cast<float>(u(rng) - 0.5),
                                                       static_cast<float>(u(rng) - 0.5)));
   }
-  PointBuffer b;
-  b.layout.append("x", kFloat32);
-  b.layout.append("y", kFloat32);
-  b.layout.append("z", kFloat32);
-  b.data.assign(pts.size() * b.layout.point_step, 0);
-  std::vector<int32_t> pixel(pts.size(), -1);
-  std::vector<float> range(pts.size(), 0.f);
-  std::vector<uint8_t> labels(pts.size(), 1);
+  const Candidates cand = candidates(lattice, pts);
+  const PointBuffer& b = cand.buffer;
+  const std::vector<int32_t>& pixel = cand.pixel;
+  const std::vector<float>& range = cand.range;
+  const std::vector<uint8_t>& labels = cand.labels;
   size_t seam = 0, top = 0;
-  for (size_t i = 0; i < pts.size(); ++i)
-  {
-    writeAt<float>(&b.data[i * 12], 0, pts[i].x());
-    writeAt<float>(&b.data[i * 12], 4, pts[i].y());
-    writeAt<float>(&b.data[i * 12], 8, pts[i].z());
-    pixel[i] = proj.pixelOf(pts[i].x(), pts[i].y(), pts[i].z());
-    range[i] = pts[i].norm();
-    if (pixel[i] >= 0)
+  for (int32_t p : pixel)
+    if (p >= 0)
     {
-      const int col = pixel[i] % lattice.width, row = pixel[i] / lattice.width;
+      const int col = p % lattice.width, row = p / lattice.width;
       seam += col < 20 || col >= lattice.width - 20;
       top += row < 20;
     }
-  }
   ASSERT_GT(seam, 50u);
   ASSERT_GT(top, 50u);
   for (int stride : {1, 4})
@@ -617,4 +637,70 @@ TEST(WeatherFilterGrid, MarksAsTheKdTreeAcrossTheSeamAndNearThePoleOfA360Lattice
     EXPECT_GT(thick, 5u);
     EXPECT_GT(surface, 5u);
   }
+}
+
+TEST(WeatherFilterGrid, DenseNearCandidatesAreSearchedInSpheresAndMarkedAsTheKdTreeMarks)
+{
+  // A bus or a person a few metres from the sensor gives thousands of candidates inside the
+  // volume test's 0.6 m window, which NoiseFilter then searches in growing spheres rather than
+  // whole (README "Weather"). The masks must still be the k-d tree's: a dense wall patch at 3 m
+  // (a surface), a dust column at 4-10 m (a volume), a sparse ball at 12 m (the window scanned
+  // whole) and isolated points (DROR), every point a candidate, every one judged (stride 1).
+  const LatticeSpec lattice = latticePreset("avia");
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 4000; ++i)  // the wall patch: 1.6 x 1.6 m, 1 cm of noise across it
+    pts.emplace_back(3.f + 0.01f * u(rng), 0.8f * u(rng), 0.8f * u(rng));
+  const auto ball = [&](const Eigen::Vector3f& centre, float radius, int n) {
+    for (int i = 0; i < n;)
+    {
+      const Eigen::Vector3f d(u(rng), u(rng), u(rng));
+      if (d.squaredNorm() <= 1.f)
+        pts.push_back(centre + radius * d), ++i;
+    }
+  };
+  // The dust: a column along the line of sight (4-10 m, 0.6 m across), whose points all fall in
+  // one another's windows, as sparse in space as a frame's dust (one point per 4.5 dm^3).
+  for (int i = 0; i < 1500;)
+  {
+    const float y = u(rng), z = u(rng);
+    if (y * y + z * z <= 1.f)
+      pts.emplace_back(7.f + 3.f * u(rng), -1.5f + 0.6f * y, 0.3f + 0.6f * z), ++i;
+  }
+  ball(Eigen::Vector3f(12.f, 3.f, 1.f), 1.0f, 150);
+  for (int i = 0; i < 40; ++i)
+    pts.emplace_back(6.f + 8.f * std::fabs(u(rng)), 4.f * u(rng), 3.f * u(rng));
+  const Candidates cand = candidates(lattice, pts);
+  const PointBuffer& b = cand.buffer;
+  const std::vector<int32_t>& pixel = cand.pixel;
+  const std::vector<float>& range = cand.range;
+  const std::vector<uint8_t>& labels = cand.labels;
+  for (size_t i = 0; i < pts.size(); ++i)
+    ASSERT_GE(pixel[i], 0) << "point " << i << " must lie in the field of view";
+  NoiseFilterConfig grid_cfg, tree_cfg;
+  grid_cfg.volume_stride = tree_cfg.volume_stride = 1;
+  tree_cfg.kdtree_reference = true;
+  NoiseFilter grid(lattice), tree(lattice);
+  std::vector<uint8_t> grid_mask, tree_mask;
+  const size_t g = grid.apply(grid_cfg, pixel, range, b.data.data(), b.layout.point_step, xyzOffsets(b.layout), labels,
+                              1.0, &grid_mask);
+  const size_t t = tree.apply(tree_cfg, pixel, range, b.data.data(), b.layout.point_step, xyzOffsets(b.layout), labels,
+                              1.0, &tree_mask);
+  EXPECT_EQ(g, t);
+  ASSERT_EQ(grid_mask, tree_mask);
+  size_t wall_surface = 0, dust_thick = 0, sparse_judged = 0, removed = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    wall_surface += i < 4000 && grid_mask[i] == kNoiseSurface;
+    dust_thick += i >= 4000 && i < 5500 && grid_mask[i] == kNoiseThick;
+    sparse_judged += i >= 5500 && i < 5650 && (grid_mask[i] == kNoiseThick || grid_mask[i] == kNoiseSurface);
+    removed += grid_mask[i] == kNoiseRemoved;
+  }
+  std::cout << wall_surface << " of 4000 wall points on a surface, " << dust_thick << " of 1500 dust points inside a volume, "
+            << sparse_judged << " of 150 sparse points judged, " << removed << " removed" << std::endl;
+  EXPECT_GT(wall_surface, 3900u);
+  EXPECT_GT(dust_thick, 750u);  // most: the column's rim is thinner
+  EXPECT_GT(sparse_judged, 100u);
+  EXPECT_GT(removed, 20u);
 }
