@@ -368,13 +368,13 @@ size_t NoiseFilter::gridTests(const NoiseFilterConfig& config, const std::vector
     // outside it, so those nearest are the same as over the whole radius. Where the window holds
     // few (most frames: a few hundred candidates in all) it is scanned once, as spheres would
     // only add scans.
-    int cy0, cy1, cx0, cx1;
-    window(static_cast<uint32_t>(k), config.volume_radius, &cy0, &cy1, &cx0, &cx1);
+    int wy0, wy1, wx0, wx1;  // the whole window
+    window(static_cast<uint32_t>(k), config.volume_radius, &wy0, &wy1, &wx0, &wx1);
     size_t in_window = 0;
-    for (int cy = cy0; cy <= cy1; ++cy)
+    for (int cy = wy0; cy <= wy1; ++cy)
     {
       const size_t row = static_cast<size_t>(cy) * grid_x_;
-      in_window += grid_begin_[row + cx1 + 1] - grid_begin_[row + cx0];  // (a row's cells are contiguous)
+      in_window += grid_begin_[row + wx1 + 1] - grid_begin_[row + wx0];  // (a row's cells are contiguous)
     }
     // The first sphere is the smallest expected to hold 2 x kVolumeNearest when the window's
     // candidates spread over a surface (a sphere of half the radius: a quarter of them).
@@ -386,10 +386,9 @@ size_t NoiseFilter::gridTests(const NoiseFilterConfig& config, const std::vector
     {
       const bool last = sphere == kVolumeSpheres - 1;
       const float s2 = last ? vr2 : static_cast<float>(s * s);
+      int cy0 = wy0, cy1 = wy1, cx0 = wx0, cx1 = wx1;
       if (!last)
         window(static_cast<uint32_t>(k), s, &cy0, &cy1, &cx0, &cx1);
-      else if (sphere > 0)
-        window(static_cast<uint32_t>(k), config.volume_radius, &cy0, &cy1, &cx0, &cx1);
       near_.clear();
       for (int cy = cy0; cy <= cy1; ++cy)
         for (int cx = cx0; cx <= cx1; ++cx)
