@@ -45,7 +45,8 @@ struct BackgroundModelConfig
   /// sway_object_hits frames more than sway_flicker_share of whose points lie near a swaying
   /// surface is foliage too when at least sway_flicker_count short tracks (followed fewer than
   /// sway_object_hits frames, partly near a swaying surface) ended within its clustering tolerance
-  /// in the last sway_flicker_time s (0: off). Measured in README "Strong sway".
+  /// plus sway_reach (a swing leaves its fragment anywhere in its span) in the last
+  /// sway_flicker_time s (0: off). Measured in README "Strong sway".
   double sway_flicker_time = 5.0;
   int sway_flicker_count = 3;
   double sway_flicker_share = 0.2;

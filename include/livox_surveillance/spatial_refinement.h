@@ -81,6 +81,10 @@ struct TrackMemory
   /// ObjectChain::flicker (0: not counted, flicker stays 0).
   double flicker_time = 0.0;
   int flicker_young = 10;     ///< frames: a track followed fewer frames than this is short
+  /// m: how far beyond the clustering tolerance an ended track still counts in
+  /// ObjectChain::flicker. A canopy swinging by this much leaves its fragments anywhere in its
+  /// swing, not only where the last one ended (the segmenter passes sway_reach).
+  float flicker_reach = 0.f;
 };
 
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
@@ -157,7 +161,8 @@ public:
     bool partly_near = false;  ///< kNearSway or kPartlyNearSway in this frame
     /// Recurring foliage: the short tracks (followed fewer than TrackMemory::flicker_young frames,
     /// partly near a swaying surface in at least one of them) that ended within the clustering
-    /// tolerance of this object's box in the last TrackMemory::flicker_time s. A canopy in a strong
+    /// tolerance plus TrackMemory::flicker_reach of this object's box in the last
+    /// TrackMemory::flicker_time s. A canopy in a strong
     /// wind leaves fragments at the same place swing after swing, each followed for a few frames;
     /// a person is followed from frame to frame. 0 for a track that is not short.
     int flicker = 0;
@@ -200,9 +205,9 @@ private:
   struct Seen;
   /// Sets @p s's judgements from @p near_sway's entry @p c (absent: not near).
   void judge(const std::vector<uint8_t>* near_sway, size_t c, Seen* s);
-  /// Counts into each current_ object followed fewer than @p young frames the ended_ tracks within
-  /// its clustering tolerance (ObjectChain::flicker).
-  void countFlicker(const RefinementConfig& config, int young);
+  /// Counts into each current_ object followed fewer than @p memory.flicker_young frames the ended_
+  /// tracks within its clustering tolerance plus @p memory.flicker_reach (ObjectChain::flicker).
+  void countFlicker(const RefinementConfig& config, const TrackMemory& memory);
 
   int width_, height_;
   struct Cell

@@ -602,6 +602,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   // (sway_object_hits 0: every object is judged as a young one, so every track counts as short)
   memory.flicker_young =
       config_.model.sway_object_hits > 0 ? config_.model.sway_object_hits : SpatialRefinement::kMaxHits + 1;
+  memory.flicker_reach = static_cast<float>(config_.model.sway_reach);
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement, &sway_flag_, memory);
   dropSwayingObjects(data, layout.point_step, xyz, &res);

@@ -360,7 +360,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       cur.sway_share = cur.sway_now ? 1.f : 0.f;
     }
   if (flicker && !ended_.empty())
-    countFlicker(config, track_memory.flicker_young);
+    countFlicker(config, track_memory);
   report->unconfirmed_points += dropClusters(drop_, kUnconfirmedObject, labels, report);
   hits_.clear();
   for (size_t c = 0; c < kept; ++c)
@@ -390,7 +390,7 @@ void SpatialRefinement::judge(const std::vector<uint8_t>* near_sway, size_t c, S
   s->partly_near = v == kNearSway || v == kPartlyNearSway;
 }
 
-void SpatialRefinement::countFlicker(const RefinementConfig& config, int young)
+void SpatialRefinement::countFlicker(const RefinementConfig& config, const TrackMemory& memory)
 {
   // The ended boxes' centres in a FLANN k-d tree (up to kMaxEndedTracks of them: a sweep along one
   // axis, as the chain search does, degrades to all pairs when the boxes line up across it, e.g. a
@@ -410,11 +410,14 @@ void SpatialRefinement::countFlicker(const RefinementConfig& config, int young)
   pcl::Indices found;
   std::vector<float> d2;
   const float t = static_cast<float>(config.cluster_tolerance), k = static_cast<float>(config.cluster_tolerance_per_metre);
+  // Within the swing, not only the tolerance: a canopy swinging 0.5 m leaves this swing's fragment
+  // up to a swing away from where the last one ended (README "Recurring foliage").
+  const float reach = std::isfinite(memory.flicker_reach) ? std::max(0.f, memory.flicker_reach) : 0.f;
   for (Seen& cur : current_)
   {
-    if (cur.track >= young)
+    if (cur.track >= memory.flicker_young)
       continue;
-    const float tolerance = t + k * cur.near;
+    const float tolerance = t + k * cur.near + reach;
     const Eigen::Vector3f c = cur.box.center();
     const double radius = tolerance + widest + 0.5f * cur.box.diagonal().norm();
     tree.radiusSearch(pcl::PointXYZ(c.x(), c.y(), c.z()), radius, found, d2);

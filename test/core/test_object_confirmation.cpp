@@ -1,6 +1,7 @@
 // Object confirmation (issue 11): an object is reported from its confirm_hits-th frame on, a
 // one-frame blip never, the model learns the same either way, and bad values are refused.
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -448,6 +449,52 @@ TEST(ObjectConfirmation, RecurringFragmentsCountTheShortTracksThatEndedAtTheirPl
   const auto again = columnsFrame(&refinement, cfg, 0.1, {20.f, 0.f}, {kPartlyNearSway, kPartlyNearSway}, memory);
   EXPECT_EQ(again[1].track, 2);
   EXPECT_EQ(again[1].flicker, 0);
+}
+
+TEST(ObjectConfirmation, RecurringFragmentsCountTheEndingsWithinTheSwingNotOnlyAtTheirPlace)
+{
+  // A canopy swinging 0.5 m leaves its fragment at one end of its swing on one swing and at the
+  // other on the next: here at y = 0 and y = 1 m in turn (2 frames of every 10), 1 m apart, beyond
+  // the clustering tolerance (0.5 m) and within it plus a reach of 0.6 m. A second fragment at
+  // y = 6 m recurs in place. With the reach each appearance counts every earlier one of its swing;
+  // without it only those at the same end; the far fragment never counts the swing's. A reach that
+  // is not a distance (NaN, negative) counts as none.
+  RefinementConfig cfg;
+  cfg.vote_radius = 0;
+  cfg.cluster_tolerance_per_metre = 0.0;
+  TrackMemory within;
+  within.flicker_time = 10.0;
+  within.flicker_young = 10;
+  within.flicker_reach = 0.6f;
+  TrackMemory at_place = within, nan_reach = within, negative = within;
+  at_place.flicker_reach = 0.f;
+  nan_reach.flicker_reach = std::numeric_limits<float>::quiet_NaN();
+  negative.flicker_reach = -3.f;
+  SpatialRefinement a(400, 100), b(400, 100), c(400, 100), d(400, 100);
+  for (int k = 0; k < 60; ++k)
+  {
+    const int swing = k / 10;
+    std::vector<float> ys;
+    std::vector<uint8_t> judged;
+    if (k % 10 < 2)
+    {
+      ys = {swing % 2 == 0 ? 0.f : 1.f, 6.f};
+      judged = {kPartlyNearSway, kPartlyNearSway};
+    }
+    const auto with_reach = columnsFrame(&a, cfg, 0.1 * k, ys, judged, within);
+    const auto without = columnsFrame(&b, cfg, 0.1 * k, ys, judged, at_place);
+    const auto with_nan = columnsFrame(&c, cfg, 0.1 * k, ys, judged, nan_reach);
+    const auto with_negative = columnsFrame(&d, cfg, 0.1 * k, ys, judged, negative);
+    if (k % 10 != 1)
+      continue;
+    ASSERT_EQ(with_reach.size(), 2u);
+    EXPECT_EQ(with_reach[0].track, 2) << "swing " << swing;
+    EXPECT_EQ(with_reach[0].flicker, swing) << "every earlier swing's fragment ended within the swing";
+    EXPECT_EQ(without[0].flicker, swing / 2) << "only those at the same end of the swing";
+    EXPECT_EQ(with_nan[0].flicker, swing / 2);
+    EXPECT_EQ(with_negative[0].flicker, swing / 2);
+    EXPECT_EQ(with_reach[1].flicker, swing) << "the far fragment counts its own endings only";
+  }
 }
 
 TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)
