@@ -27,7 +27,7 @@ struct BackgroundModelConfig
   // Strong sway (issue 11): where the model has seen the surface move, a point the neighbourhood
   // does not explain is matched over a wider, range-aware region, against moving pixels only.
   int sway_radius = 6;               ///< px, largest half size of the wide match (0: off)
-  double sway_reach = 0.6;           ///< m, lateral reach of the wide match: radius = reach / (range x pixel pitch), capped by sway_radius
+  double sway_reach = 0.6;           ///< m, lateral reach of the wide match: radius = reach / (range x pixel pitch), capped by sway_radius (also the recurring-foliage test's reach, TrackMemory::flicker_reach)
   double sway_hops = 0.5;            ///< a pixel is moving when this share of its background points matched only in another pixel
   /// An object (refined cluster) more than this share of whose points lie near a swaying surface
   /// (BackgroundModel::nearSwayingSurface()) is foliage and not reported (1: off). Measured in README "Strong sway".
