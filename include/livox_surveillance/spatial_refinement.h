@@ -162,9 +162,9 @@ public:
     /// Recurring foliage: the short tracks (followed fewer than TrackMemory::flicker_young frames,
     /// partly near a swaying surface in at least one of them) that ended within the clustering
     /// tolerance plus TrackMemory::flicker_reach of this object's box in the last
-    /// TrackMemory::flicker_time s. A canopy in a strong
-    /// wind leaves fragments at the same place swing after swing, each followed for a few frames;
-    /// a person is followed from frame to frame. 0 for a track that is not short.
+    /// TrackMemory::flicker_time s. A canopy in a strong wind leaves fragments within its swing,
+    /// swing after swing, each followed for a few frames; a person is followed from frame to
+    /// frame. 0 for a track that is not short.
     int flicker = 0;
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
