@@ -45,6 +45,16 @@ void clusterGrid(int clusters, PointBuffer* f, std::vector<int32_t>* pixel, std:
     }
 }
 
+// The refinement with every point kept foreground (no vote: the clustering alone decides) and a
+// fixed 0.5 m clustering tolerance (clusters 3 m apart stay apart at any range).
+RefinementConfig clusteringOnly()
+{
+  RefinementConfig cfg;
+  cfg.vote_radius = 0;
+  cfg.cluster_tolerance_per_metre = 0.0;
+  return cfg;
+}
+
 SegmenterConfig withHits(int hits)
 {
   SegmenterConfig c;
@@ -203,9 +213,7 @@ TEST(ObjectConfirmation, AFrameOfThousandsOfClustersIsHandled)
   std::vector<float> range;
   clusterGrid(clusters, &f, &pixel, &range, &touched);
   const int w = 600, h = 600;
-  RefinementConfig cfg;
-  cfg.vote_radius = 0;  // keep every point foreground: the clustering alone decides
-  cfg.cluster_tolerance_per_metre = 0.0;  // a fixed 0.5 m: the clusters 3 m apart stay apart at any range
+  const RefinementConfig cfg = clusteringOnly();
   SpatialRefinement refinement(w, h);
   const XyzOffsets xyz = xyzOffsets(f.layout);
   for (int pass = 0; pass < 2; ++pass)
@@ -268,9 +276,7 @@ TEST(ObjectConfirmation, ALeafBesideAWalkerStartsItsOwnTrackAndCarriesItsOwnSway
   // segmenter's foliage judgement) are remembered per track: the leaf is always near a swaying
   // surface, the walker only in its last 3 frames.
   const int w = 400, h = 100;
-  RefinementConfig cfg;
-  cfg.vote_radius = 0;
-  cfg.cluster_tolerance_per_metre = 0.0;
+  const RefinementConfig cfg = clusteringOnly();
   SpatialRefinement refinement(w, h);
   PointBuffer f;
   f.layout.append("x", kFloat32);
@@ -391,9 +397,7 @@ TEST(ObjectConfirmation, RecurringFragmentsCountTheShortTracksThatEndedAtTheirPl
   // fragment's n-th appearance counts the n - 1 earlier ones that ended at its place (within
   // flicker_time), the unjudged one none; a walker (y from -6 m at 1.2 m/s, followed from frame
   // to frame) counts none once followed for flicker_young frames, even where the fragments were.
-  RefinementConfig cfg;
-  cfg.vote_radius = 0;
-  cfg.cluster_tolerance_per_metre = 0.0;
+  const RefinementConfig cfg = clusteringOnly();
   TrackMemory memory;
   memory.flicker_time = 5.0;
   memory.flicker_young = 10;
@@ -459,9 +463,7 @@ TEST(ObjectConfirmation, RecurringFragmentsCountTheEndingsWithinTheSwingNotOnlyA
   // y = 6 m recurs in place. With the reach each appearance counts every earlier one of its swing;
   // without it only those at the same end; the far fragment never counts the swing's. A reach that
   // is not a distance (NaN, negative) counts as none.
-  RefinementConfig cfg;
-  cfg.vote_radius = 0;
-  cfg.cluster_tolerance_per_metre = 0.0;
+  const RefinementConfig cfg = clusteringOnly();
   TrackMemory within;
   within.flicker_time = 10.0;
   within.flicker_young = 10;
@@ -509,9 +511,7 @@ TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)
   std::vector<int32_t> pixel, touched;
   std::vector<float> range;
   clusterGrid(clusters, &f, &pixel, &range, &touched);
-  RefinementConfig cfg;
-  cfg.vote_radius = 0;
-  cfg.cluster_tolerance_per_metre = 0.0;
+  RefinementConfig cfg = clusteringOnly();
   cfg.confirm_hits = 2;  // (the default) the first frame of each appearance is not confirmed
   TrackMemory memory;
   memory.flicker_time = 600.0;
