@@ -33,6 +33,20 @@ struct SegmenterConfig
   std::string validate() const;
 };
 
+/// A track followed for sway_object_hits frames that is only partly near a swaying surface in
+/// this frame is foliage when more than this share (or sway_object_share, when that is higher) of
+/// its recent frames (ObjectChain::sway_share) were near one (README "Partly near, mostly near").
+constexpr float kPartlyNearTrackShare = 0.6f;
+
+/// @brief The per-object foliage decision on a reported object's track (confirmation on), with
+/// the model's sway_object_hits, sway_object_memory, sway_object_share and sway_flicker_count:
+/// a young track (followed fewer than sway_object_hits frames, or every track when that is 0) near
+/// a swaying surface in this frame, or partly near where sway_flicker_count short tracks ended
+/// (ObjectChain::flicker); an established one (when sway_object_memory > 0) near in this frame with
+/// more than sway_object_share of its recent frames near, or partly near with more than
+/// kPartlyNearTrackShare of them near. Measured in README "Strong sway".
+bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
+
 struct SegmentationResult
 {
   enum Status

@@ -82,6 +82,31 @@ constexpr float kPlaceHops = 0.02f;
 constexpr float kPlaceClearance = 2.f;
 }  // namespace
 
+bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundModelConfig& model)
+{
+  // An object followed one to one for sway_object_hits frames (its track, not the shared chain: a
+  // leaf beside a walker continued the walker's chain and was exempt) is not judged by this frame
+  // alone: a person walking past trees is followed from frame to frame, what foliage leaves comes
+  // and goes. It is still foliage when most of its track's recent frames (sway_object_memory) were
+  // near a swaying surface: fragments that recur in place form tracks too. Such a track only
+  // partly near in this frame is foliage at a higher bar (kPartlyNearTrackShare, above
+  // sway_object_share): a canopy's track is near in most frames and partly near in some, a
+  // person's walking past a tree near in few; at sway_object_share itself city_center's calm
+  // recall fell by 0.008 over five minutes, at 0.6 by 0.003 (README "Partly near, mostly near").
+  // A short track partly near a swaying surface (kPartlyNearSway: a lower bar, or the wider window
+  // of sway_flicker_radius) is foliage where short tracks keep ending, swing after swing
+  // (ObjectChain::flicker): the fragments a canopy leaves in a strong wind where its record is
+  // weak (near canopies, whose swing spans more pixels than the window; the lower edge of a
+  // crown). (sway_flicker_time 0: confirm() counts nothing, every flicker stays 0.)
+  const bool young = model.sway_object_hits <= 0 || h.track < model.sway_object_hits;
+  if (young)
+    return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count);
+  if (model.sway_object_memory <= 0)
+    return false;
+  const float share = static_cast<float>(model.sway_object_share);
+  return h.sway_now ? h.sway_share > share : h.partly_near && h.sway_share > std::max(share, kPartlyNearTrackShare);
+}
+
 int BackgroundSegmenter::tagOffset(const PointLayout& layout, SegmentationResult* res)
 {
   if (!config_.noise.tag_filter)
@@ -359,25 +384,10 @@ void BackgroundSegmenter::dropSwayingObjects(const uint8_t* data, uint32_t step,
   }
   else
   {
-    // An object followed one to one for sway_object_hits frames (its track, not the shared chain:
-    // a leaf beside a walker continued the walker's chain and was exempt) is not judged by this
-    // frame alone: a person walking past trees is followed from frame to frame, what foliage
-    // leaves comes and goes. It is still foliage when most of its track's recent frames
-    // (sway_object_memory) were near a swaying surface: fragments that recur in place form tracks
-    // too. A short track partly near a swaying surface (kPartlyNearSway: a lower bar, or the
-    // wider window of sway_flicker_radius) is foliage too where short tracks keep ending, swing
-    // after swing (ObjectChain::flicker): the fragments a canopy leaves in a strong wind where its
-    // record is weak (near canopies, whose swing spans more pixels than the window; the lower edge
-    // of a crown). Measured: README "Strong sway".
-    const int established = config_.model.sway_object_hits, memory = config_.model.sway_object_memory;
-    const float share = static_cast<float>(config_.model.sway_object_share);
-    // (sway_flicker_time 0: confirm() counts nothing, every flicker stays 0 < sway_flicker_count)
+    // The track's judgement: isSwayingObject() (measured: README "Strong sway").
     for (size_t c = 0; c < kept; ++c)
     {
-      const SpatialRefinement::ObjectChain& h = tracks[c];
-      const bool young = established <= 0 || h.track < established;
-      sway_drop_[c] = (h.sway_now && (young || (memory > 0 && h.sway_share > share))) ||
-                      (young && h.partly_near && h.flicker >= config_.model.sway_flicker_count);
+      sway_drop_[c] = isSwayingObject(tracks[c], config_.model);
       any = any || sway_drop_[c];
     }
   }

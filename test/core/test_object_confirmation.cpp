@@ -499,6 +499,51 @@ TEST(ObjectConfirmation, RecurringFragmentsCountTheEndingsWithinTheSwingNotOnlyA
   }
 }
 
+TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstablishedOnesByTheirHistory)
+{
+  // isSwayingObject() with the defaults (sway_object_hits 10, sway_object_memory 20,
+  // sway_object_share 0.5, sway_flicker_count 3).
+  const BackgroundModelConfig model;
+  auto track = [](int length, bool near, bool partly, float share, int flicker) {
+    SpatialRefinement::ObjectChain h;
+    h.track = length;
+    h.hits = length;
+    h.sway_now = near;
+    h.partly_near = near || partly;
+    h.sway_share = share;
+    h.flicker = flicker;
+    return h;
+  };
+  // Young (followed 1-9 frames): this frame decides.
+  EXPECT_TRUE(isSwayingObject(track(1, true, false, 1.f, 0), model));
+  EXPECT_TRUE(isSwayingObject(track(9, true, false, 0.f, 0), model)) << "young and near: the history does not matter";
+  EXPECT_FALSE(isSwayingObject(track(9, false, true, 1.f, 2), model)) << "partly near with 2 endings around";
+  EXPECT_TRUE(isSwayingObject(track(9, false, true, 0.f, 3), model)) << "partly near where 3 short tracks ended";
+  EXPECT_FALSE(isSwayingObject(track(5, false, false, 1.f, 50), model)) << "not near at all";
+  // Established (10 frames and more): the track's recent frames decide.
+  EXPECT_FALSE(isSwayingObject(track(10, true, false, 0.5f, 0), model)) << "near now, half its frames near: a walker by a tree";
+  EXPECT_TRUE(isSwayingObject(track(10, true, false, 0.55f, 0), model));
+  EXPECT_FALSE(isSwayingObject(track(200, false, true, 0.55f, 0), model)) << "partly near: the higher bar";
+  EXPECT_FALSE(isSwayingObject(track(200, false, true, kPartlyNearTrackShare, 0), model));
+  EXPECT_TRUE(isSwayingObject(track(200, false, true, 0.9f, 0), model)) << "a canopy's track, near in most frames";
+  EXPECT_FALSE(isSwayingObject(track(200, false, false, 1.f, 0), model)) << "not near in this frame";
+  EXPECT_FALSE(isSwayingObject(track(12, false, true, 0.f, 9), model)) << "endings around count for young tracks only";
+  // A higher sway_object_share raises the partly-near bar with it.
+  BackgroundModelConfig strict;
+  strict.sway_object_share = 0.95;
+  EXPECT_FALSE(isSwayingObject(track(200, false, true, 0.9f, 0), strict));
+  EXPECT_TRUE(isSwayingObject(track(200, false, true, 0.96f, 0), strict));
+  // sway_object_memory 0: established tracks are never judged; sway_object_hits 0: every track is young.
+  BackgroundModelConfig forgetful;
+  forgetful.sway_object_memory = 0;
+  EXPECT_FALSE(isSwayingObject(track(200, true, false, 1.f, 0), forgetful));
+  EXPECT_TRUE(isSwayingObject(track(5, true, false, 0.f, 0), forgetful));
+  BackgroundModelConfig every_frame;
+  every_frame.sway_object_hits = 0;
+  EXPECT_TRUE(isSwayingObject(track(500, true, false, 0.f, 0), every_frame));
+  EXPECT_TRUE(isSwayingObject(track(500, false, true, 0.f, 3), every_frame));
+}
+
 TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)
 {
   // 3,000 clusters (a 60 x 50 grid, 3 m apart) shown every third frame, each judged partly near a
