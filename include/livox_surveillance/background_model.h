@@ -36,7 +36,9 @@ struct BackgroundModelConfig
   /// chain continued one to one, SpatialRefinement::ObjectChain; 0: every object is judged) ...
   int sway_object_hits = 10;
   /// ... and fewer than sway_object_share of its track's recent frames (an exponential share over
-  /// about this many frames) were near a swaying surface (0: followed objects are never judged).
+  /// about this many frames) were near a swaying surface (0: followed objects are never judged);
+  /// a followed object only partly near in this frame is foliage above kPartlyNearTrackShare
+  /// (isSwayingObject()).
   int sway_object_memory = 20;
   /// For the per-object test a pixel is moving when this share of its background points matched
   /// only elsewhere (a lower bar than sway_hops, which the per-point wide match keeps).
