@@ -411,7 +411,7 @@ void SpatialRefinement::countFlicker(const RefinementConfig& config, const Track
   std::vector<float> d2;
   const float t = static_cast<float>(config.cluster_tolerance), k = static_cast<float>(config.cluster_tolerance_per_metre);
   // Within the swing, not only the tolerance: a canopy swinging 0.5 m leaves this swing's fragment
-  // up to a swing away from where the last one ended (README "Recurring foliage").
+  // up to a swing away from where the last one ended (README "Within the swing").
   const float reach = std::isfinite(memory.flicker_reach) ? std::max(0.f, memory.flicker_reach) : 0.f;
   for (Seen& cur : current_)
   {
