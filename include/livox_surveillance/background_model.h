@@ -67,6 +67,17 @@ struct BackgroundModelConfig
   /// settled windy false objects but cost held-out city_center recall up to 0.017, calm or not.
   /// Measured in README "Foliage places".
   double sway_place_time = 0.0;
+  /// Recurring surfaces (BackgroundModel::recurrence()): for an object followed fewer than
+  /// sway_object_hits frames, a point also counts as near a swaying surface when a moving pixel of
+  /// the window (as nearSwayingSurface()) holds a component outside the background with at least
+  /// this weight, matched at least BackgroundModel::kRecurMatches times, more than sway_recur_share
+  /// of whose matches came right after the pixel had returned another surface, within sway_reach of
+  /// the point's range (0: off). Once the model has settled, the compact surface behind a canopy is
+  /// its pixels' sole background, and what the canopy covers only at the ends of its swing is a
+  /// weaker component there that comes and goes swing after swing; a waiting tram or van builds
+  /// one too, but it is matched hit after hit while it waits. Measured in README "Recurring surfaces".
+  double sway_recur_weight = 0.25;
+  double sway_recur_share = 0.5;  ///< see sway_recur_weight
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own
@@ -104,7 +115,12 @@ class BackgroundModel
 {
 public:
   static constexpr int kComponents = 5;
-  static constexpr uint32_t kFileVersion = 2;  ///< 2 added the sway record; version 1 files still load
+  static constexpr uint32_t kFileVersion = 3;  ///< 2 added the sway record, 3 the recurrence; older files still load
+  /// Matches a component needs before its recurrence() counts (BackgroundModelConfig::sway_recur_weight):
+  /// a new component starts as an arrival (recurrence 1), and a few matches do not tell a surface
+  /// that comes and goes from one that arrived and stays (5 cost city_center's calm recall 0.005
+  /// over five minutes, 10 cost 0.001; README "Recurring surfaces").
+  static constexpr int kRecurMatches = 10;
 
   /// @throws std::invalid_argument for an invalid lattice or configuration.
   BackgroundModel(const LatticeSpec& lattice, const BackgroundModelConfig& config);
@@ -180,6 +196,18 @@ public:
   /// components' sigmas (a canopy swinging along the line of sight). @p radius (>= 0) replaces
   /// sway_radius as the window's largest half size (BackgroundModelConfig::sway_flicker_radius).
   bool nearSwayingSurface(int p, float d, int radius = -1) const;
+
+  /// @brief Recurring surfaces (BackgroundModelConfig::sway_recur_weight): true when a moving pixel
+  /// of nearSwayingSurface()'s window (at most sway_radius) holds a component outside its
+  /// background set with at least sway_recur_weight, kRecurMatches matches and a recurrence()
+  /// above sway_recur_share, whose mean lies within sway_reach of @p d. False when the test is off.
+  bool nearRecurringSurface(int p, float d) const;
+
+  /// @brief Recurrence of component @p k of pixel @p p: the share of its matches (exponential over
+  /// about ten) that came right after the pixel's previous return matched another component (or
+  /// none). A surface that comes and goes with the swing of a canopy arrives anew at most of its
+  /// hits; a vehicle waiting in front of the background is matched hit after hit. 1 for a new component.
+  float recurrence(int p, int k) const { return recur_[idx(p, k)]; }
 
   /// @brief The sway record of pixel p: a pixel is moving when sway_hops of its background points
   /// matched only in another pixel (leaves hop between pixels; a wall, the ground or a car hardly
@@ -265,6 +293,13 @@ private:
   // (caps the early rate, as matches_ does for components).
   std::vector<float> hops_;
   std::vector<uint16_t> sway_count_;
+  // Recurrence (recurrence()), per component, and per pixel the mean of the component its last
+  // return matched (NaN before the first), which tells an arrival from a repeat.
+  std::vector<float> recur_;
+  std::vector<float> last_surface_;
+  /// The window scan of nearSwayingSurface() / nearRecurringSurface(): @p recurring picks which
+  /// components of the moving pixels count.
+  bool nearMovingSurface(int p, float d, int radius, bool recurring) const;
   float pitch_azimuth_ = 0.f, pitch_elevation_ = 0.f;  // rad per column / row
 };
 

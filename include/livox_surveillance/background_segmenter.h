@@ -152,6 +152,10 @@ private:
   /// Drops the reported objects judged foliage (sway_object_share and the chain's history), after
   /// recording where the young ones were (recordFoliagePlaces()).
   void dropSwayingObjects(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
+  /// Recurring surfaces (BackgroundModelConfig::sway_recur_weight): marks in sway_drop_ the young
+  /// objects (@p tracks, or every object when confirmation is off) more than sway_object_share of
+  /// whose points lie near a swaying or recurring surface. @return whether it marked any.
+  bool dropRecurringObjects(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept);
   /// Foliage places (BackgroundModelConfig::sway_place_time): the pixels and ranges of the young
   /// objects about to be dropped as foliage (sway_drop_) that lie clear of every object still
   /// reported, in pixels whose sway record shows some motion.

@@ -23,6 +23,8 @@ using validation::outOfRange;
 namespace
 {
 constexpr float kInvSqrt2Pi = 0.3989422804f;
+// Recurrence (BackgroundModel::recurrence()): an exponential share over about this many matches' inverse.
+constexpr float kRecurRate = 0.1f;
 constexpr char kMagic[8] = {'L', 'V', 'X', 'M', 'O', 'G', '\0', '\1'};
 
 // FNV-1a over the bytes: catches flipped and truncated bytes, fast enough for 30 MB models.
@@ -60,7 +62,8 @@ struct FileHeader
 uint64_t fileChecksum(const FileHeader& h, const std::vector<float>& weight, const std::vector<float>& mean,
                       const std::vector<float>& sigma, const std::vector<uint16_t>& matches,
                       const std::vector<double>& last_hit, bool with_sway, const std::vector<float>& hops,
-                      const std::vector<uint16_t>& sway_count)
+                      const std::vector<uint16_t>& sway_count, bool with_recur, const std::vector<float>& recur,
+                      const std::vector<float>& last_surface)
 {
   Checksum sum;
   sum.add(&h, sizeof h);
@@ -73,6 +76,11 @@ uint64_t fileChecksum(const FileHeader& h, const std::vector<float>& weight, con
   {
     sum.add(hops.data(), hops.size() * sizeof(float));
     sum.add(sway_count.data(), sway_count.size() * sizeof(uint16_t));
+  }
+  if (with_recur)  // version 3 on
+  {
+    sum.add(recur.data(), recur.size() * sizeof(float));
+    sum.add(last_surface.data(), last_surface.size() * sizeof(float));
   }
   return sum.h;
 }
@@ -144,6 +152,10 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_flicker_radius must be in [0, 64] pixels (0: the narrow window only), got " << sway_flicker_radius;
   else if (outOfRange(sway_place_time, 0.0, 3600.0))
     e << "sway_place_time must be in [0, 3600] s (0: off), got " << sway_place_time;
+  else if (outOfRange(sway_recur_weight, 0.0, 1.0))
+    e << "sway_recur_weight must be in [0, 1] (0: off), got " << sway_recur_weight;
+  else if (outOfRange(sway_recur_share, 0.0, 1.0))
+    e << "sway_recur_share must be in [0, 1], got " << sway_recur_share;
   else if (outOfRange(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (pore_radius < -1 || pore_radius > 5)
@@ -192,6 +204,8 @@ void BackgroundModel::reset()
   last_hit_.assign(n, -1.0);
   hops_.assign(n, 0.f);
   sway_count_.assign(n, 0);
+  recur_.assign(n * kComponents, 0.f);
+  last_surface_.assign(n, kNaN);
   clock_ = 0.0;
   last_time_ = 0.0;
   last_step_ = 0.1;
@@ -201,7 +215,7 @@ void BackgroundModel::reset()
 
 size_t BackgroundModel::bytesPerPixel()
 {
-  return kComponents * (3 * sizeof(float) + sizeof(uint16_t)) + sizeof(double) + sizeof(float) + sizeof(uint16_t);
+  return kComponents * (4 * sizeof(float) + sizeof(uint16_t)) + sizeof(double) + 2 * sizeof(float) + sizeof(uint16_t);
 }
 
 ClockReport BackgroundModel::advanceClock(double t)
@@ -377,6 +391,16 @@ float BackgroundModel::swayEvidence(int p, float d) const
 
 bool BackgroundModel::nearSwayingSurface(int p, float d, int radius) const
 {
+  return nearMovingSurface(p, d, radius, false);
+}
+
+bool BackgroundModel::nearRecurringSurface(int p, float d) const
+{
+  return config_.sway_recur_weight > 0.0 && nearMovingSurface(p, d, -1, true);
+}
+
+bool BackgroundModel::nearMovingSurface(int p, float d, int radius, bool recurring) const
+{
   const int cap = radius >= 0 ? radius : config_.sway_radius, inner = config_.neighbourhood;
   if (config_.sway_radius <= 0 || cap <= 0 || !(d > 0.f) || !std::isfinite(d))
     return false;
@@ -385,6 +409,8 @@ bool BackgroundModel::nearSwayingSurface(int p, float d, int radius) const
   // edge against a wall or the sky) record hops less often than those it always covers, and the
   // fragments it leaves there are the foliage objects (measured: README "Strong sway").
   const float hops = static_cast<float>(config_.sway_object_hops);
+  const float min_weight = static_cast<float>(config_.sway_recur_weight),
+              min_recur = static_cast<float>(config_.sway_recur_share);
   const int rx = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_azimuth_))));
   const int ry = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_elevation_))));
   const int w = lattice_.width, h = lattice_.height;
@@ -396,11 +422,19 @@ bool BackgroundModel::nearSwayingSurface(int p, float d, int radius) const
       const int q = y * w + x;
       if (hops_[q] < hops)
         continue;
-      // The background components only: weaker ones may be passing traffic's.
       const size_t b = idx(q, 0);
       const int nb = backgroundCount(q);
-      for (int k = 0; k < nb; ++k)
-        if (std::fabs(mean_[b + k] - d) <= reach)
+      if (!recurring)
+      {
+        // The background components only: weaker ones may be passing traffic's.
+        for (int k = 0; k < nb; ++k)
+          if (std::fabs(mean_[b + k] - d) <= reach)
+            return true;
+        continue;
+      }
+      // The weaker ones that come and go (recurrence()): what the swing reaches, not a waiting vehicle.
+      for (int k = nb; k < kComponents && weight_[b + k] >= min_weight; ++k)
+        if (recur_[b + k] > min_recur && matches_[b + k] >= kRecurMatches && std::fabs(mean_[b + k] - d) <= reach)
           return true;
     }
   return false;
@@ -415,6 +449,7 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
   float* mu = &mean_[b];
   float* sg = &sigma_[b];
   uint16_t* cnt = &matches_[b];
+  float* rc = &recur_[b];
   const bool fresh = last_hit_[p] < 0.0;
   if (fresh)
     ++seen_pixels_;
@@ -464,6 +499,10 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       w[k] *= 1.f - a;
     if (m >= 0)
     {
+      // Recurrence: an arrival when the pixel's previous return was another surface (or none).
+      const float last = last_surface_[p];
+      const float arrival = std::isfinite(last) && std::fabs(last - mu[m]) <= gate * sg[m] ? 0.f : 1.f;
+      rc[m] += std::max(kRecurRate, 1.f / (cnt[m] + 1)) * (arrival - rc[m]);
       w[m] += a;
       if (cnt[m] < 65535)
         ++cnt[m];
@@ -491,6 +530,7 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       mu[m] = d;
       sg[m] = std::max(static_cast<float>(config_.initial_sigma), sigmaFloor(d));
       cnt[m] = 1;
+      rc[m] = 1.f;
       // Renormalise the returns so that they and the "no return" mass sum to 1 (the replaced
       // component's weight is shared out, as in Stauffer-Grimson).
       float real = 0.f;
@@ -507,6 +547,7 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       std::swap(mu[m], mu[m - 1]);
       std::swap(sg[m], sg[m - 1]);
       std::swap(cnt[m], cnt[m - 1]);
+      std::swap(rc[m], rc[m - 1]);
       --m;
     }
     // A replaced slot may now be weaker than those after it (it was an empty slot in the middle
@@ -517,8 +558,10 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       std::swap(mu[m], mu[m + 1]);
       std::swap(sg[m], sg[m + 1]);
       std::swap(cnt[m], cnt[m + 1]);
+      std::swap(rc[m], rc[m + 1]);
       ++m;
     }
+    last_surface_[p] = mu[m];
   }
   last_hit_[p] = clock_;
 }
@@ -535,7 +578,9 @@ bool BackgroundModel::operator==(const BackgroundModel& o) const
 {
   return lattice_ == o.lattice_ && clock_ == o.clock_ && seen_pixels_ == o.seen_pixels_ && weight_ == o.weight_ &&
          mean_ == o.mean_ && sigma_ == o.sigma_ && matches_ == o.matches_ && last_hit_ == o.last_hit_ &&
-         hops_ == o.hops_ && sway_count_ == o.sway_count_;
+         hops_ == o.hops_ && sway_count_ == o.sway_count_ && recur_ == o.recur_ &&
+         std::equal(last_surface_.begin(), last_surface_.end(), o.last_surface_.begin(), o.last_surface_.end(),
+                    [](float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); });
 }
 
 std::string BackgroundModel::save(const std::string& path) const
@@ -556,9 +601,10 @@ std::string BackgroundModel::save(const std::string& path) const
   h.seen_pixels = seen_pixels_;
   h.payload_bytes = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
                     last_hit_.size() * sizeof(double) + hops_.size() * sizeof(float) +
-                    sway_count_.size() * sizeof(uint16_t);
-  const uint64_t checksum =
-      fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, true, hops_, sway_count_);
+                    sway_count_.size() * sizeof(uint16_t) + recur_.size() * sizeof(float) +
+                    last_surface_.size() * sizeof(float);
+  const uint64_t checksum = fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, true, hops_, sway_count_,
+                                         true, recur_, last_surface_);
 
   // Write beside the target and rename: a crash at any point leaves either the old file or the
   // new one, never a half-written model under the real name.
@@ -577,6 +623,8 @@ std::string BackgroundModel::save(const std::string& path) const
             writeAll(fd, last_hit_.data(), last_hit_.size() * sizeof(double)) &&
             writeAll(fd, hops_.data(), hops_.size() * sizeof(float)) &&
             writeAll(fd, sway_count_.data(), sway_count_.size() * sizeof(uint16_t)) &&
+            writeAll(fd, recur_.data(), recur_.size() * sizeof(float)) &&
+            writeAll(fd, last_surface_.data(), last_surface_.size() * sizeof(float)) &&
             writeAll(fd, &checksum, sizeof checksum);
   const std::string write_err = ok ? "" : errnoText();
   ok = ok && ::fsync(fd) == 0;
@@ -617,9 +665,10 @@ std::string BackgroundModel::load(const std::string& path)
     return reject("is truncated (shorter than its header)");
   if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0)
     return reject("is not a livox_surveillance background model (bad magic)");
-  // Version 1 files (before the sway record) still load; the record then starts empty.
-  const bool with_sway = h.version >= 2;
-  if (h.version != kFileVersion && h.version != 1)
+  // Version 1 files (before the sway record) still load, the record then starts empty; so do
+  // version 2 files (before the recurrence), which then starts at 0 (no surface recurs until seen to).
+  const bool with_sway = h.version >= 2, with_recur = h.version >= 3;
+  if (h.version < 1 || h.version > kFileVersion)
     return reject("has format version " + std::to_string(h.version) + ", this build reads versions 1 to " +
                   std::to_string(kFileVersion));
   LatticeSpec file_lattice = lattice_;
@@ -643,7 +692,8 @@ std::string BackgroundModel::load(const std::string& path)
   }
   const uint64_t expected = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
                             last_hit_.size() * sizeof(double) +
-                            (with_sway ? hops_.size() * sizeof(float) + sway_count_.size() * sizeof(uint16_t) : 0);
+                            (with_sway ? hops_.size() * sizeof(float) + sway_count_.size() * sizeof(uint16_t) : 0) +
+                            (with_recur ? recur_.size() * sizeof(float) + last_surface_.size() * sizeof(float) : 0);
   if (h.payload_bytes != expected)
     return reject("declares " + std::to_string(h.payload_bytes) + " payload bytes, expected " +
                   std::to_string(expected));
@@ -656,13 +706,16 @@ std::string BackgroundModel::load(const std::string& path)
                   (!with_sway ||
                    (in.read(reinterpret_cast<char*>(hops_.data()), hops_.size() * sizeof(float)) &&
                     in.read(reinterpret_cast<char*>(sway_count_.data()), sway_count_.size() * sizeof(uint16_t)))) &&
+                  (!with_recur ||
+                   (in.read(reinterpret_cast<char*>(recur_.data()), recur_.size() * sizeof(float)) &&
+                    in.read(reinterpret_cast<char*>(last_surface_.data()), last_surface_.size() * sizeof(float)))) &&
                   in.read(reinterpret_cast<char*>(&stored_sum), sizeof stored_sum);
   if (!ok)
     return reject("is truncated (its data ends early)");
   if (in.peek() != std::char_traits<char>::eof())
     return reject("has trailing bytes after its checksum");
-  if (fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, with_sway, hops_, sway_count_) !=
-      stored_sum)
+  if (fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, with_sway, hops_, sway_count_, with_recur, recur_,
+                   last_surface_) != stored_sum)
     return reject("is corrupt (checksum mismatch)");
   clock_ = h.clock;
   last_time_ = h.last_time;

@@ -391,12 +391,63 @@ void BackgroundSegmenter::dropSwayingObjects(const uint8_t* data, uint32_t step,
       any = any || sway_drop_[c];
     }
   }
+  any = dropRecurringObjects(tracks, kept) || any;
   if (!any)
     return;
   if (config_.model.sway_place_time > 0.0)
     recordFoliagePlaces(data, step, xyz, kept);
   res->refinement.sway_points = refinement_.dropClusters(sway_drop_, kSwayObject, &res->labels, &res->refinement);
   res->refinement.sway_objects = kept - res->refinement.clusters;
+}
+
+bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept)
+{
+  // Recurring surfaces (BackgroundModelConfig::sway_recur_weight), for the objects not followed
+  // long enough to be judged by their track (as isSwayingObject()'s young ones): once the model has
+  // settled, the compact surface behind a canopy is its pixels' sole background, and what the
+  // canopy covers only at the ends of its swing (a planter at 6 m swinging 0.5 m, the near edge of
+  // a crown) is a weaker component there that comes and goes with every swing: a point near one
+  // counts as near a swaying surface. A waiting vehicle builds such a component too, but it is
+  // matched hit after hit while it waits (BackgroundModel::recurrence()); a person walking past
+  // leaves none that has been matched kRecurMatches times. Judged like the foliage test (more
+  // than sway_object_share of the points), each object stopping once its share is decided.
+  if (config_.model.sway_recur_weight <= 0.0)
+    return false;
+  const bool confirmed = tracks.size() == kept;
+  const int established = config_.model.sway_object_hits;
+  auto judged = [&](size_t c) {  // not dropped yet, and not followed long enough for its track to count
+    return !sway_drop_[c] && (!confirmed || established <= 0 || tracks[c].track < established);
+  };
+  size_t c0 = 0;
+  while (c0 < kept && !judged(c0))
+    ++c0;
+  if (c0 == kept)
+    return false;
+  const std::vector<int32_t>& objects = refinement_.clusterOfPoint();  // (renumbered by confirm())
+  sway_points_.build(objects, static_cast<int>(kept));
+  const double share = config_.model.sway_object_share;
+  bool any = false;
+  for (size_t c = c0; c < kept; ++c)
+  {
+    if (!judged(c))
+      continue;
+    const uint32_t first = sway_points_.begin[c], total = sway_points_.begin[c + 1] - first;
+    const double bar = share * total;
+    uint32_t near = 0;
+    for (uint32_t j = 0; j < total; ++j)
+    {
+      const uint32_t i = sway_points_.points[first + j];
+      near += sway_point_near_[i] || model_.nearRecurringSurface(pixel_of_point_[i], range_[i]);
+      if (near > bar || near + (total - j - 1) <= bar)
+        break;
+    }
+    if (near > bar)
+    {
+      sway_drop_[c] = 1;
+      any = true;
+    }
+  }
+  return any;
 }
 
 void BackgroundSegmenter::recordFoliagePlaces(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, size_t kept)
@@ -668,6 +719,8 @@ void forEachParam(Config& c, F f)
   f("sway_flicker_share", c.model.sway_flicker_share);
   f("sway_flicker_radius", c.model.sway_flicker_radius);
   f("sway_place_time", c.model.sway_place_time);
+  f("sway_recur_weight", c.model.sway_recur_weight);
+  f("sway_recur_share", c.model.sway_recur_share);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

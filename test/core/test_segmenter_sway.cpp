@@ -254,16 +254,40 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   // back where earlier ones were dropped as foliage; a point there (within the neighbourhood, at a
   // range within sway_reach, recorded 1 to 10 s before) counts as near swaying foliage. The
   // walkers, who cross the same places every few seconds, are still reported.
+  // Both runs without the recurring surfaces (on by default), which catch much of the same.
   const Simulator& sim = swaySimulator(true);
-  SegmenterConfig places;
+  SegmenterConfig base, places;
+  base.model.sway_recur_weight = 0.0;
+  places.model.sway_recur_weight = 0.0;
   places.model.sway_place_time = 10.0;
-  const SwayRun off = run(sim, SegmenterConfig(), 1200, 1500), on = run(sim, places, 1200, 1500);
-  printRuns({{"without foliage places (the defaults)", &off}, {"with them (10 s)", &on}});
+  const SwayRun off = run(sim, base, 1200, 1500), on = run(sim, places, 1200, 1500);
+  printRuns({{"without foliage places", &off}, {"with them (10 s)", &on}});
   ASSERT_GT(on.walker_frames, 200u);
-  // Measured: 0.207 -> 0.040 false objects per frame; walkers found (0.967) and recall (0.935) the same.
+  // Measured (both without the recurring surfaces): 0.087 -> 0.027 false objects per frame;
+  // walkers found 0.952 -> 0.947, recall 0.920 -> 0.915. With the recurring surfaces on in both: 0.040 -> 0.027.
   EXPECT_LT(on.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
   EXPECT_GE(on.walkersFound(), off.walkersFound() - 0.01);
   EXPECT_GE(on.recall(), off.recall() - 0.01);
+}
+
+TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStillAreFound)
+{
+  // Recurring surfaces (sway_recur_weight, on by default): once the model has settled, what the
+  // canopy and the hedge cover only at the ends of their swing is a weaker component of their
+  // pixels, in front of the compact wall or ground that is their sole background, and it comes
+  // and goes with every swing; a young object near one is foliage. The walkers, who cross the
+  // same pixels every few seconds but never stay, are still reported.
+  const Simulator& sim = swaySimulator(true);
+  SegmenterConfig off;
+  off.model.sway_recur_weight = 0.0;
+  const SwayRun without = run(sim, off, 1200, 1500), with = run(sim, SegmenterConfig(), 1200, 1500);
+  printRuns({{"without recurring surfaces", &without}, {"with them (the defaults)", &with}});
+  ASSERT_GT(with.walker_frames, 200u);
+  // Measured: 0.087 -> 0.040 false objects per frame; walkers found (0.952) and recall (0.920) the same.
+  EXPECT_LT(with.falseObjectsPerFrame(), 0.7 * without.falseObjectsPerFrame())
+      << "the recurring surfaces must do some of the work";
+  EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.01);
+  EXPECT_GE(with.recall(), without.recall() - 0.01);
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -401,7 +425,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_flicker_count", NAN}, {"sway_flicker_share", -0.1}, {"sway_flicker_share", 1.5},
              {"sway_flicker_share", NAN}, {"sway_flicker_radius", -1}, {"sway_flicker_radius", 65},
              {"sway_flicker_radius", NAN}, {"sway_place_time", -1}, {"sway_place_time", 3601},
-             {"sway_place_time", NAN}, {"sway_place_time", INFINITY}};
+             {"sway_place_time", NAN}, {"sway_place_time", INFINITY}, {"sway_recur_weight", -0.1},
+             {"sway_recur_weight", 1.5}, {"sway_recur_weight", NAN}, {"sway_recur_weight", INFINITY},
+             {"sway_recur_share", -0.1}, {"sway_recur_share", 1.5}, {"sway_recur_share", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -419,6 +445,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
   SegmenterConfig places;
   ASSERT_TRUE(setSegmenterParam(&places, "sway_place_time", 3600));
   EXPECT_EQ(places.validate(), "") << "sway_place_time up to an hour is accepted";
+  SegmenterConfig recur_off;
+  ASSERT_TRUE(setSegmenterParam(&recur_off, "sway_recur_weight", 0));
+  EXPECT_EQ(recur_off.validate(), "") << "sway_recur_weight 0 switches the recurring-surface test off";
 }
 
 TEST(SegmenterSway, SwayRecordIsLearntOnlyFromBackgroundAndSurvivesSaveAndLoad)
@@ -462,47 +491,148 @@ TEST(SegmenterSway, SwayRecordIsLearntOnlyFromBackgroundAndSurvivesSaveAndLoad)
   EXPECT_EQ(loaded.hops(5), m.hops(5));
 }
 
-TEST(SegmenterSway, VersionOneModelFileStillLoadsWithAnEmptySwayRecord)
+namespace
 {
-  // A version-1 file (before the sway record) made from a version-2 one: header version 1, the
-  // record's arrays cut out, payload size and FNV-1a checksum recomputed as version 1 wrote them.
-  const LatticeSpec tiny = makeLattice("tiny", 10.0, 10.0, 10, 10);
-  BackgroundModel m(tiny, BackgroundModelConfig());
-  const float wall = 10.f;
-  const uint8_t elsewhere = BackgroundModel::kElsewhere;
-  for (int f = 0; f < 100; ++f)
-  {
-    m.advanceClock(0.1 * f);
-    m.update(5, &wall, 1, f < 50 ? nullptr : &elsewhere);
-  }
-  ASSERT_GT(m.hops(5), 0.5f);
-  const livox_surveillance_test::TempDir dir("livox_sway_test");
-  ASSERT_EQ(m.save(dir.file("v2.bin")), "");
-  std::ifstream in(dir.file("v2.bin"), std::ios::binary);
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t header = 96, n = 100, k = BackgroundModel::kComponents;
-  const size_t v1_payload = n * k * (3 * sizeof(float) + sizeof(uint16_t)) + n * sizeof(double);
-  ASSERT_EQ(bytes.size(), header + v1_payload + n * (sizeof(float) + sizeof(uint16_t)) + sizeof(uint64_t));
-  std::vector<char> v1(bytes.begin(), bytes.begin() + header + v1_payload);
-  const uint32_t version = 1;
-  const uint64_t payload = v1_payload;
-  std::memcpy(&v1[8], &version, sizeof version);
-  std::memcpy(&v1[header - sizeof payload], &payload, sizeof payload);
+// An older model file made from a version-3 one: its first @p payload bytes of arrays (the older
+// versions wrote the same arrays in the same order, fewer of them), header version and payload
+// size set, FNV-1a checksum recomputed as those versions wrote it.
+std::vector<char> olderModelFile(const std::vector<char>& v3, uint32_t version, uint64_t payload)
+{
+  const size_t header = 96;
+  std::vector<char> old(v3.begin(), v3.begin() + header + payload);
+  std::memcpy(&old[8], &version, sizeof version);
+  std::memcpy(&old[header - sizeof payload], &payload, sizeof payload);
   uint64_t h = 1469598103934665603ull;
-  for (char c : v1)
+  for (char c : old)
   {
     h ^= static_cast<uint8_t>(c);
     h *= 1099511628211ull;
   }
-  v1.insert(v1.end(), reinterpret_cast<const char*>(&h), reinterpret_cast<const char*>(&h) + sizeof h);
+  old.insert(old.end(), reinterpret_cast<const char*>(&h), reinterpret_cast<const char*>(&h) + sizeof h);
+  return old;
+}
+
+// A tiny model whose pixel 5 shows a wall at 10 m, with a sway record from frame 50 on and, every
+// third hit from frame 100 on, a hedge at 8 m that comes and goes (BackgroundModel::recurrence());
+// absorb_time 2 s, so that 10 s of it build a component of a third of the weight.
+BackgroundModel recurringPixelModel(const LatticeSpec& tiny)
+{
+  BackgroundModelConfig quick;
+  quick.absorb_time = 2.0;
+  BackgroundModel m(tiny, quick);
+  const float wall = 10.f, hedge = 8.f;
+  const uint8_t elsewhere = BackgroundModel::kElsewhere;
+  for (int f = 0; f < 200; ++f)
+  {
+    m.advanceClock(0.1 * f);
+    m.update(5, f >= 100 && f % 3 == 0 ? &hedge : &wall, 1, f < 50 ? nullptr : &elsewhere);
+  }
+  return m;
+}
+}  // namespace
+
+TEST(SegmenterSway, VersionOneModelFileStillLoadsWithAnEmptySwayRecord)
+{
+  // A version-1 file (before the sway record): the record's and the recurrence's arrays cut out.
+  const LatticeSpec tiny = makeLattice("tiny", 10.0, 10.0, 10, 10);
+  const BackgroundModel m = recurringPixelModel(tiny);
+  ASSERT_GT(m.hops(5), 0.5f);
+  const livox_surveillance_test::TempDir dir("livox_sway_test");
+  ASSERT_EQ(m.save(dir.file("v3.bin")), "");
+  std::ifstream in(dir.file("v3.bin"), std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t header = 96, n = 100, k = BackgroundModel::kComponents;
+  const size_t v1_payload = n * k * (3 * sizeof(float) + sizeof(uint16_t)) + n * sizeof(double);
+  ASSERT_EQ(bytes.size(), header + v1_payload + n * (sizeof(float) + sizeof(uint16_t)) +
+                              n * (k + 1) * sizeof(float) + sizeof(uint64_t));
+  std::vector<char> v1 = olderModelFile(bytes, 1, v1_payload);
   std::ofstream(dir.file("v1.bin"), std::ios::binary).write(v1.data(), static_cast<std::streamsize>(v1.size()));
   BackgroundModel loaded(tiny, BackgroundModelConfig());
   ASSERT_EQ(loaded.load(dir.file("v1.bin")), "");
   EXPECT_EQ(loaded.mean(5, 0), m.mean(5, 0));
   EXPECT_EQ(loaded.weight(5, 0), m.weight(5, 0));
   EXPECT_EQ(loaded.hops(5), 0.f) << "a version-1 file has no sway record";
+  EXPECT_EQ(loaded.recurrence(5, 1), 0.f) << "nor a recurrence";
   // A corrupt version-1 file is still refused.
   v1[header + 3] ^= 0x40;
   std::ofstream(dir.file("v1bad.bin"), std::ios::binary).write(v1.data(), static_cast<std::streamsize>(v1.size()));
   EXPECT_NE(loaded.load(dir.file("v1bad.bin")).find("checksum"), std::string::npos);
+}
+
+TEST(SegmenterSway, VersionTwoModelFileStillLoadsWithoutRecurrence)
+{
+  // A version-2 file (the sway record, before the recurrence) loads with its record, and with no
+  // component recurring until the model has seen one come and go again.
+  const LatticeSpec tiny = makeLattice("tiny", 10.0, 10.0, 10, 10);
+  const BackgroundModel m = recurringPixelModel(tiny);
+  ASSERT_GT(m.recurrence(5, 1), 0.5f);
+  const livox_surveillance_test::TempDir dir("livox_sway_test");
+  ASSERT_EQ(m.save(dir.file("v3.bin")), "");
+  std::ifstream in(dir.file("v3.bin"), std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t n = 100, k = BackgroundModel::kComponents;
+  const size_t v2_payload = n * k * (3 * sizeof(float) + sizeof(uint16_t)) + n * sizeof(double) +
+                            n * (sizeof(float) + sizeof(uint16_t));
+  std::vector<char> v2 = olderModelFile(bytes, 2, v2_payload);
+  std::ofstream(dir.file("v2.bin"), std::ios::binary).write(v2.data(), static_cast<std::streamsize>(v2.size()));
+  BackgroundModel loaded(tiny, BackgroundModelConfig());
+  ASSERT_EQ(loaded.load(dir.file("v2.bin")), "");
+  EXPECT_EQ(loaded.mean(5, 1), m.mean(5, 1));
+  EXPECT_EQ(loaded.hops(5), m.hops(5)) << "a version-2 file keeps its sway record";
+  EXPECT_EQ(loaded.recurrence(5, 1), 0.f);
+  EXPECT_FALSE(loaded.nearRecurringSurface(5, 8.f)) << "no surface recurs before it has been seen to";
+  // A version-3 file keeps it; a version-2 file cut short is refused by its size.
+  ASSERT_EQ(loaded.load(dir.file("v3.bin")), "");
+  EXPECT_TRUE(loaded == m);
+  v2.resize(v2.size() - 9);
+  std::ofstream(dir.file("v2short.bin"), std::ios::binary).write(v2.data(), static_cast<std::streamsize>(v2.size()));
+  EXPECT_NE(loaded.load(dir.file("v2short.bin")).find("truncated"), std::string::npos);
+}
+
+TEST(SegmenterSway, RecurrenceTellsASurfaceThatComesAndGoesFromOneThatWaits)
+{
+  // Recurring surfaces (sway_recur_weight): in front of a wall, a hedge that the swing brings into
+  // the pixel every third hit (an arrival at each of its hits) and a van that waits for 20 hits in
+  // a row three times (one arrival per wait). Both are components outside the background (the
+  // compact wall is its sole background), both in a moving pixel; only the hedge recurs.
+  const LatticeSpec tiny = makeLattice("tiny", 10.0, 10.0, 10, 10);
+  const BackgroundModel hedge = recurringPixelModel(tiny);
+  ASSERT_EQ(hedge.backgroundCount(5), 1);
+  EXPECT_NEAR(hedge.mean(5, 1), 8.f, 0.05f);
+  EXPECT_GT(hedge.weight(5, 1), 0.25f);
+  EXPECT_GT(hedge.recurrence(5, 1), 0.9f) << "every hedge hit came after a wall hit";
+  EXPECT_TRUE(hedge.nearRecurringSurface(5, 8.2f));
+  EXPECT_TRUE(hedge.nearRecurringSurface(6, 8.2f)) << "the window around a point";
+  EXPECT_FALSE(hedge.nearRecurringSurface(5, 9.f)) << "beyond sway_reach of the hedge";
+  EXPECT_FALSE(hedge.nearSwayingSurface(5, 8.2f)) << "the hedge is not part of the background";
+  BackgroundModelConfig off = hedge.config();
+  off.sway_recur_weight = 0.0;
+  BackgroundModel hedge_off = hedge;
+  hedge_off.setConfig(off);
+  EXPECT_FALSE(hedge_off.nearRecurringSurface(5, 8.2f)) << "sway_recur_weight 0: off";
+
+  BackgroundModelConfig quick;
+  quick.absorb_time = 3.0;  // so that a 2 s wait builds a component of some weight
+  BackgroundModel van(tiny, quick);
+  const float wall = 10.f, parked = 7.f;
+  const uint8_t elsewhere = BackgroundModel::kElsewhere;
+  int f = 0;
+  for (; f < 100; ++f)
+  {
+    van.advanceClock(0.1 * f);
+    van.update(5, &wall, 1, f < 50 ? nullptr : &elsewhere);
+  }
+  for (int wait = 0; wait < 3; ++wait)
+    for (int j = 0; j < 120; ++j, ++f)
+    {
+      van.advanceClock(0.1 * f);
+      const bool waiting = j >= 100;  // the last 20 hits of each 12 s
+      van.update(5, waiting ? &parked : &wall, 1, waiting ? nullptr : &elsewhere);
+    }
+  ASSERT_EQ(van.backgroundCount(5), 1);
+  ASSERT_NEAR(van.mean(5, 1), 7.f, 0.05f);
+  EXPECT_GT(van.weight(5, 1), 0.25f);
+  EXPECT_LT(van.recurrence(5, 1), 0.3f) << "a waiting van is matched hit after hit";
+  EXPECT_FALSE(van.nearRecurringSurface(5, 7.f));
+  EXPECT_TRUE(van.moving(5));
 }
