@@ -222,7 +222,8 @@ public:
   /// larger than the caches): call it a few pixels ahead of evidence() or update().
   /// @p sway_record false: the components only (what evidence() reads; labelling needs the sway
   /// record only for the few points their own pixel does not explain, and two more cache lines
-  /// per point made the labelling half as slow again).
+  /// per point made the labelling half as slow again); true adds the sway record and the
+  /// recurrence, which update() reads.
   void prefetch(int p, bool sway_record = true) const
   {
     const size_t b = idx(p, 0);
@@ -233,6 +234,11 @@ public:
       return;
     __builtin_prefetch(&hops_[p]);
     __builtin_prefetch(&sway_count_[p]);
+    if (config_.sway_recur_weight > 0.0)  // the recurrence, learnt only while its test is on
+    {
+      __builtin_prefetch(&recur_[b]);
+      __builtin_prefetch(&last_surface_[p]);
+    }
   }
 
   /// @brief Stauffer-Grimson update of pixel @p p with the @p n ranges that fell into it this frame.
@@ -298,8 +304,9 @@ private:
   std::vector<float> recur_;
   std::vector<float> last_surface_;
   /// The window scan of nearSwayingSurface() / nearRecurringSurface(): @p recurring picks which
-  /// components of the moving pixels count.
-  bool nearMovingSurface(int p, float d, int radius, bool recurring) const;
+  /// components of the moving pixels count (a template: the scan is the foliage test's hot loop).
+  template <bool recurring>
+  bool nearMovingSurface(int p, float d, int radius) const;
   float pitch_azimuth_ = 0.f, pitch_elevation_ = 0.f;  // rad per column / row
 };
 

@@ -23,7 +23,7 @@ using validation::outOfRange;
 namespace
 {
 constexpr float kInvSqrt2Pi = 0.3989422804f;
-// Recurrence (BackgroundModel::recurrence()): an exponential share over about this many matches' inverse.
+// Recurrence (BackgroundModel::recurrence()): the rate of its exponential share, over about ten matches.
 constexpr float kRecurRate = 0.1f;
 constexpr char kMagic[8] = {'L', 'V', 'X', 'M', 'O', 'G', '\0', '\1'};
 
@@ -190,6 +190,13 @@ void BackgroundModel::setConfig(const BackgroundModelConfig& config)
   const std::string err = config.validate();
   if (!err.empty())
     throw std::invalid_argument(err);
+  // The recurrence is learnt only while the recurring-surface test is on (it costs update() two
+  // more arrays); switched on again, it starts afresh rather than from a stale record.
+  if (config_.sway_recur_weight <= 0.0 && config.sway_recur_weight > 0.0)
+  {
+    std::fill(recur_.begin(), recur_.end(), 0.f);
+    std::fill(last_surface_.begin(), last_surface_.end(), kNaN);
+  }
   config_ = config;
   tau_ = 1.0 / config_.ratePerSecond();
 }
@@ -391,15 +398,16 @@ float BackgroundModel::swayEvidence(int p, float d) const
 
 bool BackgroundModel::nearSwayingSurface(int p, float d, int radius) const
 {
-  return nearMovingSurface(p, d, radius, false);
+  return nearMovingSurface<false>(p, d, radius);
 }
 
 bool BackgroundModel::nearRecurringSurface(int p, float d) const
 {
-  return config_.sway_recur_weight > 0.0 && nearMovingSurface(p, d, -1, true);
+  return config_.sway_recur_weight > 0.0 && nearMovingSurface<true>(p, d, -1);
 }
 
-bool BackgroundModel::nearMovingSurface(int p, float d, int radius, bool recurring) const
+template <bool recurring>
+bool BackgroundModel::nearMovingSurface(int p, float d, int radius) const
 {
   const int cap = radius >= 0 ? radius : config_.sway_radius, inner = config_.neighbourhood;
   if (config_.sway_radius <= 0 || cap <= 0 || !(d > 0.f) || !std::isfinite(d))
@@ -411,6 +419,8 @@ bool BackgroundModel::nearMovingSurface(int p, float d, int radius, bool recurri
   const float hops = static_cast<float>(config_.sway_object_hops);
   const float min_weight = static_cast<float>(config_.sway_recur_weight),
               min_recur = static_cast<float>(config_.sway_recur_share);
+  (void)min_weight;  // (read by the recurring scan only)
+  (void)min_recur;
   const int rx = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_azimuth_))));
   const int ry = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_elevation_))));
   const int w = lattice_.width, h = lattice_.height;
@@ -424,18 +434,20 @@ bool BackgroundModel::nearMovingSurface(int p, float d, int radius, bool recurri
         continue;
       const size_t b = idx(q, 0);
       const int nb = backgroundCount(q);
-      if (!recurring)
+      if constexpr (!recurring)
       {
         // The background components only: weaker ones may be passing traffic's.
         for (int k = 0; k < nb; ++k)
           if (std::fabs(mean_[b + k] - d) <= reach)
             return true;
-        continue;
       }
-      // The weaker ones that come and go (recurrence()): what the swing reaches, not a waiting vehicle.
-      for (int k = nb; k < kComponents && weight_[b + k] >= min_weight; ++k)
-        if (recur_[b + k] > min_recur && matches_[b + k] >= kRecurMatches && std::fabs(mean_[b + k] - d) <= reach)
-          return true;
+      else
+      {
+        // The weaker ones that come and go (recurrence()): what the swing reaches, not a waiting vehicle.
+        for (int k = nb; k < kComponents && weight_[b + k] >= min_weight; ++k)
+          if (recur_[b + k] > min_recur && matches_[b + k] >= kRecurMatches && std::fabs(mean_[b + k] - d) <= reach)
+            return true;
+      }
     }
   return false;
 }
@@ -450,6 +462,7 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
   float* sg = &sigma_[b];
   uint16_t* cnt = &matches_[b];
   float* rc = &recur_[b];
+  const bool recur = config_.sway_recur_weight > 0.0;  // (learnt only while the test is on)
   const bool fresh = last_hit_[p] < 0.0;
   if (fresh)
     ++seen_pixels_;
@@ -500,9 +513,12 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
     if (m >= 0)
     {
       // Recurrence: an arrival when the pixel's previous return was another surface (or none).
-      const float last = last_surface_[p];
-      const float arrival = std::isfinite(last) && std::fabs(last - mu[m]) <= gate * sg[m] ? 0.f : 1.f;
-      rc[m] += std::max(kRecurRate, 1.f / (cnt[m] + 1)) * (arrival - rc[m]);
+      if (recur)
+      {
+        const float last = last_surface_[p];
+        const float arrival = std::isfinite(last) && std::fabs(last - mu[m]) <= gate * sg[m] ? 0.f : 1.f;
+        rc[m] += std::max(kRecurRate, 1.f / (cnt[m] + 1)) * (arrival - rc[m]);
+      }
       w[m] += a;
       if (cnt[m] < 65535)
         ++cnt[m];
@@ -530,7 +546,8 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       mu[m] = d;
       sg[m] = std::max(static_cast<float>(config_.initial_sigma), sigmaFloor(d));
       cnt[m] = 1;
-      rc[m] = 1.f;
+      if (recur)
+        rc[m] = 1.f;
       // Renormalise the returns so that they and the "no return" mass sum to 1 (the replaced
       // component's weight is shared out, as in Stauffer-Grimson).
       float real = 0.f;
@@ -547,7 +564,8 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       std::swap(mu[m], mu[m - 1]);
       std::swap(sg[m], sg[m - 1]);
       std::swap(cnt[m], cnt[m - 1]);
-      std::swap(rc[m], rc[m - 1]);
+      if (recur)
+        std::swap(rc[m], rc[m - 1]);
       --m;
     }
     // A replaced slot may now be weaker than those after it (it was an empty slot in the middle
@@ -558,10 +576,12 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       std::swap(mu[m], mu[m + 1]);
       std::swap(sg[m], sg[m + 1]);
       std::swap(cnt[m], cnt[m + 1]);
-      std::swap(rc[m], rc[m + 1]);
+      if (recur)
+        std::swap(rc[m], rc[m + 1]);
       ++m;
     }
-    last_surface_[p] = mu[m];
+    if (recur)
+      last_surface_[p] = mu[m];
   }
   last_hit_[p] = clock_;
 }

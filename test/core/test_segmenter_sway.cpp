@@ -610,6 +610,15 @@ TEST(SegmenterSway, RecurrenceTellsASurfaceThatComesAndGoesFromOneThatWaits)
   BackgroundModel hedge_off = hedge;
   hedge_off.setConfig(off);
   EXPECT_FALSE(hedge_off.nearRecurringSurface(5, 8.2f)) << "sway_recur_weight 0: off";
+  // Off, the recurrence is not learnt (it costs update() two more arrays); switched on again it
+  // starts afresh, not from the stale record.
+  const float kept = hedge_off.recurrence(5, 1), hedge_range = 8.f;
+  hedge_off.advanceClock(20.1);
+  hedge_off.update(5, &hedge_range, 1);
+  EXPECT_EQ(hedge_off.recurrence(5, 1), kept);
+  hedge_off.setConfig(hedge.config());
+  EXPECT_EQ(hedge_off.recurrence(5, 1), 0.f);
+  EXPECT_FALSE(hedge_off.nearRecurringSurface(5, 8.2f));
 
   BackgroundModelConfig quick;
   quick.absorb_time = 3.0;  // so that a 2 s wait builds a component of some weight
