@@ -156,6 +156,10 @@ private:
   /// objects (@p tracks, or every object when confirmation is off) more than sway_object_share of
   /// whose points lie near a swaying or recurring surface. @return whether it marked any.
   bool dropRecurringObjects(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept);
+  /// Whether more than @p share of object @p c's points (sway_points_, built for this frame's
+  /// objects) pass @p near_point (a point index -> bool), counted until that is decided either way.
+  template <typename Near>
+  bool mostPointsNear(size_t c, double share, Near near_point) const;
   /// Foliage places (BackgroundModelConfig::sway_place_time): the pixels and ranges of the young
   /// objects about to be dropped as foliage (sway_drop_) that lie clear of every object still
   /// reported, in pixels whose sway record shows some motion.

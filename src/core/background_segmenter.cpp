@@ -281,6 +281,22 @@ void BackgroundSegmenter::removeNoise(const uint8_t* data, uint32_t step, const 
   }
 }
 
+template <typename Near>
+bool BackgroundSegmenter::mostPointsNear(size_t c, double share, Near near_point) const
+{
+  // Object c's points (sway_points_), counted until the share is decided either way.
+  const uint32_t first = sway_points_.begin[c], total = sway_points_.begin[c + 1] - first;
+  const double bar = share * total;
+  uint32_t near = 0;
+  for (uint32_t j = 0; j < total; ++j)
+  {
+    near += near_point(sway_points_.points[first + j]);
+    if (near > bar || near + (total - j - 1) <= bar)
+      break;
+  }
+  return near > bar;
+}
+
 void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult& res)
 {
   // Strong sway, per object: what the wide match leaves of a canopy in a strong wind are small
@@ -328,22 +344,10 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
     return;  // (the same window, or the test is off)
   sway_points_.build(objects, static_cast<int>(kept));  // the objects' points, grouped by object
   for (size_t c = 0; c < kept; ++c)
-  {
-    if (sway_flag_[c] != kNotNearSway)
-      continue;
-    const uint32_t first = sway_points_.begin[c], total = sway_points_.begin[c + 1] - first;
-    const double bar = share * total;
-    uint32_t near = 0;
-    for (uint32_t j = 0; j < total; ++j)
-    {
-      const uint32_t i = sway_points_.points[first + j];
-      near += sway_point_near_[i] || model_.nearSwayingSurface(pixel_of_point_[i], range_[i], wide);
-      if (near > bar || near + (total - j - 1) <= bar)
-        break;
-    }
-    if (near > bar)
+    if (sway_flag_[c] == kNotNearSway && mostPointsNear(c, share, [&](uint32_t i) {
+          return sway_point_near_[i] || model_.nearSwayingSurface(pixel_of_point_[i], range_[i], wide);
+        }))
       sway_flag_[c] = kPartlyNearSway;
-  }
 }
 
 bool BackgroundSegmenter::atFoliagePlace(int p, float d) const
@@ -428,25 +432,13 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
   const double share = config_.model.sway_object_share;
   bool any = false;
   for (size_t c = c0; c < kept; ++c)
-  {
-    if (!judged(c))
-      continue;
-    const uint32_t first = sway_points_.begin[c], total = sway_points_.begin[c + 1] - first;
-    const double bar = share * total;
-    uint32_t near = 0;
-    for (uint32_t j = 0; j < total; ++j)
-    {
-      const uint32_t i = sway_points_.points[first + j];
-      near += sway_point_near_[i] || model_.nearRecurringSurface(pixel_of_point_[i], range_[i]);
-      if (near > bar || near + (total - j - 1) <= bar)
-        break;
-    }
-    if (near > bar)
+    if (judged(c) && mostPointsNear(c, share, [&](uint32_t i) {
+          return sway_point_near_[i] || model_.nearRecurringSurface(pixel_of_point_[i], range_[i]);
+        }))
     {
       sway_drop_[c] = 1;
       any = true;
     }
-  }
   return any;
 }
 
