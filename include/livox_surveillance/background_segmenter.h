@@ -44,7 +44,9 @@ constexpr float kPartlyNearTrackShare = 0.6f;
 /// a swaying surface in this frame, or partly near where sway_flicker_count short tracks ended
 /// (ObjectChain::flicker); an established one (when sway_object_memory > 0) near in this frame with
 /// more than sway_object_share of its recent frames near, or partly near with more than
-/// kPartlyNearTrackShare of them near. Measured in README "Strong sway".
+/// kPartlyNearTrackShare of them near. Measured in README "Strong sway". (A young track is also
+/// foliage when most of its points lie near a recurring surface, which the model, not the track,
+/// tells: BackgroundSegmenter's dropRecurringObjects(), README "Recurring surfaces".)
 bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
 
 struct SegmentationResult
@@ -149,7 +151,8 @@ private:
   /// Per kept cluster (before confirmation): more than sway_object_share of its points near a
   /// swaying surface, into sway_flag_ (empty when the foliage test is off).
   void nearSwayingObjects(size_t n, const SegmentationResult& res);
-  /// Drops the reported objects judged foliage (sway_object_share and the chain's history), after
+  /// Drops the reported objects judged foliage (sway_object_share and the chain's history:
+  /// isSwayingObject(); young ones near a recurring surface: dropRecurringObjects()), after
   /// recording where the young ones were (recordFoliagePlaces()).
   void dropSwayingObjects(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
   /// Recurring surfaces (BackgroundModelConfig::sway_recur_weight): marks in sway_drop_ the young
