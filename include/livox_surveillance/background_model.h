@@ -307,6 +307,9 @@ private:
   /// components of the moving pixels count (a template: the scan is the foliage test's hot loop).
   template <bool recurring>
   bool nearMovingSurface(int p, float d, int radius) const;
+  /// Bytes of the arrays a model file holds: version 1 without the sway record and the
+  /// recurrence, version 2 without the recurrence (save() writes both, load() checks the header).
+  uint64_t payloadBytes(bool with_sway, bool with_recur) const;
   float pitch_azimuth_ = 0.f, pitch_elevation_ = 0.f;  // rad per column / row
 };
 

@@ -49,6 +49,13 @@ constexpr float kPartlyNearTrackShare = 0.6f;
 /// tells: BackgroundSegmenter's dropRecurringObjects(), README "Recurring surfaces".)
 bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
 
+/// @brief A track followed fewer than the model's sway_object_hits frames (every track when that
+/// is 0): the foliage tests judge it by this frame, not by its history.
+inline bool isYoungTrack(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model)
+{
+  return model.sway_object_hits <= 0 || track.track < model.sway_object_hits;
+}
+
 struct SegmentationResult
 {
   enum Status

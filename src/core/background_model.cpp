@@ -417,10 +417,6 @@ bool BackgroundModel::nearMovingSurface(int p, float d, int radius) const
   // edge against a wall or the sky) record hops less often than those it always covers, and the
   // fragments it leaves there are the foliage objects (measured: README "Strong sway").
   const float hops = static_cast<float>(config_.sway_object_hops);
-  const float min_weight = static_cast<float>(config_.sway_recur_weight),
-              min_recur = static_cast<float>(config_.sway_recur_share);
-  (void)min_weight;  // (read by the recurring scan only)
-  (void)min_recur;
   const int rx = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_azimuth_))));
   const int ry = std::max(inner, std::min(cap, static_cast<int>(std::ceil(reach / d / pitch_elevation_))));
   const int w = lattice_.width, h = lattice_.height;
@@ -444,6 +440,8 @@ bool BackgroundModel::nearMovingSurface(int p, float d, int radius) const
       else
       {
         // The weaker ones that come and go (recurrence()): what the swing reaches, not a waiting vehicle.
+        const float min_weight = static_cast<float>(config_.sway_recur_weight),
+                    min_recur = static_cast<float>(config_.sway_recur_share);
         for (int k = nb; k < kComponents && weight_[b + k] >= min_weight; ++k)
           if (recur_[b + k] > min_recur && matches_[b + k] >= kRecurMatches && std::fabs(mean_[b + k] - d) <= reach)
             return true;
@@ -603,6 +601,13 @@ bool BackgroundModel::operator==(const BackgroundModel& o) const
                     [](float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); });
 }
 
+uint64_t BackgroundModel::payloadBytes(bool with_sway, bool with_recur) const
+{
+  return weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) + last_hit_.size() * sizeof(double) +
+         (with_sway ? hops_.size() * sizeof(float) + sway_count_.size() * sizeof(uint16_t) : 0) +
+         (with_recur ? recur_.size() * sizeof(float) + last_surface_.size() * sizeof(float) : 0);
+}
+
 std::string BackgroundModel::save(const std::string& path) const
 {
   FileHeader h;
@@ -619,10 +624,7 @@ std::string BackgroundModel::save(const std::string& path) const
   h.last_time = last_time_;
   h.last_step = last_step_;
   h.seen_pixels = seen_pixels_;
-  h.payload_bytes = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
-                    last_hit_.size() * sizeof(double) + hops_.size() * sizeof(float) +
-                    sway_count_.size() * sizeof(uint16_t) + recur_.size() * sizeof(float) +
-                    last_surface_.size() * sizeof(float);
+  h.payload_bytes = payloadBytes(true, true);
   const uint64_t checksum = fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, true, hops_, sway_count_,
                                          true, recur_, last_surface_);
 
@@ -710,10 +712,7 @@ std::string BackgroundModel::load(const std::string& path)
         << lattice_.elevation_max * deg << "] deg, " << kComponents << " components)";
     return reject(why.str());
   }
-  const uint64_t expected = weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) +
-                            last_hit_.size() * sizeof(double) +
-                            (with_sway ? hops_.size() * sizeof(float) + sway_count_.size() * sizeof(uint16_t) : 0) +
-                            (with_recur ? recur_.size() * sizeof(float) + last_surface_.size() * sizeof(float) : 0);
+  const uint64_t expected = payloadBytes(with_sway, with_recur);
   if (h.payload_bytes != expected)
     return reject("declares " + std::to_string(h.payload_bytes) + " payload bytes, expected " +
                   std::to_string(expected));

@@ -98,8 +98,7 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // (ObjectChain::flicker): the fragments a canopy leaves in a strong wind where its record is
   // weak (near canopies, whose swing spans more pixels than the window; the lower edge of a
   // crown). (sway_flicker_time 0: confirm() counts nothing, every flicker stays 0.)
-  const bool young = model.sway_object_hits <= 0 || h.track < model.sway_object_hits;
-  if (young)
+  if (isYoungTrack(h, model))
     return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count);
   if (model.sway_object_memory <= 0)
     return false;
@@ -418,9 +417,8 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
   if (config_.model.sway_recur_weight <= 0.0)
     return false;
   const bool confirmed = tracks.size() == kept;
-  const int established = config_.model.sway_object_hits;
   auto judged = [&](size_t c) {  // not dropped yet, and not followed long enough for its track to count
-    return !sway_drop_[c] && (!confirmed || established <= 0 || tracks[c].track < established);
+    return !sway_drop_[c] && (!confirmed || isYoungTrack(tracks[c], config_.model));
   };
   size_t c0 = 0;
   while (c0 < kept && !judged(c0))
@@ -451,7 +449,6 @@ void BackgroundSegmenter::recordFoliagePlaces(const uint8_t* data, uint32_t step
   // dropped by mistake is soon followed long enough to stop feeding the record, so a mistake fades
   // after sway_place_time.
   const std::vector<SpatialRefinement::ObjectChain>& tracks = refinement_.objectChains();
-  const int established = config_.model.sway_object_hits;
   const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
   place_box_.assign(kept, Eigen::AlignedBox3f());
   place_object_.assign(kept, 0);
@@ -483,8 +480,7 @@ void BackgroundSegmenter::recordFoliagePlaces(const uint8_t* data, uint32_t step
   {
     if (!sway_drop_[c])
       continue;
-    const bool young = tracks.size() != kept || established <= 0 || tracks[c].track < established;
-    bool clear = young;
+    bool clear = tracks.size() != kept || isYoungTrack(tracks[c], config_.model);
     const float clearance = kPlaceClearance * (t + k * place_nearest_[c]);
     const float lo = place_box_[c].min().x() - clearance - widest, hi = place_box_[c].max().x() + clearance;
     auto it = std::lower_bound(place_reported_.begin(), place_reported_.end(), lo,
