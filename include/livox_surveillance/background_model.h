@@ -78,6 +78,14 @@ struct BackgroundModelConfig
   /// one too, but it is matched hit after hit while it waits. Measured in README "Recurring surfaces".
   double sway_recur_weight = 0.25;
   double sway_recur_share = 0.5;  ///< see sway_recur_weight
+  /// Track handovers (TrackMemory::handover_gap), in clustering tolerances at the object's range:
+  /// an object more than sway_object_share of whose points lie near a swaying surface does not
+  /// continue a track whose last object was not, unless their boxes lie within this many
+  /// tolerances of each other; it starts a track of its own, judged as a young one (0: off). When
+  /// a person walks behind a canopy and is hidden, the canopy's fragment within the gate would
+  /// take over the person's track, and with it the person's history of frames not near a swaying
+  /// surface. Measured in README "Track handovers".
+  double sway_handover_gap = 1.0;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own

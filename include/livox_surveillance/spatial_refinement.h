@@ -85,6 +85,13 @@ struct TrackMemory
   /// ObjectChain::flicker. A canopy swinging by this much leaves its fragments anywhere in its
   /// swing, not only where the last one ended (the segmenter passes sway_reach).
   float flicker_reach = 0.f;
+  /// Clustering tolerances (at the current object's range): an object judged kNearSway continues
+  /// a track whose last object was not kNearSway only when their boxes lie within this many
+  /// tolerances of each other; else it is left to another earlier object in its gate, or starts a
+  /// track (0: off). Two boxes farther apart than one tolerance would be two clusters in one
+  /// frame: the canopy's fragment that appears in the gate of a person who has just been hidden
+  /// behind it is not the person (the segmenter passes sway_handover_gap).
+  float handover_gap = 0.f;
 };
 
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in

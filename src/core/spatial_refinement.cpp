@@ -329,14 +329,24 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // with any neighbour in its gate (a leaf beside a walker continues the walker's chain, and a
   // canopy's fragments pass the longest chain among them on), each earlier object is continued by
   // one object at most, the nearest centres first (greedy one-to-one association, by hand), so a
-  // track's history is one object's.
+  // track's history is one object's. An object near a swaying surface whose box lies apart from a
+  // track's last object that was not (TrackMemory::handover_gap) is not that object: a canopy's
+  // fragment in the gate of a person just hidden behind the canopy (README "Track handovers").
   std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2 < y.d2; });
   taken_.assign(kept, 0);
+  const bool handover = track_memory.handover_gap > 0.f && near_sway && near_sway->size() == kept;
   for (const Pair& q : pairs_)
   {
     Seen& from = memory_[q.earlier];
     if (taken_[q.current] || from.continued)
       continue;
+    if (handover && (*near_sway)[q.current] == kNearSway && !from.sway_now)
+    {
+      const Seen& cur = current_[q.current];
+      const float gap = track_memory.handover_gap * (t + k * cur.near);
+      if (cur.box.squaredExteriorDistance(from.box) > gap * gap)
+        continue;  // not the same object: a track handover (TrackMemory::handover_gap)
+    }
     taken_[q.current] = 1;
     from.continued = true;
     Seen& cur = current_[q.current];

@@ -499,6 +499,51 @@ TEST(ObjectConfirmation, RecurringFragmentsCountTheEndingsWithinTheSwingNotOnlyA
   }
 }
 
+TEST(ObjectConfirmation, AFragmentApartFromAHiddenWalkerDoesNotTakeOverItsTrack)
+{
+  // A walker (y from -3 m at 1.2 m/s, not near a swaying surface) is hidden behind a canopy from
+  // frame 12 on; in the same frames a canopy fragment, judged near a swaying surface, shows 1.2 m
+  // beside the walker's last place: within the confirmation gate (15 m/s over 0.1 s plus the 0.5 m
+  // tolerance), beyond one tolerance. With handover_gap 1 the fragment continues the walker's
+  // chain (it is confirmed at once, as before) but starts a track of its own, which the foliage
+  // test judges as a young one; with 0 it takes over the walker's track and its history of frames
+  // not near. A second walker who walks into a swaying surface's neighbourhood (judged near from
+  // frame 8 on, still stepping 0.12 m per frame) keeps its own track either way.
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory on, off;
+  on.handover_gap = 1.f;
+  SpatialRefinement gated(400, 100), open(400, 100);
+  const float hidden_at = -3.f + 0.12f * 11;
+  for (int k = 0; k < 16; ++k)
+  {
+    const double t = 0.1 * k;
+    const float walker = -3.f + 0.12f * k, other = 5.f + 0.12f * k;
+    const bool hidden = k >= 12;
+    const std::vector<float> ys{hidden ? hidden_at + 1.2f : walker, other};
+    const std::vector<uint8_t> judged{hidden ? kNearSway : kNotNearSway, k >= 8 ? kNearSway : kNotNearSway};
+    const std::vector<SpatialRefinement::ObjectChain> g = columnsFrame(&gated, cfg, t, ys, judged, on),
+                                                      o = columnsFrame(&open, cfg, t, ys, judged, off);
+    if (k == 0)
+      continue;
+    for (const auto* frame : {&g, &o})
+    {
+      EXPECT_EQ((*frame)[0].hits, k + 1) << "frame " << k << ": the chain (confirmation) is the same either way";
+      EXPECT_EQ((*frame)[1].track, k + 1) << "frame " << k << ": walking into the neighbourhood keeps the track";
+    }
+    EXPECT_EQ(o[0].track, k + 1) << "frame " << k << ": without the gap the fragment takes over the walker's track";
+    EXPECT_EQ(g[0].track, hidden ? k - 11 : k + 1) << "frame " << k;
+    if (hidden)
+    {
+      EXPECT_TRUE(g[0].sway_now);
+      EXPECT_FLOAT_EQ(g[0].sway_share, 1.f) << "the fragment's own history";
+      EXPECT_LT(o[0].sway_share, 0.5f) << "the walker's history, which would exempt the fragment";
+      EXPECT_TRUE(isYoungTrack(g[0], BackgroundModelConfig()));
+      EXPECT_TRUE(isSwayingObject(g[0], BackgroundModelConfig()));
+      EXPECT_FALSE(isSwayingObject(o[0], BackgroundModelConfig()));
+    }
+  }
+}
+
 TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstablishedOnesByTheirHistory)
 {
   // isSwayingObject() with the defaults (sway_object_hits 10, sway_object_memory 20,

@@ -427,7 +427,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_flicker_radius", NAN}, {"sway_place_time", -1}, {"sway_place_time", 3601},
              {"sway_place_time", NAN}, {"sway_place_time", INFINITY}, {"sway_recur_weight", -0.1},
              {"sway_recur_weight", 1.5}, {"sway_recur_weight", NAN}, {"sway_recur_weight", INFINITY},
-             {"sway_recur_share", -0.1}, {"sway_recur_share", 1.5}, {"sway_recur_share", NAN}};
+             {"sway_recur_share", -0.1}, {"sway_recur_share", 1.5}, {"sway_recur_share", NAN},
+             {"sway_handover_gap", -0.5}, {"sway_handover_gap", 101}, {"sway_handover_gap", NAN},
+             {"sway_handover_gap", INFINITY}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -448,6 +450,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
   SegmenterConfig recur_off;
   ASSERT_TRUE(setSegmenterParam(&recur_off, "sway_recur_weight", 0));
   EXPECT_EQ(recur_off.validate(), "") << "sway_recur_weight 0 switches the recurring-surface test off";
+  SegmenterConfig handover_off;
+  ASSERT_TRUE(setSegmenterParam(&handover_off, "sway_handover_gap", 0));
+  EXPECT_EQ(handover_off.validate(), "") << "sway_handover_gap 0 switches the track-handover test off";
 }
 
 TEST(SegmenterSway, SwayRecordIsLearntOnlyFromBackgroundAndSurvivesSaveAndLoad)
