@@ -557,29 +557,23 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       for (int k = 0; k < kComponents; ++k)
         w[k] *= scale;
     }
+    // Component m with its neighbour j, every per-component array.
+    auto swapWith = [&](int j) {
+      std::swap(w[m], w[j]);
+      std::swap(mu[m], mu[j]);
+      std::swap(sg[m], sg[j]);
+      std::swap(cnt[m], cnt[j]);
+      if (recur)
+        std::swap(rc[m], rc[j]);
+      m = j;
+    };
     // Only component m changed relative to the others: move it up to its place.
     while (m > 0 && w[m] > w[m - 1])
-    {
-      std::swap(w[m], w[m - 1]);
-      std::swap(mu[m], mu[m - 1]);
-      std::swap(sg[m], sg[m - 1]);
-      std::swap(cnt[m], cnt[m - 1]);
-      if (recur)
-        std::swap(rc[m], rc[m - 1]);
-      --m;
-    }
+      swapWith(m - 1);
     // A replaced slot may now be weaker than those after it (it was an empty slot in the middle
     // only when the later ones are empty too, so moving down is only needed after replacement).
     while (m + 1 < kComponents && w[m + 1] > w[m])
-    {
-      std::swap(w[m], w[m + 1]);
-      std::swap(mu[m], mu[m + 1]);
-      std::swap(sg[m], sg[m + 1]);
-      std::swap(cnt[m], cnt[m + 1]);
-      if (recur)
-        std::swap(rc[m], rc[m + 1]);
-      ++m;
-    }
+      swapWith(m + 1);
     if (recur)
       last_surface_[p] = mu[m];
   }
