@@ -438,21 +438,22 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
     EXPECT_NE(e.find(b.name), std::string::npos) << b.name << " = " << b.value << " accepted: '" << e << "'";
     EXPECT_THROW(BackgroundSegmenter(latticePreset("avia"), c), std::invalid_argument) << b.name;
   }
-  SegmenterConfig off;
-  ASSERT_TRUE(setSegmenterParam(&off, "sway_radius", 0));
-  EXPECT_EQ(off.validate(), "") << "sway_radius 0 switches the wide match off";
-  SegmenterConfig narrow;
-  ASSERT_TRUE(setSegmenterParam(&narrow, "sway_flicker_radius", 0));
-  EXPECT_EQ(narrow.validate(), "") << "sway_flicker_radius 0: the narrow window only";
-  SegmenterConfig places;
-  ASSERT_TRUE(setSegmenterParam(&places, "sway_place_time", 3600));
-  EXPECT_EQ(places.validate(), "") << "sway_place_time up to an hour is accepted";
-  SegmenterConfig recur_off;
-  ASSERT_TRUE(setSegmenterParam(&recur_off, "sway_recur_weight", 0));
-  EXPECT_EQ(recur_off.validate(), "") << "sway_recur_weight 0 switches the recurring-surface test off";
-  SegmenterConfig handover_off;
-  ASSERT_TRUE(setSegmenterParam(&handover_off, "sway_handover_gap", 0));
-  EXPECT_EQ(handover_off.validate(), "") << "sway_handover_gap 0 switches the track-handover test off";
+  const struct
+  {
+    const char* name;
+    double value;
+    const char* why;
+  } good[] = {{"sway_radius", 0, "sway_radius 0 switches the wide match off"},
+              {"sway_flicker_radius", 0, "sway_flicker_radius 0: the narrow window only"},
+              {"sway_place_time", 3600, "sway_place_time up to an hour is accepted"},
+              {"sway_recur_weight", 0, "sway_recur_weight 0 switches the recurring-surface test off"},
+              {"sway_handover_gap", 0, "sway_handover_gap 0 switches the track-handover test off"}};
+  for (const auto& g : good)
+  {
+    SegmenterConfig c;
+    ASSERT_TRUE(setSegmenterParam(&c, g.name, g.value)) << g.name;
+    EXPECT_EQ(c.validate(), "") << g.why;
+  }
 }
 
 TEST(SegmenterSway, SwayRecordIsLearntOnlyFromBackgroundAndSurvivesSaveAndLoad)
