@@ -86,6 +86,17 @@ struct BackgroundModelConfig
   /// take over the person's track, and with it the person's history of frames not near a swaying
   /// surface. Measured in README "Track handovers".
   double sway_handover_gap = 1.0;
+  /// Track handovers by size (TrackMemory::handover_shrink), a share: an object more than
+  /// sway_object_share of whose points lie near a swaying surface does not continue a track whose
+  /// last object was not either when it has fewer than this share of that object's points (0:
+  /// off). Where a person is hidden behind foliage, or splits from a planter they merged with, the
+  /// foliage's fragment left in their place is smaller and its box touches theirs. Only for a last
+  /// object at most sway_handover_width long along the sensor's x and y. Measured in README
+  /// "Smaller near parts".
+  double sway_handover_shrink = 0.4;
+  /// m, see sway_handover_shrink: a person, or a person merged with a planter; not the segments of
+  /// a tram passing behind trees at 60 m, whose sizes vary from frame to frame.
+  double sway_handover_width = 1.5;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own

@@ -92,6 +92,19 @@ struct TrackMemory
   /// frame: the canopy's fragment that appears in the gate of a person who has just been hidden
   /// behind it is not the person (the segmenter passes sway_handover_gap).
   float handover_gap = 0.f;
+  /// Share: an object judged kNearSway does not continue a track whose last object was not
+  /// kNearSway either when it has fewer than this share of that object's points (0: off). Where a
+  /// person walking behind a canopy or past a planter is hidden, or splits from the planter they
+  /// merged with, what is left in the person's place is the foliage's smaller fragment, in a box
+  /// that touches the person's last one (which handover_gap does not tell apart); a person who
+  /// walks into foliage's reach keeps most of their points (the segmenter passes
+  /// sway_handover_shrink). Only for a last object at most handover_width wide.
+  float handover_shrink = 0.f;
+  /// m: handover_shrink judges tracks whose last object's box is at most this long along the
+  /// sensor's x and y (a person, or a person merged with a planter); the segments of a tram at
+  /// 60 m passing behind trees vary in size from frame to frame, and they are 2.5-10 m long (the
+  /// segmenter passes sway_handover_width).
+  float handover_width = 1.5f;
 };
 
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
@@ -235,6 +248,7 @@ private:
   struct Seen
   {
     Eigen::AlignedBox3f box;
+    uint32_t points = 0;  // the object's points (TrackMemory::handover_shrink)
     float near = 0.f;
     int hits = 0;
     double stamp = 0.0;

@@ -653,6 +653,8 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
       config_.model.sway_object_hits > 0 ? config_.model.sway_object_hits : SpatialRefinement::kMaxHits + 1;
   memory.flicker_reach = static_cast<float>(config_.model.sway_reach);
   memory.handover_gap = static_cast<float>(config_.model.sway_handover_gap);
+  memory.handover_shrink = static_cast<float>(config_.model.sway_handover_shrink);
+  memory.handover_width = static_cast<float>(config_.model.sway_handover_width);
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement, &sway_flag_, memory);
   dropSwayingObjects(data, layout.point_step, xyz, &res);
@@ -711,6 +713,8 @@ void forEachParam(Config& c, F f)
   f("sway_recur_weight", c.model.sway_recur_weight);
   f("sway_recur_share", c.model.sway_recur_share);
   f("sway_handover_gap", c.model.sway_handover_gap);
+  f("sway_handover_shrink", c.model.sway_handover_shrink);
+  f("sway_handover_width", c.model.sway_handover_width);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

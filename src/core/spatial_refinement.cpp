@@ -292,6 +292,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     const uint8_t* pt = data + i * step;
     current_[c].box.extend(Eigen::Vector3f(readAt<float>(pt, xyz.x), readAt<float>(pt, xyz.y), readAt<float>(pt, xyz.z)));
     current_[c].near = std::min(current_[c].near, range[i]);
+    ++current_[c].points;
   }
   // Each object continues the longest chain among the earlier objects within its gate. By hand: a
   // sweep over the earlier boxes sorted by their lower x bound (Eigen's AlignedBox gives the box
@@ -331,10 +332,14 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // one object at most, the nearest centres first (greedy one-to-one association, by hand), so a
   // track's history is one object's. An object near a swaying surface whose box lies apart from a
   // track's last object that was not (TrackMemory::handover_gap) is not that object: a canopy's
-  // fragment in the gate of a person just hidden behind the canopy (README "Track handovers").
+  // fragment in the gate of a person just hidden behind the canopy (README "Track handovers"). Nor
+  // is one with far fewer points than that last object, if that was person-sized
+  // (TrackMemory::handover_shrink): the fragment left in a hidden person's place, or the planter's
+  // part when a walker who merged with the planter splits from it (README "Smaller near parts").
   std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2 < y.d2; });
   taken_.assign(kept, 0);
-  const bool handover = track_memory.handover_gap > 0.f && near_sway && near_sway->size() == kept;
+  const bool handover = (track_memory.handover_gap > 0.f || track_memory.handover_shrink > 0.f) && near_sway &&
+                        near_sway->size() == kept;
   for (const Pair& q : pairs_)
   {
     Seen& from = memory_[q.earlier];
@@ -344,8 +349,12 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     {
       const Seen& cur = current_[q.current];
       const float gap = track_memory.handover_gap * (t + k * cur.near);
-      if (cur.box.squaredExteriorDistance(from.box) > gap * gap)
+      if (track_memory.handover_gap > 0.f && cur.box.squaredExteriorDistance(from.box) > gap * gap)
         continue;  // not the same object: a track handover (TrackMemory::handover_gap)
+      const Eigen::Vector3f size = from.box.sizes();
+      if (static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(from.points) &&
+          std::max(size.x(), size.y()) <= track_memory.handover_width)
+        continue;  // what is left of foliage where the person was (TrackMemory::handover_shrink)
     }
     taken_[q.current] = 1;
     from.continued = true;

@@ -1,5 +1,6 @@
 // Object confirmation (issue 11): an object is reported from its confirm_hits-th frame on, a
 // one-frame blip never, the model learns the same either way, and bad values are refused.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -374,8 +375,12 @@ std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refi
   std::vector<uint8_t> labels(n, 1);
   RefinementReport report =
       refinement->apply(cfg, pixel, range, touched, f.data.data(), f.layout.point_step, xyz, &labels);
-  EXPECT_EQ(report.clusters, ys.size());
   const std::vector<int32_t>& before = refinement->clusterOfPoint();
+  std::vector<int32_t> first_of(ys.size());  // columns closer than the tolerance are one cluster
+  for (size_t c = 0; c < ys.size(); ++c)
+    first_of[c] = before[c * per];
+  std::sort(first_of.begin(), first_of.end());
+  EXPECT_EQ(report.clusters, static_cast<size_t>(std::unique(first_of.begin(), first_of.end()) - first_of.begin()));
   std::vector<uint8_t> near(report.clusters, kNotNearSway);
   for (size_t c = 0; c < ys.size() && c < judged.size(); ++c)
     if (before[c * per] >= 0)
@@ -540,6 +545,67 @@ TEST(ObjectConfirmation, AFragmentApartFromAHiddenWalkerDoesNotTakeOverItsTrack)
       EXPECT_TRUE(isYoungTrack(g[0], BackgroundModelConfig()));
       EXPECT_TRUE(isSwayingObject(g[0], BackgroundModelConfig()));
       EXPECT_FALSE(isSwayingObject(o[0], BackgroundModelConfig()));
+    }
+  }
+}
+
+TEST(ObjectConfirmation, ASmallerNearPartWhereAWalkerWasDoesNotTakeOverItsTrack)
+{
+  // Two walkers, each three columns 0.2 m apart (one object of 36 points), step 0.12 m per frame,
+  // not near a swaying surface. At frame 12 the first is hidden behind a canopy: one column is left
+  // where its middle column was, judged near (kNearSway), 12 points, a third of 36, in a box
+  // inside the walker's last one (so handover_gap, on in both runs, does not tell them apart).
+  // With handover_shrink 0.4 (the default) it starts a track of its own, judged as a young one;
+  // with 0 it takes over the walker's track and its history of frames not near. The second walker
+  // walks into a swaying surface's reach at frame 12 and is judged near from then on, with two of
+  // its three columns in view (24 points): it keeps its track either way. A 2 m long segment of
+  // a tram (eleven columns), of which three are left in view and judged near, is longer than
+  // handover_width (1.5 m): it keeps its track too.
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory on, off;
+  on.handover_gap = off.handover_gap = 1.f;
+  on.handover_shrink = 0.4f;
+  SpatialRefinement with(400, 100), without(400, 100);
+  for (int k = 0; k < 18; ++k)
+  {
+    const float first = -3.f + 0.12f * k, second = 5.f + 0.12f * k;
+    const bool hidden = k >= 12;
+    std::vector<float> ys;
+    std::vector<uint8_t> judged;
+    if (hidden)
+      ys = {-3.f + 0.12f * 11 + 0.2f};
+    else
+      ys = {first, first + 0.2f, first + 0.4f};
+    judged.assign(ys.size(), hidden ? kNearSway : kNotNearSway);
+    const size_t own = ys.size();
+    for (int j = 0; j < (hidden ? 2 : 3); ++j)
+    {
+      ys.push_back(second + 0.2f * j);
+      judged.push_back(hidden ? kNearSway : kNotNearSway);
+    }
+    const size_t tram = ys.size();
+    for (int j = hidden ? 4 : 0; j < (hidden ? 7 : 11); ++j)
+    {
+      ys.push_back(20.f + 0.2f * j);
+      judged.push_back(hidden ? kNearSway : kNotNearSway);
+    }
+    const std::vector<SpatialRefinement::ObjectChain> w = columnsFrame(&with, cfg, 0.1 * k, ys, judged, on),
+                                                      o = columnsFrame(&without, cfg, 0.1 * k, ys, judged, off);
+    if (k == 0)
+      continue;  // (confirmed from the second frame)
+    EXPECT_EQ(w[0].hits, o[0].hits) << "frame " << k << ": the chains are the same either way";
+    EXPECT_EQ(w[own].track, k + 1) << "frame " << k << ": the second walker keeps its track";
+    EXPECT_EQ(o[own].track, k + 1) << "frame " << k;
+    EXPECT_EQ(w[tram].track, k + 1) << "frame " << k << ": a tram's segment is not judged by its size";
+    EXPECT_EQ(o[0].track, k + 1) << "frame " << k << ": without the size test the fragment takes the track";
+    EXPECT_EQ(w[0].track, hidden ? k - 11 : k + 1) << "frame " << k;
+    if (hidden)
+    {
+      EXPECT_TRUE(w[0].sway_now);
+      EXPECT_FLOAT_EQ(w[0].sway_share, 1.f) << "the fragment's own history";
+      EXPECT_TRUE(isSwayingObject(w[0], BackgroundModelConfig()));
+      EXPECT_FALSE(isSwayingObject(o[0], BackgroundModelConfig()))
+          << "frame " << k << ": the walker's history exempts it";
     }
   }
 }

@@ -263,8 +263,9 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   const SwayRun off = run(sim, base, 1200, 1500), on = run(sim, places, 1200, 1500);
   printRuns({{"without foliage places", &off}, {"with them (10 s)", &on}});
   ASSERT_GT(on.walker_frames, 200u);
-  // Measured (both without the recurring surfaces): 0.087 -> 0.027 false objects per frame;
-  // walkers found 0.952 -> 0.947, recall 0.920 -> 0.915. With the recurring surfaces on in both: 0.040 -> 0.027.
+  // Measured (both without the recurring surfaces): 0.067 -> 0.027 false objects per frame
+  // (0.087 -> 0.027 before the handovers by size, sway_handover_shrink 0); walkers found 0.952 ->
+  // 0.947, recall 0.920 -> 0.915. With the recurring surfaces on in both: 0.033 -> 0.027.
   EXPECT_LT(on.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
   EXPECT_GE(on.walkersFound(), off.walkersFound() - 0.01);
   EXPECT_GE(on.recall(), off.recall() - 0.01);
@@ -283,7 +284,8 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   const SwayRun without = run(sim, off, 1200, 1500), with = run(sim, SegmenterConfig(), 1200, 1500);
   printRuns({{"without recurring surfaces", &without}, {"with them (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
-  // Measured: 0.087 -> 0.040 false objects per frame; walkers found (0.952) and recall (0.920) the same.
+  // Measured: 0.067 -> 0.033 false objects per frame (0.087 -> 0.040 before the handovers by
+  // size); walkers found (0.952) and recall (0.920) the same.
   EXPECT_LT(with.falseObjectsPerFrame(), 0.7 * without.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
   EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.01);
@@ -429,7 +431,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_recur_weight", 1.5}, {"sway_recur_weight", NAN}, {"sway_recur_weight", INFINITY},
              {"sway_recur_share", -0.1}, {"sway_recur_share", 1.5}, {"sway_recur_share", NAN},
              {"sway_handover_gap", -0.5}, {"sway_handover_gap", 101}, {"sway_handover_gap", NAN},
-             {"sway_handover_gap", INFINITY}};
+             {"sway_handover_gap", INFINITY}, {"sway_handover_shrink", -0.1}, {"sway_handover_shrink", 1.5},
+             {"sway_handover_shrink", NAN}, {"sway_handover_shrink", INFINITY}, {"sway_handover_width", -1},
+             {"sway_handover_width", 101}, {"sway_handover_width", NAN}, {"sway_handover_width", INFINITY}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -447,7 +451,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_flicker_radius", 0, "sway_flicker_radius 0: the narrow window only"},
               {"sway_place_time", 3600, "sway_place_time up to an hour is accepted"},
               {"sway_recur_weight", 0, "sway_recur_weight 0 switches the recurring-surface test off"},
-              {"sway_handover_gap", 0, "sway_handover_gap 0 switches the track-handover test off"}};
+              {"sway_handover_gap", 0, "sway_handover_gap 0 switches the track-handover test off"},
+              {"sway_handover_shrink", 0, "sway_handover_shrink 0 switches the size test off"},
+              {"sway_handover_shrink", 1, "sway_handover_shrink 1: any smaller near object starts its own track"}};
   for (const auto& g : good)
   {
     SegmenterConfig c;
