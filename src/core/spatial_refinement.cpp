@@ -351,9 +351,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       const float gap = track_memory.handover_gap * (t + k * cur.near);
       if (track_memory.handover_gap > 0.f && cur.box.squaredExteriorDistance(from.box) > gap * gap)
         continue;  // not the same object: a track handover (TrackMemory::handover_gap)
-      const Eigen::Vector3f size = from.box.sizes();
       if (static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(from.points) &&
-          std::max(size.x(), size.y()) <= track_memory.handover_width)
+          from.box.sizes().head<2>().maxCoeff() <= track_memory.handover_width)
         continue;  // what is left of foliage where the person was (TrackMemory::handover_shrink)
     }
     taken_[q.current] = 1;
