@@ -37,7 +37,8 @@ struct BackgroundModelConfig
   int sway_object_hits = 10;
   /// ... and fewer than sway_object_share of its track's recent frames (an exponential share over
   /// about this many frames) were near a swaying surface (0: followed objects are never judged);
-  /// a followed object only partly near in this frame is foliage above kPartlyNearTrackShare
+  /// a followed object only partly near in this frame is foliage above kPartlyNearTrackShare, and
+  /// any followed object, young or not, near or not in this frame, above kNotNearTrackShare
   /// (isSwayingObject()).
   int sway_object_memory = 20;
   /// For the per-object test a pixel is moving when this share of its background points matched

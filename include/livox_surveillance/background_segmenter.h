@@ -38,15 +38,23 @@ struct SegmenterConfig
 /// its recent frames (ObjectChain::sway_share) were near one (README "Partly near, mostly near").
 constexpr float kPartlyNearTrackShare = 0.6f;
 
+/// A followed object (two frames or more, with sway_object_hits > 0) not near a swaying surface in
+/// this frame, or young and only partly near, is foliage when more than this share of its track's
+/// frames were near one: the fragment a canopy leaves at the edge of its record in the frame its
+/// track leaves the record's reach (README "Leaving the reach").
+constexpr float kNotNearTrackShare = 0.8f;
+
 /// @brief The per-object foliage decision on a reported object's track (confirmation on), with
 /// the model's sway_object_hits, sway_object_memory, sway_object_share and sway_flicker_count:
 /// a young track (followed fewer than sway_object_hits frames, or every track when that is 0) near
 /// a swaying surface in this frame, or partly near where sway_flicker_count short tracks ended
 /// (ObjectChain::flicker); an established one (when sway_object_memory > 0) near in this frame with
 /// more than sway_object_share of its recent frames near, or partly near with more than
-/// kPartlyNearTrackShare of them near. Measured in README "Strong sway". (A young track is also
-/// foliage when most of its points lie near a recurring surface, which the model, not the track,
-/// tells: BackgroundSegmenter's dropRecurringObjects(), README "Recurring surfaces".)
+/// kPartlyNearTrackShare of them near; and any followed track, judged young or established, with
+/// more than kNotNearTrackShare of its frames near, whatever this frame's judgement. Measured in
+/// README "Strong sway". (A young track is also foliage when most of its points lie near a
+/// recurring surface, which the model, not the track, tells: BackgroundSegmenter's
+/// dropRecurringObjects(), README "Recurring surfaces".)
 bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
 
 /// @brief A track followed fewer than the model's sway_object_hits frames (every track when that

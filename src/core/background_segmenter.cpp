@@ -98,12 +98,23 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // (ObjectChain::flicker): the fragments a canopy leaves in a strong wind where its record is
   // weak (near canopies, whose swing spans more pixels than the window; the lower edge of a
   // crown). (sway_flicker_time 0: confirm() counts nothing, every flicker stays 0.)
+  // Whatever this frame says, a track near a swaying surface in more than kNotNearTrackShare of
+  // its frames is foliage: a canopy's fragment at the edge of its record, judged near frame after
+  // frame, is judged partly near or not near in the frame its swing leaves the record's reach (a
+  // young track's share is the mean over its frames). The bars rise as this frame's evidence
+  // weakens (near 0.5, partly near 0.6, not near 0.8), so weaker evidence never drops more; a
+  // person walking out of a bush after lurking in it for a long time (dropped while inside) stays
+  // dropped for about four frames more (README "Leaving the reach").
+  // (Like the partly-near bar, it rises with a higher sway_object_share; at 1, the test's off.)
+  const float share = static_cast<float>(model.sway_object_share);
+  const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > std::max(share, kNotNearTrackShare);
   if (isYoungTrack(h, model))
-    return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count);
+    return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track;
   if (model.sway_object_memory <= 0)
     return false;
-  const float share = static_cast<float>(model.sway_object_share);
-  return h.sway_now ? h.sway_share > share : h.partly_near && h.sway_share > std::max(share, kPartlyNearTrackShare);
+  if (h.sway_now)
+    return h.sway_share > share;
+  return mostly_near_track || (h.partly_near && h.sway_share > std::max(share, kPartlyNearTrackShare));
 }
 
 int BackgroundSegmenter::tagOffset(const PointLayout& layout, SegmentationResult* res)

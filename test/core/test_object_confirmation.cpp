@@ -628,22 +628,34 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   // Young (followed 1-9 frames): this frame decides.
   EXPECT_TRUE(isSwayingObject(track(1, true, false, 1.f, 0), model));
   EXPECT_TRUE(isSwayingObject(track(9, true, false, 0.f, 0), model)) << "young and near: the history does not matter";
-  EXPECT_FALSE(isSwayingObject(track(9, false, true, 1.f, 2), model)) << "partly near with 2 endings around";
+  EXPECT_FALSE(isSwayingObject(track(9, false, true, kNotNearTrackShare, 2), model)) << "partly near with 2 endings around";
   EXPECT_TRUE(isSwayingObject(track(9, false, true, 0.f, 3), model)) << "partly near where 3 short tracks ended";
-  EXPECT_FALSE(isSwayingObject(track(5, false, false, 1.f, 50), model)) << "not near at all";
+  EXPECT_FALSE(isSwayingObject(track(5, false, false, kNotNearTrackShare, 50), model)) << "not near at all";
+  // ... unless its frames were near in more than kNotNearTrackShare of them (young: their mean).
+  EXPECT_TRUE(isSwayingObject(track(7, false, false, 6.f / 7.f, 0), model)) << "six frames near, then not near";
+  EXPECT_TRUE(isSwayingObject(track(8, false, true, 7.f / 8.f, 0), model)) << "seven frames near, then partly near";
+  EXPECT_FALSE(isSwayingObject(track(5, false, false, 4.f / 5.f, 0), model)) << "four of five is not above 0.8";
   // Established (10 frames and more): the track's recent frames decide.
   EXPECT_FALSE(isSwayingObject(track(10, true, false, 0.5f, 0), model)) << "near now, half its frames near: a walker by a tree";
   EXPECT_TRUE(isSwayingObject(track(10, true, false, 0.55f, 0), model));
   EXPECT_FALSE(isSwayingObject(track(200, false, true, 0.55f, 0), model)) << "partly near: the higher bar";
   EXPECT_FALSE(isSwayingObject(track(200, false, true, kPartlyNearTrackShare, 0), model));
   EXPECT_TRUE(isSwayingObject(track(200, false, true, 0.9f, 0), model)) << "a canopy's track, near in most frames";
-  EXPECT_FALSE(isSwayingObject(track(200, false, false, 1.f, 0), model)) << "not near in this frame";
+  EXPECT_FALSE(isSwayingObject(track(200, false, false, kNotNearTrackShare, 0), model)) << "not near in this frame";
+  EXPECT_TRUE(isSwayingObject(track(200, false, false, 0.85f, 0), model))
+      << "not near in this frame, but near in almost all of its recent ones: leaving the record's reach";
   EXPECT_FALSE(isSwayingObject(track(12, false, true, 0.f, 9), model)) << "endings around count for young tracks only";
   // A higher sway_object_share raises the partly-near bar with it.
   BackgroundModelConfig strict;
   strict.sway_object_share = 0.95;
   EXPECT_FALSE(isSwayingObject(track(200, false, true, 0.9f, 0), strict));
   EXPECT_TRUE(isSwayingObject(track(200, false, true, 0.96f, 0), strict));
+  EXPECT_FALSE(isSwayingObject(track(200, false, false, 0.9f, 0), strict)) << "and the not-near bar";
+  EXPECT_TRUE(isSwayingObject(track(200, false, false, 0.96f, 0), strict));
+  BackgroundModelConfig off;
+  off.sway_object_share = 1.0;  // the foliage test off: no share is above 1
+  EXPECT_FALSE(isSwayingObject(track(200, false, false, 1.f, 0), off));
+  EXPECT_FALSE(isSwayingObject(track(7, false, true, 1.f, 0), off));
   // sway_object_memory 0: established tracks are never judged; sway_object_hits 0: every track is young.
   BackgroundModelConfig forgetful;
   forgetful.sway_object_memory = 0;
@@ -653,6 +665,8 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   every_frame.sway_object_hits = 0;
   EXPECT_TRUE(isSwayingObject(track(500, true, false, 0.f, 0), every_frame));
   EXPECT_TRUE(isSwayingObject(track(500, false, true, 0.f, 3), every_frame));
+  EXPECT_FALSE(isSwayingObject(track(500, false, false, 1.f, 0), every_frame)) << "judged by this frame alone";
+  EXPECT_FALSE(isSwayingObject(track(200, false, false, 1.f, 0), forgetful)) << "established: never judged";
 }
 
 TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)
