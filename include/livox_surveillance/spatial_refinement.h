@@ -85,6 +85,12 @@ struct TrackMemory
   /// ObjectChain::flicker. A canopy swinging by this much leaves its fragments anywhere in its
   /// swing, not only where the last one ended (the segmenter passes sway_reach).
   float flicker_reach = 0.f;
+  /// Share: a track followed flicker_young frames or more also counts in ObjectChain::flicker when
+  /// it ends with more than this share of its frames near a swaying surface (ObjectChain::sway_share;
+  /// 0: off). Such a track is foliage by its share alone (the segmenter passes kNotNearTrackShare,
+  /// or sway_object_share when higher): a canopy's fragment followed for a second or more leaves
+  /// the next one where it ended as a short one does (README "Where long foliage tracks end").
+  float flicker_long_share = 0.f;
   /// Clustering tolerances (at the current object's range): an object judged kNearSway continues
   /// a track whose last object was not kNearSway only when their boxes lie within this many
   /// tolerances of each other; else it is left to another earlier object in its gate, or starts a
@@ -165,10 +171,10 @@ public:
   /// the frames it has been followed (at most kMaxHits); empty when confirmation is off.
   const std::vector<int>& objectHits() const { return hits_; }
   static constexpr int kMaxHits = 100000;
-  /// At most this many ended short tracks are remembered for ObjectChain::flicker (the newest; a
+  /// At most this many ended tracks are remembered for ObjectChain::flicker (the newest; a
   /// storm of noise clusters near foliage with a long TrackMemory::flicker_time cannot grow it).
   static constexpr size_t kMaxEndedTracks = 100000;
-  /// @brief The ended short tracks remembered for ObjectChain::flicker (at most kMaxEndedTracks).
+  /// @brief The ended tracks remembered for ObjectChain::flicker (at most kMaxEndedTracks).
   size_t endedTracks() const { return ended_.size(); }
   /// What a confirmation chain and its track remember of the near_sway flags.
   struct ObjectChain
@@ -180,7 +186,8 @@ public:
     bool sway_now = false;  ///< near a swaying surface in this frame (kNearSway)
     bool partly_near = false;  ///< kNearSway or kPartlyNearSway in this frame
     /// Recurring foliage: the short tracks (followed fewer than TrackMemory::flicker_young frames,
-    /// partly near a swaying surface in at least one of them) that ended within the clustering
+    /// partly near a swaying surface in at least one of them), and the longer ones near one in
+    /// more than TrackMemory::flicker_long_share of their frames, that ended within the clustering
     /// tolerance plus TrackMemory::flicker_reach of this object's box in the last
     /// TrackMemory::flicker_time s. A canopy in a strong wind leaves fragments within its swing,
     /// swing after swing, each followed for a few frames; a person is followed from frame to
@@ -262,7 +269,7 @@ private:
     int flicker = 0;
   };
   std::vector<Seen> memory_, current_;
-  std::vector<Seen> ended_;    // the last frames of short tracks near sway, for ObjectChain::flicker
+  std::vector<Seen> ended_;    // the last frames of ended tracks near sway, for ObjectChain::flicker
   std::vector<uint8_t> drop_;  // per cluster: not confirmed
   std::vector<int> hits_;      // per reported object: its chain length
   std::vector<ObjectChain> chains_;  // per reported object: its chain's memory

@@ -663,6 +663,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   memory.flicker_young =
       config_.model.sway_object_hits > 0 ? config_.model.sway_object_hits : SpatialRefinement::kMaxHits + 1;
   memory.flicker_reach = static_cast<float>(config_.model.sway_reach);
+  memory.flicker_long_share = std::max(static_cast<float>(config_.model.sway_object_share), kNotNearTrackShare);
   memory.handover_gap = static_cast<float>(config_.model.sway_handover_gap);
   memory.handover_shrink = static_cast<float>(config_.model.sway_handover_shrink);
   memory.handover_width = static_cast<float>(config_.model.sway_handover_width);

@@ -257,9 +257,13 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   const bool flicker = track_memory.flicker_time > 0.0;
   if (flicker)
   {
-    // A track ends when its last object leaves the memory without having been continued.
+    // A track ends when its last object leaves the memory without having been continued. A short
+    // one counts when it was partly near a swaying surface in some frame; a longer one when it was
+    // near in most of them (TrackMemory::flicker_long_share): a person walking past a tree is not.
+    const float long_share = track_memory.flicker_long_share;
     for (const Seen& s : memory_)
-      if (s.stamp < oldest && !s.continued && s.track < track_memory.flicker_young && s.ever_near)
+      if (s.stamp < oldest && !s.continued &&
+          (s.track < track_memory.flicker_young ? s.ever_near : long_share > 0.f && s.sway_share > long_share))
         ended_.push_back(s);
     const double forget = stamp - track_memory.flicker_time;
     ended_.erase(std::remove_if(ended_.begin(), ended_.end(), [&](const Seen& s) { return s.stamp < forget; }),

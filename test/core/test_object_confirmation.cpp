@@ -504,6 +504,68 @@ TEST(ObjectConfirmation, RecurringFragmentsCountTheEndingsWithinTheSwingNotOnlyA
   }
 }
 
+TEST(ObjectConfirmation, RecurringFragmentsCountTheEndingsOfLongFoliageTracks)
+{
+  // A canopy's fragment at y = 0 followed for 12 frames, judged near a swaying surface in every
+  // one (its share 1), ends; 1 s later a fragment partly near shows at its place. With
+  // flicker_long_share 0.8 the long track's ending counts in its flicker, without it not. At
+  // y = 4 m a fragment near for 12 frames and then not near for 5 (share 12 / 17 = 0.71) ends,
+  // and at y = 8 m a walker never near ends: neither counts. A share that is not a number counts
+  // none.
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory with;
+  with.flicker_time = 5.0;
+  with.flicker_young = 10;
+  with.flicker_long_share = 0.8f;
+  TrackMemory without = with, nan_share = with;
+  without.flicker_long_share = 0.f;
+  nan_share.flicker_long_share = std::numeric_limits<float>::quiet_NaN();
+  SpatialRefinement a(400, 100), b(400, 100), c(400, 100);
+  std::vector<SpatialRefinement::ObjectChain> wa, wb, wc;
+  for (int k = 0; k < 24; ++k)
+  {
+    std::vector<float> ys;
+    std::vector<uint8_t> judged;
+    if (k < 12)
+    {
+      ys = std::vector<float>{0.f, 8.f};  // (moved, not assigned: GCC 12's -Wnonnull false positive)
+      judged = std::vector<uint8_t>{kNearSway, kNotNearSway};
+    }
+    if (k < 17)
+    {
+      ys.push_back(4.f);
+      judged.push_back(k < 12 ? kNearSway : kNotNearSway);
+    }
+    if (k >= 22)
+    {
+      ys = std::vector<float>{0.f, 4.f, 8.f};
+      judged = std::vector<uint8_t>(3, kPartlyNearSway);
+    }
+    wa = columnsFrame(&a, cfg, 0.1 * k, ys, judged, with);
+    wb = columnsFrame(&b, cfg, 0.1 * k, ys, judged, without);
+    wc = columnsFrame(&c, cfg, 0.1 * k, ys, judged, nan_share);
+    if (k == 11)
+    {
+      ASSERT_EQ(wa.size(), 3u);
+      EXPECT_EQ(wa[0].track, 12);
+      EXPECT_FLOAT_EQ(wa[0].sway_share, 1.f);
+    }
+    if (k == 16)
+    {
+      ASSERT_EQ(wa.size(), 1u);
+      EXPECT_EQ(wa[0].track, 17);
+      EXPECT_NEAR(wa[0].sway_share, 12.f / 17.f, 1e-5f);
+    }
+  }
+  ASSERT_EQ(wa.size(), 3u);
+  EXPECT_EQ(wa[0].track, 2) << "a new track, 1.1 s after the first one ended";
+  EXPECT_EQ(wa[0].flicker, 1) << "the long foliage track's ending counts";
+  EXPECT_EQ(wb[0].flicker, 0) << "flicker_long_share 0: long tracks' endings are not recorded";
+  EXPECT_EQ(wc[0].flicker, 0);
+  EXPECT_EQ(wa[1].flicker, 0) << "a long track near in 0.71 of its frames does not count";
+  EXPECT_EQ(wa[2].flicker, 0) << "nor a walker's";
+}
+
 TEST(ObjectConfirmation, AFragmentApartFromAHiddenWalkerDoesNotTakeOverItsTrack)
 {
   // A walker (y from -3 m at 1.2 m/s, not near a swaying surface) is hidden behind a canopy from

@@ -263,11 +263,13 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   const SwayRun off = run(sim, base, 1200, 1500), on = run(sim, places, 1200, 1500);
   printRuns({{"without foliage places", &off}, {"with them (10 s)", &on}});
   ASSERT_GT(on.walker_frames, 200u);
-  // Measured (both without the recurring surfaces): 0.060 -> 0.027 false objects per frame
-  // (0.067 -> 0.027 before the not-near bar, kNotNearTrackShare; 0.087 -> 0.027 before the
-  // handovers by size, sway_handover_shrink 0); walkers found 0.952 -> 0.945, recall 0.920 ->
-  // 0.914 (0.947 and 0.915 before the bar). With the recurring surfaces on in both: 0.033 -> 0.027.
-  EXPECT_LT(on.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
+  // Measured (both without the recurring surfaces): 0.033 -> 0.027 false objects per frame (10 ->
+  // 8 in 300 frames); walkers found 0.952 -> 0.945, recall 0.920 -> 0.914. The endings of long
+  // foliage tracks (TrackMemory::flicker_long_share) now catch much of what the places caught:
+  // 0.060 -> 0.027 before them, 0.067 -> 0.027 before the not-near bar (kNotNearTrackShare),
+  // 0.087 -> 0.027 before the handovers by size. With the recurring surfaces on in both: 0.027
+  // either way. (The bar: 0.7 until the long tracks' endings, 0.85 since.)
+  EXPECT_LT(on.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
   EXPECT_GE(on.walkersFound(), off.walkersFound() - 0.01);
   EXPECT_GE(on.recall(), off.recall() - 0.01);
 }
@@ -285,10 +287,12 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   const SwayRun without = run(sim, off, 1200, 1500), with = run(sim, SegmenterConfig(), 1200, 1500);
   printRuns({{"without recurring surfaces", &without}, {"with them (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
-  // Measured: 0.060 -> 0.033 false objects per frame (0.067 -> 0.033 before the not-near bar,
-  // kNotNearTrackShare; 0.087 -> 0.040 before the handovers by size); walkers found (0.952) and
-  // recall (0.920) the same.
-  EXPECT_LT(with.falseObjectsPerFrame(), 0.7 * without.falseObjectsPerFrame())
+  // Measured: 0.033 -> 0.027 false objects per frame (10 -> 8 in 300 frames); walkers found
+  // (0.952) and recall (0.920) the same. The endings of long foliage tracks
+  // (TrackMemory::flicker_long_share) now catch much of what the recurring surfaces caught: 0.060
+  // -> 0.033 before them, 0.067 -> 0.033 before the not-near bar (kNotNearTrackShare), 0.087 ->
+  // 0.040 before the handovers by size. (The bar: 0.7 until the long tracks' endings, 0.85 since.)
+  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
   EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.01);
   EXPECT_GE(with.recall(), without.recall() - 0.01);
