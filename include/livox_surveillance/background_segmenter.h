@@ -1,6 +1,7 @@
 // Per-frame foreground/background labelling: projection, MoG evidence, model update and refinement.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -43,6 +44,15 @@ constexpr float kPartlyNearTrackShare = 0.6f;
 /// frames were near one: the fragment a canopy leaves at the edge of its record in the frame its
 /// track leaves the record's reach (README "Leaving the reach").
 constexpr float kNotNearTrackShare = 0.8f;
+
+/// @brief The share of its frames near a swaying surface above which a followed track is foliage
+/// whatever this frame says (isSwayingObject()), and its ending counts for the recurring-foliage
+/// test (TrackMemory::flicker_long_share): kNotNearTrackShare, or sway_object_share when that is
+/// higher (at 1, the foliage test off, no share is above it).
+inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
+{
+  return std::max(static_cast<float>(model.sway_object_share), kNotNearTrackShare);
+}
 
 /// @brief The per-object foliage decision on a reported object's track (confirmation on), with
 /// the model's sway_object_hits, sway_object_memory, sway_object_share and sway_flicker_count:

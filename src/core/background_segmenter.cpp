@@ -104,10 +104,9 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // young track's share is the mean over its frames). The bars rise as this frame's evidence
   // weakens (near 0.5, partly near 0.6, not near 0.8), so weaker evidence never drops more; a
   // person walking out of a bush after lurking in it for a long time (dropped while inside) stays
-  // dropped for about four frames more (README "Leaving the reach").
-  // (Like the partly-near bar, it rises with a higher sway_object_share; at 1, the test's off.)
+  // dropped for about four frames more (README "Leaving the reach"; the bar: mostlyNearTrackShare()).
   const float share = static_cast<float>(model.sway_object_share);
-  const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > std::max(share, kNotNearTrackShare);
+  const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > mostlyNearTrackShare(model);
   if (isYoungTrack(h, model))
     return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track;
   if (model.sway_object_memory <= 0)
@@ -663,7 +662,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   memory.flicker_young =
       config_.model.sway_object_hits > 0 ? config_.model.sway_object_hits : SpatialRefinement::kMaxHits + 1;
   memory.flicker_reach = static_cast<float>(config_.model.sway_reach);
-  memory.flicker_long_share = std::max(static_cast<float>(config_.model.sway_object_share), kNotNearTrackShare);
+  memory.flicker_long_share = mostlyNearTrackShare(config_.model);
   memory.handover_gap = static_cast<float>(config_.model.sway_handover_gap);
   memory.handover_shrink = static_cast<float>(config_.model.sway_handover_shrink);
   memory.handover_width = static_cast<float>(config_.model.sway_handover_width);
