@@ -85,7 +85,9 @@ struct BackgroundModelConfig
   /// tolerances of each other; it starts a track of its own, judged as a young one (0: off). When
   /// a person walks behind a canopy and is hidden, the canopy's fragment within the gate would
   /// take over the person's track, and with it the person's history of frames not near a swaying
-  /// surface. Measured in README "Track handovers".
+  /// surface. An object more than sway_flicker_share of whose points lie near one (partly near)
+  /// is held to the same gap when that last object was at most sway_handover_width long. Measured
+  /// in README "Track handovers" and "Partly near handovers".
   double sway_handover_gap = 1.0;
   /// Track handovers by size (TrackMemory::handover_shrink), a share: an object more than
   /// sway_object_share of whose points lie near a swaying surface does not continue a track whose
@@ -95,8 +97,9 @@ struct BackgroundModelConfig
   /// object at most sway_handover_width long along the sensor's x and y. Measured in README
   /// "Smaller near parts".
   double sway_handover_shrink = 0.4;
-  /// m, see sway_handover_shrink: a person, or a person merged with a planter; not the segments of
-  /// a tram passing behind trees at 60 m, whose sizes vary from frame to frame.
+  /// m, see sway_handover_shrink (and sway_handover_gap for partly-near objects): a person, or a
+  /// person merged with a planter; not the segments of a tram passing behind trees at 60 m, whose
+  /// sizes and places vary from frame to frame.
   double sway_handover_width = 1.5;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background

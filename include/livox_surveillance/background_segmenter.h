@@ -58,8 +58,10 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// the model's sway_object_hits, sway_object_memory, sway_object_share and sway_flicker_count:
 /// a young track (followed fewer than sway_object_hits frames, or every track when that is 0) near
 /// a swaying surface in this frame, or partly near where sway_flicker_count short tracks ended
-/// (ObjectChain::flicker); an established one (when sway_object_memory > 0) near in this frame with
-/// more than sway_object_share of its recent frames near, or partly near with more than
+/// (ObjectChain::flicker) or, in its first frame, split off a track near one in more than
+/// sway_object_share of its frames (ObjectChain::split_share); an established one (when
+/// sway_object_memory > 0) near in this frame with more than sway_object_share of its recent
+/// frames near, or partly near with more than
 /// kPartlyNearTrackShare of them near; and any followed track, judged young or established, with
 /// more than kNotNearTrackShare of its frames near, whatever this frame's judgement. Measured in
 /// README "Strong sway". (A young track is also foliage when most of its points lie near a

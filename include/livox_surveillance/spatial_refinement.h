@@ -96,7 +96,11 @@ struct TrackMemory
   /// tolerances of each other; else it is left to another earlier object in its gate, or starts a
   /// track (0: off). Two boxes farther apart than one tolerance would be two clusters in one
   /// frame: the canopy's fragment that appears in the gate of a person who has just been hidden
-  /// behind it is not the person (the segmenter passes sway_handover_gap).
+  /// behind it is not the person (the segmenter passes sway_handover_gap). An object judged
+  /// kPartlyNearSway is held to the same gap when the track's last object was at most
+  /// handover_width long (a person): the fragment at the edge of a canopy's record is judged partly
+  /// near; the segments of a tram passing behind trees jump by more than a tolerance as they come
+  /// and go behind the trunks and keep their track.
   float handover_gap = 0.f;
   /// Share: an object judged kNearSway does not continue a track whose last object was not
   /// kNearSway either when it has fewer than this share of that object's points (0: off). Where a
@@ -106,10 +110,10 @@ struct TrackMemory
   /// walks into foliage's reach keeps most of their points (the segmenter passes
   /// sway_handover_shrink). Only for a last object at most handover_width wide.
   float handover_shrink = 0.f;
-  /// m: handover_shrink judges tracks whose last object's box is at most this long along the
-  /// sensor's x and y (a person, or a person merged with a planter); the segments of a tram at
-  /// 60 m passing behind trees vary in size from frame to frame, and they are 2.5-10 m long (the
-  /// segmenter passes sway_handover_width).
+  /// m: handover_shrink (and handover_gap, for an object partly near) judges tracks whose last
+  /// object's box is at most this long along the sensor's x and y (a person, or a person merged
+  /// with a planter); the segments of a tram at 60 m passing behind trees vary in size from frame
+  /// to frame, and they are 2.5-10 m long (the segmenter passes sway_handover_width).
   float handover_width = 1.5f;
 };
 
@@ -193,6 +197,11 @@ public:
     /// swing after swing, each followed for a few frames; a person is followed from frame to
     /// frame. 0 for a track that is not short.
     int flicker = 0;
+    /// For a new track (track 1): the sway_share of the nearest earlier object in its gate (box
+    /// centres; the object whose track it would have continued had that one been free), 0 when
+    /// there is none or the track is not new. A canopy's fragment splitting off the canopy's track
+    /// carries the canopy's share; a person's part splitting off the person's track, the person's.
+    float split_share = 0.f;
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
   const std::vector<ObjectChain>& objectChains() const { return chains_; }
@@ -267,6 +276,7 @@ private:
     bool partly_near = false;  // this frame's judgement
     bool ever_near = false;    // partly near in some frame of the track
     int flicker = 0;
+    float split_share = 0.f;   // new track: its nearest earlier object's sway_share (ObjectChain::split_share)
   };
   std::vector<Seen> memory_, current_;
   std::vector<Seen> ended_;    // the last frames of ended tracks near sway, for ObjectChain::flicker
@@ -280,6 +290,7 @@ private:
   };
   std::vector<Pair> pairs_;    // candidate track continuations of this frame
   std::vector<uint8_t> taken_; // per object of this frame: continues a track
+  std::vector<int32_t> nearest_;  // per object of this frame: its nearest earlier object in memory_, -1
   double last_stamp_ = -std::numeric_limits<double>::infinity();  // s, the last confirm() call's frame
 };
 

@@ -105,10 +105,18 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // weakens (near 0.5, partly near 0.6, not near 0.8), so weaker evidence never drops more; a
   // person walking out of a bush after lurking in it for a long time (dropped while inside) stays
   // dropped for about four frames more (README "Leaving the reach"; the bar: mostlyNearTrackShare()).
+  // A new track partly near a swaying surface whose nearest earlier object was on a track near
+  // one in most of its frames (ObjectChain::split_share above sway_object_share) split off that
+  // track: a canopy's fragment beside the canopy's (the courtyard's crown at 35 m leaves one each
+  // few swings, on a chain alive for minutes); a person's part splitting off the person's track,
+  // or a person stepping out beside a dropped fragment, is judged by their own track from the
+  // next frame on (README "Split from foliage").
   const float share = static_cast<float>(model.sway_object_share);
   const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > mostlyNearTrackShare(model);
+  const bool split_from_foliage = h.track == 1 && h.partly_near && h.split_share > share;
   if (isYoungTrack(h, model))
-    return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track;
+    return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track ||
+           split_from_foliage;
   if (model.sway_object_memory <= 0)
     return false;
   if (h.sway_now)

@@ -336,11 +336,18 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // one object at most, the nearest centres first (greedy one-to-one association, by hand), so a
   // track's history is one object's. An object near a swaying surface whose box lies apart from a
   // track's last object that was not (TrackMemory::handover_gap) is not that object: a canopy's
-  // fragment in the gate of a person just hidden behind the canopy (README "Track handovers"). Nor
-  // is one with far fewer points than that last object, if that was person-sized
-  // (TrackMemory::handover_shrink): the fragment left in a hidden person's place, or the planter's
-  // part when a walker who merged with the planter splits from it (README "Smaller near parts").
+  // fragment in the gate of a person just hidden behind the canopy (README "Track handovers"); so
+  // is one only partly near whose box lies apart from a person-sized last object: the fragment of
+  // street's planter or of a crown above the pavement, judged at the edge of its sway record, that
+  // took over the track of a person hidden behind it (README "Partly near handovers"). Nor is one
+  // near with far fewer points than a person-sized last object (TrackMemory::handover_shrink):
+  // the fragment left in a hidden person's place, or the planter's part when a walker who merged
+  // with the planter splits from it (README "Smaller near parts").
   std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2 < y.d2; });
+  nearest_.assign(kept, -1);
+  for (const Pair& q : pairs_)
+    if (nearest_[q.current] < 0)
+      nearest_[q.current] = static_cast<int32_t>(q.earlier);
   taken_.assign(kept, 0);
   const bool handover = (track_memory.handover_gap > 0.f || track_memory.handover_shrink > 0.f) && near_sway &&
                         near_sway->size() == kept;
@@ -349,14 +356,18 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     Seen& from = memory_[q.earlier];
     if (taken_[q.current] || from.continued)
       continue;
-    if (handover && (*near_sway)[q.current] == kNearSway && !from.sway_now)
+    const uint8_t judged = handover ? (*near_sway)[q.current] : static_cast<uint8_t>(kNotNearSway);
+    if (judged != kNotNearSway && !from.sway_now)
     {
       const Seen& cur = current_[q.current];
+      const bool near = judged == kNearSway;
+      const bool person_sized = from.box.sizes().head<2>().maxCoeff() <= track_memory.handover_width;
       const float gap = track_memory.handover_gap * (t + k * cur.near);
-      if (track_memory.handover_gap > 0.f && cur.box.squaredExteriorDistance(from.box) > gap * gap)
+      if (track_memory.handover_gap > 0.f && (near || person_sized) &&
+          cur.box.squaredExteriorDistance(from.box) > gap * gap)
         continue;  // not the same object: a track handover (TrackMemory::handover_gap)
-      if (static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(from.points) &&
-          from.box.sizes().head<2>().maxCoeff() <= track_memory.handover_width)
+      if (near && person_sized &&
+          static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(from.points))
         continue;  // what is left of foliage where the person was (TrackMemory::handover_shrink)
     }
     taken_[q.current] = 1;
@@ -380,6 +391,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       cur.ever_near = cur.partly_near;
       cur.sway_frames = cur.sway_now ? 1 : 0;
       cur.sway_share = cur.sway_now ? 1.f : 0.f;
+      cur.split_share = nearest_[c] >= 0 ? memory_[nearest_[c]].sway_share : 0.f;
     }
   if (flicker && !ended_.empty())
     countFlicker(config, track_memory);
@@ -398,6 +410,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       oc.sway_now = s.sway_now;
       oc.partly_near = s.partly_near;
       oc.flicker = s.flicker;
+      oc.split_share = s.split_share;
       chains_.push_back(oc);
     }
   report->unconfirmed = kept - report->clusters;

@@ -566,6 +566,42 @@ TEST(ObjectConfirmation, RecurringFragmentsCountTheEndingsOfLongFoliageTracks)
   EXPECT_EQ(wa[2].flicker, 0) << "nor a walker's";
 }
 
+TEST(ObjectConfirmation, ANewTrackCarriesTheShareOfTheTrackItSplitFrom)
+{
+  // A canopy's fragment (a column at y = 0, near a swaying surface in each of 10 frames) and a
+  // walker 5 m away (never near). In frame 10 a second column appears 1 m beside each, within its
+  // gate (15 m/s x 0.1 s + 0.5 m) and beyond the clustering tolerance (0.5 m), both judged partly
+  // near: the nearer column continues each track, the other starts a new one whose split_share is
+  // the share of the track it split from, the canopy's 1 or the walker's 0. No earlier object
+  // within the gate: split_share 0.
+  const RefinementConfig cfg = clusteringOnly();
+  SpatialRefinement refinement(400, 100);
+  const TrackMemory memory;
+  const BackgroundModelConfig model;
+  for (int k = 0; k < 10; ++k)
+    columnsFrame(&refinement, cfg, 0.1 * k, {0.f, 5.f}, {kNearSway, kNotNearSway}, memory);
+  const std::vector<SpatialRefinement::ObjectChain> c =
+      columnsFrame(&refinement, cfg, 1.0, {0.f, 1.f, 5.f, 6.f, -20.f},
+                   {kNearSway, kPartlyNearSway, kNotNearSway, kPartlyNearSway, kPartlyNearSway}, memory);
+  EXPECT_EQ(c[0].track, 11) << "the canopy's column keeps its track";
+  EXPECT_EQ(c[2].track, 11) << "and the walker its own";
+  ASSERT_EQ(c[1].track, 1) << "the canopy's fragment starts a track";
+  EXPECT_FLOAT_EQ(c[1].split_share, 1.f) << "carrying the canopy's share";
+  EXPECT_TRUE(isSwayingObject(c[1], model)) << "foliage from its first frame";
+  ASSERT_EQ(c[3].track, 1);
+  EXPECT_FLOAT_EQ(c[3].split_share, 0.f) << "the walker's part carries the walker's share";
+  EXPECT_FALSE(isSwayingObject(c[3], model));
+  EXPECT_EQ(c[4].hits, 0) << "a column with no earlier object in its gate is not confirmed yet";
+  EXPECT_FLOAT_EQ(c[0].split_share, 0.f) << "a continued track carries none";
+  // The next frame, the fragment continued: its own track decides (one frame partly near, share 0).
+  const std::vector<SpatialRefinement::ObjectChain> d =
+      columnsFrame(&refinement, cfg, 1.1, {0.f, 1.f, 5.f, 6.f}, {kNearSway, kPartlyNearSway, kNotNearSway, kPartlyNearSway},
+                   memory);
+  EXPECT_EQ(d[1].track, 2);
+  EXPECT_FLOAT_EQ(d[1].split_share, 0.f);
+  EXPECT_FALSE(isSwayingObject(d[1], model));
+}
+
 TEST(ObjectConfirmation, AFragmentApartFromAHiddenWalkerDoesNotTakeOverItsTrack)
 {
   // A walker (y from -3 m at 1.2 m/s, not near a swaying surface) is hidden behind a canopy from
@@ -607,6 +643,49 @@ TEST(ObjectConfirmation, AFragmentApartFromAHiddenWalkerDoesNotTakeOverItsTrack)
       EXPECT_TRUE(isYoungTrack(g[0], BackgroundModelConfig()));
       EXPECT_TRUE(isSwayingObject(g[0], BackgroundModelConfig()));
       EXPECT_FALSE(isSwayingObject(o[0], BackgroundModelConfig()));
+    }
+  }
+}
+
+TEST(ObjectConfirmation, APartlyNearFragmentApartFromAHiddenWalkerDoesNotTakeOverItsTrack)
+{
+  // As above, but the fragment 1.2 m beside the hidden walker's last place is judged only partly
+  // near a swaying surface (the edge of a canopy's record). The walker's last box was person-sized
+  // (at most handover_width 1.5 m along x and y), so with handover_gap 1 the fragment starts its
+  // own track. A tram 2 m long (six columns 0.4 m apart, one cluster), not near, whose segment
+  // shows 1 m beyond its last box from frame 12 on, partly near (passing behind a tree), keeps
+  // its track: the gap holds partly-near objects only to person-sized tracks.
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory on, off;
+  on.handover_gap = 1.f;
+  SpatialRefinement gated(400, 100), open(400, 100);
+  const float hidden_at = -3.f + 0.12f * 11, tram_end = 22.f + 0.12f * 11;
+  for (int k = 0; k < 16; ++k)
+  {
+    const double t = 0.1 * k;
+    const bool hidden = k >= 12;
+    std::vector<float> ys{hidden ? hidden_at + 1.2f : -3.f + 0.12f * k};
+    if (hidden)
+      ys.insert(ys.end(), {tram_end + 1.f, tram_end + 1.4f});
+    else
+      for (int c = 0; c < 6; ++c)
+        ys.push_back(20.f + 0.12f * k + 0.4f * c);
+    const std::vector<uint8_t> judged(ys.size(), hidden ? kPartlyNearSway : kNotNearSway);
+    const std::vector<SpatialRefinement::ObjectChain> g = columnsFrame(&gated, cfg, t, ys, judged, on),
+                                                      o = columnsFrame(&open, cfg, t, ys, judged, off);
+    if (k == 0)
+      continue;
+    EXPECT_EQ(o[0].track, k + 1) << "frame " << k << ": without the gap the fragment takes over the walker's track";
+    EXPECT_EQ(g[0].track, hidden ? k - 11 : k + 1) << "frame " << k;
+    for (const auto* frame : {&g, &o})
+      EXPECT_EQ((*frame)[1].track, k + 1) << "frame " << k << ": the tram's segment keeps the tram's track";
+    if (hidden)
+    {
+      EXPECT_EQ(g[0].hits, k + 1) << "the chain (confirmation) is the walker's either way";
+      EXPECT_FALSE(g[0].sway_now);
+      EXPECT_TRUE(g[0].partly_near);
+      EXPECT_TRUE(isYoungTrack(g[0], BackgroundModelConfig())) << "judged as a young track, by this frame";
+      EXPECT_FALSE(isYoungTrack(o[0], BackgroundModelConfig())) << "judged by the walker's history";
     }
   }
 }
@@ -707,6 +786,17 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   EXPECT_TRUE(isSwayingObject(track(200, false, false, 0.85f, 0), model))
       << "not near in this frame, but near in almost all of its recent ones: leaving the record's reach";
   EXPECT_FALSE(isSwayingObject(track(12, false, true, 0.f, 9), model)) << "endings around count for young tracks only";
+  // A new track partly near, split off a track near in most of its frames (ObjectChain::split_share).
+  auto split = [&](int length, bool partly, float split_share) {
+    SpatialRefinement::ObjectChain h = track(length, false, partly, 0.f, 0);
+    h.split_share = split_share;
+    return h;
+  };
+  EXPECT_TRUE(isSwayingObject(split(1, true, 0.9f), model)) << "a canopy's fragment splitting off the canopy's track";
+  EXPECT_FALSE(isSwayingObject(split(1, true, 0.5f), model)) << "half of its frames is not most";
+  EXPECT_FALSE(isSwayingObject(split(1, false, 1.f), model)) << "not near at all: a person beside a canopy's fragment";
+  EXPECT_FALSE(isSwayingObject(split(1, true, 0.f), model)) << "a person's part splitting off the person's track";
+  EXPECT_FALSE(isSwayingObject(split(2, true, 1.f), model)) << "from its second frame its own track decides";
   // A higher sway_object_share raises the partly-near bar with it.
   BackgroundModelConfig strict;
   strict.sway_object_share = 0.95;
@@ -718,6 +808,7 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   off.sway_object_share = 1.0;  // the foliage test off: no share is above 1
   EXPECT_FALSE(isSwayingObject(track(200, false, false, 1.f, 0), off));
   EXPECT_FALSE(isSwayingObject(track(7, false, true, 1.f, 0), off));
+  EXPECT_FALSE(isSwayingObject(split(1, true, 1.f), off));
   // sway_object_memory 0: established tracks are never judged; sway_object_hits 0: every track is young.
   BackgroundModelConfig forgetful;
   forgetful.sway_object_memory = 0;

@@ -208,9 +208,10 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   const SwayRun off = run(sim, per_point_only), all = run(sim, every_object), def = run(sim, SegmenterConfig());
   printRuns({{"without the per-object test", &off}, {"judging every object", &all}, {"the defaults", &def}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 2.30 -> 0.060 false objects per frame (0.070 with sway_flicker_radius 0; 2.385 ->
-  // 0.145 before the recurring-foliage test; 2.245 when objects followed by the shared
-  // confirmation chain for 10 frames were exempt and moving pixels needed sway_hops 0.5).
+  // Measured: 2.30 -> 0.020 false objects per frame (4 in 200 frames; 0.060 when the wider window
+  // came, 0.070 with sway_flicker_radius 0; 2.385 -> 0.145 before the recurring-foliage test;
+  // 2.245 when objects followed by the shared confirmation chain for 10 frames were exempt and
+  // moving pixels needed sway_hops 0.5). Judging every object: 0.020, walkers 0.905 (defaults 0.962).
   EXPECT_LT(def.falseObjectsPerFrame(), 0.15 * off.falseObjectsPerFrame());
   EXPECT_LT(all.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
   EXPECT_GT(def.walkersFound(), 0.95);
@@ -236,8 +237,9 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   printRuns({{"without the recurring-foliage test", &off}, {"with it in the narrow window only", &near},
              {"with the wider one (the defaults)", &def}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 0.095 -> 0.070 (narrow window only) -> 0.060 false objects per frame (14 -> 12 in 200
-  // frames from the wider window); walkers found and recall unchanged (0.962, 0.940) in all three.
+  // Measured: 0.075 -> 0.035 (narrow window only) -> 0.020 false objects per frame (15 -> 7 -> 4 in
+  // 200 frames; 0.095 -> 0.070 -> 0.060 when the wider window came, before the later foliage
+  // rules); walkers found and recall unchanged (0.962, 0.940) in all three.
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
   EXPECT_LT(def.falseObjectsPerFrame(), 0.9 * near.falseObjectsPerFrame()) << "the wider window must do some of the work";
   for (const SwayRun* r : {&near, &def})
