@@ -61,10 +61,9 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// (ObjectChain::flicker) or, in its first frame, split off a track near one in more than
 /// sway_object_share of its frames (ObjectChain::split_share); an established one (when
 /// sway_object_memory > 0) near in this frame with more than sway_object_share of its recent
-/// frames near, or partly near with more than
-/// kPartlyNearTrackShare of them near; and any followed track, judged young or established, with
-/// more than kNotNearTrackShare of its frames near, whatever this frame's judgement. Measured in
-/// README "Strong sway". (A young track is also foliage when most of its points lie near a
+/// frames near, or partly near with more than kPartlyNearTrackShare of them near; and any followed
+/// track, judged young or established, with more than mostlyNearTrackShare() of its frames near,
+/// whatever this frame's judgement. Measured in README "Strong sway". (A young track is also foliage when most of its points lie near a
 /// recurring surface, which the model, not the track, tells: BackgroundSegmenter's
 /// dropRecurringObjects(), README "Recurring surfaces".)
 bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
