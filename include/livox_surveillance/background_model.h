@@ -66,7 +66,7 @@ struct BackgroundModelConfig
   /// pixels whose sway record shows some motion. Once the model has settled, a canopy in a strong
   /// wind leaves its fragments where earlier ones were dropped. Off by default: 10 s halves the
   /// settled windy false objects but cost held-out city_center recall up to 0.017, calm or not.
-  /// Measured in README "Foliage places".
+  /// Measured in docs/strong_sway.md "Foliage places".
   double sway_place_time = 0.0;
   /// Recurring surfaces (BackgroundModel::recurrence()): for an object followed fewer than
   /// sway_object_hits frames, a point also counts as near a swaying surface when a moving pixel of
@@ -76,7 +76,7 @@ struct BackgroundModelConfig
   /// the point's range (0: off). Once the model has settled, the compact surface behind a canopy is
   /// its pixels' sole background, and what the canopy covers only at the ends of its swing is a
   /// weaker component there that comes and goes swing after swing; a waiting tram or van builds
-  /// one too, but it is matched hit after hit while it waits. Measured in README "Recurring surfaces".
+  /// one too, but it is matched hit after hit while it waits. Measured in docs/strong_sway.md "Recurring surfaces".
   double sway_recur_weight = 0.25;
   double sway_recur_share = 0.5;  ///< see sway_recur_weight
   /// Track handovers (TrackMemory::handover_gap), in clustering tolerances at the object's range:
@@ -87,14 +87,14 @@ struct BackgroundModelConfig
   /// take over the person's track, and with it the person's history of frames not near a swaying
   /// surface. An object more than sway_flicker_share of whose points lie near one (partly near)
   /// is held to the same gap when that last object was at most sway_handover_width long. Measured
-  /// in README "Track handovers" and "Partly near handovers".
+  /// in docs/strong_sway.md "Track handovers" and "Partly near handovers".
   double sway_handover_gap = 1.0;
   /// Track handovers by size (TrackMemory::handover_shrink), a share: an object more than
   /// sway_object_share of whose points lie near a swaying surface does not continue a track whose
   /// last object was not either when it has fewer than this share of that object's points (0:
   /// off). Where a person is hidden behind foliage, or splits from a planter they merged with, the
   /// foliage's fragment left in their place is smaller and its box touches theirs. Only for a last
-  /// object at most sway_handover_width long along the sensor's x and y. Measured in README
+  /// object at most sway_handover_width long along the sensor's x and y. Measured in docs/strong_sway.md
   /// "Smaller near parts".
   double sway_handover_shrink = 0.4;
   /// m, see sway_handover_shrink (and sway_handover_gap for partly-near objects): a person, or a
@@ -142,7 +142,7 @@ public:
   /// Matches a component needs before its recurrence() counts (BackgroundModelConfig::sway_recur_weight):
   /// a new component starts as an arrival (recurrence 1), and a few matches do not tell a surface
   /// that comes and goes from one that arrived and stays (5 cost city_center's calm recall 0.005
-  /// over five minutes, 10 cost 0.001; README "Recurring surfaces").
+  /// over five minutes, 10 cost 0.001; docs/strong_sway.md "Recurring surfaces").
   static constexpr int kRecurMatches = 10;
 
   /// @throws std::invalid_argument for an invalid lattice or configuration.

@@ -36,13 +36,13 @@ struct SegmenterConfig
 
 /// A track followed for sway_object_hits frames that is only partly near a swaying surface in
 /// this frame is foliage when more than this share (or sway_object_share, when that is higher) of
-/// its recent frames (ObjectChain::sway_share) were near one (README "Partly near, mostly near").
+/// its recent frames (ObjectChain::sway_share) were near one (docs/strong_sway.md "Partly near, mostly near").
 constexpr float kPartlyNearTrackShare = 0.6f;
 
 /// A followed object (two frames or more, with sway_object_hits > 0) not near a swaying surface in
 /// this frame, or young and only partly near, is foliage when more than this share of its track's
 /// frames were near one: the fragment a canopy leaves at the edge of its record in the frame its
-/// track leaves the record's reach (README "Leaving the reach").
+/// track leaves the record's reach (docs/strong_sway.md "Leaving the reach").
 constexpr float kNotNearTrackShare = 0.8f;
 
 /// @brief The share of its frames near a swaying surface above which a followed track is foliage
@@ -65,7 +65,7 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// track, judged young or established, with more than mostlyNearTrackShare() of its frames near,
 /// whatever this frame's judgement. Measured in README "Strong sway". (A young track is also foliage when most of its points lie near a
 /// recurring surface, which the model, not the track, tells: BackgroundSegmenter's
-/// dropRecurringObjects(), README "Recurring surfaces".)
+/// dropRecurringObjects(), docs/strong_sway.md "Recurring surfaces".)
 bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
 
 /// @brief A track followed fewer than the model's sway_object_hits frames (every track when that

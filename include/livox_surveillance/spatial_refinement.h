@@ -89,7 +89,7 @@ struct TrackMemory
   /// it ends with more than this share of its frames near a swaying surface (ObjectChain::sway_share;
   /// 0: off). Such a track is foliage by its share alone (the segmenter passes kNotNearTrackShare,
   /// or sway_object_share when higher): a canopy's fragment followed for a second or more leaves
-  /// the next one where it ended as a short one does (README "Where long foliage tracks end").
+  /// the next one where it ended as a short one does (docs/strong_sway.md "Where long foliage tracks end").
   float flicker_long_share = 0.f;
   /// Clustering tolerances (at the current object's range): an object judged kNearSway continues
   /// a track whose last object was not kNearSway only when their boxes lie within this many

@@ -69,7 +69,7 @@ static_assert(kNoiseThick == kVolumeInside && kNoiseSurface == kVolumeSurface,
 namespace
 {
 constexpr size_t kAhead = 8;  // points of prefetch distance: the model is far larger than the caches
-// Foliage places (BackgroundModelConfig::sway_place_time), measured in README "Foliage places":
+// Foliage places (BackgroundModelConfig::sway_place_time), measured in docs/strong_sway.md "Foliage places":
 // a place counts from this age on (s): a person dropped by mistake has walked on by then (1.2 m at
 // a walk), and the test never feeds on the drops of the frames just before.
 constexpr double kPlaceDelay = 1.0;
@@ -92,7 +92,7 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // partly near in this frame is foliage at a higher bar (kPartlyNearTrackShare, above
   // sway_object_share): a canopy's track is near in most frames and partly near in some, a
   // person's walking past a tree near in few; at sway_object_share itself city_center's calm
-  // recall fell by 0.008 over five minutes, at 0.6 by 0.003 (README "Partly near, mostly near").
+  // recall fell by 0.008 over five minutes, at 0.6 by 0.003 (docs/strong_sway.md "Partly near, mostly near").
   // A short track partly near a swaying surface (kPartlyNearSway: a lower bar, or the wider window
   // of sway_flicker_radius) is foliage where short tracks keep ending, swing after swing
   // (ObjectChain::flicker): the fragments a canopy leaves in a strong wind where its record is
@@ -104,13 +104,13 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // young track's share is the mean over its frames). The bars rise as this frame's evidence
   // weakens (near 0.5, partly near 0.6, not near 0.8), so weaker evidence never drops more; a
   // person walking out of a bush after lurking in it for a long time (dropped while inside) stays
-  // dropped for about four frames more (README "Leaving the reach"; the bar: mostlyNearTrackShare()).
+  // dropped for about four frames more (docs/strong_sway.md "Leaving the reach"; the bar: mostlyNearTrackShare()).
   // A new track partly near a swaying surface whose nearest earlier object was on a track near
   // one in most of its frames (ObjectChain::split_share above sway_object_share) split off that
   // track: a canopy's fragment beside the canopy's (the courtyard's crown at 35 m leaves one each
   // few swings, on a chain alive for minutes); a person's part splitting off the person's track,
   // or a person stepping out beside a dropped fragment, is judged by their own track from the
-  // next frame on (README "Split from foliage").
+  // next frame on (docs/strong_sway.md "Split from foliage").
   const float share = static_cast<float>(model.sway_object_share);
   const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > mostlyNearTrackShare(model);
   const bool split_from_foliage = h.track == 1 && h.partly_near && h.split_share > share;

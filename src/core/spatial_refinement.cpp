@@ -336,13 +336,13 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // one object at most, the nearest centres first (greedy one-to-one association, by hand), so a
   // track's history is one object's. An object near a swaying surface whose box lies apart from a
   // track's last object that was not (TrackMemory::handover_gap) is not that object: a canopy's
-  // fragment in the gate of a person just hidden behind the canopy (README "Track handovers"); so
+  // fragment in the gate of a person just hidden behind the canopy (docs/strong_sway.md "Track handovers"); so
   // is one only partly near whose box lies apart from a person-sized last object: the fragment of
   // street's planter or of a crown above the pavement, judged at the edge of its sway record, that
-  // took over the track of a person hidden behind it (README "Partly near handovers"). Nor is one
+  // took over the track of a person hidden behind it (docs/strong_sway.md "Partly near handovers"). Nor is one
   // near with far fewer points than a person-sized last object (TrackMemory::handover_shrink):
   // the fragment left in a hidden person's place, or the planter's part when a walker who merged
-  // with the planter splits from it (README "Smaller near parts").
+  // with the planter splits from it (docs/strong_sway.md "Smaller near parts").
   std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2 < y.d2; });
   nearest_.assign(kept, -1);
   for (const Pair& q : pairs_)
@@ -446,7 +446,7 @@ void SpatialRefinement::countFlicker(const RefinementConfig& config, const Track
   std::vector<float> d2;
   const float t = static_cast<float>(config.cluster_tolerance), k = static_cast<float>(config.cluster_tolerance_per_metre);
   // Within the swing, not only the tolerance: a canopy swinging 0.5 m leaves this swing's fragment
-  // up to a swing away from where the last one ended (README "Within the swing").
+  // up to a swing away from where the last one ended (docs/strong_sway.md "Within the swing").
   const float reach = std::isfinite(memory.flicker_reach) ? std::max(0.f, memory.flicker_reach) : 0.f;
   for (Seen& cur : current_)
   {
