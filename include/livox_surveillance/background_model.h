@@ -125,10 +125,11 @@ struct ClockReport
   double jump = 0.0;       ///< s, the raw step that was replaced
 };
 
-/// Stauffer-Grimson MoG over range, 5 components per pixel, stored as structure of arrays
-/// (weights, means, sigmas, match counts; the 5 values of a pixel adjacent so one pixel is one
-/// cache line or two). Only pixels hit by a frame are touched: nothing passes over the whole
-/// lattice per frame.
+/// Stauffer-Grimson MoG over range, 5 components per pixel. A pixel's state is one 128-byte record
+/// (two cache lines: the first holds what evidence() reads, the weights, means and sigmas; the second
+/// what update() adds), and the sway record's share of hops a dense array beside it (the window
+/// scans read it for every pixel of their windows and reject most pixels on it). Only pixels hit by
+/// a frame are touched: nothing passes over the whole lattice per frame.
 ///
 /// Learning is in time, not in hits: each update uses rate a = 1 - exp(-dt / (tau * n)) where dt
 /// is the time since the pixel was last hit and n the number of points in the pixel this frame,
@@ -230,7 +231,7 @@ public:
   /// about ten) that came right after the pixel's previous return matched another component (or
   /// none). A surface that comes and goes with the swing of a canopy arrives anew at most of its
   /// hits; a vehicle waiting in front of the background is matched hit after hit. 1 for a new component.
-  float recurrence(int p, int k) const { return recur_[idx(p, k)]; }
+  float recurrence(int p, int k) const { return px_[static_cast<size_t>(p)].recur[k]; }
 
   /// @brief The sway record of pixel p: a pixel is moving when sway_hops of its background points
   /// matched only in another pixel (leaves hop between pixels; a wall, the ground or a car hardly
@@ -239,29 +240,22 @@ public:
   /// @brief Share of pixel p's background points that matched only in another pixel (the sway record).
   float hops(int p) const { return hops_[p]; }
   /// @brief Number of background points in pixel p's sway record (saturates at 65535).
-  int swaySamples(int p) const { return sway_count_[p]; }
+  int swaySamples(int p) const { return px_[static_cast<size_t>(p)].sway_count; }
 
   /// @brief Asks the CPU to start loading pixel @p p's model state (the model is tens of MB, far
   /// larger than the caches): call it a few pixels ahead of evidence() or update().
-  /// @p sway_record false: the components only (what evidence() reads; labelling needs the sway
-  /// record only for the few points their own pixel does not explain, and two more cache lines
-  /// per point made the labelling half as slow again); true adds the sway record and the
-  /// recurrence, which update() reads.
+  /// @p sway_record false: the components only (the record's first cache line: what evidence()
+  /// reads; labelling needs the sway record only for the few points their own pixel does not
+  /// explain, and two more cache lines per point made the labelling half as slow again); true
+  /// adds the second line and the sway record, which update() reads.
   void prefetch(int p, bool sway_record = true) const
   {
-    const size_t b = idx(p, 0);
-    __builtin_prefetch(&weight_[b]);
-    __builtin_prefetch(&mean_[b]);
-    __builtin_prefetch(&sigma_[b]);
+    const PixelState* s = &px_[static_cast<size_t>(p)];
+    __builtin_prefetch(s);
     if (!sway_record)
       return;
-    __builtin_prefetch(&hops_[p]);
-    __builtin_prefetch(&sway_count_[p]);
-    if (config_.sway_recur_weight > 0.0)  // the recurrence, learnt only while its test is on
-    {
-      __builtin_prefetch(&recur_[b]);
-      __builtin_prefetch(&last_surface_[p]);
-    }
+    __builtin_prefetch(reinterpret_cast<const char*>(s) + 64);
+    __builtin_prefetch(&hops_[static_cast<size_t>(p)]);
   }
 
   /// @brief Stauffer-Grimson update of pixel @p p with the @p n ranges that fell into it this frame.
@@ -270,21 +264,29 @@ public:
   void update(int p, const float* ranges, int n, const uint8_t* matched = nullptr);
 
   /// @brief Mean of the strongest component, NaN for an unseen pixel.
-  float backgroundRange(int p) const { return weight_[idx(p, 0)] > 0.f ? mean_[idx(p, 0)] : kNaN; }
+  float backgroundRange(int p) const
+  {
+    const PixelState& s = px_[static_cast<size_t>(p)];
+    return s.weight[0] > 0.f ? s.mean[0] : kNaN;
+  }
   /// @brief The dense background range image (CV_32FC1, m, NaN where unseen). Full pass: for display.
   void backgroundImage(cv::Mat* out) const;
 
   /// @brief Fraction of the lattice that has been seen at least once (kept incrementally).
   double coverage() const { return static_cast<double>(seen_pixels_) / pixelCount(); }
-  /// @brief Bytes of model state per lattice pixel.
+  /// @brief Bytes of model state per lattice pixel in a model file (save()).
   static size_t bytesPerPixel();
+  /// @brief Bytes of model state per lattice pixel in memory (the file's and the derived
+  /// backgroundCount(), padded to two cache lines, and the dense sway record beside them).
+  static size_t memoryPerPixel();
 
   /// Read access for tests and tools (component k of pixel p, sorted by weight, k = 0 strongest).
-  float weight(int p, int k) const { return weight_[idx(p, k)]; }
-  float mean(int p, int k) const { return mean_[idx(p, k)]; }
-  float sigma(int p, int k) const { return sigma_[idx(p, k)]; }
-  /// @brief Number of components in the background set of pixel p (0 when unseen).
-  int backgroundCount(int p) const;
+  float weight(int p, int k) const { return px_[static_cast<size_t>(p)].weight[k]; }
+  float mean(int p, int k) const { return px_[static_cast<size_t>(p)].mean[k]; }
+  float sigma(int p, int k) const { return px_[static_cast<size_t>(p)].sigma[k]; }
+  /// @brief Number of components in the background set of pixel p (0 when unseen). Kept per pixel
+  /// by update(), load() and setConfig(): the match windows read it for every pixel they scan.
+  int backgroundCount(int p) const { return px_[static_cast<size_t>(p)].background_count; }
   /// @brief Sigma floor at range d.
   float sigmaFloor(float d) const
   {
@@ -304,8 +306,29 @@ public:
 
 private:
   static constexpr float kNaN = __builtin_nanf("");
-  static size_t idx(int p, int k) { return static_cast<size_t>(p) * kComponents + k; }
-  float componentDensity(size_t i, float d) const;
+  // One pixel's state (the file keeps the arrays of the structure-of-arrays layout it always had:
+  // save() and load() convert). Components sorted by weight, k = 0 strongest.
+  struct alignas(64) PixelState
+  {
+    // first cache line: what evidence() and the match windows read
+    float weight[kComponents];
+    float mean[kComponents];
+    float sigma[kComponents];
+    uint8_t background_count;   // backgroundCount(): derived from the components and the config, not saved
+    uint16_t sway_count;        // points in the sway record (caps its early rate, as matches does)
+    // second cache line: what update() adds
+    double last_hit;            // model clock of the last update, < 0 when unseen
+    float last_surface;         // mean of the component the last return matched (NaN before the first)
+    uint16_t matches[kComponents];  // matches per component: caps the early learning rate
+    float recur[kComponents];   // recurrence() per component
+  };
+  static_assert(sizeof(PixelState) == 128, "a pixel's state is two cache lines");
+  struct Columns;  // the file's arrays (save(), load())
+  Columns columns() const;
+  void setColumns(const Columns& c);
+  float componentDensity(const PixelState& s, int k, float d) const;
+  int countBackground(int p) const;  // what backgroundCount() keeps
+  void refreshBackgroundCounts();     // every pixel's, after load() or setConfig()
 
   LatticeSpec lattice_;
   BackgroundModelConfig config_;
@@ -315,17 +338,9 @@ private:
   double last_step_ = 0.1;        // s, the last accepted step, replaces abnormal ones
   bool has_time_ = false;
   uint64_t seen_pixels_ = 0;
-  std::vector<float> weight_, mean_, sigma_;
-  std::vector<uint16_t> matches_;  // per component: number of matches, caps the early learning rate
-  std::vector<double> last_hit_;   // per pixel: model clock of the last update, < 0 when unseen
-  // Sway record, per pixel: share of background points matched only elsewhere and their count
-  // (caps the early rate, as matches_ does for components).
+  std::vector<PixelState> px_;  // per pixel
+  // Sway record, per pixel: share of background points matched only elsewhere (moving(), hops()).
   std::vector<float> hops_;
-  std::vector<uint16_t> sway_count_;
-  // Recurrence (recurrence()), per component, and per pixel the mean of the component its last
-  // return matched (NaN before the first), which tells an arrival from a repeat.
-  std::vector<float> recur_;
-  std::vector<float> last_surface_;
   /// The window scan of nearSwayingSurface() / nearRecurringSurface(): @p recurring picks which
   /// components of the moving pixels count (a template: the scan is the foliage test's hot loop).
   template <bool recurring>

@@ -199,26 +199,30 @@ void BackgroundModel::setConfig(const BackgroundModelConfig& config)
   // The recurrence is learnt only while the recurring-surface test is on (it costs update() two
   // more arrays); switched on again, it starts afresh rather than from a stale record.
   if (config_.sway_recur_weight <= 0.0 && config.sway_recur_weight > 0.0)
-  {
-    std::fill(recur_.begin(), recur_.end(), 0.f);
-    std::fill(last_surface_.begin(), last_surface_.end(), kNaN);
-  }
+    for (PixelState& px : px_)
+    {
+      std::fill(std::begin(px.recur), std::end(px.recur), 0.f);
+      px.last_surface = kNaN;
+    }
   config_ = config;
   tau_ = 1.0 / config_.ratePerSecond();
+  refreshBackgroundCounts();  // (the background set depends on compact_factor, background_ratio, min_sigma)
+}
+
+void BackgroundModel::refreshBackgroundCounts()
+{
+  for (int p = 0; p < static_cast<int>(px_.size()); ++p)  // (empty in the constructor, before reset())
+    px_[static_cast<size_t>(p)].background_count = static_cast<uint8_t>(countBackground(p));
 }
 
 void BackgroundModel::reset()
 {
   const size_t n = static_cast<size_t>(pixelCount());
-  weight_.assign(n * kComponents, 0.f);
-  mean_.assign(n * kComponents, 0.f);
-  sigma_.assign(n * kComponents, 0.f);
-  matches_.assign(n * kComponents, 0);
-  last_hit_.assign(n, -1.0);
+  PixelState unseen{};
+  unseen.last_hit = -1.0;
+  unseen.last_surface = kNaN;
+  px_.assign(n, unseen);
   hops_.assign(n, 0.f);
-  sway_count_.assign(n, 0);
-  recur_.assign(n * kComponents, 0.f);
-  last_surface_.assign(n, kNaN);
   clock_ = 0.0;
   last_time_ = 0.0;
   last_step_ = 0.1;
@@ -226,10 +230,70 @@ void BackgroundModel::reset()
   seen_pixels_ = 0;
 }
 
+// The file's arrays, in the structure-of-arrays layout the model files have always had.
+struct BackgroundModel::Columns
+{
+  std::vector<float> weight, mean, sigma;
+  std::vector<uint16_t> matches;
+  std::vector<double> last_hit;
+  std::vector<float> hops;
+  std::vector<uint16_t> sway_count;
+  std::vector<float> recur, last_surface;
+};
+
+BackgroundModel::Columns BackgroundModel::columns() const
+{
+  const size_t n = px_.size(), k = kComponents;
+  Columns c;
+  c.weight.resize(n * k);
+  c.mean.resize(n * k);
+  c.sigma.resize(n * k);
+  c.matches.resize(n * k);
+  c.recur.resize(n * k);
+  c.last_hit.resize(n);
+  c.sway_count.resize(n);
+  c.last_surface.resize(n);
+  c.hops = hops_;
+  for (size_t p = 0; p < n; ++p)
+  {
+    const PixelState& s = px_[p];
+    std::copy(std::begin(s.weight), std::end(s.weight), c.weight.begin() + p * k);
+    std::copy(std::begin(s.mean), std::end(s.mean), c.mean.begin() + p * k);
+    std::copy(std::begin(s.sigma), std::end(s.sigma), c.sigma.begin() + p * k);
+    std::copy(std::begin(s.matches), std::end(s.matches), c.matches.begin() + p * k);
+    std::copy(std::begin(s.recur), std::end(s.recur), c.recur.begin() + p * k);
+    c.last_hit[p] = s.last_hit;
+    c.sway_count[p] = s.sway_count;
+    c.last_surface[p] = s.last_surface;
+  }
+  return c;
+}
+
+void BackgroundModel::setColumns(const Columns& c)
+{
+  const size_t n = px_.size(), k = kComponents;
+  for (size_t p = 0; p < n; ++p)
+  {
+    PixelState& s = px_[p];
+    std::copy(c.weight.begin() + p * k, c.weight.begin() + (p + 1) * k, s.weight);
+    std::copy(c.mean.begin() + p * k, c.mean.begin() + (p + 1) * k, s.mean);
+    std::copy(c.sigma.begin() + p * k, c.sigma.begin() + (p + 1) * k, s.sigma);
+    std::copy(c.matches.begin() + p * k, c.matches.begin() + (p + 1) * k, s.matches);
+    std::copy(c.recur.begin() + p * k, c.recur.begin() + (p + 1) * k, s.recur);
+    s.last_hit = c.last_hit[p];
+    s.sway_count = c.sway_count[p];
+    s.last_surface = c.last_surface[p];
+  }
+  hops_ = c.hops;
+  refreshBackgroundCounts();
+}
+
 size_t BackgroundModel::bytesPerPixel()
 {
   return kComponents * (4 * sizeof(float) + sizeof(uint16_t)) + sizeof(double) + 2 * sizeof(float) + sizeof(uint16_t);
 }
+
+size_t BackgroundModel::memoryPerPixel() { return sizeof(PixelState) + sizeof(float); }
 
 ClockReport BackgroundModel::advanceClock(double t)
 {
@@ -255,65 +319,63 @@ ClockReport BackgroundModel::advanceClock(double t)
   return r;
 }
 
-inline float BackgroundModel::componentDensity(size_t i, float d) const
+inline float BackgroundModel::componentDensity(const PixelState& px, int k, float d) const
 {
-  const float s = sigma_[i];
-  const float z = (d - mean_[i]) / s;
+  const float s = px.sigma[k];
+  const float z = (d - px.mean[k]) / s;
   if (z * z > 50.f)  // beyond 7 sigma the term is below 1e-10 of its peak
     return 0.f;
-  return weight_[i] * kInvSqrt2Pi / s * std::exp(-0.5f * z * z);
+  return px.weight[k] * kInvSqrt2Pi / s * std::exp(-0.5f * z * z);
 }
 
-int BackgroundModel::backgroundCount(int p) const
+int BackgroundModel::countBackground(int p) const
 {
-  const size_t b = idx(p, 0);
-  if (weight_[b] <= 0.f)
+  const PixelState& s = px_[static_cast<size_t>(p)];
+  if (s.weight[0] <= 0.f)
     return 0;
-  if (weight_[b] <= 0.5f)  // only then can the "no return" mass 1 - sum(w) outweigh the top component
+  if (s.weight[0] <= 0.5f)  // only then can the "no return" mass 1 - sum(w) outweigh the top component
   {
     float sum = 0.f;
     for (int k = 0; k < kComponents; ++k)
-      sum += weight_[b + k];
-    if (1.f - sum >= weight_[b])
+      sum += s.weight[k];
+    if (1.f - sum >= s.weight[0])
       return 0;  // "no return" is still the strongest: every return is foreground
   }
-  if (sigma_[b] < config_.compact_factor * sigmaFloor(mean_[b]))
+  if (s.sigma[0] < config_.compact_factor * sigmaFloor(s.mean[0]))
     return 1;
   float acc = 0.f;
   int k = 0;
-  while (k < kComponents && weight_[b + k] > 0.f && acc <= config_.background_ratio)
-    acc += weight_[b + k++];
+  while (k < kComponents && s.weight[k] > 0.f && acc <= config_.background_ratio)
+    acc += s.weight[k++];
   return k;
 }
 
 float BackgroundModel::evidence(int p, float d) const
 {
-  const size_t b = idx(p, 0);
-  if (weight_[b] <= 0.f)
+  const PixelState& s = px_[static_cast<size_t>(p)];
+  if (s.weight[0] <= 0.f)
     return 0.f;
-  const int nb = backgroundCount(p);
+  const int nb = s.background_count;
   float f = 0.f;
   for (int k = 0; k < nb; ++k)
-    f += componentDensity(b + k, d);
+    f += componentDensity(s, k, d);
   // The surface behind: a weaker component farther than the top one (see the header).
-  const float behind = mean_[b] + static_cast<float>(config_.match_sigmas) * sigma_[b];
+  const float behind = s.mean[0] + static_cast<float>(config_.match_sigmas) * s.sigma[0];
   for (int k = nb; k < kComponents; ++k)
   {
-    const size_t i = b + k;
-    if (weight_[i] < config_.recover_weight)
+    if (s.weight[k] < config_.recover_weight)
       break;  // sorted by weight: the rest are weaker still
-    if (mean_[i] > behind)
-      f += componentDensity(i, d);
+    if (s.mean[k] > behind)
+      f += componentDensity(s, k, d);
   }
   return f;
 }
 
 bool BackgroundModel::onTopSurface(int p, float d) const
 {
-  const size_t b = idx(p, 0);
-  // The gate first: two floats, where backgroundCount() sums the weights.
-  return weight_[b] > 0.f && std::fabs(d - mean_[b]) <= static_cast<float>(config_.match_sigmas) * sigma_[b] &&
-         backgroundCount(p) > 0;
+  const PixelState& s = px_[static_cast<size_t>(p)];
+  return s.weight[0] > 0.f && std::fabs(d - s.mean[0]) <= static_cast<float>(config_.match_sigmas) * s.sigma[0] &&
+         s.background_count > 0;
 }
 
 bool BackgroundModel::poreReturn(int p, float d, const uint8_t* front_seen) const
@@ -323,8 +385,8 @@ bool BackgroundModel::poreReturn(int p, float d, const uint8_t* front_seen) cons
     return false;
   const float gate = static_cast<float>(config_.match_sigmas);
   {
-    const size_t b = idx(p, 0);
-    if (d <= mean_[b] + gate * sigma_[b])
+    const PixelState& s = px_[static_cast<size_t>(p)];
+    if (d <= s.mean[0] + gate * s.sigma[0])
       return false;  // not behind the own pixel's surface: whatever it is, it is not a pore return
   }
   const int w = lattice_.width, h = lattice_.height;
@@ -336,8 +398,8 @@ bool BackgroundModel::poreReturn(int p, float d, const uint8_t* front_seen) cons
       const int q = y * w + x;
       if (!front_seen[q])
         continue;
-      const size_t b = idx(q, 0);
-      if (d > mean_[b] + gate * sigma_[b])
+      const PixelState& s = px_[static_cast<size_t>(q)];
+      if (d > s.mean[0] + gate * s.sigma[0])
         return true;
     }
   return false;
@@ -434,13 +496,13 @@ bool BackgroundModel::nearMovingSurface(int p, float d, int radius) const
       const int q = y * w + x;
       if (hops_[q] < hops)
         continue;
-      const size_t b = idx(q, 0);
-      const int nb = backgroundCount(q);
+      const PixelState& s = px_[static_cast<size_t>(q)];
+      const int nb = s.background_count;
       if constexpr (!recurring)
       {
         // The background components only: weaker ones may be passing traffic's.
         for (int k = 0; k < nb; ++k)
-          if (std::fabs(mean_[b + k] - d) <= reach)
+          if (std::fabs(s.mean[k] - d) <= reach)
             return true;
       }
       else
@@ -448,8 +510,8 @@ bool BackgroundModel::nearMovingSurface(int p, float d, int radius) const
         // The weaker ones that come and go (recurrence()): what the swing reaches, not a waiting vehicle.
         const float min_weight = static_cast<float>(config_.sway_recur_weight),
                     min_recur = static_cast<float>(config_.sway_recur_share);
-        for (int k = nb; k < kComponents && weight_[b + k] >= min_weight; ++k)
-          if (recur_[b + k] > min_recur && matches_[b + k] >= kRecurMatches && std::fabs(mean_[b + k] - d) <= reach)
+        for (int k = nb; k < kComponents && s.weight[k] >= min_weight; ++k)
+          if (s.recur[k] > min_recur && s.matches[k] >= kRecurMatches && std::fabs(s.mean[k] - d) <= reach)
             return true;
       }
     }
@@ -460,14 +522,14 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
 {
   if (n <= 0)
     return;
-  const size_t b = idx(p, 0);
-  float* w = &weight_[b];
-  float* mu = &mean_[b];
-  float* sg = &sigma_[b];
-  uint16_t* cnt = &matches_[b];
-  float* rc = &recur_[b];
+  PixelState& px = px_[static_cast<size_t>(p)];
+  float* w = px.weight;
+  float* mu = px.mean;
+  float* sg = px.sigma;
+  uint16_t* cnt = px.matches;
+  float* rc = px.recur;
   const bool recur = config_.sway_recur_weight > 0.0;  // (learnt only while the test is on)
-  const bool fresh = last_hit_[p] < 0.0;
+  const bool fresh = px.last_hit < 0.0;
   if (fresh)
     ++seen_pixels_;
   // A never-seen pixel learns its first frame at once while the model warms up: there is no
@@ -476,12 +538,12 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
   // was empty background: its first returns are a new object against that "no return" mass,
   // which is kept as 1 - sum(weights), and must outlast it like any object (absorb_time).
   const bool at_once = fresh && clock_ < config_.warmup_time;
-  const double dt = fresh ? last_step_ : std::max(0.0, clock_ - last_hit_[p]);
+  const double dt = fresh ? last_step_ : std::max(0.0, clock_ - px.last_hit);
   // Equal share of the elapsed time per point: n points in one frame forget as much as one would.
   const float a_step = 1.f - std::exp(static_cast<float>(-dt / (tau_ * n)));
   const float a_new = 1.f - std::exp(static_cast<float>(-std::min(dt, last_step_) / (tau_ * n)));
   const float gate = static_cast<float>(config_.match_sigmas);
-  if (matched && !fresh && weight_[b] > 0.f)
+  if (matched && !fresh && w[0] > 0.f)
   {
     // The sway record, from the points that are background in the end only: how often their
     // background was found only in another pixel. Same time-based rate as the components.
@@ -489,9 +551,9 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
     {
       if (matched[j] == kNoMatch || matched[j] == kUnknown || !(ranges[j] > 0.f) || !std::isfinite(ranges[j]))
         continue;
-      if (sway_count_[p] < 65535)
-        ++sway_count_[p];
-      const float rate = std::max(a_step, 1.f / sway_count_[p]);
+      if (px.sway_count < 65535)
+        ++px.sway_count;
+      const float rate = std::max(a_step, 1.f / px.sway_count);
       hops_[p] += rate * ((matched[j] == kElsewhere ? 1.f : 0.f) - hops_[p]);
     }
   }
@@ -519,7 +581,7 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
       // Recurrence: an arrival when the pixel's previous return was another surface (or none).
       if (recur)
       {
-        const float last = last_surface_[p];
+        const float last = px.last_surface;
         const float arrival = std::isfinite(last) && std::fabs(last - mu[m]) <= gate * sg[m] ? 0.f : 1.f;
         rc[m] += std::max(kRecurRate, 1.f / (cnt[m] + 1)) * (arrival - rc[m]);
       }
@@ -579,9 +641,10 @@ void BackgroundModel::update(int p, const float* ranges, int n, const uint8_t* m
     while (m + 1 < kComponents && w[m + 1] > w[m])
       swapWith(m + 1);
     if (recur)
-      last_surface_[p] = mu[m];
+      px.last_surface = mu[m];
   }
-  last_hit_[p] = clock_;
+  px.background_count = static_cast<uint8_t>(countBackground(p));
+  px.last_hit = clock_;
 }
 
 void BackgroundModel::backgroundImage(cv::Mat* out) const
@@ -594,18 +657,25 @@ void BackgroundModel::backgroundImage(cv::Mat* out) const
 
 bool BackgroundModel::operator==(const BackgroundModel& o) const
 {
-  return lattice_ == o.lattice_ && clock_ == o.clock_ && seen_pixels_ == o.seen_pixels_ && weight_ == o.weight_ &&
-         mean_ == o.mean_ && sigma_ == o.sigma_ && matches_ == o.matches_ && last_hit_ == o.last_hit_ &&
-         hops_ == o.hops_ && sway_count_ == o.sway_count_ && recur_ == o.recur_ &&
-         std::equal(last_surface_.begin(), last_surface_.end(), o.last_surface_.begin(), o.last_surface_.end(),
-                    [](float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); });
+  auto same = [](const PixelState& a, const PixelState& b) {
+    return std::equal(std::begin(a.weight), std::end(a.weight), std::begin(b.weight)) &&
+           std::equal(std::begin(a.mean), std::end(a.mean), std::begin(b.mean)) &&
+           std::equal(std::begin(a.sigma), std::end(a.sigma), std::begin(b.sigma)) &&
+           std::equal(std::begin(a.matches), std::end(a.matches), std::begin(b.matches)) &&
+           std::equal(std::begin(a.recur), std::end(a.recur), std::begin(b.recur)) && a.last_hit == b.last_hit &&
+           a.sway_count == b.sway_count &&
+           (a.last_surface == b.last_surface || (std::isnan(a.last_surface) && std::isnan(b.last_surface)));
+  };
+  return lattice_ == o.lattice_ && clock_ == o.clock_ && seen_pixels_ == o.seen_pixels_ && hops_ == o.hops_ &&
+         std::equal(px_.begin(), px_.end(), o.px_.begin(), o.px_.end(), same);
 }
 
 uint64_t BackgroundModel::payloadBytes(bool with_sway, bool with_recur) const
 {
-  return weight_.size() * sizeof(float) * 3 + matches_.size() * sizeof(uint16_t) + last_hit_.size() * sizeof(double) +
-         (with_sway ? hops_.size() * sizeof(float) + sway_count_.size() * sizeof(uint16_t) : 0) +
-         (with_recur ? recur_.size() * sizeof(float) + last_surface_.size() * sizeof(float) : 0);
+  const uint64_t n = px_.size(), k = kComponents;
+  return n * k * (3 * sizeof(float) + sizeof(uint16_t)) + n * sizeof(double) +
+         (with_sway ? n * (sizeof(float) + sizeof(uint16_t)) : 0) +
+         (with_recur ? n * k * sizeof(float) + n * sizeof(float) : 0);
 }
 
 std::string BackgroundModel::save(const std::string& path) const
@@ -625,8 +695,9 @@ std::string BackgroundModel::save(const std::string& path) const
   h.last_step = last_step_;
   h.seen_pixels = seen_pixels_;
   h.payload_bytes = payloadBytes(true, true);
-  const uint64_t checksum = fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, true, hops_, sway_count_,
-                                         true, recur_, last_surface_);
+  const Columns c = columns();
+  const uint64_t checksum = fileChecksum(h, c.weight, c.mean, c.sigma, c.matches, c.last_hit, true, c.hops, c.sway_count,
+                                         true, c.recur, c.last_surface);
 
   // Write beside the target and rename: a crash at any point leaves either the old file or the
   // new one, never a half-written model under the real name.
@@ -638,15 +709,15 @@ std::string BackgroundModel::save(const std::string& path) const
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW, 0644);
   if (fd < 0)
     return "cannot create " + tmp + ": " + errnoText();
-  bool ok = writeAll(fd, &h, sizeof h) && writeAll(fd, weight_.data(), weight_.size() * sizeof(float)) &&
-            writeAll(fd, mean_.data(), mean_.size() * sizeof(float)) &&
-            writeAll(fd, sigma_.data(), sigma_.size() * sizeof(float)) &&
-            writeAll(fd, matches_.data(), matches_.size() * sizeof(uint16_t)) &&
-            writeAll(fd, last_hit_.data(), last_hit_.size() * sizeof(double)) &&
-            writeAll(fd, hops_.data(), hops_.size() * sizeof(float)) &&
-            writeAll(fd, sway_count_.data(), sway_count_.size() * sizeof(uint16_t)) &&
-            writeAll(fd, recur_.data(), recur_.size() * sizeof(float)) &&
-            writeAll(fd, last_surface_.data(), last_surface_.size() * sizeof(float)) &&
+  bool ok = writeAll(fd, &h, sizeof h) && writeAll(fd, c.weight.data(), c.weight.size() * sizeof(float)) &&
+            writeAll(fd, c.mean.data(), c.mean.size() * sizeof(float)) &&
+            writeAll(fd, c.sigma.data(), c.sigma.size() * sizeof(float)) &&
+            writeAll(fd, c.matches.data(), c.matches.size() * sizeof(uint16_t)) &&
+            writeAll(fd, c.last_hit.data(), c.last_hit.size() * sizeof(double)) &&
+            writeAll(fd, c.hops.data(), c.hops.size() * sizeof(float)) &&
+            writeAll(fd, c.sway_count.data(), c.sway_count.size() * sizeof(uint16_t)) &&
+            writeAll(fd, c.recur.data(), c.recur.size() * sizeof(float)) &&
+            writeAll(fd, c.last_surface.data(), c.last_surface.size() * sizeof(float)) &&
             writeAll(fd, &checksum, sizeof checksum);
   const std::string write_err = ok ? "" : errnoText();
   ok = ok && ::fsync(fd) == 0;
@@ -717,25 +788,27 @@ std::string BackgroundModel::load(const std::string& path)
     return reject("declares " + std::to_string(h.payload_bytes) + " payload bytes, expected " +
                   std::to_string(expected));
   uint64_t stored_sum = 0;
-  const bool ok = in.read(reinterpret_cast<char*>(weight_.data()), weight_.size() * sizeof(float)) &&
-                  in.read(reinterpret_cast<char*>(mean_.data()), mean_.size() * sizeof(float)) &&
-                  in.read(reinterpret_cast<char*>(sigma_.data()), sigma_.size() * sizeof(float)) &&
-                  in.read(reinterpret_cast<char*>(matches_.data()), matches_.size() * sizeof(uint16_t)) &&
-                  in.read(reinterpret_cast<char*>(last_hit_.data()), last_hit_.size() * sizeof(double)) &&
+  Columns c = columns();  // a fresh model's: what an older file does not hold stays as reset() left it
+  const bool ok = in.read(reinterpret_cast<char*>(c.weight.data()), c.weight.size() * sizeof(float)) &&
+                  in.read(reinterpret_cast<char*>(c.mean.data()), c.mean.size() * sizeof(float)) &&
+                  in.read(reinterpret_cast<char*>(c.sigma.data()), c.sigma.size() * sizeof(float)) &&
+                  in.read(reinterpret_cast<char*>(c.matches.data()), c.matches.size() * sizeof(uint16_t)) &&
+                  in.read(reinterpret_cast<char*>(c.last_hit.data()), c.last_hit.size() * sizeof(double)) &&
                   (!with_sway ||
-                   (in.read(reinterpret_cast<char*>(hops_.data()), hops_.size() * sizeof(float)) &&
-                    in.read(reinterpret_cast<char*>(sway_count_.data()), sway_count_.size() * sizeof(uint16_t)))) &&
+                   (in.read(reinterpret_cast<char*>(c.hops.data()), c.hops.size() * sizeof(float)) &&
+                    in.read(reinterpret_cast<char*>(c.sway_count.data()), c.sway_count.size() * sizeof(uint16_t)))) &&
                   (!with_recur ||
-                   (in.read(reinterpret_cast<char*>(recur_.data()), recur_.size() * sizeof(float)) &&
-                    in.read(reinterpret_cast<char*>(last_surface_.data()), last_surface_.size() * sizeof(float)))) &&
+                   (in.read(reinterpret_cast<char*>(c.recur.data()), c.recur.size() * sizeof(float)) &&
+                    in.read(reinterpret_cast<char*>(c.last_surface.data()), c.last_surface.size() * sizeof(float)))) &&
                   in.read(reinterpret_cast<char*>(&stored_sum), sizeof stored_sum);
   if (!ok)
     return reject("is truncated (its data ends early)");
   if (in.peek() != std::char_traits<char>::eof())
     return reject("has trailing bytes after its checksum");
-  if (fileChecksum(h, weight_, mean_, sigma_, matches_, last_hit_, with_sway, hops_, sway_count_, with_recur, recur_,
-                   last_surface_) != stored_sum)
+  if (fileChecksum(h, c.weight, c.mean, c.sigma, c.matches, c.last_hit, with_sway, c.hops, c.sway_count, with_recur,
+                   c.recur, c.last_surface) != stored_sum)
     return reject("is corrupt (checksum mismatch)");
+  setColumns(c);
   clock_ = h.clock;
   last_time_ = h.last_time;
   last_step_ = h.last_step;

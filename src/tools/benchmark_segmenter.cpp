@@ -73,9 +73,10 @@ void report(std::vector<double> ours_ms, std::vector<double> mog2_ms, const std:
             << quantile(ours_ms, 0.9) << " ms per frame\n";
   std::cout << "projection + OpenCV MOG2 (same frames):  median " << median(mog2_ms) << " ms, 90th percentile "
             << quantile(mog2_ms, 0.9) << " ms per frame\n";
-  std::cout << "model memory: " << BackgroundModel::bytesPerPixel() << " bytes per pixel ("
-            << BackgroundModel::bytesPerPixel() * proj.pixelCount() / 1048576.0
-            << " MiB for the lattice); model coverage " << 100.0 * segmenter.model().coverage() << " %\n";
+  std::cout << "model memory: " << BackgroundModel::memoryPerPixel() << " bytes per pixel ("
+            << BackgroundModel::memoryPerPixel() * proj.pixelCount() / 1048576.0 << " MiB for the lattice; "
+            << BackgroundModel::bytesPerPixel() << " bytes per pixel in a saved model); model coverage "
+            << 100.0 * segmenter.model().coverage() << " %\n";
 }
 
 double mog2Frame(Mog2Baseline& mog2, const SphericalProjection& proj, const PointBuffer& cloud, RangeImage* range)
