@@ -73,6 +73,17 @@ TEST(ModelPersistence, RoundTripIsExact)
   EXPECT_EQ(b.load(path), "");
   EXPECT_TRUE(a == b);
   EXPECT_TRUE(matching(dir + "/*.tmp.*").empty());
+  // What the model derives from the components (the background set's size, kept per pixel) comes
+  // back with them: the loaded model labels as the saved one did.
+  int counted = 0;
+  for (int p = 0; p < a.pixelCount(); ++p)
+  {
+    ASSERT_EQ(b.backgroundCount(p), a.backgroundCount(p)) << "pixel " << p;
+    counted += a.backgroundCount(p) > 0;
+    for (float d : {5.f, 12.5f, 30.f})
+      ASSERT_EQ(b.evidence(p, d), a.evidence(p, d)) << "pixel " << p << " at " << d << " m";
+  }
+  EXPECT_EQ(counted, 5000);
 }
 
 // A link planted at the temporary name (a shared folder, another user) must not redirect the
