@@ -696,8 +696,8 @@ std::string BackgroundModel::save(const std::string& path) const
   h.seen_pixels = seen_pixels_;
   h.payload_bytes = payloadBytes(true, true);
   const Columns c = columns();
-  const uint64_t checksum = fileChecksum(h, c.weight, c.mean, c.sigma, c.matches, c.last_hit, true, c.hops, c.sway_count,
-                                         true, c.recur, c.last_surface);
+  const uint64_t checksum = fileChecksum(h, c.weight, c.mean, c.sigma, c.matches, c.last_hit, true, c.hops,
+                                         c.sway_count, true, c.recur, c.last_surface);
 
   // Write beside the target and rename: a crash at any point leaves either the old file or the
   // new one, never a half-written model under the real name.
