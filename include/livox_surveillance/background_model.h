@@ -348,6 +348,8 @@ private:
   /// Bytes of the arrays a model file holds: version 1 without the sway record and the
   /// recurrence, version 2 without the recurrence (save() writes both, load() checks the header).
   uint64_t payloadBytes(bool with_sway, bool with_recur) const;
+  /// The same per pixel (bytesPerPixel() is a version-3 file's).
+  static size_t fileBytesPerPixel(bool with_sway, bool with_recur);
   float pitch_azimuth_ = 0.f, pitch_elevation_ = 0.f;  // rad per column / row
 };
 

@@ -196,8 +196,8 @@ void BackgroundModel::setConfig(const BackgroundModelConfig& config)
   const std::string err = config.validate();
   if (!err.empty())
     throw std::invalid_argument(err);
-  // The recurrence is learnt only while the recurring-surface test is on (it costs update() two
-  // more arrays); switched on again, it starts afresh rather than from a stale record.
+  // The recurrence is learnt only while the recurring-surface test is on (update() skips its work
+  // otherwise); switched on again, it starts afresh rather than from a stale record.
   if (config_.sway_recur_weight <= 0.0 && config.sway_recur_weight > 0.0)
     for (PixelState& px : px_)
     {
@@ -288,10 +288,15 @@ void BackgroundModel::setColumns(const Columns& c)
   refreshBackgroundCounts();
 }
 
-size_t BackgroundModel::bytesPerPixel()
+size_t BackgroundModel::fileBytesPerPixel(bool with_sway, bool with_recur)
 {
-  return kComponents * (4 * sizeof(float) + sizeof(uint16_t)) + sizeof(double) + 2 * sizeof(float) + sizeof(uint16_t);
+  // weight, mean, sigma and matches per component, the last hit; the sway record's share and
+  // count; the recurrence per component and the last surface
+  return kComponents * (3 * sizeof(float) + sizeof(uint16_t)) + sizeof(double) +
+         (with_sway ? sizeof(float) + sizeof(uint16_t) : 0) + (with_recur ? (kComponents + 1) * sizeof(float) : 0);
 }
+
+size_t BackgroundModel::bytesPerPixel() { return fileBytesPerPixel(true, true); }
 
 size_t BackgroundModel::memoryPerPixel() { return sizeof(PixelState) + sizeof(float); }
 
@@ -672,10 +677,7 @@ bool BackgroundModel::operator==(const BackgroundModel& o) const
 
 uint64_t BackgroundModel::payloadBytes(bool with_sway, bool with_recur) const
 {
-  const uint64_t n = px_.size(), k = kComponents;
-  return n * k * (3 * sizeof(float) + sizeof(uint16_t)) + n * sizeof(double) +
-         (with_sway ? n * (sizeof(float) + sizeof(uint16_t)) : 0) +
-         (with_recur ? n * k * sizeof(float) + n * sizeof(float) : 0);
+  return static_cast<uint64_t>(px_.size()) * fileBytesPerPixel(with_sway, with_recur);
 }
 
 std::string BackgroundModel::save(const std::string& path) const
