@@ -79,6 +79,13 @@ struct BackgroundModelConfig
   /// one too, but it is matched hit after hit while it waits. Measured in docs/strong_sway.md "Recurring surfaces".
   double sway_recur_weight = 0.25;
   double sway_recur_share = 0.5;  ///< see sway_recur_weight
+  /// Recurring surfaces on followed tracks: an object followed sway_object_hits frames or more is
+  /// foliage in this frame, whatever its track's history, when more than this share of its points
+  /// lie near a recurring surface (sway_recur_weight, which must be on; 1: off). A person's track
+  /// whose person has gone is often continued by what a canopy leaves at the end of its swing,
+  /// and the person's history would report it; people's own points hardly ever lie near a
+  /// recurring surface. Measured in docs/strong_sway.md "Recurring surfaces on followed tracks".
+  double sway_recur_track_share = 0.5;
   /// Track handovers (TrackMemory::handover_gap), in clustering tolerances at the object's range:
   /// an object more than sway_object_share of whose points lie near a swaying surface does not
   /// continue a track whose last object was not, unless their boxes lie within this many

@@ -423,21 +423,28 @@ void BackgroundSegmenter::dropSwayingObjects(const uint8_t* data, uint32_t step,
 
 bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept)
 {
-  // Recurring surfaces (BackgroundModelConfig::sway_recur_weight), for the objects not followed
-  // long enough to be judged by their track (as isSwayingObject()'s young ones): once the model has
-  // settled, the compact surface behind a canopy is its pixels' sole background, and what the
-  // canopy covers only at the ends of its swing (a planter at 6 m swinging 0.5 m, the near edge of
-  // a crown) is a weaker component there that comes and goes with every swing: a point near one
-  // counts as near a swaying surface. A waiting vehicle builds such a component too, but it is
-  // matched hit after hit while it waits (BackgroundModel::recurrence()); a person walking past
-  // leaves none that has been matched kRecurMatches times. Judged like the foliage test (more
-  // than sway_object_share of the points), each object stopping once its share is decided.
+  // Recurring surfaces (BackgroundModelConfig::sway_recur_weight): once the model has settled,
+  // the compact surface behind a canopy is its pixels' sole background, and what the canopy covers
+  // only at the ends of its swing (a planter at 6 m swinging 0.5 m, the near edge of a crown) is a
+  // weaker component there that comes and goes with every swing. A waiting vehicle builds such a
+  // component too, but it is matched hit after hit while it waits (BackgroundModel::recurrence());
+  // a person walking past leaves none that has been matched kRecurMatches times. Judged like the
+  // foliage test (more than sway_object_share of the points), each object stopping once its share
+  // is decided:
+  // - an object not followed long enough to be judged by its track (as isSwayingObject()'s young
+  //   ones): a point near a recurring surface counts as near a swaying surface;
+  // - a followed one, whatever its track says, by its points near a recurring surface alone, with
+  //   the bar sway_recur_track_share. A person's track whose person has gone is often continued by
+  //   such a fragment (the planter beside the walkway), which its history, a person's, would
+  //   report; a person beside foliage lies near a swaying surface but hardly ever near a recurring
+  //   one (docs/strong_sway.md "Recurring surfaces on followed tracks": 0.4-1.2 % of people's
+  //   object-frames against 81 % of the windy street's false ones).
   if (config_.model.sway_recur_weight <= 0.0)
     return false;
   const bool confirmed = tracks.size() == kept;
-  auto judged = [&](size_t c) {  // not dropped yet, and not followed long enough for its track to count
-    return !sway_drop_[c] && (!confirmed || isYoungTrack(tracks[c], config_.model));
-  };
+  const double share = config_.model.sway_object_share, track_share = config_.model.sway_recur_track_share;
+  auto young = [&](size_t c) { return !confirmed || isYoungTrack(tracks[c], config_.model); };
+  auto judged = [&](size_t c) { return !sway_drop_[c] && (track_share < 1.0 || young(c)); };
   size_t c0 = 0;
   while (c0 < kept && !judged(c0))
     ++c0;
@@ -445,16 +452,19 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
     return false;
   const std::vector<int32_t>& objects = refinement_.clusterOfPoint();  // (renumbered by confirm())
   sway_points_.build(objects, static_cast<int>(kept));
-  const double share = config_.model.sway_object_share;
+  auto recurring = [&](uint32_t i) { return model_.nearRecurringSurface(pixel_of_point_[i], range_[i]); };
   bool any = false;
   for (size_t c = c0; c < kept; ++c)
-    if (judged(c) && mostPointsNear(c, share, [&](uint32_t i) {
-          return sway_point_near_[i] || model_.nearRecurringSurface(pixel_of_point_[i], range_[i]);
-        }))
+  {
+    if (!judged(c))
+      continue;
+    if (young(c) ? mostPointsNear(c, share, [&](uint32_t i) { return sway_point_near_[i] || recurring(i); })
+                 : mostPointsNear(c, track_share, recurring))
     {
       sway_drop_[c] = 1;
       any = true;
     }
+  }
   return any;
 }
 
@@ -731,6 +741,7 @@ void forEachParam(Config& c, F f)
   f("sway_place_time", c.model.sway_place_time);
   f("sway_recur_weight", c.model.sway_recur_weight);
   f("sway_recur_share", c.model.sway_recur_share);
+  f("sway_recur_track_share", c.model.sway_recur_track_share);
   f("sway_handover_gap", c.model.sway_handover_gap);
   f("sway_handover_shrink", c.model.sway_handover_shrink);
   f("sway_handover_width", c.model.sway_handover_width);

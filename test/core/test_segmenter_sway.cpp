@@ -281,23 +281,34 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   // Recurring surfaces (sway_recur_weight, on by default): once the model has settled, what the
   // canopy and the hedge cover only at the ends of their swing is a weaker component of their
   // pixels, in front of the compact wall or ground that is their sole background, and it comes
-  // and goes with every swing; a young object near one is foliage. The walkers, who cross the
-  // same pixels every few seconds but never stay, are still reported.
+  // and goes with every swing; a young object near one is foliage, and so is an object of a track
+  // followed 10 frames or more (sway_recur_track_share 0.5: such as a fragment that took over a
+  // walker's track, whose history is a walker's) more than half of whose points lie near one. The
+  // walkers, who cross the same pixels every few seconds but never stay, are still reported.
   const Simulator& sim = swaySimulator(true);
-  SegmenterConfig off;
+  SegmenterConfig off, young_only;
   off.model.sway_recur_weight = 0.0;
-  const SwayRun without = run(sim, off, 1200, 1500), with = run(sim, SegmenterConfig(), 1200, 1500);
-  printRuns({{"without recurring surfaces", &without}, {"with them (the defaults)", &with}});
+  young_only.model.sway_recur_track_share = 1.0;
+  const SwayRun without = run(sim, off, 1200, 1500), young = run(sim, young_only, 1200, 1500),
+                with = run(sim, SegmenterConfig(), 1200, 1500);
+  printRuns({{"without recurring surfaces", &without}, {"for young tracks only", &young},
+             {"for followed tracks too (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
-  // Measured: 0.033 -> 0.027 false objects per frame (10 -> 8 in 300 frames); walkers found
-  // (0.952) and recall (0.920) the same. The endings of long foliage tracks
-  // (TrackMemory::flicker_long_share) now catch much of what the recurring surfaces caught: 0.060
-  // -> 0.033 before them, 0.067 -> 0.033 before the not-near bar (kNotNearTrackShare), 0.087 ->
-  // 0.040 before the handovers by size. (The bar: 0.7 until the long tracks' endings, 0.85 since.)
-  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame())
+  // Measured: 0.033 -> 0.027 -> 0 false objects per frame (10 -> 8 -> 0 in 300 frames); walkers
+  // found 0.952 -> 0.952 -> 0.951 (one frame of 568) and recall 0.920 -> 0.920 -> 0.919. The
+  // endings of long foliage tracks (TrackMemory::flicker_long_share) now catch much of what the
+  // young tracks' test caught: 0.060 -> 0.033 before them, 0.067 -> 0.033 before the not-near bar
+  // (kNotNearTrackShare), 0.087 -> 0.040 before the handovers by size. (The bar: 0.7 until the
+  // long tracks' endings, 0.85 since.)
+  EXPECT_LT(young.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
-  EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.01);
-  EXPECT_GE(with.recall(), without.recall() - 0.01);
+  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * young.falseObjectsPerFrame())
+      << "judging followed tracks by their recurring points must do some of the work";
+  for (const SwayRun* r : {&young, &with})
+  {
+    EXPECT_GE(r->walkersFound(), without.walkersFound() - 0.01);
+    EXPECT_GE(r->recall(), without.recall() - 0.01);
+  }
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -438,6 +449,7 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_place_time", NAN}, {"sway_place_time", INFINITY}, {"sway_recur_weight", -0.1},
              {"sway_recur_weight", 1.5}, {"sway_recur_weight", NAN}, {"sway_recur_weight", INFINITY},
              {"sway_recur_share", -0.1}, {"sway_recur_share", 1.5}, {"sway_recur_share", NAN},
+             {"sway_recur_track_share", -0.1}, {"sway_recur_track_share", 1.5}, {"sway_recur_track_share", NAN},
              {"sway_handover_gap", -0.5}, {"sway_handover_gap", 101}, {"sway_handover_gap", NAN},
              {"sway_handover_gap", INFINITY}, {"sway_handover_shrink", -0.1}, {"sway_handover_shrink", 1.5},
              {"sway_handover_shrink", NAN}, {"sway_handover_shrink", INFINITY}, {"sway_handover_width", -1},
@@ -459,6 +471,7 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_flicker_radius", 0, "sway_flicker_radius 0: the narrow window only"},
               {"sway_place_time", 3600, "sway_place_time up to an hour is accepted"},
               {"sway_recur_weight", 0, "sway_recur_weight 0 switches the recurring-surface test off"},
+              {"sway_recur_track_share", 1, "sway_recur_track_share 1 judges young tracks only"},
               {"sway_handover_gap", 0, "sway_handover_gap 0 switches the track-handover test off"},
               {"sway_handover_shrink", 0, "sway_handover_shrink 0 switches the size test off"},
               {"sway_handover_shrink", 1, "sway_handover_shrink 1: any smaller near object starts its own track"}};
