@@ -59,7 +59,9 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// a young track (followed fewer than sway_object_hits frames, or every track when that is 0) near
 /// a swaying surface in this frame, or partly near where sway_flicker_count short tracks ended
 /// (ObjectChain::flicker) or, in its first frame, split off a track near one in more than
-/// sway_object_share of its frames (ObjectChain::split_share); an established one (when
+/// sway_object_share of its frames (ObjectChain::split_share), or, in the frame after its last
+/// near one, near in every earlier frame and no larger than sway_hold_growth times its previous
+/// object (leavingFoliage()); an established one (when
 /// sway_object_memory > 0) near in this frame with more than sway_object_share of its recent
 /// frames near, or partly near with more than kPartlyNearTrackShare of them near; and any followed
 /// track, judged young or established, with more than mostlyNearTrackShare() of its frames near,
@@ -74,6 +76,18 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const Backgrou
 inline bool isYoungTrack(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model)
 {
   return model.sway_object_hits <= 0 || track.track < model.sway_object_hits;
+}
+
+/// @brief A young track leaving foliage's reach in this frame the way a canopy's fragment does:
+/// followed two frames or more, near a swaying surface in every earlier frame (its previous object
+/// among them), not near in this one, and with at most the model's sway_hold_growth times its
+/// previous object's points (0: never). isSwayingObject() keeps such a track foliage for this one
+/// frame; from the next frame on its earlier frames are no longer all near (docs/strong_sway.md "Leaving foliage").
+inline bool leavingFoliage(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model)
+{
+  return model.sway_hold_growth > 0.0 && !track.sway_now && track.near_before && track.track >= 2 &&
+         track.sway_frames >= track.track - 1 &&
+         static_cast<double>(track.points) <= model.sway_hold_growth * static_cast<double>(track.points_before);
 }
 
 struct SegmentationResult

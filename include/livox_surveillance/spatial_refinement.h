@@ -202,6 +202,10 @@ public:
     /// there is none or the track is not new. A canopy's fragment splitting off the canopy's track
     /// carries the canopy's share; a person's part splitting off the person's track, the person's.
     float split_share = 0.f;
+    /// The track's previous object was near a swaying surface (kNearSway); false for a new track.
+    bool near_before = false;
+    uint32_t points = 0;         ///< the object's points
+    uint32_t points_before = 0;  ///< the track's previous object's points (0 for a new track)
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
   const std::vector<ObjectChain>& objectChains() const { return chains_; }
@@ -277,6 +281,8 @@ private:
     bool ever_near = false;    // partly near in some frame of the track
     int flicker = 0;
     float split_share = 0.f;   // new track: its nearest earlier object's sway_share (ObjectChain::split_share)
+    bool near_before = false;  // ObjectChain::near_before
+    uint32_t points_before = 0;
   };
   std::vector<Seen> memory_, current_;
   std::vector<Seen> ended_;    // the last frames of ended tracks near sway, for ObjectChain::flicker

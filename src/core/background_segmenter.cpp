@@ -111,12 +111,18 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // few swings, on a chain alive for minutes); a person's part splitting off the person's track,
   // or a person stepping out beside a dropped fragment, is judged by their own track from the
   // next frame on (docs/strong_sway.md "Split from foliage").
+  // A young track near in every earlier frame that is no longer near is foliage for one frame more
+  // while it does not grow (leavingFoliage()): the courtyard's crowns at 26-36 m leave fragments of
+  // 3-12 points that are near frame after frame and are reported in the one frame their swing
+  // takes them out of the record's reach, their track's last; a person stepping out of a crown or
+  // a bush they were merged with grows as they come out. A person who steps out smaller than they
+  // were merged is reported a frame later (docs/strong_sway.md "Leaving foliage").
   const float share = static_cast<float>(model.sway_object_share);
   const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > mostlyNearTrackShare(model);
   const bool split_from_foliage = h.track == 1 && h.partly_near && h.split_share > share;
   if (isYoungTrack(h, model))
     return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track ||
-           split_from_foliage;
+           split_from_foliage || leavingFoliage(h, model);
   if (model.sway_object_memory <= 0)
     return false;
   if (h.sway_now)
@@ -745,6 +751,7 @@ void forEachParam(Config& c, F f)
   f("sway_handover_gap", c.model.sway_handover_gap);
   f("sway_handover_shrink", c.model.sway_handover_shrink);
   f("sway_handover_width", c.model.sway_handover_width);
+  f("sway_hold_growth", c.model.sway_hold_growth);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

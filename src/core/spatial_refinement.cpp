@@ -374,6 +374,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     from.continued = true;
     Seen& cur = current_[q.current];
     cur.track = std::min(from.track + 1, kMaxHits);
+    cur.near_before = from.sway_now;
+    cur.points_before = from.points;
     judge(near_sway, q.current, &cur);
     cur.ever_near = from.ever_near || cur.partly_near;
     cur.sway_frames = std::min(from.sway_frames + (cur.sway_now ? 1 : 0), kMaxHits);
@@ -411,6 +413,9 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       oc.partly_near = s.partly_near;
       oc.flicker = s.flicker;
       oc.split_share = s.split_share;
+      oc.near_before = s.near_before;
+      oc.points = s.points;
+      oc.points_before = s.points_before;
       chains_.push_back(oc);
     }
   report->unconfirmed = kept - report->clusters;

@@ -820,6 +820,69 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   EXPECT_TRUE(isSwayingObject(track(500, false, true, 0.f, 3), every_frame));
   EXPECT_FALSE(isSwayingObject(track(500, false, false, 1.f, 0), every_frame)) << "judged by this frame alone";
   EXPECT_FALSE(isSwayingObject(track(200, false, false, 1.f, 0), forgetful)) << "established: never judged";
+  // Leaving foliage (leavingFoliage(), sway_hold_growth 1): a young track near in every earlier
+  // frame, not near now, is foliage for this frame while it has no more points than before.
+  auto leaving = [&](int length, bool partly, int near_frames, bool near_before, uint32_t points, uint32_t before) {
+    SpatialRefinement::ObjectChain h = track(length, false, partly, static_cast<float>(near_frames) / length, 0);
+    h.sway_frames = near_frames;
+    h.near_before = near_before;
+    h.points = points;
+    h.points_before = before;
+    return h;
+  };
+  EXPECT_TRUE(isSwayingObject(leaving(3, false, 2, true, 6, 9), model)) << "a fragment shrinking as it leaves";
+  EXPECT_TRUE(isSwayingObject(leaving(2, true, 1, true, 9, 9), model)) << "partly near, the same size";
+  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, true, 10, 9), model)) << "grown: a person stepping out";
+  EXPECT_FALSE(isSwayingObject(leaving(4, false, 2, true, 6, 9), model)) << "not near in every earlier frame";
+  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, false, 6, 9), model)) << "its previous frame not near";
+  EXPECT_FALSE(isSwayingObject(leaving(1, false, 0, false, 6, 0), model)) << "a new track has no earlier frame";
+  BackgroundModelConfig no_hold, wider;
+  no_hold.sway_hold_growth = 0.0;
+  wider.sway_hold_growth = 1.5;
+  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, true, 6, 9), no_hold)) << "sway_hold_growth 0: off";
+  EXPECT_TRUE(isSwayingObject(leaving(3, false, 2, true, 13, 9), wider)) << "within 1.5 times";
+  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, true, 14, 9), wider));
+}
+
+TEST(ObjectConfirmation, ATrackCarriesWhetherItsPreviousObjectWasNearAndItsSize)
+{
+  // Three objects judged near a swaying surface in frames 0-3 and not near from frame 4 on
+  // (columns of 12 points at x = 10 m): a canopy's fragment keeping its one column, a person
+  // stepping out of a bush (one column while merged, two from frame 4), and a fragment near only
+  // in frames 0, 1 and 3. Frame 4 holds the first one as foliage (leavingFoliage()), for that
+  // frame only; the person, grown, and the third, not near in every earlier frame, are not held.
+  const RefinementConfig cfg = clusteringOnly();
+  const BackgroundModelConfig model;  // sway_hold_growth 1
+  BackgroundModelConfig off;
+  off.sway_hold_growth = 0.0;
+  SpatialRefinement refinement(400, 100);
+  for (int k = 0; k < 7; ++k)
+  {
+    const bool out = k >= 4;
+    std::vector<float> ys = {0.f, 5.f};
+    if (out)
+      ys.push_back(5.2f);  // the person's second column
+    ys.push_back(10.f);
+    const size_t third = ys.size() - 1;
+    std::vector<uint8_t> judged(ys.size(), out ? kNotNearSway : kNearSway);
+    judged[third] = k == 2 || out ? kNotNearSway : kNearSway;
+    const std::vector<SpatialRefinement::ObjectChain> c = columnsFrame(&refinement, cfg, 0.1 * k, ys, judged, TrackMemory());
+    if (k == 0)
+      continue;  // (confirmed from the second frame)
+    EXPECT_EQ(c[0].track, k + 1) << "frame " << k;
+    EXPECT_EQ(c[0].points, 12u);
+    EXPECT_EQ(c[0].points_before, 12u) << "frame " << k << ": its previous object's points";
+    EXPECT_EQ(c[0].near_before, k <= 4) << "frame " << k << ": its previous object was near";
+    EXPECT_EQ(c[1].points, out ? 24u : 12u) << "frame " << k;
+    EXPECT_EQ(c[1].points_before, k == 4 ? 12u : c[1].points) << "frame " << k;
+    EXPECT_EQ(c[third].near_before, k != 3 && k <= 4) << "frame " << k;
+    if (!out)
+      continue;
+    EXPECT_EQ(isSwayingObject(c[0], model), k == 4) << "frame " << k << ": held for its first frame out only";
+    EXPECT_FALSE(isSwayingObject(c[0], off)) << "frame " << k << ": sway_hold_growth 0";
+    EXPECT_FALSE(isSwayingObject(c[1], model)) << "frame " << k << ": the person grew as they came out";
+    EXPECT_FALSE(isSwayingObject(c[third], model)) << "frame " << k << ": not near in every earlier frame";
+  }
 }
 
 TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)

@@ -256,11 +256,14 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   // back where earlier ones were dropped as foliage; a point there (within the neighbourhood, at a
   // range within sway_reach, recorded 1 to 10 s before) counts as near swaying foliage. The
   // walkers, who cross the same places every few seconds, are still reported.
-  // Both runs without the recurring surfaces (on by default), which catch much of the same.
+  // Both runs without the recurring surfaces (on by default), which catch much of the same, and
+  // without the leaving-foliage hold (sway_hold_growth, on by default), which here catches the
+  // fragments the places catch (with it in both runs: 0.027 either way, 8 in 300 frames).
   const Simulator& sim = swaySimulator(true);
   SegmenterConfig base, places;
   base.model.sway_recur_weight = 0.0;
-  places.model.sway_recur_weight = 0.0;
+  base.model.sway_hold_growth = 0.0;
+  places.model = base.model;
   places.model.sway_place_time = 10.0;
   const SwayRun off = run(sim, base, 1200, 1500), on = run(sim, places, 1200, 1500);
   printRuns({{"without foliage places", &off}, {"with them (10 s)", &on}});
@@ -285,12 +288,16 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   // followed 10 frames or more (sway_recur_track_share 0.5: such as a fragment that took over a
   // walker's track, whose history is a walker's) more than half of whose points lie near one. The
   // walkers, who cross the same pixels every few seconds but never stay, are still reported.
+  // All three without the leaving-foliage hold (sway_hold_growth, on by default), which here
+  // catches what the young tracks' test catches (with it in all three: 0.027 -> 0.027 -> 0).
   const Simulator& sim = swaySimulator(true);
-  SegmenterConfig off, young_only;
+  SegmenterConfig off, young_only, both;
+  both.model.sway_hold_growth = 0.0;
+  off.model = young_only.model = both.model;
   off.model.sway_recur_weight = 0.0;
   young_only.model.sway_recur_track_share = 1.0;
   const SwayRun without = run(sim, off, 1200, 1500), young = run(sim, young_only, 1200, 1500),
-                with = run(sim, SegmenterConfig(), 1200, 1500);
+                with = run(sim, both, 1200, 1500);
   printRuns({{"without recurring surfaces", &without}, {"for young tracks only", &young},
              {"for followed tracks too (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
@@ -309,6 +316,27 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
     EXPECT_GE(r->walkersFound(), without.walkersFound() - 0.01);
     EXPECT_GE(r->recall(), without.recall() - 0.01);
   }
+}
+
+TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAreFound)
+{
+  // The leaving-foliage hold (sway_hold_growth 1, on by default): a young track near a swaying
+  // surface in every earlier frame stays foliage for the first frame it is no longer near while it
+  // does not grow; a canopy's fragment leaving the sway record's reach ends a frame later, a
+  // walker stepping out of foliage grows. Both runs without the recurring surfaces (on by
+  // default), which in this scene catch the rest.
+  const Simulator& sim = swaySimulator(true);
+  SegmenterConfig off, hold;
+  off.model.sway_recur_weight = hold.model.sway_recur_weight = 0.0;
+  off.model.sway_hold_growth = 0.0;
+  const SwayRun without = run(sim, off, 1200, 1500), with = run(sim, hold, 1200, 1500);
+  printRuns({{"without the hold", &without}, {"with it (the default)", &with}});
+  ASSERT_GT(with.walker_frames, 200u);
+  // Measured: 0.033 -> 0.027 false objects per frame (10 -> 8 in 300 frames); walkers found
+  // 0.952 and recall 0.920 in both runs.
+  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the hold must do some of the work";
+  EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.01);
+  EXPECT_GE(with.recall(), without.recall() - 0.01);
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -453,7 +481,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_handover_gap", -0.5}, {"sway_handover_gap", 101}, {"sway_handover_gap", NAN},
              {"sway_handover_gap", INFINITY}, {"sway_handover_shrink", -0.1}, {"sway_handover_shrink", 1.5},
              {"sway_handover_shrink", NAN}, {"sway_handover_shrink", INFINITY}, {"sway_handover_width", -1},
-             {"sway_handover_width", 101}, {"sway_handover_width", NAN}, {"sway_handover_width", INFINITY}};
+             {"sway_handover_width", 101}, {"sway_handover_width", NAN}, {"sway_handover_width", INFINITY},
+             {"sway_hold_growth", -0.5}, {"sway_hold_growth", 101}, {"sway_hold_growth", NAN},
+             {"sway_hold_growth", INFINITY}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -474,7 +504,9 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_recur_track_share", 1, "sway_recur_track_share 1 judges young tracks only"},
               {"sway_handover_gap", 0, "sway_handover_gap 0 switches the track-handover test off"},
               {"sway_handover_shrink", 0, "sway_handover_shrink 0 switches the size test off"},
-              {"sway_handover_shrink", 1, "sway_handover_shrink 1: any smaller near object starts its own track"}};
+              {"sway_handover_shrink", 1, "sway_handover_shrink 1: any smaller near object starts its own track"},
+              {"sway_hold_growth", 0, "sway_hold_growth 0 switches the leaving-foliage hold off"},
+              {"sway_hold_growth", 2.5, "sway_hold_growth 2.5 holds objects up to 2.5 times their previous size"}};
   for (const auto& g : good)
   {
     SegmenterConfig c;
