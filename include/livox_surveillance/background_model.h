@@ -86,6 +86,14 @@ struct BackgroundModelConfig
   /// and the person's history would report it; people's own points hardly ever lie near a
   /// recurring surface. Measured in docs/strong_sway.md "Recurring surfaces on followed tracks".
   double sway_recur_track_share = 0.5;
+  /// Recurring surfaces where foliage keeps ending: an object followed fewer than sway_object_hits
+  /// frames where sway_flicker_count short tracks ended (ObjectChain::flicker, the recurring-foliage
+  /// test) is foliage when more than this share of its points lie near a swaying or a recurring
+  /// surface (sway_recur_weight, which must be on; 1: off). A bush near the sensor leaves fragments
+  /// that take in the car parked behind it; a sixth to a half of their points lie near the bush's
+  /// recurring surface, few near its swaying one. Measured in docs/strong_sway.md "Recurring
+  /// surfaces where foliage keeps ending".
+  double sway_recur_flicker_share = 0.2;
   /// Track handovers (TrackMemory::handover_gap), in clustering tolerances at the object's range:
   /// an object more than sway_object_share of whose points lie near a swaying surface does not
   /// continue a track whose last object was not, unless their boxes lie within this many

@@ -66,9 +66,11 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// frames near, or partly near with more than kPartlyNearTrackShare of them near; and any followed
 /// track, judged young or established, with more than mostlyNearTrackShare() of its frames near,
 /// whatever this frame's judgement. Measured in README "Strong sway". (A young track is also foliage when most of its points lie near a
-/// swaying or recurring surface, and a followed one when more than sway_recur_track_share of them
+/// swaying or recurring surface, or more than sway_recur_flicker_share of them where
+/// sway_flicker_count short tracks ended, and a followed one when more than sway_recur_track_share of them
 /// lie near a recurring surface, which the model, not the track, tells: BackgroundSegmenter's
-/// dropRecurringObjects(), docs/strong_sway.md "Recurring surfaces" and "Recurring surfaces on followed tracks".)
+/// dropRecurringObjects(), docs/strong_sway.md "Recurring surfaces", "Recurring surfaces on followed tracks" and
+/// "Recurring surfaces where foliage keeps ending".)
 bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
 
 /// @brief A track followed fewer than the model's sway_object_hits frames (every track when that
@@ -198,7 +200,8 @@ private:
   void dropSwayingObjects(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
   /// Recurring surfaces (BackgroundModelConfig::sway_recur_weight): marks in sway_drop_ the young
   /// objects (@p tracks, or every object when confirmation is off) more than sway_object_share of
-  /// whose points lie near a swaying or recurring surface, and the followed ones more than
+  /// whose points lie near a swaying or recurring surface (more than sway_recur_flicker_share where
+  /// sway_flicker_count short tracks ended), and the followed ones more than
   /// sway_recur_track_share of whose points lie near a recurring surface. @return whether it marked any.
   bool dropRecurringObjects(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept);
   /// Whether more than @p share of object @p c's points (sway_points_, built for this frame's

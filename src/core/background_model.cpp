@@ -158,6 +158,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_recur_share must be in [0, 1], got " << sway_recur_share;
   else if (outOfRange(sway_recur_track_share, 0.0, 1.0))
     e << "sway_recur_track_share must be in [0, 1] (1: off), got " << sway_recur_track_share;
+  else if (outOfRange(sway_recur_flicker_share, 0.0, 1.0))
+    e << "sway_recur_flicker_share must be in [0, 1] (1: off), got " << sway_recur_flicker_share;
   else if (outOfRange(sway_handover_gap, 0.0, 100.0))
     e << "sway_handover_gap must be in [0, 100] clustering tolerances (0: off), got " << sway_handover_gap;
   else if (outOfRange(sway_handover_shrink, 0.0, 1.0))

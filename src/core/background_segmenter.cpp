@@ -445,10 +445,16 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
   //   report; a person beside foliage lies near a swaying surface but hardly ever near a recurring
   //   one (docs/strong_sway.md "Recurring surfaces on followed tracks": 0.4-1.2 % of people's
   //   object-frames against 81 % of the windy street's false ones).
+  // - a young one where sway_flicker_count short tracks ended (ObjectChain::flicker), its points
+  //   counted the same way, also at the recurring-foliage test's lower bar, sway_recur_flicker_share: the fragments of a bush near
+  //   the sensor that take in the car parked behind it lie near the bush's recurring surface in a
+  //   sixth to a half of their points, near its swaying surface in few, so the recurring-foliage
+  //   test (partly near) missed them (docs/strong_sway.md "Recurring surfaces where foliage keeps ending").
   if (config_.model.sway_recur_weight <= 0.0)
     return false;
   const bool confirmed = tracks.size() == kept;
-  const double share = config_.model.sway_object_share, track_share = config_.model.sway_recur_track_share;
+  const double share = config_.model.sway_object_share, track_share = config_.model.sway_recur_track_share,
+               flicker_share = config_.model.sway_recur_flicker_share;
   auto young = [&](size_t c) { return !confirmed || isYoungTrack(tracks[c], config_.model); };
   auto judged = [&](size_t c) { return !sway_drop_[c] && (track_share < 1.0 || young(c)); };
   size_t c0 = 0;
@@ -459,12 +465,16 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
   const std::vector<int32_t>& objects = refinement_.clusterOfPoint();  // (renumbered by confirm())
   sway_points_.build(objects, static_cast<int>(kept));
   auto recurring = [&](uint32_t i) { return model_.nearRecurringSurface(pixel_of_point_[i], range_[i]); };
+  auto either = [&](uint32_t i) { return sway_point_near_[i] || recurring(i); };
+  auto flickering = [&](size_t c) {
+    return flicker_share < 1.0 && confirmed && tracks[c].flicker >= config_.model.sway_flicker_count;
+  };
   bool any = false;
   for (size_t c = c0; c < kept; ++c)
   {
     if (!judged(c))
       continue;
-    if (young(c) ? mostPointsNear(c, share, [&](uint32_t i) { return sway_point_near_[i] || recurring(i); })
+    if (young(c) ? mostPointsNear(c, share, either) || (flickering(c) && mostPointsNear(c, flicker_share, either))
                  : mostPointsNear(c, track_share, recurring))
     {
       sway_drop_[c] = 1;
@@ -748,6 +758,7 @@ void forEachParam(Config& c, F f)
   f("sway_recur_weight", c.model.sway_recur_weight);
   f("sway_recur_share", c.model.sway_recur_share);
   f("sway_recur_track_share", c.model.sway_recur_track_share);
+  f("sway_recur_flicker_share", c.model.sway_recur_flicker_share);
   f("sway_handover_gap", c.model.sway_handover_gap);
   f("sway_handover_shrink", c.model.sway_handover_shrink);
   f("sway_handover_width", c.model.sway_handover_width);

@@ -16,8 +16,11 @@
 #include <gtest/gtest.h>
 
 #include "livox_surveillance/background_segmenter.h"
+#include "livox_surveillance/scan_pattern.h"
+#include "livox_surveillance/scene.h"
 #include "livox_surveillance/simulator.h"
 #include "temp_dir.h"
+#include "test_data.h"
 #include "sim_helpers.h"
 
 using namespace livox_surveillance;
@@ -339,6 +342,37 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   EXPECT_GE(with.recall(), without.recall() - 0.01);
 }
 
+TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTheCar)
+{
+  // Recurring surfaces where foliage keeps ending (sway_recur_flicker_share 0.2): the shipped
+  // courtyard in a strong wind (0.5 m at 1 Hz, seed 7, the official Avia pattern), settled. Its
+  // bush at 10 m swings over the car parked 0.65 m behind it and leaves fragments that take in the
+  // car's points, where short foliage tracks keep ending; a sixth to a half of their points lie
+  // near the bush's recurring surface, few near its swaying surface, so the recurring-foliage test
+  // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
+  Scene scene = loadScene(std::string(LIVOX_PACKAGE_DIR) + "/scenes/courtyard.yaml");
+  scene.weather.wind.amplitude = 0.5;
+  scene.weather.wind.frequency = 1.0;
+  using livox_surveillance_test::dataFile;
+  ScanSource scan = ScanSource::fromTable(
+      loadScanPattern({dataFile("scan_patterns/avia_part1of2.npy"), dataFile("scan_patterns/avia_part2of2.npy")},
+                      sensorPointRate(scene.sensor)),
+      sensorBeams(scene.sensor));
+  SimulatorOptions options;
+  options.seed = 7;
+  const Simulator sim(std::move(scene), std::move(scan), options);
+  SegmenterConfig off;
+  off.model.sway_recur_flicker_share = 1.0;
+  const SwayRun without = run(sim, off, 1000, 2200), with = run(sim, SegmenterConfig(), 1000, 2200);
+  printRuns({{"without the rule", &without}, {"with it (the defaults)", &with}});
+  ASSERT_GT(with.walker_frames, 1000u);
+  // Measured: 0.005 -> 0.0017 false objects per frame (6 -> 2 in 1,200 frames); walkers found
+  // 0.983 and recall 0.947 in both runs.
+  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the rule must do some of the work";
+  EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.005);
+  EXPECT_GE(with.recall(), without.recall() - 0.005);
+}
+
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
 {
   // The places are stamped with the model clock, which a backward jump (a looped bag) does not
@@ -483,7 +517,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_handover_shrink", NAN}, {"sway_handover_shrink", INFINITY}, {"sway_handover_width", -1},
              {"sway_handover_width", 101}, {"sway_handover_width", NAN}, {"sway_handover_width", INFINITY},
              {"sway_hold_growth", -0.5}, {"sway_hold_growth", 101}, {"sway_hold_growth", NAN},
-             {"sway_hold_growth", INFINITY}};
+             {"sway_hold_growth", INFINITY}, {"sway_recur_flicker_share", -0.1}, {"sway_recur_flicker_share", 1.5},
+             {"sway_recur_flicker_share", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -506,6 +541,7 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_handover_shrink", 0, "sway_handover_shrink 0 switches the size test off"},
               {"sway_handover_shrink", 1, "sway_handover_shrink 1: any smaller near object starts its own track"},
               {"sway_hold_growth", 0, "sway_hold_growth 0 switches the leaving-foliage hold off"},
+              {"sway_recur_flicker_share", 1, "sway_recur_flicker_share 1 switches the rule off"},
               {"sway_hold_growth", 2.5, "sway_hold_growth 2.5 holds objects up to 2.5 times their previous size"}};
   for (const auto& g : good)
   {
