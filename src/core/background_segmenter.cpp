@@ -446,10 +446,11 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
   //   one (docs/strong_sway.md "Recurring surfaces on followed tracks": 0.4-1.2 % of people's
   //   object-frames against 81 % of the windy street's false ones).
   // - a young one where sway_flicker_count short tracks ended (ObjectChain::flicker), its points
-  //   counted the same way, also at the recurring-foliage test's lower bar, sway_recur_flicker_share: the fragments of a bush near
-  //   the sensor that take in the car parked behind it lie near the bush's recurring surface in a
-  //   sixth to a half of their points, near its swaying surface in few, so the recurring-foliage
-  //   test (partly near) missed them (docs/strong_sway.md "Recurring surfaces where foliage keeps ending").
+  //   counted the same way, also at the recurring-foliage test's lower bar (sway_recur_flicker_share):
+  //   the fragments of a bush near the sensor that take in the car parked behind it lie near the
+  //   bush's recurring surface in a sixth to a half of their points, near its swaying surface in
+  //   few, so the recurring-foliage test (partly near) missed them (docs/strong_sway.md
+  //   "Recurring surfaces where foliage keeps ending").
   if (config_.model.sway_recur_weight <= 0.0)
     return false;
   const bool confirmed = tracks.size() == kept;
