@@ -475,7 +475,8 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
   {
     if (!judged(c))
       continue;
-    if (young(c) ? mostPointsNear(c, share, either) || (flickering(c) && mostPointsNear(c, flicker_share, either))
+    // (Above either bar for a young object: above the lower one where foliage keeps ending.)
+    if (young(c) ? mostPointsNear(c, flickering(c) ? std::min(share, flicker_share) : share, either)
                  : mostPointsNear(c, track_share, recurring))
     {
       sway_drop_[c] = 1;

@@ -160,6 +160,14 @@ void printRuns(const std::vector<std::pair<const char*, const SwayRun*>>& runs)
               << r.second->walkersFound() << " of their frames, recall " << r.second->recall() << std::endl;
 }
 
+// A foliage rule must not lose people: @p r finds the walkers in no fewer of their frames, and
+// labels no fewer of their points foreground, than @p base does, within @p slack.
+void expectWalkersKept(const SwayRun& base, const SwayRun& r, double slack)
+{
+  EXPECT_GE(r.walkersFound(), base.walkersFound() - slack);
+  EXPECT_GE(r.recall(), base.recall() - slack);
+}
+
 SegmenterConfig withoutSwayMatch()
 {
   SegmenterConfig c;
@@ -246,10 +254,7 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
   EXPECT_LT(def.falseObjectsPerFrame(), 0.9 * near.falseObjectsPerFrame()) << "the wider window must do some of the work";
   for (const SwayRun* r : {&near, &def})
-  {
-    EXPECT_GE(r->walkersFound(), off.walkersFound() - 0.005);
-    EXPECT_GE(r->recall(), off.recall() - 0.005);
-  }
+    expectWalkersKept(off, *r, 0.005);
 }
 
 TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAreFound)
@@ -278,8 +283,7 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   // 0.087 -> 0.027 before the handovers by size. With the recurring surfaces on in both: 0.027
   // either way. (The bar: 0.7 until the long tracks' endings, 0.85 since.)
   EXPECT_LT(on.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
-  EXPECT_GE(on.walkersFound(), off.walkersFound() - 0.01);
-  EXPECT_GE(on.recall(), off.recall() - 0.01);
+  expectWalkersKept(off, on, 0.01);
 }
 
 TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStillAreFound)
@@ -315,10 +319,7 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * young.falseObjectsPerFrame())
       << "judging followed tracks by their recurring points must do some of the work";
   for (const SwayRun* r : {&young, &with})
-  {
-    EXPECT_GE(r->walkersFound(), without.walkersFound() - 0.01);
-    EXPECT_GE(r->recall(), without.recall() - 0.01);
-  }
+    expectWalkersKept(without, *r, 0.01);
 }
 
 TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAreFound)
@@ -338,8 +339,7 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   // Measured: 0.033 -> 0.027 false objects per frame (10 -> 8 in 300 frames); walkers found
   // 0.952 and recall 0.920 in both runs.
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the hold must do some of the work";
-  EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.01);
-  EXPECT_GE(with.recall(), without.recall() - 0.01);
+  expectWalkersKept(without, with, 0.01);
 }
 
 TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTheCar)
@@ -369,8 +369,7 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // Measured: 0.005 -> 0.0017 false objects per frame (6 -> 2 in 1,200 frames); walkers found
   // 0.983 and recall 0.947 in both runs.
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the rule must do some of the work";
-  EXPECT_GE(with.walkersFound(), without.walkersFound() - 0.005);
-  EXPECT_GE(with.recall(), without.recall() - 0.005);
+  expectWalkersKept(without, with, 0.005);
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
