@@ -168,6 +168,20 @@ void expectWalkersKept(const SwayRun& base, const SwayRun& r, double slack)
   EXPECT_GE(r.recall(), base.recall() - slack);
 }
 
+// The sway scene after two minutes (frames 1200-1500) without the recurring surfaces and the
+// leaving-foliage hold: the baseline of the three tests of what a settled canopy leaves (foliage
+// places, recurring surfaces, the hold), run once for all three.
+const SwayRun& settledWithoutRecurringOrHold()
+{
+  static const SwayRun r = [] {
+    SegmenterConfig c;
+    c.model.sway_recur_weight = 0.0;
+    c.model.sway_hold_growth = 0.0;
+    return run(swaySimulator(true), c, 1200, 1500);
+  }();
+  return r;
+}
+
 SegmenterConfig withoutSwayMatch()
 {
   SegmenterConfig c;
@@ -267,13 +281,12 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   // Both runs without the recurring surfaces (on by default), which catch much of the same, and
   // without the leaving-foliage hold (sway_hold_growth, on by default), which here catches the
   // fragments the places catch (with it in both runs: 0.027 either way, 8 in 300 frames).
-  const Simulator& sim = swaySimulator(true);
-  SegmenterConfig base, places;
-  base.model.sway_recur_weight = 0.0;
-  base.model.sway_hold_growth = 0.0;
-  places.model = base.model;
+  SegmenterConfig places;
+  places.model.sway_recur_weight = 0.0;
+  places.model.sway_hold_growth = 0.0;
   places.model.sway_place_time = 10.0;
-  const SwayRun off = run(sim, base, 1200, 1500), on = run(sim, places, 1200, 1500);
+  const SwayRun& off = settledWithoutRecurringOrHold();
+  const SwayRun on = run(swaySimulator(true), places, 1200, 1500);
   printRuns({{"without foliage places", &off}, {"with them (10 s)", &on}});
   ASSERT_GT(on.walker_frames, 200u);
   // Measured (both without the recurring surfaces): 0.033 -> 0.027 false objects per frame (10 ->
@@ -298,13 +311,12 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   // All three without the leaving-foliage hold (sway_hold_growth, on by default), which here
   // catches what the young tracks' test catches (with it in all three: 0.027 -> 0.027 -> 0).
   const Simulator& sim = swaySimulator(true);
-  SegmenterConfig off, young_only, both;
+  SegmenterConfig young_only, both;
   both.model.sway_hold_growth = 0.0;
-  off.model = young_only.model = both.model;
-  off.model.sway_recur_weight = 0.0;
+  young_only.model = both.model;
   young_only.model.sway_recur_track_share = 1.0;
-  const SwayRun without = run(sim, off, 1200, 1500), young = run(sim, young_only, 1200, 1500),
-                with = run(sim, both, 1200, 1500);
+  const SwayRun& without = settledWithoutRecurringOrHold();
+  const SwayRun young = run(sim, young_only, 1200, 1500), with = run(sim, both, 1200, 1500);
   printRuns({{"without recurring surfaces", &without}, {"for young tracks only", &young},
              {"for followed tracks too (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
@@ -329,11 +341,10 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   // does not grow; a canopy's fragment leaving the sway record's reach ends a frame later, a
   // walker stepping out of foliage grows. Both runs without the recurring surfaces (on by
   // default), which in this scene catch the rest.
-  const Simulator& sim = swaySimulator(true);
-  SegmenterConfig off, hold;
-  off.model.sway_recur_weight = hold.model.sway_recur_weight = 0.0;
-  off.model.sway_hold_growth = 0.0;
-  const SwayRun without = run(sim, off, 1200, 1500), with = run(sim, hold, 1200, 1500);
+  SegmenterConfig hold;
+  hold.model.sway_recur_weight = 0.0;
+  const SwayRun& without = settledWithoutRecurringOrHold();
+  const SwayRun with = run(swaySimulator(true), hold, 1200, 1500);
   printRuns({{"without the hold", &without}, {"with it (the default)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
   // Measured: 0.033 -> 0.027 false objects per frame (10 -> 8 in 300 frames); walkers found
