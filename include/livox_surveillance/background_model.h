@@ -116,12 +116,13 @@ struct BackgroundModelConfig
   /// person merged with a planter; not the segments of a tram passing behind trees at 60 m, whose
   /// sizes and places vary from frame to frame.
   double sway_handover_width = 1.5;
-  /// Leaving foliage, a multiple: a track followed fewer than sway_object_hits frames whose every
-  /// earlier frame was near a swaying surface stays foliage for one frame after it is first judged
-  /// otherwise, when it has at most this multiple of its previous object's points (0: off). A
-  /// canopy's fragment at the end of its swing shrinks or keeps its size as it leaves the sway
-  /// record's reach, and its track ends a frame later; a person stepping out of foliage grows.
-  /// Measured in docs/strong_sway.md "Leaving foliage".
+  /// Leaving foliage, a multiple: a track followed fewer than sway_object_hits frames and never
+  /// reported before (each earlier object not confirmed yet or dropped as foliage, one of them
+  /// near a swaying surface or dropped as foliage) stays foliage for the first frame every foliage
+  /// test passes it, when it has at most this multiple of its previous object's points (0: off).
+  /// A canopy's fragment at the end of its swing shrinks or keeps its size as it leaves the tests'
+  /// reach, and its track ends a frame later; a person stepping out of foliage grows. Measured in
+  /// docs/strong_sway.md "Leaving foliage" and "Leaving foliage, whatever dropped it".
   double sway_hold_growth = 1.0;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background

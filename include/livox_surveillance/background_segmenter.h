@@ -59,9 +59,7 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// a young track (followed fewer than sway_object_hits frames, or every track when that is 0) near
 /// a swaying surface in this frame, or partly near where sway_flicker_count short tracks ended
 /// (ObjectChain::flicker) or, in its first frame, split off a track near one in more than
-/// sway_object_share of its frames (ObjectChain::split_share), or, in the frame after its last
-/// near one, near in every earlier frame and no larger than sway_hold_growth times its previous
-/// object (leavingFoliage()); an established one (when
+/// sway_object_share of its frames (ObjectChain::split_share); an established one (when
 /// sway_object_memory > 0) near in this frame with more than sway_object_share of its recent
 /// frames near, or partly near with more than kPartlyNearTrackShare of them near; and any followed
 /// track, judged young or established, with more than mostlyNearTrackShare() of its frames near,
@@ -70,7 +68,8 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// sway_flicker_count short tracks ended, and a followed one when more than sway_recur_track_share of them
 /// lie near a recurring surface, which the model, not the track, tells: BackgroundSegmenter's
 /// dropRecurringObjects(), docs/strong_sway.md "Recurring surfaces", "Recurring surfaces on followed tracks" and
-/// "Recurring surfaces where foliage keeps ending".)
+/// "Recurring surfaces where foliage keeps ending"; and a young track never reported before is
+/// held as foliage for one frame while it does not grow: leavingFoliage().)
 bool isSwayingObject(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model);
 
 /// @brief A track followed fewer than the model's sway_object_hits frames (every track when that
@@ -80,15 +79,19 @@ inline bool isYoungTrack(const SpatialRefinement::ObjectChain& track, const Back
   return model.sway_object_hits <= 0 || track.track < model.sway_object_hits;
 }
 
-/// @brief A young track leaving foliage's reach in this frame the way a canopy's fragment does:
-/// followed two frames or more, near a swaying surface in every earlier frame (its previous object
-/// among them), not near in this one, and with at most the model's sway_hold_growth times its
-/// previous object's points (0: never). isSwayingObject() keeps such a track foliage for this one
-/// frame; from the next frame on its earlier frames are no longer all near (docs/strong_sway.md "Leaving foliage").
+/// @brief A young track leaving foliage the way a canopy's fragment does, in an object the foliage
+/// tests pass: followed two frames or more, never reported before (ObjectChain::hidden_before: each
+/// earlier object unconfirmed or dropped as foliage, none held), near a swaying surface or dropped
+/// as foliage in an earlier frame (ObjectChain::foliage_before), either near one in every earlier
+/// frame or where a short foliage track ended (ObjectChain::flicker), and with at most the model's
+/// sway_hold_growth times its previous object's points (0: never). The segmenter holds such an
+/// object as foliage for this one frame (kHeldObject): a held frame ends hidden_before
+/// (docs/strong_sway.md "Leaving foliage", "Leaving foliage, whatever dropped it").
 inline bool leavingFoliage(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model)
 {
-  return model.sway_hold_growth > 0.0 && !track.sway_now && track.near_before && track.track >= 2 &&
-         track.sway_frames >= track.track - 1 &&
+  const bool near_every_frame = track.near_before && track.sway_frames >= track.track - 1;
+  return model.sway_hold_growth > 0.0 && isYoungTrack(track, model) && track.track >= 2 && track.hidden_before &&
+         track.foliage_before && (near_every_frame || track.flicker >= 1) &&
          static_cast<double>(track.points) <= model.sway_hold_growth * static_cast<double>(track.points_before);
 }
 
@@ -195,8 +198,9 @@ private:
   /// swaying surface, into sway_flag_ (empty when the foliage test is off).
   void nearSwayingObjects(size_t n, const SegmentationResult& res);
   /// Drops the reported objects judged foliage (sway_object_share and the chain's history:
-  /// isSwayingObject(); young ones near a recurring surface: dropRecurringObjects()), after
-  /// recording where the young ones were (recordFoliagePlaces()).
+  /// isSwayingObject(); young ones near a recurring surface: dropRecurringObjects()) and those
+  /// the foliage tests pass but leavingFoliage() holds, tells the refinement which were which
+  /// (recordVerdicts()), after recording where the young ones were (recordFoliagePlaces()).
   void dropSwayingObjects(const uint8_t* data, uint32_t step, const XyzOffsets& xyz, SegmentationResult* res);
   /// Recurring surfaces (BackgroundModelConfig::sway_recur_weight): marks in sway_drop_ the young
   /// objects (@p tracks, or every object when confirmation is off) more than sway_object_share of
@@ -204,6 +208,9 @@ private:
   /// sway_flicker_count short tracks ended), and the followed ones more than
   /// sway_recur_track_share of whose points lie near a recurring surface. @return whether it marked any.
   bool dropRecurringObjects(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept);
+  /// Leaving foliage: marks in sway_drop_ the objects it does not mark yet that leavingFoliage()
+  /// holds, and records every reported object's ObjectVerdict on its track. @return whether it held any.
+  bool holdLeavingFoliage(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept);
   /// Whether more than @p share of object @p c's points (sway_points_, built for this frame's
   /// objects) pass @p near_point (a point index -> bool), counted until that is decided either way.
   template <typename Near>
@@ -243,6 +250,7 @@ private:
   std::vector<uint8_t> sway_point_near_;          // per point of an object: near a swaying surface
   PixelPointIndex sway_points_;  // the objects' points grouped by object id (sway_flicker_radius)
   std::vector<uint8_t> sway_drop_;                // per object: dropped as foliage
+  std::vector<uint8_t> verdict_;                  // per object: its ObjectVerdict (holdLeavingFoliage())
   std::vector<uint8_t> sway_flag_;                // per kept cluster before confirmation: near a swaying surface
   std::vector<float> place_range_;   // per pixel: range of the last foliage place recorded there
   std::vector<double> place_clock_;  // per pixel: the model clock it was recorded at (-inf: none)

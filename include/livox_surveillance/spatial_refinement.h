@@ -73,6 +73,14 @@ enum NearSway : uint8_t
   kPartlyNearSway = 2,   ///< more than sway_flicker_share of them (a lower bar), not kNearSway
 };
 
+/// What the segmenter did with a reported object after its foliage tests (SpatialRefinement::recordVerdicts()).
+enum ObjectVerdict : uint8_t
+{
+  kReportedObject = 0,  ///< reported
+  kFoliageObject = 1,   ///< dropped as foliage (a swaying- or recurring-surface test)
+  kHeldObject = 2,      ///< held as foliage for this one frame (leavingFoliage())
+};
+
 /// What SpatialRefinement::confirm() remembers of the foliage judgements along the tracks.
 struct TrackMemory
 {
@@ -204,11 +212,22 @@ public:
     float split_share = 0.f;
     /// The track's previous object was near a swaying surface (kNearSway); false for a new track.
     bool near_before = false;
+    /// No earlier object of the track was reported: each was unconfirmed or dropped as foliage
+    /// (kFoliageObject), none held (kHeldObject), as recordVerdicts() told; false for a new track.
+    bool hidden_before = false;
+    /// Some earlier object of the track was judged near a swaying surface (kNearSway) or dropped
+    /// as foliage; false for a new track.
+    bool foliage_before = false;
     uint32_t points = 0;         ///< the object's points
     uint32_t points_before = 0;  ///< the track's previous object's points (0 for a new track)
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
   const std::vector<ObjectChain>& objectChains() const { return chains_; }
+  /// @brief After confirm(), before the next frame's: one ObjectVerdict per object it reported
+  /// (objectChains(), in that order), remembered on their tracks for hidden_before and
+  /// foliage_before. Without this call every reported object counts as kReportedObject. Ignored
+  /// (nothing recorded) when @p verdicts does not hold one per reported object.
+  void recordVerdicts(const std::vector<uint8_t>& verdicts);
 
   /// @brief Drops the kept clusters c with @p drop[c] != 0 after apply(): their points get @p mark
   /// in clusterOfPoint() and label background, the others are renumbered 0 .. kept - 1.
@@ -219,6 +238,7 @@ public:
   void forgetObjects()
   {
     memory_.clear();
+    reported_.clear();
     ended_.clear();
     last_stamp_ = -std::numeric_limits<double>::infinity();
   }
@@ -283,8 +303,13 @@ private:
     float split_share = 0.f;   // new track: its nearest earlier object's sway_share (ObjectChain::split_share)
     bool near_before = false;  // ObjectChain::near_before
     uint32_t points_before = 0;
+    bool hidden = true;           // not reported: unconfirmed, or kFoliageObject (recordVerdicts())
+    bool foliage = false;         // kFoliageObject
+    bool hidden_before = false;   // ObjectChain::hidden_before
+    bool foliage_before = false;  // ObjectChain::foliage_before
   };
   std::vector<Seen> memory_, current_;
+  std::vector<uint32_t> reported_;  // per reported object of the last confirm(): its index into memory_
   std::vector<Seen> ended_;    // the last frames of ended tracks near sway, for ObjectChain::flicker
   std::vector<uint8_t> drop_;  // per cluster: not confirmed
   std::vector<int> hits_;      // per reported object: its chain length

@@ -111,18 +111,14 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // few swings, on a chain alive for minutes); a person's part splitting off the person's track,
   // or a person stepping out beside a dropped fragment, is judged by their own track from the
   // next frame on (docs/strong_sway.md "Split from foliage").
-  // A young track near in every earlier frame that is no longer near is foliage for one frame more
-  // while it does not grow (leavingFoliage()): the courtyard's crowns at 26-36 m leave fragments of
-  // 3-12 points that are near frame after frame and are reported in the one frame their swing
-  // takes them out of the record's reach, their track's last; a person stepping out of a crown or
-  // a bush they were merged with grows as they come out. A person who steps out smaller than they
-  // were merged is reported a frame later (docs/strong_sway.md "Leaving foliage").
+  // (A young track never reported before that the tests here and dropRecurringObjects() pass is
+  // held for one frame while it does not grow: holdLeavingFoliage().)
   const float share = static_cast<float>(model.sway_object_share);
   const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > mostlyNearTrackShare(model);
   const bool split_from_foliage = h.track == 1 && h.partly_near && h.split_share > share;
   if (isYoungTrack(h, model))
     return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track ||
-           split_from_foliage || leavingFoliage(h, model);
+           split_from_foliage;
   if (model.sway_object_memory <= 0)
     return false;
   if (h.sway_now)
@@ -419,6 +415,7 @@ void BackgroundSegmenter::dropSwayingObjects(const uint8_t* data, uint32_t step,
     }
   }
   any = dropRecurringObjects(tracks, kept) || any;
+  any = holdLeavingFoliage(tracks, kept) || any;
   if (!any)
     return;
   if (config_.model.sway_place_time > 0.0)
@@ -483,6 +480,37 @@ bool BackgroundSegmenter::dropRecurringObjects(const std::vector<SpatialRefineme
       any = true;
     }
   }
+  return any;
+}
+
+bool BackgroundSegmenter::holdLeavingFoliage(const std::vector<SpatialRefinement::ObjectChain>& tracks, size_t kept)
+{
+  // Leaving foliage (leavingFoliage()): the courtyard's crowns at 26-36 m and the bush 10 m away
+  // leave fragments of 3-17 points that are dropped frame after frame (near a swaying surface, or
+  // by the recurring-surface tests) and are reported in the one frame their swing takes them out
+  // of every test's reach, often their track's last, shrinking as they go. A person stepping out
+  // of a crown or a bush they were merged with grows as they come out, and a person reported once
+  // is never held. A person who steps out smaller than they were merged is reported a frame later;
+  // held once, a track is not held again (its held frame is not hidden). Judged after every
+  // foliage test, on what they pass, so that it holds what any of them dropped before
+  // (docs/strong_sway.md "Leaving foliage", "Leaving foliage, whatever dropped it"). Only where a
+  // short foliage track ended (ObjectChain::flicker) or for a track near in every earlier frame:
+  // a person walking out of a drifting dust cloud, judged near its swaying surface for seven
+  // frames, was held a frame too (courtyard's dust F1 of seed 7, 0.900 -> 0.899).
+  if (tracks.size() != kept)
+    return false;  // (confirmation off: no tracks)
+  verdict_.assign(kept, kReportedObject);
+  bool any = false;
+  for (size_t c = 0; c < kept; ++c)
+    if (sway_drop_[c])
+      verdict_[c] = kFoliageObject;
+    else if (leavingFoliage(tracks[c], config_.model))
+    {
+      verdict_[c] = kHeldObject;
+      sway_drop_[c] = 1;
+      any = true;
+    }
+  refinement_.recordVerdicts(verdict_);
   return any;
 }
 

@@ -240,6 +240,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
 {
   hits_.clear();
   chains_.clear();
+  reported_.clear();
   if (config.confirm_hits <= 1 || !config.enabled || !config.cluster)
   {
     forgetObjects();
@@ -376,6 +377,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     cur.track = std::min(from.track + 1, kMaxHits);
     cur.near_before = from.sway_now;
     cur.points_before = from.points;
+    cur.hidden_before = from.hidden && (from.track == 1 || from.hidden_before);
+    cur.foliage_before = from.foliage || from.sway_now || from.foliage_before;
     judge(near_sway, q.current, &cur);
     cur.ever_near = from.ever_near || cur.partly_near;
     cur.sway_frames = std::min(from.sway_frames + (cur.sway_now ? 1 : 0), kMaxHits);
@@ -402,6 +405,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   for (size_t c = 0; c < kept; ++c)
     if (!drop_[c])
     {
+      current_[c].hidden = false;  // reported, unless recordVerdicts() says otherwise
+      reported_.push_back(static_cast<uint32_t>(memory_.size() + c));  // (where the insert below puts it)
       const Seen& s = current_[c];
       hits_.push_back(s.hits);
       ObjectChain oc;
@@ -414,12 +419,26 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       oc.flicker = s.flicker;
       oc.split_share = s.split_share;
       oc.near_before = s.near_before;
+      oc.hidden_before = s.hidden_before;
+      oc.foliage_before = s.foliage_before;
       oc.points = s.points;
       oc.points_before = s.points_before;
       chains_.push_back(oc);
     }
   report->unconfirmed = kept - report->clusters;
   memory_.insert(memory_.end(), current_.begin(), current_.end());
+}
+
+void SpatialRefinement::recordVerdicts(const std::vector<uint8_t>& verdicts)
+{
+  if (verdicts.size() != reported_.size())
+    return;
+  for (size_t j = 0; j < verdicts.size(); ++j)
+  {
+    Seen& s = memory_[reported_[j]];
+    s.foliage = verdicts[j] == kFoliageObject;
+    s.hidden = s.foliage;
+  }
 }
 
 void SpatialRefinement::judge(const std::vector<uint8_t>* near_sway, size_t c, Seen* s)

@@ -351,8 +351,10 @@ namespace
 // confirmed objects, by column (an empty chain where the column's object was not confirmed).
 std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refinement, const RefinementConfig& cfg,
                                                          double stamp, const std::vector<float>& ys,
-                                                         const std::vector<uint8_t>& judged, const TrackMemory& memory)
+                                                         const std::vector<uint8_t>& judged, const TrackMemory& memory,
+                                                         const std::vector<uint8_t>* verdicts = nullptr)
 {
+  // (verdicts: per column, the ObjectVerdict recorded for its object when it is reported.)
   PointBuffer f;
   f.layout.append("x", kFloat32);
   f.layout.append("y", kFloat32);
@@ -387,6 +389,14 @@ std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refi
       near[before[c * per]] = judged[c];
   refinement->confirm(cfg, stamp, range, f.data.data(), f.layout.point_step, xyz, &labels, &report, &near, memory);
   const std::vector<int32_t>& after = refinement->clusterOfPoint();
+  if (verdicts)
+  {
+    std::vector<uint8_t> per_object(refinement->objectChains().size(), kReportedObject);
+    for (size_t c = 0; c < ys.size() && c < verdicts->size(); ++c)
+      if (after[c * per] >= 0)
+        per_object[after[c * per]] = (*verdicts)[c];
+    refinement->recordVerdicts(per_object);
+  }
   std::vector<SpatialRefinement::ObjectChain> out(ys.size());
   for (size_t c = 0; c < ys.size(); ++c)
     if (after[c * per] >= 0)
@@ -820,37 +830,57 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   EXPECT_TRUE(isSwayingObject(track(500, false, true, 0.f, 3), every_frame));
   EXPECT_FALSE(isSwayingObject(track(500, false, false, 1.f, 0), every_frame)) << "judged by this frame alone";
   EXPECT_FALSE(isSwayingObject(track(200, false, false, 1.f, 0), forgetful)) << "established: never judged";
-  // Leaving foliage (leavingFoliage(), sway_hold_growth 1): a young track near in every earlier
-  // frame, not near now, is foliage for this frame while it has no more points than before.
-  auto leaving = [&](int length, bool partly, int near_frames, bool near_before, uint32_t points, uint32_t before) {
-    SpatialRefinement::ObjectChain h = track(length, false, partly, static_cast<float>(near_frames) / length, 0);
-    h.sway_frames = near_frames;
-    h.near_before = near_before;
+  // Leaving foliage (leavingFoliage(), sway_hold_growth 1): a young track never reported before,
+  // near a swaying surface or dropped as foliage in an earlier frame, where a short foliage track
+  // ended (flicker) or near in every earlier frame, is held for this frame while it has no more
+  // points than before. The segmenter holds it after every foliage test, so isSwayingObject()
+  // itself does not.
+  auto leaving = [&](int length, bool hidden, bool foliage, uint32_t points, uint32_t before, int flicker = 1) {
+    SpatialRefinement::ObjectChain h = track(length, false, false, 0.f, flicker);
+    h.hidden_before = hidden;
+    h.foliage_before = foliage;
     h.points = points;
     h.points_before = before;
     return h;
   };
-  EXPECT_TRUE(isSwayingObject(leaving(3, false, 2, true, 6, 9), model)) << "a fragment shrinking as it leaves";
-  EXPECT_TRUE(isSwayingObject(leaving(2, true, 1, true, 9, 9), model)) << "partly near, the same size";
-  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, true, 10, 9), model)) << "grown: a person stepping out";
-  EXPECT_FALSE(isSwayingObject(leaving(4, false, 2, true, 6, 9), model)) << "not near in every earlier frame";
-  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, false, 6, 9), model)) << "its previous frame not near";
-  EXPECT_FALSE(isSwayingObject(leaving(1, false, 0, false, 6, 0), model)) << "a new track has no earlier frame";
+  EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 6, 9), model)) << "a fragment shrinking as it leaves";
+  EXPECT_TRUE(leavingFoliage(leaving(2, true, true, 9, 9), model)) << "the same size";
+  EXPECT_FALSE(isSwayingObject(leaving(3, true, true, 6, 9), model)) << "held by the segmenter, not here";
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 10, 9), model)) << "grown: a person stepping out";
+  EXPECT_FALSE(leavingFoliage(leaving(4, false, true, 6, 9), model)) << "reported (or held) before";
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, false, 6, 9), model))
+      << "never near nor dropped as foliage: a person's first frames, not confirmed yet";
+  EXPECT_FALSE(leavingFoliage(leaving(1, false, false, 6, 0), model)) << "a new track has no earlier frame";
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 6, 9, 0), model))
+      << "no foliage track ended around it, not near in every earlier frame: a person leaving a dust cloud";
+  SpatialRefinement::ObjectChain near_each = leaving(3, true, true, 6, 9, 0);
+  near_each.near_before = true;
+  near_each.sway_frames = 2;
+  EXPECT_TRUE(leavingFoliage(near_each, model)) << "near in every earlier frame: no ending needed";
+  near_each.sway_frames = 1;
+  EXPECT_FALSE(leavingFoliage(near_each, model)) << "near in its previous frame only";
+  EXPECT_FALSE(leavingFoliage(leaving(model.sway_object_hits, true, true, 6, 9), model)) << "established";
   BackgroundModelConfig no_hold, wider;
   no_hold.sway_hold_growth = 0.0;
   wider.sway_hold_growth = 1.5;
-  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, true, 6, 9), no_hold)) << "sway_hold_growth 0: off";
-  EXPECT_TRUE(isSwayingObject(leaving(3, false, 2, true, 13, 9), wider)) << "within 1.5 times";
-  EXPECT_FALSE(isSwayingObject(leaving(3, false, 2, true, 14, 9), wider));
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 6, 9), no_hold)) << "sway_hold_growth 0: off";
+  EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 13, 9), wider)) << "within 1.5 times";
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 14, 9), wider));
 }
 
-TEST(ObjectConfirmation, ATrackCarriesWhetherItsPreviousObjectWasNearAndItsSize)
+TEST(ObjectConfirmation, ATrackCarriesWhetherItWasEverReportedOrFoliageAndItsSize)
 {
-  // Three objects judged near a swaying surface in frames 0-3 and not near from frame 4 on
-  // (columns of 12 points at x = 10 m): a canopy's fragment keeping its one column, a person
-  // stepping out of a bush (one column while merged, two from frame 4), and a fragment near only
-  // in frames 0, 1 and 3. Frame 4 holds the first one as foliage (leavingFoliage()), for that
-  // frame only; the person, grown, and the third, not near in every earlier frame, are not held.
+  // Columns of 12 points at x = 10 m, the verdicts recorded as the segmenter records them
+  // (recordVerdicts(); confirmed from the second frame):
+  // - y = 0, a canopy's fragment: near a swaying surface in frames 0-3, dropped as foliage in 1-3;
+  // - y = 5, a person in a bush: the same while merged with it, one column more from frame 4;
+  // - y = 10, a fragment never near, dropped by another test (recurring surfaces) in frames 1-3
+  //   (no foliage track ends here: it is held only as if one had, its flicker set to 1);
+  // - y = 15, a fragment never near, reported in frame 1 and dropped in frames 2 and 3.
+  // Frame 4 holds the first (near in every earlier frame) and the third (where a foliage track
+  // ended), for that frame only (leavingFoliage()); the person,
+  // grown, and the fourth, reported before, are not held. (In frames 1-3 the foliage tests drop
+  // the first three before the hold is asked.)
   const RefinementConfig cfg = clusteringOnly();
   const BackgroundModelConfig model;  // sway_hold_growth 1
   BackgroundModelConfig off;
@@ -863,26 +893,56 @@ TEST(ObjectConfirmation, ATrackCarriesWhetherItsPreviousObjectWasNearAndItsSize)
     if (out)
       ys.push_back(5.2f);  // the person's second column
     ys.push_back(10.f);
-    const size_t third = ys.size() - 1;
-    std::vector<uint8_t> judged(ys.size(), out ? kNotNearSway : kNearSway);
-    judged[third] = k == 2 || out ? kNotNearSway : kNearSway;
-    const std::vector<SpatialRefinement::ObjectChain> c = columnsFrame(&refinement, cfg, 0.1 * k, ys, judged, TrackMemory());
+    ys.push_back(15.f);
+    const size_t third = ys.size() - 2, fourth = ys.size() - 1;
+    std::vector<uint8_t> judged(ys.size(), kNotNearSway);
+    judged[0] = judged[1] = out ? kNotNearSway : kNearSway;
+    const uint8_t dropped = k >= 1 && k <= 3 ? kFoliageObject : kReportedObject;  // (frames 1-3)
+    std::vector<uint8_t> verdicts(ys.size(), dropped);
+    verdicts[0] = verdicts[third] = k == 4 ? static_cast<uint8_t>(kHeldObject) : dropped;
+    verdicts[fourth] = k == 2 || k == 3 ? kFoliageObject : kReportedObject;
+    const std::vector<SpatialRefinement::ObjectChain> c =
+        columnsFrame(&refinement, cfg, 0.1 * k, ys, judged, TrackMemory(), &verdicts);
     if (k == 0)
       continue;  // (confirmed from the second frame)
     EXPECT_EQ(c[0].track, k + 1) << "frame " << k;
     EXPECT_EQ(c[0].points, 12u);
     EXPECT_EQ(c[0].points_before, 12u) << "frame " << k << ": its previous object's points";
+    EXPECT_EQ(c[0].hidden_before, k <= 4) << "frame " << k << ": held in frame 4";
+    EXPECT_TRUE(c[0].foliage_before) << "frame " << k << ": near in frame 0";
     EXPECT_EQ(c[0].near_before, k <= 4) << "frame " << k << ": its previous object was near";
+    EXPECT_FALSE(c[third].near_before) << "frame " << k;
     EXPECT_EQ(c[1].points, out ? 24u : 12u) << "frame " << k;
     EXPECT_EQ(c[1].points_before, k == 4 ? 12u : c[1].points) << "frame " << k;
-    EXPECT_EQ(c[third].near_before, k != 3 && k <= 4) << "frame " << k;
+    EXPECT_EQ(c[1].hidden_before, k <= 4) << "frame " << k << ": reported from frame 4";
+    EXPECT_EQ(c[third].hidden_before, k <= 4) << "frame " << k;
+    EXPECT_EQ(c[third].foliage_before, k >= 2) << "frame " << k << ": dropped from frame 1, never near";
+    EXPECT_EQ(c[fourth].hidden_before, k <= 1) << "frame " << k << ": reported in frame 1";
+    EXPECT_EQ(c[fourth].foliage_before, k >= 3) << "frame " << k << ": dropped from frame 2";
+    EXPECT_FALSE(leavingFoliage(c[fourth], model)) << "frame " << k << ": reported before (or, in frame 1, never foliage)";
     if (!out)
       continue;
-    EXPECT_EQ(isSwayingObject(c[0], model), k == 4) << "frame " << k << ": held for its first frame out only";
-    EXPECT_FALSE(isSwayingObject(c[0], off)) << "frame " << k << ": sway_hold_growth 0";
-    EXPECT_FALSE(isSwayingObject(c[1], model)) << "frame " << k << ": the person grew as they came out";
-    EXPECT_FALSE(isSwayingObject(c[third], model)) << "frame " << k << ": not near in every earlier frame";
+    EXPECT_EQ(leavingFoliage(c[0], model), k == 4) << "frame " << k << ": held for its first frame out only";
+    EXPECT_FALSE(leavingFoliage(c[0], off)) << "frame " << k << ": sway_hold_growth 0";
+    EXPECT_FALSE(leavingFoliage(c[1], model)) << "frame " << k << ": the person grew as they came out";
+    EXPECT_FALSE(leavingFoliage(c[third], model)) << "frame " << k << ": no foliage track ended around it";
+    SpatialRefinement::ObjectChain ended = c[third];
+    ended.flicker = 1;
+    EXPECT_EQ(leavingFoliage(ended, model), k == 4) << "frame " << k << ": what another test dropped";
   }
+  // A verdict list that does not hold one verdict per reported object is ignored: both objects
+  // of frame 1 stay reported.
+  SpatialRefinement fresh(400, 100);
+  const std::vector<float> two = {0.f, 5.f};
+  const std::vector<uint8_t> near(2, kNearSway);
+  columnsFrame(&fresh, cfg, 0.0, two, near, TrackMemory());
+  columnsFrame(&fresh, cfg, 0.1, two, near, TrackMemory());
+  fresh.recordVerdicts(std::vector<uint8_t>(1, kFoliageObject));
+  fresh.recordVerdicts(std::vector<uint8_t>(3, kFoliageObject));
+  const std::vector<SpatialRefinement::ObjectChain> c = columnsFrame(&fresh, cfg, 0.2, two, near, TrackMemory());
+  EXPECT_FALSE(c[0].hidden_before);
+  EXPECT_FALSE(c[1].hidden_before);
+  EXPECT_TRUE(c[0].foliage_before) << "near in frames 0 and 1";
 }
 
 TEST(ObjectConfirmation, AStormOfRecurringClustersKeepsTheEndedTracksBounded)

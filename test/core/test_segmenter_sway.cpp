@@ -336,11 +336,11 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
 
 TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAreFound)
 {
-  // The leaving-foliage hold (sway_hold_growth 1, on by default): a young track near a swaying
-  // surface in every earlier frame stays foliage for the first frame it is no longer near while it
-  // does not grow; a canopy's fragment leaving the sway record's reach ends a frame later, a
-  // walker stepping out of foliage grows. Both runs without the recurring surfaces (on by
-  // default), which in this scene catch the rest.
+  // The leaving-foliage hold (sway_hold_growth 1, on by default): a young track never reported
+  // before, near a swaying surface or dropped as foliage in an earlier frame, stays foliage for
+  // the first frame every foliage test passes it while it does not grow; a canopy's fragment
+  // leaving the sway record's reach ends a frame later, a walker stepping out of foliage grows.
+  // Both runs without the recurring surfaces (on by default), which in this scene catch the rest.
   SegmenterConfig hold;
   hold.model.sway_recur_weight = 0.0;
   const SwayRun& without = settledWithoutRecurringOrHold();
@@ -353,14 +353,9 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   expectWalkersKept(without, with, 0.01);
 }
 
-TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTheCar)
+// The shipped courtyard in a strong wind (0.5 m at 1 Hz), cast from the official Avia pattern.
+Simulator windyCourtyard(uint64_t seed)
 {
-  // Recurring surfaces where foliage keeps ending (sway_recur_flicker_share 0.2): the shipped
-  // courtyard in a strong wind (0.5 m at 1 Hz, seed 7, the official Avia pattern), settled. Its
-  // bush at 10 m swings over the car parked 0.65 m behind it and leaves fragments that take in the
-  // car's points, where short foliage tracks keep ending; a sixth to a half of their points lie
-  // near the bush's recurring surface, few near its swaying surface, so the recurring-foliage test
-  // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
   Scene scene = loadScene(std::string(LIVOX_PACKAGE_DIR) + "/scenes/courtyard.yaml");
   scene.weather.wind.amplitude = 0.5;
   scene.weather.wind.frequency = 1.0;
@@ -370,8 +365,19 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
                       sensorPointRate(scene.sensor)),
       sensorBeams(scene.sensor));
   SimulatorOptions options;
-  options.seed = 7;
-  const Simulator sim(std::move(scene), std::move(scan), options);
+  options.seed = seed;
+  return Simulator(std::move(scene), std::move(scan), options);
+}
+
+TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTheCar)
+{
+  // Recurring surfaces where foliage keeps ending (sway_recur_flicker_share 0.2): the shipped
+  // courtyard in a strong wind (0.5 m at 1 Hz, seed 7, the official Avia pattern), settled. Its
+  // bush at 10 m swings over the car parked 0.65 m behind it and leaves fragments that take in the
+  // car's points, where short foliage tracks keep ending; a sixth to a half of their points lie
+  // near the bush's recurring surface, few near its swaying surface, so the recurring-foliage test
+  // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
+  const Simulator sim = windyCourtyard(7);
   SegmenterConfig off;
   off.model.sway_recur_flicker_share = 1.0;
   const SwayRun without = run(sim, off, 1000, 2200), with = run(sim, SegmenterConfig(), 1000, 2200);
@@ -380,6 +386,25 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // Measured: 0.005 -> 0.0017 false objects per frame (6 -> 2 in 1,200 frames); walkers found
   // 0.983 and recall 0.947 in both runs.
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the rule must do some of the work";
+  expectWalkersKept(without, with, 0.005);
+}
+
+TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
+{
+  // Leaving foliage, whatever dropped it (sway_hold_growth 1): the shipped windy courtyard of seed
+  // 23, settled, where the bush at 10 m leaves fragments, where foliage tracks keep ending, that
+  // the recurring-surface tests drop frame after frame and that are reported, shrinking, in the
+  // one frame they pass every test, often their track's last. Scored from 100 s to 220 s, against
+  // the hold switched off.
+  const Simulator sim = windyCourtyard(23);
+  SegmenterConfig off;
+  off.model.sway_hold_growth = 0.0;
+  const SwayRun without = run(sim, off, 1000, 2200), with = run(sim, SegmenterConfig(), 1000, 2200);
+  printRuns({{"without the hold", &without}, {"with it (the defaults)", &with}});
+  ASSERT_GT(with.walker_frames, 1000u);
+  // Measured: 0.0058 -> 0.0017 false objects per frame (7 -> 2 in 1,200 frames); walkers found
+  // 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94636 -> 0.94623).
+  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the hold must do some of the work";
   expectWalkersKept(without, with, 0.005);
 }
 
