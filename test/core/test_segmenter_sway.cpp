@@ -369,6 +369,19 @@ Simulator windyCourtyard(uint64_t seed)
   return Simulator(std::move(scene), std::move(scan), options);
 }
 
+// One rule on the settled windy courtyard of @p seed, scored from 100 s to 220 s: the defaults
+// against @p off (the rule switched off), named @p rule. The walkers' bars are expectWalkersKept()'s.
+void expectRuleHelpsOnWindyCourtyard(uint64_t seed, const SegmenterConfig& off, const std::string& rule)
+{
+  const Simulator sim = windyCourtyard(seed);
+  const SwayRun without = run(sim, off, 1000, 2200), with = run(sim, SegmenterConfig(), 1000, 2200);
+  const std::string name = "without " + rule;
+  printRuns({{name.c_str(), &without}, {"with it (the defaults)", &with}});
+  ASSERT_GT(with.walker_frames, 1000u);
+  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << rule << " must do some of the work";
+  expectWalkersKept(without, with, 0.005);
+}
+
 TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTheCar)
 {
   // Recurring surfaces where foliage keeps ending (sway_recur_flicker_share 0.2): the shipped
@@ -377,16 +390,11 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // car's points, where short foliage tracks keep ending; a sixth to a half of their points lie
   // near the bush's recurring surface, few near its swaying surface, so the recurring-foliage test
   // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
-  const Simulator sim = windyCourtyard(7);
-  SegmenterConfig off;
-  off.model.sway_recur_flicker_share = 1.0;
-  const SwayRun without = run(sim, off, 1000, 2200), with = run(sim, SegmenterConfig(), 1000, 2200);
-  printRuns({{"without the rule", &without}, {"with it (the defaults)", &with}});
-  ASSERT_GT(with.walker_frames, 1000u);
   // Measured: 0.005 -> 0.0017 false objects per frame (6 -> 2 in 1,200 frames); walkers found
   // 0.983 and recall 0.947 in both runs.
-  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the rule must do some of the work";
-  expectWalkersKept(without, with, 0.005);
+  SegmenterConfig off;
+  off.model.sway_recur_flicker_share = 1.0;
+  expectRuleHelpsOnWindyCourtyard(7, off, "the rule");
 }
 
 TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
@@ -396,16 +404,11 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // the recurring-surface tests drop frame after frame and that are reported, shrinking, in the
   // one frame they pass every test, often their track's last. Scored from 100 s to 220 s, against
   // the hold switched off.
-  const Simulator sim = windyCourtyard(23);
-  SegmenterConfig off;
-  off.model.sway_hold_growth = 0.0;
-  const SwayRun without = run(sim, off, 1000, 2200), with = run(sim, SegmenterConfig(), 1000, 2200);
-  printRuns({{"without the hold", &without}, {"with it (the defaults)", &with}});
-  ASSERT_GT(with.walker_frames, 1000u);
   // Measured: 0.0058 -> 0.0017 false objects per frame (7 -> 2 in 1,200 frames); walkers found
   // 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94636 -> 0.94623).
-  EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the hold must do some of the work";
-  expectWalkersKept(without, with, 0.005);
+  SegmenterConfig off;
+  off.model.sway_hold_growth = 0.0;
+  expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
