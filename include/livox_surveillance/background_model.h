@@ -118,8 +118,9 @@ struct BackgroundModelConfig
   double sway_handover_width = 1.5;
   /// Leaving foliage, a multiple: a track followed fewer than sway_object_hits frames and never
   /// reported before (each earlier object not confirmed yet or dropped as foliage, one of them
-  /// near a swaying surface or dropped as foliage) stays foliage for the first frame every foliage
-  /// test passes it, when it has at most this multiple of its previous object's points (0: off).
+  /// near a swaying surface or dropped as foliage; near in every earlier frame or where a short
+  /// foliage track ended) stays foliage for the first frame every foliage test passes it, when it
+  /// has at most this multiple of its previous object's points (0: off).
   /// A canopy's fragment at the end of its swing shrinks or keeps its size as it leaves the tests'
   /// reach, and its track ends a frame later; a person stepping out of foliage grows. Measured in
   /// docs/strong_sway.md "Leaving foliage" and "Leaving foliage, whatever dropped it".
