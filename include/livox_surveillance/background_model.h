@@ -125,6 +125,16 @@ struct BackgroundModelConfig
   /// reach, and its track ends a frame later; a person stepping out of foliage grows. Measured in
   /// docs/strong_sway.md "Leaving foliage" and "Leaving foliage, whatever dropped it".
   double sway_hold_growth = 1.0;
+  /// Split from foliage where foliage keeps ending, a share: a new track (its first frame) where a
+  /// short foliage track ended (ObjectChain::flicker at least 1) is foliage, whatever this frame
+  /// says, when its nearest earlier object was on a track near a swaying surface in more than this
+  /// share of its frames (ObjectChain::split_share; 1: off) and it has no more points than that
+  /// object (ObjectChain::split_points). A crown's fragment splitting off the crown's track beside
+  /// where its fragments keep ending is not near a swaying surface in its first frame when it
+  /// splits off at the far end of its swing; a person stepping out from behind the crown is larger
+  /// than the fragment they leave. Needs sway_flicker_time > 0 (else no flicker is counted). Measured in
+  /// docs/strong_sway.md "Split from foliage where foliage keeps ending".
+  double sway_split_flicker_share = 0.8;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own

@@ -59,7 +59,9 @@ inline float mostlyNearTrackShare(const BackgroundModelConfig& model)
 /// a young track (followed fewer than sway_object_hits frames, or every track when that is 0) near
 /// a swaying surface in this frame, or partly near where sway_flicker_count short tracks ended
 /// (ObjectChain::flicker) or, in its first frame, split off a track near one in more than
-/// sway_object_share of its frames (ObjectChain::split_share); an established one (when
+/// sway_object_share of its frames (ObjectChain::split_share; or, whatever this frame says, in
+/// more than sway_split_flicker_share of them where a short foliage track ended, with no more
+/// points than the object it split from: ObjectChain::split_points); an established one (when
 /// sway_object_memory > 0) near in this frame with more than sway_object_share of its recent
 /// frames near, or partly near with more than kPartlyNearTrackShare of them near; and any followed
 /// track, judged young or established, with more than mostlyNearTrackShare() of its frames near,

@@ -220,6 +220,9 @@ public:
     bool foliage_before = false;
     uint32_t points = 0;         ///< the object's points
     uint32_t points_before = 0;  ///< the track's previous object's points (0 for a new track)
+    /// For a new track: the points of the nearest earlier object in its gate (the one split_share
+    /// comes from), 0 when there is none or the track is not new.
+    uint32_t split_points = 0;
   };
   /// @brief Per object reported by the last confirm() (as objectHits()); empty when confirmation is off.
   const std::vector<ObjectChain>& objectChains() const { return chains_; }
@@ -301,6 +304,7 @@ private:
     bool ever_near = false;    // partly near in some frame of the track
     int flicker = 0;
     float split_share = 0.f;   // new track: its nearest earlier object's sway_share (ObjectChain::split_share)
+    uint32_t split_points = 0;  // and its points (ObjectChain::split_points)
     bool near_before = false;  // ObjectChain::near_before
     uint32_t points_before = 0;
     bool hidden = true;           // not reported: unconfirmed, or kFoliageObject (recordVerdicts())

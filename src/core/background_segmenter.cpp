@@ -111,11 +111,22 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // few swings, on a chain alive for minutes); a person's part splitting off the person's track,
   // or a person stepping out beside a dropped fragment, is judged by their own track from the
   // next frame on (docs/strong_sway.md "Split from foliage").
+  // Where short foliage tracks ended (ObjectChain::flicker), a new track split off a track near in
+  // more than sway_split_flicker_share of its frames, with no more points than the object it split
+  // from (ObjectChain::split_points), is foliage even when it is not near a swaying surface at all:
+  // a crown's fragment splitting off at the far end of its swing, beyond the sway record's reach,
+  // is a piece of what it split from. A person stepping out from behind the foliage there is
+  // larger than the fragment they leave, as the hold's growth test has it (leavingFoliage()), and
+  // is judged by their own track from their second frame on (docs/strong_sway.md "Split from
+  // foliage where foliage keeps ending").
   // (A young track never reported before that the tests here and dropRecurringObjects() pass is
   // held for one frame while it does not grow: holdLeavingFoliage().)
   const float share = static_cast<float>(model.sway_object_share);
   const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > mostlyNearTrackShare(model);
-  const bool split_from_foliage = h.track == 1 && h.partly_near && h.split_share > share;
+  const bool split_from_foliage =
+      h.track == 1 && ((h.partly_near && h.split_share > share) ||
+                       (h.flicker >= 1 && h.split_share > static_cast<float>(model.sway_split_flicker_share) &&
+                        h.points <= h.split_points));
   if (isYoungTrack(h, model))
     return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track ||
            split_from_foliage;
@@ -793,6 +804,7 @@ void forEachParam(Config& c, F f)
   f("sway_handover_shrink", c.model.sway_handover_shrink);
   f("sway_handover_width", c.model.sway_handover_width);
   f("sway_hold_growth", c.model.sway_hold_growth);
+  f("sway_split_flicker_share", c.model.sway_split_flicker_share);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

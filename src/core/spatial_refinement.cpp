@@ -397,6 +397,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       cur.sway_frames = cur.sway_now ? 1 : 0;
       cur.sway_share = cur.sway_now ? 1.f : 0.f;
       cur.split_share = nearest_[c] >= 0 ? memory_[nearest_[c]].sway_share : 0.f;
+      cur.split_points = nearest_[c] >= 0 ? memory_[nearest_[c]].points : 0u;
     }
   if (flicker && !ended_.empty())
     countFlicker(config, track_memory);
@@ -423,6 +424,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       oc.foliage_before = s.foliage_before;
       oc.points = s.points;
       oc.points_before = s.points_before;
+      oc.split_points = s.split_points;
       chains_.push_back(oc);
     }
   report->unconfirmed = kept - report->clusters;

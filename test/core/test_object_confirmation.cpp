@@ -597,12 +597,15 @@ TEST(ObjectConfirmation, ANewTrackCarriesTheShareOfTheTrackItSplitFrom)
   EXPECT_EQ(c[2].track, 11) << "and the walker its own";
   ASSERT_EQ(c[1].track, 1) << "the canopy's fragment starts a track";
   EXPECT_FLOAT_EQ(c[1].split_share, 1.f) << "carrying the canopy's share";
+  EXPECT_EQ(c[1].split_points, 12u) << "and the points of the column it split from";
   EXPECT_TRUE(isSwayingObject(c[1], model)) << "foliage from its first frame";
   ASSERT_EQ(c[3].track, 1);
   EXPECT_FLOAT_EQ(c[3].split_share, 0.f) << "the walker's part carries the walker's share";
   EXPECT_FALSE(isSwayingObject(c[3], model));
   EXPECT_EQ(c[4].hits, 0) << "a column with no earlier object in its gate is not confirmed yet";
   EXPECT_FLOAT_EQ(c[0].split_share, 0.f) << "a continued track carries none";
+  EXPECT_EQ(c[0].split_points, 0u);
+  EXPECT_EQ(c[4].split_points, 0u) << "nothing in its gate";
   // The next frame, the fragment continued: its own track decides (one frame partly near, share 0).
   const std::vector<SpatialRefinement::ObjectChain> d =
       columnsFrame(&refinement, cfg, 1.1, {0.f, 1.f, 5.f, 6.f}, {kNearSway, kPartlyNearSway, kNotNearSway, kPartlyNearSway},
@@ -807,6 +810,29 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   EXPECT_FALSE(isSwayingObject(split(1, false, 1.f), model)) << "not near at all: a person beside a canopy's fragment";
   EXPECT_FALSE(isSwayingObject(split(1, true, 0.f), model)) << "a person's part splitting off the person's track";
   EXPECT_FALSE(isSwayingObject(split(2, true, 1.f), model)) << "from its second frame its own track decides";
+  // ... or split off one near in more than sway_split_flicker_share of its frames where a short
+  // foliage track ended (ObjectChain::flicker), near or not.
+  // A piece of what it split from: no more points than that object (ObjectChain::split_points).
+  auto split_where_ending = [&](int length, float split_share, int flicker, uint32_t points = 5, uint32_t from = 20) {
+    SpatialRefinement::ObjectChain h = split(length, false, split_share);
+    h.flicker = flicker;
+    h.points = points;
+    h.split_points = from;
+    return h;
+  };
+  const float bar = static_cast<float>(model.sway_split_flicker_share);
+  EXPECT_TRUE(isSwayingObject(split_where_ending(1, 1.f, 1), model)) << "a crown's fragment at the far end of its swing";
+  EXPECT_FALSE(isSwayingObject(split_where_ending(1, bar, 1), model)) << "the bar itself is not above it";
+  EXPECT_FALSE(isSwayingObject(split_where_ending(1, 1.f, 0), model)) << "no foliage track ended around it";
+  EXPECT_FALSE(isSwayingObject(split_where_ending(1, 0.f, 4), model)) << "a person's part splitting off the person's track";
+  EXPECT_FALSE(isSwayingObject(split_where_ending(2, 1.f, 2), model)) << "from its second frame its own track decides";
+  EXPECT_TRUE(isSwayingObject(split_where_ending(1, 1.f, 1, 20, 20), model)) << "as large as what it split from";
+  EXPECT_FALSE(isSwayingObject(split_where_ending(1, 1.f, 2, 98, 16), model))
+      << "a walker stepping out from behind the foliage, larger than the fragment they leave";
+  BackgroundModelConfig no_split_where_ending;
+  no_split_where_ending.sway_split_flicker_share = 1.0;  // off: no share is above 1
+  EXPECT_FALSE(isSwayingObject(split_where_ending(1, 1.f, 1), no_split_where_ending));
+  EXPECT_TRUE(isSwayingObject(split(1, true, 1.f), no_split_where_ending)) << "the partly-near split stays";
   // A higher sway_object_share raises the partly-near bar with it.
   BackgroundModelConfig strict;
   strict.sway_object_share = 0.95;

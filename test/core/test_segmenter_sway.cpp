@@ -405,10 +405,25 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // one frame they pass every test, often their track's last. Scored from 100 s to 220 s, against
   // the hold switched off.
   // Measured: 0.0058 -> 0.0017 false objects per frame (7 -> 2 in 1,200 frames); walkers found
-  // 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94636 -> 0.94623).
+  // 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94634 -> 0.94622; 0.94636 -> 0.94623
+  // before the splits from foliage where foliage keeps ending).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
   expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
+}
+
+TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwing)
+{
+  // Split from foliage where foliage keeps ending (sway_split_flicker_share 0.8): the shipped
+  // windy courtyard of seed 1, settled, where the crown at 35 m keeps one track alive for minutes
+  // and, at the far end of its swing, a fragment splits off it beside where its short tracks keep
+  // ending, not near a swaying surface in its first frame, and is reported in that frame. Scored
+  // from 100 s to 220 s, against the rule switched off.
+  // Measured: 0.0025 -> 0.0008 false objects per frame (3 -> 1 in 1,200 frames); walkers found
+  // 0.984 and recall 0.946 in both runs (0.98361 -> 0.98361, 0.94572 -> 0.94564).
+  SegmenterConfig off;
+  off.model.sway_split_flicker_share = 1.0;
+  expectRuleHelpsOnWindyCourtyard(1, off, "the rule");
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -556,7 +571,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_handover_width", 101}, {"sway_handover_width", NAN}, {"sway_handover_width", INFINITY},
              {"sway_hold_growth", -0.5}, {"sway_hold_growth", 101}, {"sway_hold_growth", NAN},
              {"sway_hold_growth", INFINITY}, {"sway_recur_flicker_share", -0.1}, {"sway_recur_flicker_share", 1.5},
-             {"sway_recur_flicker_share", NAN}};
+             {"sway_recur_flicker_share", NAN}, {"sway_split_flicker_share", -0.1},
+             {"sway_split_flicker_share", 1.5}, {"sway_split_flicker_share", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -580,6 +596,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_handover_shrink", 1, "sway_handover_shrink 1: any smaller near object starts its own track"},
               {"sway_hold_growth", 0, "sway_hold_growth 0 switches the leaving-foliage hold off"},
               {"sway_recur_flicker_share", 1, "sway_recur_flicker_share 1 switches the rule off"},
+              {"sway_split_flicker_share", 1, "sway_split_flicker_share 1 switches the rule off"},
+              {"sway_split_flicker_share", 0, "sway_split_flicker_share 0: any share where foliage keeps ending"},
               {"sway_hold_growth", 2.5, "sway_hold_growth 2.5 holds objects up to 2.5 times their previous size"}};
   for (const auto& g : good)
   {
