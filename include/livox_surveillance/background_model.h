@@ -132,8 +132,8 @@ struct BackgroundModelConfig
   /// object (ObjectChain::split_points). A crown's fragment splitting off the crown's track beside
   /// where its fragments keep ending is not near a swaying surface in its first frame when it
   /// splits off at the far end of its swing; a person stepping out from behind the crown is larger
-  /// than the fragment they leave. Needs sway_flicker_time > 0 (else no flicker is counted). Measured in
-  /// docs/strong_sway.md "Split from foliage where foliage keeps ending".
+  /// than the fragment they leave. Needs sway_flicker_time > 0 (else no flicker is counted).
+  /// Measured in docs/strong_sway.md "Split from foliage where foliage keeps ending".
   double sway_split_flicker_share = 0.8;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background

@@ -821,10 +821,12 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
     return h;
   };
   const float bar = static_cast<float>(model.sway_split_flicker_share);
-  EXPECT_TRUE(isSwayingObject(split_where_ending(1, 1.f, 1), model)) << "a crown's fragment at the far end of its swing";
+  EXPECT_TRUE(isSwayingObject(split_where_ending(1, 1.f, 1), model))
+      << "a crown's fragment at the far end of its swing";
   EXPECT_FALSE(isSwayingObject(split_where_ending(1, bar, 1), model)) << "the bar itself is not above it";
   EXPECT_FALSE(isSwayingObject(split_where_ending(1, 1.f, 0), model)) << "no foliage track ended around it";
-  EXPECT_FALSE(isSwayingObject(split_where_ending(1, 0.f, 4), model)) << "a person's part splitting off the person's track";
+  EXPECT_FALSE(isSwayingObject(split_where_ending(1, 0.f, 4), model))
+      << "a person's part splitting off the person's track";
   EXPECT_FALSE(isSwayingObject(split_where_ending(2, 1.f, 2), model)) << "from its second frame its own track decides";
   EXPECT_TRUE(isSwayingObject(split_where_ending(1, 1.f, 1, 20, 20), model)) << "as large as what it split from";
   EXPECT_FALSE(isSwayingObject(split_where_ending(1, 1.f, 2, 98, 16), model))
