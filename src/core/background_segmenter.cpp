@@ -123,10 +123,11 @@ bool isSwayingObject(const SpatialRefinement::ObjectChain& h, const BackgroundMo
   // held for one frame while it does not grow: holdLeavingFoliage().)
   const float share = static_cast<float>(model.sway_object_share);
   const bool mostly_near_track = model.sway_object_hits > 0 && h.sway_share > mostlyNearTrackShare(model);
-  const bool split_from_foliage =
-      h.track == 1 && ((h.partly_near && h.split_share > share) ||
-                       (h.flicker >= 1 && h.split_share > static_cast<float>(model.sway_split_flicker_share) &&
-                        h.points <= h.split_points));
+  const bool split_partly_near = h.partly_near && h.split_share > share;
+  const bool split_where_ending = h.flicker >= 1 &&
+                                  h.split_share > static_cast<float>(model.sway_split_flicker_share) &&
+                                  h.points <= h.split_points;
+  const bool split_from_foliage = h.track == 1 && (split_partly_near || split_where_ending);
   if (isYoungTrack(h, model))
     return h.sway_now || (h.partly_near && h.flicker >= model.sway_flicker_count) || mostly_near_track ||
            split_from_foliage;
