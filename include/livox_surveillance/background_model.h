@@ -125,6 +125,15 @@ struct BackgroundModelConfig
   /// reach, and its track ends a frame later; a person stepping out of foliage grows. Measured in
   /// docs/strong_sway.md "Leaving foliage" and "Leaving foliage, whatever dropped it".
   double sway_hold_growth = 1.0;
+  /// Leaving foliage where foliage keeps ending, a count of short foliage tracks: where at least
+  /// this many ended (ObjectChain::flicker, as sway_flicker_count counts them), the hold
+  /// (sway_hold_growth) also takes a track none of whose earlier objects was near a swaying
+  /// surface or dropped as foliage, all of them unconfirmed (0: off). The bush 10 m from the
+  /// courtyard's sensor leaves fragments there that are new in their first frame (nothing earlier
+  /// in their gate, so unconfirmed) and not near a swaying surface, and that shrink in their
+  /// second, the frame they would be reported in. A person stepping out there grows as they come
+  /// out. Measured in docs/strong_sway.md "Leaving foliage where foliage keeps ending".
+  int sway_hold_flicker_count = 3;
   /// Split from foliage where foliage keeps ending, a share: a new track (its first frame) where a
   /// short foliage track ended (ObjectChain::flicker at least 1) is foliage, whatever this frame
   /// says, when its nearest earlier object was on a track near a swaying surface in more than this

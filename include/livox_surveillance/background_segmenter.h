@@ -84,16 +84,19 @@ inline bool isYoungTrack(const SpatialRefinement::ObjectChain& track, const Back
 /// @brief A young track leaving foliage the way a canopy's fragment does, in an object the foliage
 /// tests pass: followed two frames or more, never reported before (ObjectChain::hidden_before: each
 /// earlier object unconfirmed or dropped as foliage, none held), near a swaying surface or dropped
-/// as foliage in an earlier frame (ObjectChain::foliage_before), either near one in every earlier
-/// frame or where a short foliage track ended (ObjectChain::flicker), and with at most the model's
-/// sway_hold_growth times its previous object's points (0: never). The segmenter holds such an
-/// object as foliage for this one frame (kHeldObject): a held frame ends hidden_before
-/// (docs/strong_sway.md "Leaving foliage", "Leaving foliage, whatever dropped it").
+/// as foliage in an earlier frame (ObjectChain::foliage_before) or, with every earlier object
+/// unconfirmed, where at least the model's sway_hold_flicker_count short foliage tracks ended,
+/// either near one in every earlier frame or where a short foliage track ended
+/// (ObjectChain::flicker), and with at most the model's sway_hold_growth times its previous
+/// object's points (0: never). The segmenter holds such an object as foliage for this one frame
+/// (kHeldObject): a held frame ends hidden_before (docs/strong_sway.md "Leaving foliage",
+/// "Leaving foliage, whatever dropped it", "Leaving foliage where foliage keeps ending").
 inline bool leavingFoliage(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model)
 {
   const bool near_every_frame = track.near_before && track.sway_frames >= track.track - 1;
+  const bool where_ending = model.sway_hold_flicker_count > 0 && track.flicker >= model.sway_hold_flicker_count;
   return model.sway_hold_growth > 0.0 && isYoungTrack(track, model) && track.track >= 2 && track.hidden_before &&
-         track.foliage_before && (near_every_frame || track.flicker >= 1) &&
+         (track.foliage_before || where_ending) && (near_every_frame || track.flicker >= 1) &&
          static_cast<double>(track.points) <= model.sway_hold_growth * static_cast<double>(track.points_before);
 }
 

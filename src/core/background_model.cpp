@@ -168,6 +168,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_handover_width must be in [0, 100] m, got " << sway_handover_width;
   else if (outOfRange(sway_hold_growth, 0.0, 100.0))
     e << "sway_hold_growth must be in [0, 100] (0: off), got " << sway_hold_growth;
+  else if (sway_hold_flicker_count < 0 || sway_hold_flicker_count > 10000)
+    e << "sway_hold_flicker_count must be in [0, 10000] tracks (0: off), got " << sway_hold_flicker_count;
   else if (outOfRange(sway_split_flicker_share, 0.0, 1.0))
     e << "sway_split_flicker_share must be in [0, 1] (1: off), got " << sway_split_flicker_share;
   else if (outOfRange(recover_weight, 0.0, 1.0))

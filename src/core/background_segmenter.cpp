@@ -508,7 +508,10 @@ bool BackgroundSegmenter::holdLeavingFoliage(const std::vector<SpatialRefinement
   // (docs/strong_sway.md "Leaving foliage", "Leaving foliage, whatever dropped it"). Only where a
   // short foliage track ended (ObjectChain::flicker) or for a track near in every earlier frame:
   // a person walking out of a drifting dust cloud, judged near its swaying surface for seven
-  // frames, was held a frame too (courtyard's dust F1 of seed 7, 0.900 -> 0.899).
+  // frames, was held a frame too (courtyard's dust F1 of seed 7, 0.900 -> 0.899). Where foliage
+  // keeps ending (sway_hold_flicker_count), the bush's fragments need not have been near or dropped
+  // before: new in their first frame there, they are unconfirmed and not near a swaying surface,
+  // and shrink in their second (docs/strong_sway.md "Leaving foliage where foliage keeps ending").
   if (tracks.size() != kept)
     return false;  // (confirmation off: no tracks)
   verdict_.assign(kept, kReportedObject);
@@ -805,6 +808,7 @@ void forEachParam(Config& c, F f)
   f("sway_handover_shrink", c.model.sway_handover_shrink);
   f("sway_handover_width", c.model.sway_handover_width);
   f("sway_hold_growth", c.model.sway_hold_growth);
+  f("sway_hold_flicker_count", c.model.sway_hold_flicker_count);
   f("sway_split_flicker_share", c.model.sway_split_flicker_share);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);

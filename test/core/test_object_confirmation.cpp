@@ -878,6 +878,20 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   EXPECT_FALSE(leavingFoliage(leaving(4, false, true, 6, 9), model)) << "reported (or held) before";
   EXPECT_FALSE(leavingFoliage(leaving(3, true, false, 6, 9), model))
       << "never near nor dropped as foliage: a person's first frames, not confirmed yet";
+  // ... unless every earlier object was unconfirmed where sway_hold_flicker_count short foliage
+  // tracks ended (leaving foliage where foliage keeps ending): the bush's fragments there.
+  const int ending = model.sway_hold_flicker_count;
+  EXPECT_TRUE(leavingFoliage(leaving(2, true, false, 12, 92, ending), model))
+      << "a bush's fragment where its fragments keep ending, unconfirmed in its first frame, shrinking";
+  EXPECT_TRUE(leavingFoliage(leaving(2, true, false, 92, 92, ending), model)) << "the same size";
+  EXPECT_FALSE(leavingFoliage(leaving(2, true, false, 93, 92, ending), model)) << "grown: a person stepping out";
+  EXPECT_FALSE(leavingFoliage(leaving(2, true, false, 12, 92, ending - 1), model))
+      << "fewer foliage tracks ended around it";
+  EXPECT_FALSE(leavingFoliage(leaving(2, false, false, 12, 92, ending), model)) << "reported (or held) before";
+  BackgroundModelConfig no_ending_hold;
+  no_ending_hold.sway_hold_flicker_count = 0;
+  EXPECT_FALSE(leavingFoliage(leaving(2, true, false, 12, 92, 7), no_ending_hold)) << "sway_hold_flicker_count 0: off";
+  EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 6, 9), no_ending_hold)) << "the hold itself stays";
   EXPECT_FALSE(leavingFoliage(leaving(1, false, false, 6, 0), model)) << "a new track has no earlier frame";
   EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 6, 9, 0), model))
       << "no foliage track ended around it, not near in every earlier frame: a person leaving a dust cloud";

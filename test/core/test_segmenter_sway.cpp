@@ -348,7 +348,9 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   printRuns({{"without the hold", &without}, {"with it (the default)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
   // Measured: 0.033 -> 0.027 false objects per frame (10 -> 8 in 300 frames); walkers found
-  // 0.952 and recall 0.920 in both runs.
+  // 0.952 -> 0.951 and recall 0.920 -> 0.919: since the hold where foliage keeps ending
+  // (sway_hold_flicker_count) it holds one walker frame of 568 here (0.95246 -> 0.95070, recall
+  // 0.91956 -> 0.91852), where before it both runs had 0.952 and 0.920.
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the hold must do some of the work";
   expectWalkersKept(without, with, 0.01);
 }
@@ -390,8 +392,9 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // car's points, where short foliage tracks keep ending; a sixth to a half of their points lie
   // near the bush's recurring surface, few near its swaying surface, so the recurring-foliage test
   // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
-  // Measured: 0.005 -> 0.0017 false objects per frame (6 -> 2 in 1,200 frames); walkers found
-  // 0.983 and recall 0.947 in both runs.
+  // Measured: 0.0025 -> 0.0008 false objects per frame (3 -> 1 in 1,200 frames; 6 -> 2 before the
+  // hold where foliage keeps ending, sway_hold_flicker_count, took a bush fragment in each run);
+  // walkers found 0.983 and recall 0.947 in both runs.
   SegmenterConfig off;
   off.model.sway_recur_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(7, off, "the rule");
@@ -404,9 +407,10 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // the recurring-surface tests drop frame after frame and that are reported, shrinking, in the
   // one frame they pass every test, often their track's last. Scored from 100 s to 220 s, against
   // the hold switched off.
-  // Measured: 0.0058 -> 0.0017 false objects per frame (7 -> 2 in 1,200 frames); walkers found
-  // 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94634 -> 0.94622; 0.94636 -> 0.94623
-  // before the splits from foliage where foliage keeps ending).
+  // Measured: 0.0058 -> 0.0008 false objects per frame (7 -> 1 in 1,200 frames; 7 -> 2 before the
+  // hold where foliage keeps ending, sway_hold_flicker_count, which sway_hold_growth 0 switches off
+  // too); walkers found 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94634 ->
+  // 0.94622; 0.94636 -> 0.94623 before the splits from foliage where foliage keeps ending).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
   expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
@@ -424,6 +428,21 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   SegmenterConfig off;
   off.model.sway_split_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(1, off, "the rule");
+}
+
+TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirmedFragments)
+{
+  // Leaving foliage where foliage keeps ending (sway_hold_flicker_count 3): the shipped windy
+  // courtyard of seed 42, settled, where the bush at 10 m leaves fragments, where its short
+  // foliage tracks keep ending, that are new in their first frame (nothing earlier in their gate:
+  // unconfirmed) and not near a swaying surface, and that shrink in their second and are reported
+  // there. Scored from 100 s to 220 s, against the rule switched off.
+  // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames); walkers found
+  // 0.981 and recall 0.947 in both runs (0.98053 and 0.94672 either way; seeds 7 and 23 the same:
+  // 2 -> 1, walkers and recall unchanged).
+  SegmenterConfig off;
+  off.model.sway_hold_flicker_count = 0;
+  expectRuleHelpsOnWindyCourtyard(42, off, "the rule");
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -572,7 +591,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_hold_growth", -0.5}, {"sway_hold_growth", 101}, {"sway_hold_growth", NAN},
              {"sway_hold_growth", INFINITY}, {"sway_recur_flicker_share", -0.1}, {"sway_recur_flicker_share", 1.5},
              {"sway_recur_flicker_share", NAN}, {"sway_split_flicker_share", -0.1},
-             {"sway_split_flicker_share", 1.5}, {"sway_split_flicker_share", NAN}};
+             {"sway_split_flicker_share", 1.5}, {"sway_split_flicker_share", NAN}, {"sway_hold_flicker_count", -1},
+             {"sway_hold_flicker_count", 10001}, {"sway_hold_flicker_count", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -598,6 +618,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_recur_flicker_share", 1, "sway_recur_flicker_share 1 switches the rule off"},
               {"sway_split_flicker_share", 1, "sway_split_flicker_share 1 switches the rule off"},
               {"sway_split_flicker_share", 0, "sway_split_flicker_share 0: any share where foliage keeps ending"},
+              {"sway_hold_flicker_count", 0, "sway_hold_flicker_count 0: the hold where foliage keeps ending off"},
+              {"sway_hold_flicker_count", 1, "sway_hold_flicker_count 1: where any short foliage track ended"},
               {"sway_hold_growth", 2.5, "sway_hold_growth 2.5 holds objects up to 2.5 times their previous size"}};
   for (const auto& g : good)
   {
