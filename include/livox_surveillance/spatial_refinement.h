@@ -123,6 +123,17 @@ struct TrackMemory
   /// with a planter); the segments of a tram at 60 m passing behind trees vary in size from frame
   /// to frame, and they are 2.5-10 m long (the segmenter passes sway_handover_width).
   float handover_width = 1.5f;
+  /// m: a new track (one that continues no track) partly near a swaying surface, or where a short
+  /// foliage track ended (ObjectChain::flicker), whose nearest earlier object in its gate was at
+  /// most this long along the sensor's x and y (a person) and had more than 1 / handover_shrink
+  /// times its points is confirmed only by an earlier object that no object of this frame
+  /// continues (0: off; handover_shrink 0 switches it off too). The confirmation gate is wide
+  /// (confirm_speed), and a crown's fragment of a few points that shows beside a person walking
+  /// under the crown falls into the gate of the person's chain, which the person's own object
+  /// continues: it is not an object seen before, and it waits for its own second frame as any new
+  /// object does. A person splitting off a person or off foliage they merged with keeps a larger
+  /// share (the segmenter passes sway_beside_width; docs/strong_sway.md "New beside a person").
+  float beside_width = 0.f;
 };
 
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
@@ -326,6 +337,7 @@ private:
   std::vector<Pair> pairs_;    // candidate track continuations of this frame
   std::vector<uint8_t> taken_; // per object of this frame: continues a track
   std::vector<int32_t> nearest_;  // per object of this frame: its nearest earlier object in memory_, -1
+  std::vector<int> free_hits_;    // per object of this frame: the longest chain in its gate no object continues
   double last_stamp_ = -std::numeric_limits<double>::infinity();  // s, the last confirm() call's frame
 };
 

@@ -745,6 +745,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   memory.handover_gap = static_cast<float>(config_.model.sway_handover_gap);
   memory.handover_shrink = static_cast<float>(config_.model.sway_handover_shrink);
   memory.handover_width = static_cast<float>(config_.model.sway_handover_width);
+  memory.beside_width = static_cast<float>(config_.model.sway_beside_width);
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement, &sway_flag_, memory);
   dropSwayingObjects(data, layout.point_step, xyz, &res);
@@ -810,6 +811,7 @@ void forEachParam(Config& c, F f)
   f("sway_hold_growth", c.model.sway_hold_growth);
   f("sway_hold_flicker_count", c.model.sway_hold_flicker_count);
   f("sway_split_flicker_share", c.model.sway_split_flicker_share);
+  f("sway_beside_width", c.model.sway_beside_width);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("max_time_step", c.model.max_time_step);

@@ -386,6 +386,16 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
                                 1.f / static_cast<float>(std::max(1, track_memory.sway_memory)));
     cur.sway_share = from.sway_share + rate * ((cur.sway_now ? 1.f : 0.f) - from.sway_share);
   }
+  // The chains a new track may be confirmed by beside a person (TrackMemory::beside_width): those
+  // of the earlier objects in its gate that no object of this frame (or a frame since) continues.
+  const bool beside = track_memory.beside_width > 0.f && near_sway && near_sway->size() == kept;
+  if (beside)
+  {
+    free_hits_.assign(kept, 0);
+    for (const Pair& q : pairs_)
+      if (!memory_[q.earlier].continued)
+        free_hits_[q.current] = std::max(free_hits_[q.current], memory_[q.earlier].hits);
+  }
   pairs_.clear();
   for (size_t c = 0; c < kept; ++c)
     if (!taken_[c])  // a new track
@@ -401,6 +411,26 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     }
   if (flicker && !ended_.empty())
     countFlicker(config, track_memory);
+  // New beside a person: a new track partly near a swaying surface or where foliage ended, with
+  // far fewer points than the person-sized object nearest to it in its gate, which another object
+  // of this frame continues, was not seen before; only a chain no object continues confirms it
+  // (TrackMemory::beside_width).
+  if (beside)
+    for (size_t c = 0; c < kept; ++c)
+    {
+      Seen& cur = current_[c];
+      if (taken_[c] || drop_[c] || nearest_[c] < 0 || !(cur.partly_near || cur.flicker >= 1))
+        continue;
+      const Seen& person = memory_[nearest_[c]];
+      if (person.box.sizes().head<2>().maxCoeff() > track_memory.beside_width ||
+          !(static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(person.points)))
+        continue;
+      if (free_hits_[c] + 1 < config.confirm_hits)
+      {
+        cur.hits = free_hits_[c] + 1;  // its own chain: it starts one
+        drop_[c] = 1;
+      }
+    }
   report->unconfirmed_points += dropClusters(drop_, kUnconfirmedObject, labels, report);
   hits_.clear();
   for (size_t c = 0; c < kept; ++c)

@@ -262,9 +262,10 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   printRuns({{"without the recurring-foliage test", &off}, {"with it in the narrow window only", &near},
              {"with the wider one (the defaults)", &def}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 0.075 -> 0.035 (narrow window only) -> 0.020 false objects per frame (15 -> 7 -> 4 in
-  // 200 frames; 0.095 -> 0.070 -> 0.060 when the wider window came, before the later foliage
-  // rules); walkers found and recall unchanged (0.962, 0.940) in all three.
+  // Measured: 0.060 -> 0.020 (narrow window only) -> 0.010 false objects per frame (12 -> 4 -> 2 in
+  // 200 frames; 0.025 in the narrow window before new beside a person, sway_beside_width; 0.075 ->
+  // 0.035 -> 0.020 before some of the later foliage rules, 0.095 -> 0.070 -> 0.060 when the wider
+  // window came); walkers found and recall unchanged (0.962, 0.940) in all three.
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
   EXPECT_LT(def.falseObjectsPerFrame(), 0.9 * near.falseObjectsPerFrame()) << "the wider window must do some of the work";
   for (const SwayRun* r : {&near, &def})
@@ -371,15 +372,17 @@ Simulator windyCourtyard(uint64_t seed)
   return Simulator(std::move(scene), std::move(scan), options);
 }
 
-// One rule on the settled windy courtyard of @p seed, scored from 100 s to 220 s: the defaults
-// against @p off (the rule switched off), named @p rule. The walkers' bars are expectWalkersKept()'s.
-void expectRuleHelpsOnWindyCourtyard(uint64_t seed, const SegmenterConfig& off, const std::string& rule)
+// One rule on the settled windy courtyard of @p seed, scored from frame @p first (100 s) to @p end
+// (220 s): the defaults against @p off (the rule switched off), named @p rule. The walkers' bars
+// are expectWalkersKept()'s.
+void expectRuleHelpsOnWindyCourtyard(uint64_t seed, const SegmenterConfig& off, const std::string& rule,
+                                     int first = 1000, int end = 2200)
 {
   const Simulator sim = windyCourtyard(seed);
-  const SwayRun without = run(sim, off, 1000, 2200), with = run(sim, SegmenterConfig(), 1000, 2200);
+  const SwayRun without = run(sim, off, first, end), with = run(sim, SegmenterConfig(), first, end);
   const std::string name = "without " + rule;
   printRuns({{name.c_str(), &without}, {"with it (the defaults)", &with}});
-  ASSERT_GT(with.walker_frames, 1000u);
+  ASSERT_GT(with.walker_frames, static_cast<size_t>(end - first) * 5 / 6);
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << rule << " must do some of the work";
   expectWalkersKept(without, with, 0.005);
 }
@@ -394,7 +397,9 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
   // Measured: 0.0025 -> 0.0008 false objects per frame (3 -> 1 in 1,200 frames; 6 -> 2 before the
   // hold where foliage keeps ending, sway_hold_flicker_count, took a bush fragment in each run);
-  // walkers found 0.983 and recall 0.947 in both runs.
+  // walkers found 0.983 and recall 0.947 in both runs (0.98292 and 0.94656; 0.98326 and 0.94678
+  // before new beside a person, sway_beside_width, on in both runs, which holds back one walker
+  // frame here).
   SegmenterConfig off;
   off.model.sway_recur_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(7, off, "the rule");
@@ -409,8 +414,9 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // the hold switched off.
   // Measured: 0.0058 -> 0.0008 false objects per frame (7 -> 1 in 1,200 frames; 7 -> 2 before the
   // hold where foliage keeps ending, sway_hold_flicker_count, which sway_hold_growth 0 switches off
-  // too); walkers found 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94634 ->
-  // 0.94622; 0.94636 -> 0.94623 before the splits from foliage where foliage keeps ending).
+  // too); walkers found 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94620 ->
+  // 0.94607; 0.94634 -> 0.94622 before new beside a person, sway_beside_width, and 0.94636 ->
+  // 0.94623 before the splits from foliage where foliage keeps ending).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
   expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
@@ -423,8 +429,10 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   // and, at the far end of its swing, a fragment splits off it beside where its short tracks keep
   // ending, not near a swaying surface in its first frame, and is reported in that frame. Scored
   // from 100 s to 220 s, against the rule switched off.
-  // Measured: 0.0025 -> 0.0008 false objects per frame (3 -> 1 in 1,200 frames); walkers found
-  // 0.984 and recall 0.946 in both runs (0.98361 -> 0.98361, 0.94572 -> 0.94564).
+  // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames; 3 -> 1 before new
+  // beside a person, sway_beside_width, took one of its fragments in the run without this rule);
+  // walkers found 0.983 and recall 0.945 in both runs (0.98344 -> 0.98344, 0.94540 -> 0.94534;
+  // 0.98361 and 0.94572 -> 0.94564 before new beside a person).
   SegmenterConfig off;
   off.model.sway_split_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(1, off, "the rule");
@@ -438,11 +446,27 @@ TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirme
   // unconfirmed) and not near a swaying surface, and that shrink in their second and are reported
   // there. Scored from 100 s to 220 s, against the rule switched off.
   // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames); walkers found
-  // 0.981 and recall 0.947 in both runs (0.98053 and 0.94672 either way; seeds 7 and 23 the same:
-  // 2 -> 1, walkers and recall unchanged).
+  // 0.981 and recall 0.946 in both runs (0.98053 and 0.94638 either way, 0.94672 before new beside
+  // a person, sway_beside_width; seeds 7 and 23 the same: 2 -> 1, walkers and recall unchanged).
   SegmenterConfig off;
   off.model.sway_hold_flicker_count = 0;
   expectRuleHelpsOnWindyCourtyard(42, off, "the rule");
+}
+
+TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
+{
+  // New beside a person (sway_beside_width 1.5 m): the shipped windy courtyard of seed 7, where
+  // people walk under the crowns at 25-35 m. A crown's fragment of a few points that shows beside a
+  // person, partly near a swaying surface or where foliage ended, lies in the wide gate of the
+  // person's chain and was confirmed by it in its first frame, though the person's own object
+  // continued that chain; now it waits for its own second frame, which a fragment seldom has.
+  // Scored from 30 s to 60 s (where seed 7's five-minute run has the one such fragment the rule
+  // takes, at 47.1 s), against the rule switched off.
+  // Measured: 0.0033 -> 0 false objects per frame (1 -> 0 in 300 frames); walkers found 0.960 in
+  // both runs (0.95962), recall 0.93527 -> 0.93504.
+  SegmenterConfig off;
+  off.model.sway_beside_width = 0.0;
+  expectRuleHelpsOnWindyCourtyard(7, off, "the rule", 300, 600);
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -592,7 +616,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_hold_growth", INFINITY}, {"sway_recur_flicker_share", -0.1}, {"sway_recur_flicker_share", 1.5},
              {"sway_recur_flicker_share", NAN}, {"sway_split_flicker_share", -0.1},
              {"sway_split_flicker_share", 1.5}, {"sway_split_flicker_share", NAN}, {"sway_hold_flicker_count", -1},
-             {"sway_hold_flicker_count", 10001}, {"sway_hold_flicker_count", NAN}};
+             {"sway_hold_flicker_count", 10001}, {"sway_hold_flicker_count", NAN}, {"sway_beside_width", -0.5},
+             {"sway_beside_width", 101}, {"sway_beside_width", NAN}, {"sway_beside_width", INFINITY}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -620,6 +645,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_split_flicker_share", 0, "sway_split_flicker_share 0: any share where foliage keeps ending"},
               {"sway_hold_flicker_count", 0, "sway_hold_flicker_count 0: the hold where foliage keeps ending off"},
               {"sway_hold_flicker_count", 1, "sway_hold_flicker_count 1: where any short foliage track ended"},
+              {"sway_beside_width", 0, "sway_beside_width 0: new beside a person off"},
+              {"sway_beside_width", 100, "sway_beside_width 100: beside any object"},
               {"sway_hold_growth", 2.5, "sway_hold_growth 2.5 holds objects up to 2.5 times their previous size"}};
   for (const auto& g : good)
   {
