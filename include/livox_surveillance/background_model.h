@@ -144,11 +144,11 @@ struct BackgroundModelConfig
   /// than the fragment they leave. Needs sway_flicker_time > 0 (else no flicker is counted).
   /// Measured in docs/strong_sway.md "Split from foliage where foliage keeps ending".
   double sway_split_flicker_share = 0.8;
-  /// New beside a person, m (TrackMemory::beside_width): a new track partly near a swaying surface,
-  /// or where a short foliage track ended, whose nearest earlier object was at most this long along
-  /// the sensor's x and y and had more than 1 / sway_handover_shrink times its points is confirmed
-  /// only by an earlier object no object of this frame continues (0: off; sway_handover_shrink 0
-  /// too). A crown's fragment of a few points that shows beside a person walking under the crown
+  /// New beside a person, m (TrackMemory::beside_width): a new track where a short foliage track
+  /// ended (ObjectChain::flicker; needs sway_flicker_time > 0), whose nearest earlier object was at
+  /// most this long along the sensor's x and y and had more than 1 / sway_handover_shrink times its
+  /// points, is confirmed only by an earlier object no object of this frame continues (0: off;
+  /// sway_handover_shrink 0 too). A crown's fragment of a few points that shows beside a person walking under the crown
   /// lies in the wide confirmation gate of the person's chain; the person's own object continues
   /// that chain, so the fragment was not seen before and waits for its second frame, as any new
   /// object does. A person splitting off another person, or off the foliage they merged with, keeps

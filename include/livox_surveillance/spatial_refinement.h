@@ -123,11 +123,11 @@ struct TrackMemory
   /// with a planter); the segments of a tram at 60 m passing behind trees vary in size from frame
   /// to frame, and they are 2.5-10 m long (the segmenter passes sway_handover_width).
   float handover_width = 1.5f;
-  /// m: a new track (one that continues no track) partly near a swaying surface, or where a short
-  /// foliage track ended (ObjectChain::flicker), whose nearest earlier object in its gate was at
-  /// most this long along the sensor's x and y (a person) and had more than 1 / handover_shrink
-  /// times its points is confirmed only by an earlier object that no object of this frame
-  /// continues (0: off; handover_shrink 0 switches it off too). The confirmation gate is wide
+  /// m: a new track (one that continues no track) where a short foliage track ended
+  /// (ObjectChain::flicker at least 1; none is counted with flicker_time 0), whose nearest earlier
+  /// object in its gate was at most this long along the sensor's x and y (a person) and had more
+  /// than 1 / handover_shrink times its points, is confirmed only by an earlier object that no
+  /// object of this frame continues (0: off; handover_shrink 0 switches it off too). The confirmation gate is wide
   /// (confirm_speed), and a crown's fragment of a few points that shows beside a person walking
   /// under the crown falls into the gate of the person's chain, which the person's own object
   /// continues: it is not an object seen before, and it waits for its own second frame as any new

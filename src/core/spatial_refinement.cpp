@@ -411,15 +411,14 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     }
   if (flicker && !ended_.empty())
     countFlicker(config, track_memory);
-  // New beside a person: a new track partly near a swaying surface or where foliage ended, with
-  // far fewer points than the person-sized object nearest to it in its gate, which another object
-  // of this frame continues, was not seen before; only a chain no object continues confirms it
-  // (TrackMemory::beside_width).
+  // New beside a person: a new track where foliage ended, with far fewer points than the
+  // person-sized object nearest to it in its gate, which another object of this frame continues,
+  // was not seen before; only a chain no object continues confirms it (TrackMemory::beside_width).
   if (beside)
     for (size_t c = 0; c < kept; ++c)
     {
       Seen& cur = current_[c];
-      if (taken_[c] || drop_[c] || nearest_[c] < 0 || !(cur.partly_near || cur.flicker >= 1))
+      if (taken_[c] || drop_[c] || nearest_[c] < 0 || cur.flicker < 1)
         continue;
       const Seen& person = memory_[nearest_[c]];
       if (person.box.sizes().head<2>().maxCoeff() > track_memory.beside_width ||

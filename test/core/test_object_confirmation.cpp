@@ -768,44 +768,50 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWaitsForItsOwnSecondFrame)
 {
   // Walkers (three columns 0.2 m apart, one object of 36 points, stepping 0.12 m per frame, not
   // near a swaying surface) and a tram (six columns 0.4 m apart, 2 m long, one object). In frames
-  // 10 and 11 a fragment of one column (12 points) shows 1.2 m beside the first walker, judged
-  // partly near: within the confirmation gate (15 m/s x 0.1 s plus the 0.5 m tolerance) of the
-  // walker's chain, which the walker's own object continues. With beside_width 1.5 m (and
-  // handover_shrink 0.4: 12 points are fewer than 0.4 x 36) it is not confirmed in frame 10 and is
-  // from frame 11 on (its own second frame); with beside_width 0 it is confirmed at once. Confirmed
-  // at once either way: a part of two columns (24 points, not fewer than 0.4 x 36) on the walker's
-  // other side (a person splitting off keeps a larger share); the same fragment beside a second
-  // walker, judged not near (and where no foliage ended); one beside a third walker hidden in
-  // frame 10 (its chain goes on in no object, so it confirms the fragment, as the hidden-walker
-  // handover has it); a segment of the tram 1 m beyond its end, partly near (the tram is longer
-  // than 1.5 m).
+  // 2 and 3 short tracks partly near a swaying surface show at four places and end there
+  // (flicker_time 5 s: ObjectChain::flicker 1 for what shows there later). In frames 10 and 11
+  // fragments show at those places:
+  // - one column (12 points) 1.2 m beside the first walker: within the confirmation gate (15 m/s
+  //   x 0.1 s plus the 0.5 m tolerance) of the walker's chain, which the walker's own object
+  //   continues. With beside_width 1.5 m (and handover_shrink 0.4: 12 points are fewer than
+  //   0.4 x 36) it is not confirmed in frame 10 and is from frame 11 on, its own second frame;
+  //   with beside_width 0 it is confirmed at once;
+  // - confirmed at once either way: one beside a third walker hidden in frame 10 (its chain goes on
+  //   in no object, so it confirms the fragment, as the hidden-walker handover has it); a segment
+  //   of the tram 1 m beyond its end (the tram is longer than 1.5 m); a part of two columns (24
+  //   points, not fewer than 0.4 x 36) beside the second walker (a person splitting off keeps a
+  //   larger share).
   const RefinementConfig cfg = clusteringOnly();
   TrackMemory on, off;
+  on.flicker_time = off.flicker_time = 5.0;
+  on.flicker_young = off.flicker_young = 10;
   on.beside_width = 1.5f;
   on.handover_shrink = off.handover_shrink = 0.4f;
   SpatialRefinement with(400, 100), without(400, 100);
   const float hidden_at = 20.4f + 0.12f * 9;
+  const auto places = [&](int k) {  // the four fragments' columns in frame k (10 or 11)
+    const float step = 0.12f * k;
+    return std::vector<float>{-2.6f + step + 1.2f, hidden_at + 1.2f, 32.f + step + 1.f, 8.4f + step + 1.2f,
+                              8.6f + step + 1.2f};
+  };
   for (int k = 0; k < 14; ++k)
   {
     const float step = 0.12f * k;
-    const bool beside = k == 10 || k == 11;
     std::vector<float> ys;
-    std::vector<uint8_t> judged;
     for (float start : {-3.f, 8.f, 20.f})
       for (int c = 0; c < 3; ++c)
         ys.push_back(start == 20.f && k >= 10 ? -100.f - 0.2f * c  // the third walker is hidden (far away, in no gate)
                                                : start + step + 0.2f * c);
     for (int c = 0; c < 6; ++c)
       ys.push_back(30.f + step + 0.4f * c);
-    judged.assign(ys.size(), kNotNearSway);
+    std::vector<uint8_t> judged(ys.size(), kNotNearSway);
     const size_t fragment = ys.size();
-    if (beside)
-    {
-      ys.insert(ys.end(), {-2.6f + step + 1.2f, 8.4f + step + 1.2f, hidden_at + 1.2f, 32.f + step + 1.f,
-                           -3.f + step - 1.2f, -3.2f + step - 1.2f});
-      judged.insert(judged.end(),
-                    {kPartlyNearSway, kNotNearSway, kPartlyNearSway, kPartlyNearSway, kPartlyNearSway, kPartlyNearSway});
-    }
+    if (k == 2 || k == 3 || k == 10 || k == 11)
+      for (float y : places(k < 10 ? 10 : k))
+      {
+        ys.push_back(y);
+        judged.push_back(kPartlyNearSway);
+      }
     const std::vector<SpatialRefinement::ObjectChain> w = columnsFrame(&with, cfg, 0.1 * k, ys, judged, on),
                                                       o = columnsFrame(&without, cfg, 0.1 * k, ys, judged, off);
     if (k == 0)
@@ -813,10 +819,11 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWaitsForItsOwnSecondFrame)
     EXPECT_EQ(w[0].track, k + 1) << "frame " << k << ": the walkers keep their tracks";
     EXPECT_EQ(w[3].track, k + 1) << "frame " << k;
     EXPECT_EQ(w[9].track, k + 1) << "frame " << k << ": the tram keeps its track";
-    if (!beside)
+    if (k < 10 || k > 11)
       continue;
     if (k == 10)
     {
+      EXPECT_EQ(o[fragment].flicker, 1) << "a short foliage track ended at its place";
       EXPECT_EQ(w[fragment].hits, 0) << "beside the walker, new: not confirmed in its first frame";
       EXPECT_EQ(o[fragment].hits, 11) << "beside_width 0: confirmed by the walker's chain at once";
     }
@@ -825,20 +832,20 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWaitsForItsOwnSecondFrame)
       EXPECT_GE(w[fragment].hits, 2) << "confirmed from its own second frame (continuing the longest chain in its gate)";
       EXPECT_EQ(w[fragment].track, 2);
     }
-    EXPECT_GE(w[fragment + 1].hits, 11) << "frame " << k << ": not near, no foliage ended: confirmed at once";
-    EXPECT_GE(w[fragment + 2].hits, 10) << "frame " << k << ": the hidden walker's chain confirms it";
-    EXPECT_GE(w[fragment + 3].hits, 11) << "frame " << k << ": the tram's segment, beside a longer object";
-    EXPECT_GE(w[fragment + 4].hits, 11) << "frame " << k << ": the larger part, 24 of the walker's 36 points";
+    EXPECT_GE(w[fragment + 1].hits, 10) << "frame " << k << ": the hidden walker's chain confirms it";
+    EXPECT_GE(w[fragment + 2].hits, 11) << "frame " << k << ": the tram's segment, beside a longer object";
+    EXPECT_GE(w[fragment + 3].hits, 11) << "frame " << k << ": the larger part, 24 of the walker's 36 points";
   }
 }
 
-TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWhereFoliageEndedWaitsForItsOwnSecondFrame)
+TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWaitsOnlyWhereFoliageEnded)
 {
-  // As above, a fragment of one column 1.2 m beside a walker of three in frame 10, but judged not
-  // near: a short track partly near a swaying surface showed at its place in frames 2 and 3 and
-  // ended there (ObjectChain::flicker 1 with flicker_time 5 s), so with beside_width 1.5 m it waits
-  // for its own second frame; where nothing ended (flicker_time 0) it is confirmed at once, and so
-  // it is with handover_shrink 0 (the share test, and this rule with it, off).
+  // As above, a fragment of one column 1.2 m beside a walker of three in frame 10, judged not near
+  // this time: a short track partly near a swaying surface showed at its place in frames 2 and 3
+  // and ended there (ObjectChain::flicker 1 with flicker_time 5 s), so with beside_width 1.5 m it
+  // waits for its own second frame, whatever this frame says. Where nothing ended (flicker_time 0)
+  // it is confirmed at once, judged not near or partly near, and so it is with handover_shrink 0
+  // (the share test, and this rule with it, off).
   const RefinementConfig cfg = clusteringOnly();
   TrackMemory ending, nothing, no_share;
   ending.beside_width = nothing.beside_width = 1.5f;
@@ -847,7 +854,7 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWhereFoliageEndedWaitsForItsOw
   ending.flicker_young = 10;
   no_share = ending;
   no_share.handover_shrink = 0.f;
-  SpatialRefinement counted(400, 100), uncounted(400, 100), unshared(400, 100);
+  SpatialRefinement counted(400, 100), uncounted(400, 100), unshared(400, 100), partly(400, 100);
   const float place = -2.6f + 0.12f * 10 + 1.2f;
   for (int k = 0; k < 12; ++k)
   {
@@ -860,13 +867,18 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWhereFoliageEndedWaitsForItsOw
       ys.push_back(place);
       judged.push_back(k < 10 ? kPartlyNearSway : kNotNearSway);
     }
+    std::vector<uint8_t> partly_judged = judged;
+    if (k >= 10)
+      partly_judged.back() = kPartlyNearSway;
     const std::vector<SpatialRefinement::ObjectChain> e = columnsFrame(&counted, cfg, 0.1 * k, ys, judged, ending),
                                                       n = columnsFrame(&uncounted, cfg, 0.1 * k, ys, judged, nothing),
-                                                      u = columnsFrame(&unshared, cfg, 0.1 * k, ys, judged, no_share);
+                                                      u = columnsFrame(&unshared, cfg, 0.1 * k, ys, judged, no_share),
+                                                      p = columnsFrame(&partly, cfg, 0.1 * k, ys, partly_judged, nothing);
     if (k == 10)
     {
       EXPECT_EQ(e[3].hits, 0) << "where foliage ended, new beside the walker: not confirmed yet";
       EXPECT_EQ(n[3].hits, 11) << "no flicker counted: confirmed by the walker's chain";
+      EXPECT_EQ(p[3].hits, 11) << "judged partly near where nothing ended: confirmed by the walker's chain";
       EXPECT_EQ(u[3].hits, 11) << "handover_shrink 0: the rule is off";
     }
     if (k == 11)

@@ -397,7 +397,7 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
   // Measured: 0.0025 -> 0.0008 false objects per frame (3 -> 1 in 1,200 frames; 6 -> 2 before the
   // hold where foliage keeps ending, sway_hold_flicker_count, took a bush fragment in each run);
-  // walkers found 0.983 and recall 0.947 in both runs (0.98292 and 0.94656; 0.98326 and 0.94678
+  // walkers found 0.983 and recall 0.947 in both runs (0.98292 and 0.94667; 0.98326 and 0.94678
   // before new beside a person, sway_beside_width, on in both runs, which holds back one walker
   // frame here).
   SegmenterConfig off;
@@ -414,8 +414,8 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // the hold switched off.
   // Measured: 0.0058 -> 0.0008 false objects per frame (7 -> 1 in 1,200 frames; 7 -> 2 before the
   // hold where foliage keeps ending, sway_hold_flicker_count, which sway_hold_growth 0 switches off
-  // too); walkers found 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94620 ->
-  // 0.94607; 0.94634 -> 0.94622 before new beside a person, sway_beside_width, and 0.94636 ->
+  // too); walkers found 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94632 ->
+  // 0.94620; 0.94634 -> 0.94622 before new beside a person, sway_beside_width, and 0.94636 ->
   // 0.94623 before the splits from foliage where foliage keeps ending).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
@@ -431,7 +431,7 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   // from 100 s to 220 s, against the rule switched off.
   // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames; 3 -> 1 before new
   // beside a person, sway_beside_width, took one of its fragments in the run without this rule);
-  // walkers found 0.983 and recall 0.945 in both runs (0.98344 -> 0.98344, 0.94540 -> 0.94534;
+  // walkers found 0.983 and recall 0.945 in both runs (0.98344 -> 0.98344, 0.94562 -> 0.94556;
   // 0.98361 and 0.94572 -> 0.94564 before new beside a person).
   SegmenterConfig off;
   off.model.sway_split_flicker_share = 1.0;
@@ -446,7 +446,7 @@ TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirme
   // unconfirmed) and not near a swaying surface, and that shrink in their second and are reported
   // there. Scored from 100 s to 220 s, against the rule switched off.
   // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames); walkers found
-  // 0.981 and recall 0.946 in both runs (0.98053 and 0.94638 either way, 0.94672 before new beside
+  // 0.981 and recall 0.946 in both runs (0.98053 and 0.94662 either way, 0.94672 before new beside
   // a person, sway_beside_width; seeds 7 and 23 the same: 2 -> 1, walkers and recall unchanged).
   SegmenterConfig off;
   off.model.sway_hold_flicker_count = 0;
@@ -457,13 +457,13 @@ TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
 {
   // New beside a person (sway_beside_width 1.5 m): the shipped windy courtyard of seed 7, where
   // people walk under the crowns at 25-35 m. A crown's fragment of a few points that shows beside a
-  // person, partly near a swaying surface or where foliage ended, lies in the wide gate of the
-  // person's chain and was confirmed by it in its first frame, though the person's own object
-  // continued that chain; now it waits for its own second frame, which a fragment seldom has.
+  // person, where short foliage tracks keep ending, lies in the wide gate of the person's chain
+  // and was confirmed by it in its first frame, though the person's own object continued that
+  // chain; now it waits for its own second frame, which a fragment seldom has.
   // Scored from 30 s to 60 s (where seed 7's five-minute run has the one such fragment the rule
   // takes, at 47.1 s), against the rule switched off.
   // Measured: 0.0033 -> 0 false objects per frame (1 -> 0 in 300 frames); walkers found 0.960 in
-  // both runs (0.95962), recall 0.93527 -> 0.93504.
+  // both runs (0.95962), recall 0.93527 -> 0.93518.
   SegmenterConfig off;
   off.model.sway_beside_width = 0.0;
   expectRuleHelpsOnWindyCourtyard(7, off, "the rule", 300, 600);
