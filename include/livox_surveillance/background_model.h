@@ -148,10 +148,10 @@ struct BackgroundModelConfig
   /// ended (ObjectChain::flicker; needs sway_flicker_time > 0), whose nearest earlier object was at
   /// most this long along the sensor's x and y and had more than 1 / sway_handover_shrink times its
   /// points, is confirmed only by an earlier object no object of this frame continues (0: off;
-  /// sway_handover_shrink 0 too). A crown's fragment of a few points that shows beside a person walking under the crown
-  /// lies in the wide confirmation gate of the person's chain; the person's own object continues
-  /// that chain, so the fragment was not seen before and waits for its second frame, as any new
-  /// object does. A person splitting off another person, or off the foliage they merged with, keeps
+  /// sway_handover_shrink 0 too). A crown's fragment of a few points that shows beside a person
+  /// walking under the crown lies in the wide confirmation gate of the person's chain; the
+  /// person's own object continues that chain, so the fragment was not seen before and waits for
+  /// its second frame, as any new object does. A person splitting off another person, or off the foliage they merged with, keeps
   /// a larger share of the points. The width is sway_handover_width's person: the segments of a
   /// tram passing behind trees split off a longer object and stay confirmed by its chain. Measured
   /// in docs/strong_sway.md "New beside a person".

@@ -127,11 +127,11 @@ struct TrackMemory
   /// (ObjectChain::flicker at least 1; none is counted with flicker_time 0), whose nearest earlier
   /// object in its gate was at most this long along the sensor's x and y (a person) and had more
   /// than 1 / handover_shrink times its points, is confirmed only by an earlier object that no
-  /// object of this frame continues (0: off; handover_shrink 0 switches it off too). The confirmation gate is wide
-  /// (confirm_speed), and a crown's fragment of a few points that shows beside a person walking
-  /// under the crown falls into the gate of the person's chain, which the person's own object
-  /// continues: it is not an object seen before, and it waits for its own second frame as any new
-  /// object does. A person splitting off a person or off foliage they merged with keeps a larger
+  /// object of this frame continues (0: off; handover_shrink 0 switches it off too). The
+  /// confirmation gate is wide (confirm_speed), and a crown's fragment of a few points that shows
+  /// beside a person walking under the crown falls into the gate of the person's chain, which the
+  /// person's own object continues: it is not an object seen before, and it waits for its own
+  /// second frame as any new object does. A person splitting off a person or off foliage they merged with keeps a larger
   /// share (the segmenter passes sway_beside_width; docs/strong_sway.md "New beside a person").
   float beside_width = 0.f;
 };

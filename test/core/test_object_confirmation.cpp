@@ -829,7 +829,7 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWaitsForItsOwnSecondFrame)
     }
     else
     {
-      EXPECT_GE(w[fragment].hits, 2) << "confirmed from its own second frame (continuing the longest chain in its gate)";
+      EXPECT_GE(w[fragment].hits, 2) << "confirmed from its own second frame (the longest chain in its gate)";
       EXPECT_EQ(w[fragment].track, 2);
     }
     EXPECT_GE(w[fragment + 1].hits, 10) << "frame " << k << ": the hidden walker's chain confirms it";
@@ -870,10 +870,11 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWaitsOnlyWhereFoliageEnded)
     std::vector<uint8_t> partly_judged = judged;
     if (k >= 10)
       partly_judged.back() = kPartlyNearSway;
-    const std::vector<SpatialRefinement::ObjectChain> e = columnsFrame(&counted, cfg, 0.1 * k, ys, judged, ending),
-                                                      n = columnsFrame(&uncounted, cfg, 0.1 * k, ys, judged, nothing),
-                                                      u = columnsFrame(&unshared, cfg, 0.1 * k, ys, judged, no_share),
-                                                      p = columnsFrame(&partly, cfg, 0.1 * k, ys, partly_judged, nothing);
+    const double t = 0.1 * k;
+    const std::vector<SpatialRefinement::ObjectChain> e = columnsFrame(&counted, cfg, t, ys, judged, ending),
+                                                      n = columnsFrame(&uncounted, cfg, t, ys, judged, nothing),
+                                                      u = columnsFrame(&unshared, cfg, t, ys, judged, no_share),
+                                                      p = columnsFrame(&partly, cfg, t, ys, partly_judged, nothing);
     if (k == 10)
     {
       EXPECT_EQ(e[3].hits, 0) << "where foliage ended, new beside the walker: not confirmed yet";
