@@ -15,6 +15,15 @@
 
 namespace livox_surveillance
 {
+namespace
+{
+// A box at most @p width long along the sensor's x and y: a person, or a person merged with a
+// planter (TrackMemory::handover_width and beside_width).
+bool personSized(const Eigen::AlignedBox3f& box, float width)
+{
+  return box.sizes().head<2>().maxCoeff() <= width;
+}
+}  // namespace
 
 std::string RefinementConfig::validate() const
 {
@@ -362,7 +371,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     {
       const Seen& cur = current_[q.current];
       const bool near = judged == kNearSway;
-      const bool person_sized = from.box.sizes().head<2>().maxCoeff() <= track_memory.handover_width;
+      const bool person_sized = personSized(from.box, track_memory.handover_width);
       const float gap = track_memory.handover_gap * (t + k * cur.near);
       if (track_memory.handover_gap > 0.f && (near || person_sized) &&
           cur.box.squaredExteriorDistance(from.box) > gap * gap)
@@ -421,7 +430,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       if (taken_[c] || drop_[c] || nearest_[c] < 0 || cur.flicker < 1)
         continue;
       const Seen& person = memory_[nearest_[c]];
-      if (person.box.sizes().head<2>().maxCoeff() > track_memory.beside_width ||
+      if (!personSized(person.box, track_memory.beside_width) ||
           !(static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(person.points)))
         continue;
       if (free_hits_[c] + 1 < config.confirm_hits)
