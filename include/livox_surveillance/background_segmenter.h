@@ -45,6 +45,15 @@ constexpr float kPartlyNearTrackShare = 0.6f;
 /// track leaves the record's reach (docs/strong_sway.md "Leaving the reach").
 constexpr float kNotNearTrackShare = 0.8f;
 
+/// The leaving-foliage hold (leavingFoliage()) takes this many points more than sway_hold_growth
+/// times the previous object's: a fragment of a handful of points is sampled by the scan pattern
+/// with a few points more or fewer from frame to frame, so 4 -> 6 or 8 -> 11 is no growth; a
+/// person stepping out gains a column or more. A slack, not a wider ratio: sway_hold_growth 1.5,
+/// which lets a large object gain ten points and more, took the same fragments and cost the calm
+/// city_center of seed 1 0.001 of recall, where the slack cost none (docs/strong_sway.md "Leaving
+/// foliage, give or take a few points"; chosen on the three fragments there).
+constexpr double kHoldSlackPoints = 3.0;
+
 /// @brief The share of its frames near a swaying surface above which a followed track is foliage
 /// whatever this frame says (isSwayingObject()), and its ending counts for the recurring-foliage
 /// test (TrackMemory::flicker_long_share): kNotNearTrackShare, or sway_object_share when that is
@@ -88,16 +97,18 @@ inline bool isYoungTrack(const SpatialRefinement::ObjectChain& track, const Back
 /// unconfirmed, where at least the model's sway_hold_flicker_count short foliage tracks ended,
 /// either near one in every earlier frame or where a short foliage track ended
 /// (ObjectChain::flicker), and with at most the model's sway_hold_growth times its previous
-/// object's points (0: never). The segmenter holds such an object as foliage for this one frame
-/// (kHeldObject): a held frame ends hidden_before (docs/strong_sway.md "Leaving foliage",
-/// "Leaving foliage, whatever dropped it", "Leaving foliage where foliage keeps ending").
+/// object's points and kHoldSlackPoints more (sway_hold_growth 0: never). The segmenter holds
+/// such an object as foliage for this one frame (kHeldObject): a held frame ends hidden_before
+/// (docs/strong_sway.md "Leaving foliage", "Leaving foliage, whatever dropped it", "Leaving
+/// foliage where foliage keeps ending", "Leaving foliage, give or take a few points").
 inline bool leavingFoliage(const SpatialRefinement::ObjectChain& track, const BackgroundModelConfig& model)
 {
   const bool near_every_frame = track.near_before && track.sway_frames >= track.track - 1;
   const bool where_ending = model.sway_hold_flicker_count > 0 && track.flicker >= model.sway_hold_flicker_count;
   return model.sway_hold_growth > 0.0 && isYoungTrack(track, model) && track.track >= 2 && track.hidden_before &&
          (track.foliage_before || where_ending) && (near_every_frame || track.flicker >= 1) &&
-         static_cast<double>(track.points) <= model.sway_hold_growth * static_cast<double>(track.points_before);
+         static_cast<double>(track.points) <=
+             model.sway_hold_growth * static_cast<double>(track.points_before) + kHoldSlackPoints;
 }
 
 struct SegmentationResult

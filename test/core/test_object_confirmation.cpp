@@ -988,8 +988,8 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   // Leaving foliage (leavingFoliage(), sway_hold_growth 1): a young track never reported before,
   // near a swaying surface or dropped as foliage in an earlier frame, where a short foliage track
   // ended (flicker) or near in every earlier frame, is held for this frame while it has no more
-  // points than before. The segmenter holds it after every foliage test, so isSwayingObject()
-  // itself does not.
+  // points than before, give or take the scan pattern's few (kHoldSlackPoints). The segmenter
+  // holds it after every foliage test, so isSwayingObject() itself does not.
   auto leaving = [&](int length, bool hidden, bool foliage, uint32_t points, uint32_t before, int flicker = 1) {
     SpatialRefinement::ObjectChain h = track(length, false, false, 0.f, flicker);
     h.hidden_before = hidden;
@@ -1001,7 +1001,10 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 6, 9), model)) << "a fragment shrinking as it leaves";
   EXPECT_TRUE(leavingFoliage(leaving(2, true, true, 9, 9), model)) << "the same size";
   EXPECT_FALSE(isSwayingObject(leaving(3, true, true, 6, 9), model)) << "held by the segmenter, not here";
-  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 10, 9), model)) << "grown: a person stepping out";
+  EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 6, 4), model)) << "4 -> 6 points: the scan pattern's few more";
+  EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 12, 9), model)) << "9 -> 12 points";
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 13, 9), model)) << "grown: a person stepping out";
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 24, 12), model)) << "grown: one column to two";
   EXPECT_FALSE(leavingFoliage(leaving(4, false, true, 6, 9), model)) << "reported (or held) before";
   EXPECT_FALSE(leavingFoliage(leaving(3, true, false, 6, 9), model))
       << "never near nor dropped as foliage: a person's first frames, not confirmed yet";
@@ -1011,7 +1014,7 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   EXPECT_TRUE(leavingFoliage(leaving(2, true, false, 12, 92, ending), model))
       << "a bush's fragment where its fragments keep ending, unconfirmed in its first frame, shrinking";
   EXPECT_TRUE(leavingFoliage(leaving(2, true, false, 92, 92, ending), model)) << "the same size";
-  EXPECT_FALSE(leavingFoliage(leaving(2, true, false, 93, 92, ending), model)) << "grown: a person stepping out";
+  EXPECT_FALSE(leavingFoliage(leaving(2, true, false, 96, 92, ending), model)) << "grown: a person stepping out";
   EXPECT_FALSE(leavingFoliage(leaving(2, true, false, 12, 92, ending - 1), model))
       << "fewer foliage tracks ended around it";
   EXPECT_FALSE(leavingFoliage(leaving(2, false, false, 12, 92, ending), model)) << "reported (or held) before";
@@ -1033,8 +1036,8 @@ TEST(ObjectConfirmation, TheFoliageDecisionJudgesYoungTracksByThisFrameAndEstabl
   no_hold.sway_hold_growth = 0.0;
   wider.sway_hold_growth = 1.5;
   EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 6, 9), no_hold)) << "sway_hold_growth 0: off";
-  EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 13, 9), wider)) << "within 1.5 times";
-  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 14, 9), wider));
+  EXPECT_TRUE(leavingFoliage(leaving(3, true, true, 16, 9), wider)) << "within 1.5 times, and the few";
+  EXPECT_FALSE(leavingFoliage(leaving(3, true, true, 17, 9), wider));
 }
 
 TEST(ObjectConfirmation, ATrackCarriesWhetherItWasEverReportedOrFoliageAndItsSize)

@@ -233,10 +233,12 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   const SwayRun off = run(sim, per_point_only), all = run(sim, every_object), def = run(sim, SegmenterConfig());
   printRuns({{"without the per-object test", &off}, {"judging every object", &all}, {"the defaults", &def}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 2.30 -> 0.020 false objects per frame (4 in 200 frames; 0.060 when the wider window
+  // Measured: 2.30 -> 0.005 false objects per frame (1 in 200 frames; 0.010 before the hold's slack
+  // of a few points, kHoldSlackPoints, 0.020 in an earlier round, 0.060 when the wider window
   // came, 0.070 with sway_flicker_radius 0; 2.385 -> 0.145 before the recurring-foliage test;
   // 2.245 when objects followed by the shared confirmation chain for 10 frames were exempt and
-  // moving pixels needed sway_hops 0.5). Judging every object: 0.020, walkers 0.905 (defaults 0.962).
+  // moving pixels needed sway_hops 0.5). Judging every object: 0.005 (0.010 before the slack),
+  // walkers 0.905 (defaults 0.962).
   EXPECT_LT(def.falseObjectsPerFrame(), 0.15 * off.falseObjectsPerFrame());
   EXPECT_LT(all.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
   EXPECT_GT(def.walkersFound(), 0.95);
@@ -262,8 +264,9 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   printRuns({{"without the recurring-foliage test", &off}, {"with it in the narrow window only", &near},
              {"with the wider one (the defaults)", &def}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 0.060 -> 0.020 (narrow window only) -> 0.010 false objects per frame (12 -> 4 -> 2 in
-  // 200 frames; 0.025 in the narrow window before new beside a person, sway_beside_width; 0.075 ->
+  // Measured: 0.055 -> 0.010 (narrow window only) -> 0.005 false objects per frame (11 -> 2 -> 1 in
+  // 200 frames; 0.060 -> 0.020 -> 0.010 before the hold's slack of a few points, kHoldSlackPoints;
+  // 0.025 in the narrow window before new beside a person, sway_beside_width; 0.075 ->
   // 0.035 -> 0.020 before some of the later foliage rules, 0.095 -> 0.070 -> 0.060 when the wider
   // window came); walkers found and recall unchanged (0.962, 0.940) in all three.
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
@@ -397,9 +400,9 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
   // Measured: 0.0025 -> 0.0008 false objects per frame (3 -> 1 in 1,200 frames; 6 -> 2 before the
   // hold where foliage keeps ending, sway_hold_flicker_count, took a bush fragment in each run);
-  // walkers found 0.983 and recall 0.947 in both runs (0.98292 and 0.94667; 0.98326 and 0.94678
-  // before new beside a person, sway_beside_width, on in both runs, which holds back one walker
-  // frame here).
+  // walkers found 0.983 and recall 0.947 in both runs (0.98292 and 0.94661; 0.94667 before the
+  // hold's slack of a few points, kHoldSlackPoints; 0.98326 and 0.94678 before new beside a person,
+  // sway_beside_width, on in both runs, which holds back one walker frame here).
   SegmenterConfig off;
   off.model.sway_recur_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(7, off, "the rule");
@@ -412,11 +415,12 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // the recurring-surface tests drop frame after frame and that are reported, shrinking, in the
   // one frame they pass every test, often their track's last. Scored from 100 s to 220 s, against
   // the hold switched off.
-  // Measured: 0.0058 -> 0.0008 false objects per frame (7 -> 1 in 1,200 frames; 7 -> 2 before the
-  // hold where foliage keeps ending, sway_hold_flicker_count, which sway_hold_growth 0 switches off
-  // too); walkers found 0.982 and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94632 ->
-  // 0.94620; 0.94634 -> 0.94622 before new beside a person, sway_beside_width, and 0.94636 ->
-  // 0.94623 before the splits from foliage where foliage keeps ending).
+  // Measured: 0.0058 -> 0 false objects per frame (7 -> 0 in 1,200 frames; 7 -> 1 before the
+  // hold's slack of a few points, kHoldSlackPoints, and 7 -> 2 before the hold where foliage keeps
+  // ending, sway_hold_flicker_count, which sway_hold_growth 0 switches off too); walkers found 0.982
+  // and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94632 -> 0.946185; 0.94620 before the
+  // slack, 0.94622 before new beside a person, sway_beside_width, and 0.94623 before the splits
+  // from foliage where foliage keeps ending).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
   expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
@@ -429,10 +433,11 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   // and, at the far end of its swing, a fragment splits off it beside where its short tracks keep
   // ending, not near a swaying surface in its first frame, and is reported in that frame. Scored
   // from 100 s to 220 s, against the rule switched off.
-  // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames; 3 -> 1 before new
-  // beside a person, sway_beside_width, took one of its fragments in the run without this rule);
-  // walkers found 0.983 and recall 0.945 in both runs (0.98344 -> 0.98344, 0.94562 -> 0.94556;
-  // 0.98361 and 0.94572 -> 0.94564 before new beside a person).
+  // Measured: 0.0008 -> 0 false objects per frame (1 -> 0 in 1,200 frames; 2 -> 1 before the
+  // hold's slack of a few points, kHoldSlackPoints, and 3 -> 1 before new beside a person,
+  // sway_beside_width, took one of its fragments in the run without this rule); walkers found 0.983
+  // and recall 0.945 in both runs (0.98344 -> 0.98344, 0.94559 -> 0.94552; 0.94562 -> 0.94556
+  // before the slack, 0.98361 and 0.94572 -> 0.94564 before new beside a person).
   SegmenterConfig off;
   off.model.sway_split_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(1, off, "the rule");
@@ -446,8 +451,9 @@ TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirme
   // unconfirmed) and not near a swaying surface, and that shrink in their second and are reported
   // there. Scored from 100 s to 220 s, against the rule switched off.
   // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames); walkers found
-  // 0.981 and recall 0.946 in both runs (0.98053 and 0.94662 either way, 0.94672 before new beside
-  // a person, sway_beside_width; seeds 7 and 23 the same: 2 -> 1, walkers and recall unchanged).
+  // 0.981 and recall 0.946 in both runs (0.98053 and 0.94658 either way, 0.94662 before the hold's
+  // slack of a few points, kHoldSlackPoints, 0.94672 before new beside a person, sway_beside_width;
+  // seeds 7 and 23 the same: 2 -> 1, walkers and recall unchanged).
   SegmenterConfig off;
   off.model.sway_hold_flicker_count = 0;
   expectRuleHelpsOnWindyCourtyard(42, off, "the rule");
