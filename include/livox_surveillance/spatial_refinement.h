@@ -131,8 +131,13 @@ struct TrackMemory
   /// confirmation gate is wide (confirm_speed), and a crown's fragment of a few points that shows
   /// beside a person walking under the crown falls into the gate of the person's chain, which the
   /// person's own object continues: it is not an object seen before, and it waits for its own
-  /// second frame as any new object does. A person splitting off a person or off foliage they merged with keeps a larger
-  /// share (the segmenter passes sway_beside_width; docs/strong_sway.md "New beside a person").
+  /// second frame as any new object does. A person splitting off a person or off foliage they
+  /// merged with keeps a larger share. So is a new track there whose box lies a metre or more above
+  /// such an object's (no part of a person: a crown's fragment over a walker of a few points at
+  /// 32 m), and one whose longest chain in its gate was not confirmed itself, which another object
+  /// continues (new beside a new object: a crown's fragment a frame after another showed 3 m away).
+  /// (The segmenter passes sway_beside_width; docs/strong_sway.md "New beside a person", "New
+  /// above a person, new beside a new object".)
   float beside_width = 0.f;
 };
 

@@ -23,6 +23,12 @@ bool personSized(const Eigen::AlignedBox3f& box, float width)
 {
   return box.sizes().head<2>().maxCoeff() <= width;
 }
+
+// m along the sensor's z: an object whose box lies this far above a person's box of a frame or two
+// before is no part of the person (nobody rises a metre in 0.2 s); a crown's fragment over a
+// walker under the crown is (TrackMemory::beside_width). Not tuned: the one such fragment found
+// had its centre 3.4 m above the walker's.
+constexpr float kAbovePerson = 1.f;
 }  // namespace
 
 std::string RefinementConfig::validate() const
@@ -397,7 +403,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   }
   // The chains a new track may be confirmed by beside a person (TrackMemory::beside_width): those
   // of the earlier objects in its gate that no object of this frame (or a frame since) continues.
-  const bool beside = track_memory.beside_width > 0.f && near_sway && near_sway->size() == kept;
+  const bool beside = track_memory.beside_width > 0.f && track_memory.handover_shrink > 0.f && near_sway &&
+                      near_sway->size() == kept;
   if (beside)
   {
     free_hits_.assign(kept, 0);
@@ -421,8 +428,11 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   if (flicker && !ended_.empty())
     countFlicker(config, track_memory);
   // New beside a person: a new track where foliage ended, with far fewer points than the
-  // person-sized object nearest to it in its gate, which another object of this frame continues,
-  // was not seen before; only a chain no object continues confirms it (TrackMemory::beside_width).
+  // person-sized object nearest to it in its gate, or lying above it, which another object of this
+  // frame continues, was not seen before; nor was one whose longest chain in its gate was not
+  // confirmed itself (new beside a new object: a crown's fragment a frame after another showed
+  // 3 m away, which a third continues). Only a chain no object continues confirms it
+  // (TrackMemory::beside_width).
   if (beside)
     for (size_t c = 0; c < kept; ++c)
     {
@@ -430,8 +440,12 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       if (taken_[c] || drop_[c] || nearest_[c] < 0 || cur.flicker < 1)
         continue;
       const Seen& person = memory_[nearest_[c]];
-      if (!personSized(person.box, track_memory.beside_width) ||
-          !(static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(person.points)))
+      const bool beside_person =
+          personSized(person.box, track_memory.beside_width) &&
+          (static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(person.points) ||
+           cur.box.min().z() > person.box.max().z() + kAbovePerson);
+      const bool beside_new = cur.hits <= config.confirm_hits;
+      if (!beside_person && !beside_new)
         continue;
       if (free_hits_[c] + 1 < config.confirm_hits)
       {

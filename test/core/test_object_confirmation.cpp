@@ -352,9 +352,11 @@ namespace
 std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refinement, const RefinementConfig& cfg,
                                                          double stamp, const std::vector<float>& ys,
                                                          const std::vector<uint8_t>& judged, const TrackMemory& memory,
-                                                         const std::vector<uint8_t>* verdicts = nullptr)
+                                                         const std::vector<uint8_t>* verdicts = nullptr,
+                                                         const std::vector<float>* bases = nullptr)
 {
-  // (verdicts: per column, the ObjectVerdict recorded for its object when it is reported.)
+  // (verdicts: per column, the ObjectVerdict recorded for its object when it is reported; bases:
+  // per column, the height of its lowest point, 0 without.)
   PointBuffer f;
   f.layout.append("x", kFloat32);
   f.layout.append("y", kFloat32);
@@ -366,7 +368,8 @@ std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refi
   std::vector<float> range(n);
   for (int i = 0; i < n; ++i)
   {
-    const float y = ys[i / per], z = 0.15f * (i % per);
+    const size_t column = static_cast<size_t>(i / per);
+    const float y = ys[column], z = (bases && column < bases->size() ? (*bases)[column] : 0.f) + 0.15f * (i % per);
     writeAt<float>(f.point(i), 0, 10.f);
     writeAt<float>(f.point(i), 4, y);
     writeAt<float>(f.point(i), 8, z);
@@ -887,6 +890,94 @@ TEST(ObjectConfirmation, AFragmentNewBesideAWalkerWaitsOnlyWhereFoliageEnded)
       EXPECT_GE(e[3].hits, 2) << "confirmed from its own second frame";
       EXPECT_EQ(e[3].track, 2);
       EXPECT_EQ(e[3].flicker, 1) << "the short track that ended at its place";
+    }
+  }
+}
+
+TEST(ObjectConfirmation, AFragmentNewAboveAWalkerOrBesideANewFragmentWaitsForItsOwnSecondFrame)
+{
+  // Short tracks partly near a swaying surface show in frames 2 and 3 at the places below and end
+  // there (flicker_time 5 s: ObjectChain::flicker 1 for what shows there later). A walker of one
+  // column (12 points, 0-1.65 m high) steps 0.12 m per frame along y from y = -3 m.
+  // - Above the walker: in frames 10 and 11 a column of 12 points 1.2 m above the walker's top (a
+  //   crown's fragment over a walker of a few points): as many points as the walker, so the share
+  //   test does not judge it, but its box lies more than a metre above the walker's. With
+  //   beside_width 1.5 m it is not confirmed in frame 10 and is from frame 11 on; the same column
+  //   beside the walker at the walker's height is confirmed at once, and so is the one above with
+  //   beside_width 0.
+  // - Beside a new fragment: at y = 10 m a fragment shows from frame 9 on (new, unconfirmed in
+  //   frame 9), and in frames 10 and 11 another 1.2 m beside it. The longest chain in the second's
+  //   gate is the first's of frame 9, not confirmed itself, and the first's own object continues
+  //   it: with beside_width 1.5 m the second waits for its own second frame; with beside_width 0,
+  //   or where nothing ended (flicker_time 0), it is confirmed at once.
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory on, off, nothing;
+  on.flicker_time = off.flicker_time = 5.0;
+  on.flicker_young = off.flicker_young = nothing.flicker_young = 10;
+  on.beside_width = nothing.beside_width = 1.5f;
+  on.handover_shrink = off.handover_shrink = nothing.handover_shrink = 0.4f;
+  SpatialRefinement with(400, 100), without(400, 100), uncounted(400, 100), level(400, 100);
+  const float walker_at10 = -3.f + 0.12f * 10, walker_at11 = -3.f + 0.12f * 11;
+  for (int k = 0; k < 13; ++k)
+  {
+    const float walker = -3.f + 0.12f * k;
+    std::vector<float> ys = {walker}, bases = {0.f};
+    std::vector<uint8_t> judged = {kNotNearSway};
+    auto add = [&](float y, float base, uint8_t j) {
+      ys.push_back(y);
+      bases.push_back(base);
+      judged.push_back(j);
+    };
+    const size_t above = ys.size(), first = above + 1, second = above + 2;
+    if (k == 2 || k == 3)  // the short foliage tracks that end at the places
+    {
+      add(walker_at10, 2.85f, kPartlyNearSway);
+      add(10.f, 0.f, kPartlyNearSway);
+      add(11.2f, 0.f, kPartlyNearSway);
+    }
+    if (k >= 10 && k <= 11)
+      add(k == 10 ? walker_at10 : walker_at11, 2.85f, kNotNearSway);
+    if (k >= 9)
+    {
+      if (k < 10)
+        add(-50.f, 0.f, kNotNearSway);  // (keeps the indices: a column far from everything)
+      add(10.f, 0.f, kNotNearSway);
+      if (k >= 10 && k <= 11)
+        add(11.2f, 0.f, kNotNearSway);
+    }
+    std::vector<float> level_bases = bases;
+    if (k >= 10 && k <= 11)
+      level_bases[above] = 0.f;
+    std::vector<float> level_ys = ys;
+    if (k >= 10 && k <= 11)
+      level_ys[above] = walker + 1.2f;  // beside the walker at its height instead
+    const double t = 0.1 * k;
+    using Chains = std::vector<SpatialRefinement::ObjectChain>;
+    const Chains w = columnsFrame(&with, cfg, t, ys, judged, on, nullptr, &bases),
+                 o = columnsFrame(&without, cfg, t, ys, judged, off, nullptr, &bases),
+                 n = columnsFrame(&uncounted, cfg, t, ys, judged, nothing, nullptr, &bases),
+                 l = columnsFrame(&level, cfg, t, level_ys, judged, on, nullptr, &level_bases);
+    if (k == 0)
+      continue;
+    EXPECT_EQ(w[0].track, k + 1) << "frame " << k << ": the walker keeps its track";
+    if (k == 10)
+    {
+      EXPECT_EQ(o[above].flicker, 1) << "a short foliage track ended at its place";
+      EXPECT_EQ(w[above].hits, 0) << "above the walker, new: not confirmed in its first frame";
+      EXPECT_EQ(o[above].hits, 11) << "beside_width 0: confirmed by the walker's chain at once";
+      EXPECT_EQ(l[above].hits, 11) << "beside the walker at its height, as many points: confirmed at once";
+      EXPECT_EQ(w[first].track, 2) << "the first fragment keeps its own track";
+      EXPECT_EQ(o[second].flicker, 1);
+      EXPECT_EQ(w[second].hits, 0) << "beside a new fragment that its own object continues: not confirmed yet";
+      EXPECT_EQ(o[second].hits, 2) << "beside_width 0: confirmed by the first fragment's chain";
+      EXPECT_EQ(n[second].hits, 2) << "no flicker counted: confirmed by the first fragment's chain";
+    }
+    if (k == 11)
+    {
+      EXPECT_GE(w[above].hits, 2) << "confirmed from its own second frame";
+      EXPECT_EQ(w[above].track, 2);
+      EXPECT_GE(w[second].hits, 2) << "confirmed from its own second frame";
+      EXPECT_EQ(w[second].track, 2);
     }
   }
 }

@@ -398,7 +398,8 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // car's points, where short foliage tracks keep ending; a sixth to a half of their points lie
   // near the bush's recurring surface, few near its swaying surface, so the recurring-foliage test
   // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
-  // Measured: 0.0025 -> 0.0008 false objects per frame (3 -> 1 in 1,200 frames; 6 -> 2 before the
+  // Measured: 0.0017 -> 0 false objects per frame (2 -> 0 in 1,200 frames; 3 -> 1 before new above
+  // a person and beside a new object took a crown fragment in each run, and 6 -> 2 before the
   // hold where foliage keeps ending, sway_hold_flicker_count, took a bush fragment in each run);
   // walkers found 0.983 and recall 0.947 in both runs (0.98292 and 0.94661; 0.94667 before the
   // hold's slack of a few points, kHoldSlackPoints; 0.98326 and 0.94678 before new beside a person,
@@ -418,9 +419,10 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // Measured: 0.0058 -> 0 false objects per frame (7 -> 0 in 1,200 frames; 7 -> 1 before the
   // hold's slack of a few points, kHoldSlackPoints, and 7 -> 2 before the hold where foliage keeps
   // ending, sway_hold_flicker_count, which sway_hold_growth 0 switches off too); walkers found 0.982
-  // and recall 0.946 in both runs (0.98209 -> 0.98192, 0.94632 -> 0.946185; 0.94620 before the
-  // slack, 0.94622 before new beside a person, sway_beside_width, and 0.94623 before the splits
-  // from foliage where foliage keeps ending).
+  // and recall 0.946 in both runs (0.98209 -> 0.98192, 0.946301 -> 0.946162; 0.946324 -> 0.946185
+  // before new above a person and beside a new object, 0.94620 before the slack, 0.94622 before new
+  // beside a person, sway_beside_width, and 0.94623 before the splits from foliage where foliage
+  // keeps ending).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
   expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
