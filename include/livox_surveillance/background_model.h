@@ -151,10 +151,13 @@ struct BackgroundModelConfig
   /// sway_handover_shrink 0 too). A crown's fragment of a few points that shows beside a person
   /// walking under the crown lies in the wide confirmation gate of the person's chain; the
   /// person's own object continues that chain, so the fragment was not seen before and waits for
-  /// its second frame, as any new object does. A person splitting off another person, or off the foliage they merged with, keeps
-  /// a larger share of the points. The width is sway_handover_width's person: the segments of a
-  /// tram passing behind trees split off a longer object and stay confirmed by its chain. Measured
-  /// in docs/strong_sway.md "New beside a person".
+  /// its second frame, as any new object does. A person splitting off another person, or off the
+  /// foliage they merged with, keeps a larger share of the points. The width is
+  /// sway_handover_width's person: the segments of a tram passing behind trees split off a longer
+  /// object and stay confirmed by its chain. So waits, where foliage ended, a new track a metre
+  /// above such an object whatever its points, and one whose longest chain in its gate was not
+  /// confirmed itself. Measured in docs/strong_sway.md "New beside a person" and "New above a
+  /// person, new beside a new object".
   double sway_beside_width = 1.5;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background

@@ -945,12 +945,12 @@ TEST(ObjectConfirmation, AFragmentNewAboveAWalkerOrBesideANewFragmentWaitsForIts
       if (k >= 10 && k <= 11)
         add(11.2f, 0.f, kNotNearSway);
     }
-    std::vector<float> level_bases = bases;
+    std::vector<float> level_ys = ys, level_bases = bases;
     if (k >= 10 && k <= 11)
-      level_bases[above] = 0.f;
-    std::vector<float> level_ys = ys;
-    if (k >= 10 && k <= 11)
+    {
       level_ys[above] = walker + 1.2f;  // beside the walker at its height instead
+      level_bases[above] = 0.f;
+    }
     const double t = 0.1 * k;
     using Chains = std::vector<SpatialRefinement::ObjectChain>;
     const Chains w = columnsFrame(&with, cfg, t, ys, judged, on, nullptr, &bases),
