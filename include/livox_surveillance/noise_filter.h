@@ -39,6 +39,13 @@ struct NoiseFilterConfig
   double volume_thickness = 0.1;   ///< m, 1 sigma across the local surface
   int volume_min_neighbours = 5;   ///< fewer neighbours: not judged
   double volume_object_share = 0.5;  ///< an object with more of its judged points inside a volume is dust
+  /// Solid cores (with the refinement's clustering): inside an object dropped as a volume, the
+  /// points with at least this many of its others within 0.02 rad of their line of sight and 5 cm
+  /// of their range, half or more of those within 0.02 rad and 2 m, lie on a solid surface (a
+  /// person walking through a dust burst, which returns from one range along each line of sight
+  /// where the cloud's returns spread over its depth); clustered again, they are kept as objects.
+  /// 0: off (the whole object is dropped).
+  int volume_core_neighbours = 6;
   /// Judge one candidate in volume_stride only (1: all), chosen by a hash of its point index (not
   /// by its place among the candidates, which other points' labels shift): the decision is per
   /// object, from the share of its judged points, which a sample estimates at a fraction of the cost.

@@ -47,7 +47,11 @@ struct RefinementReport
   size_t added = 0;    ///< background points turned foreground
   size_t clusters = 0; ///< foreground clusters kept (objects in the frame); 0 when clustering is off
   size_t volume_objects = 0;  ///< clusters dropped as the inside of a volume (dust, spray): see apply()
-  size_t volume_points = 0;   ///< their points
+  size_t volume_points = 0;   ///< their points (those dropped: not those of the solid cores kept)
+  /// Objects kept from inside the dropped volumes: their solid cores, a person or a car inside
+  /// or touching a dust cloud (NoiseFilterConfig::volume_cores)
+  size_t volume_cores = 0;
+  size_t volume_core_points = 0;  ///< their points
   size_t sway_objects = 0;        ///< clusters dropped as swaying foliage (BackgroundModelConfig::sway_object_share)
   size_t sway_points = 0;         ///< their points, labelled background
   size_t unconfirmed = 0;         ///< clusters not reported yet (RefinementConfig::confirm_hits)
@@ -178,10 +182,15 @@ public:
   /// the point inside a volume, kVolumeSurface where it found it on a surface, anything else: not
   /// judged), a cluster more than @p volume_share of whose judged points are inside a volume is not
   /// kept (it is a dust or spray cloud, whose thin rim alone would otherwise stay as fragments).
+  /// With @p volume_cores > 0 the solid surfaces inside such a cluster are kept as objects of
+  /// their own: its points with at least @p volume_cores others near their line of sight at
+  /// their range, half or more of those near the line of sight at all (a person in the dust;
+  /// NoiseFilterConfig::volume_cores); 0: the whole cluster is dropped.
   RefinementReport apply(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                      const std::vector<float>& range, const std::vector<int32_t>& touched, const uint8_t* data,
                      uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels,
-                     const std::vector<uint8_t>* volume = nullptr, double volume_share = 0.5);
+                     const std::vector<uint8_t>* volume = nullptr, double volume_share = 0.5,
+                     int volume_cores = 0);
 
   /// @brief Object confirmation, after apply() on the same frame (taken at @p stamp s): the kept
   /// clusters that do not continue a chain of config.confirm_hits objects (RefinementConfig) are
@@ -279,7 +288,16 @@ private:
   /// @return the clusters kept.
   size_t cluster(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                  const std::vector<float>& range, const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
-                 const std::vector<uint8_t>* volume, double volume_share, RefinementReport* report);
+                 const std::vector<uint8_t>* volume, double volume_share, int volume_cores,
+                 RefinementReport* report);
+  /// Step 2's volume test, after it: the solid cores of the @p clusters clusters (fg_cluster_
+  /// kDroppedVolume - id for a dropped one) become clusters @p next, next + 1, ...
+  /// @return the next free cluster id.
+  int32_t keepSolidCores(const RefinementConfig& config, const std::vector<float>& range, const uint8_t* data,
+                         uint32_t step, const XyzOffsets& xyz, int min_neighbours, size_t clusters, int32_t next,
+                         RefinementReport* report);
+  /// fg_cluster_ of a point of a dropped volume during step 2: kDroppedVolume - the cluster's id.
+  static constexpr int32_t kDroppedVolume = -3;
 
   struct Seen;
   /// Sets @p s's judgements from @p near_sway's entry @p c (absent: not near).
@@ -303,6 +321,12 @@ private:
   std::vector<int32_t> cluster_of_point_;  // per input point: its kept cluster, -1
   std::vector<uint32_t> cluster_size_, cluster_judged_, cluster_volume_;  // per cluster: points, judged, inside
   std::vector<int32_t> renumber_;                        // per cluster: its id after the volume test, -1
+  // keepSolidCores(): per dropped volume its points (indices into fg_points_), one volume's points
+  // (indices into the frame), its solid flags, the solid ones and their core clusters.
+  std::vector<std::vector<uint32_t>> core_members_;
+  std::vector<uint32_t> core_points_, core_index_, core_cloud_;
+  std::vector<uint8_t> core_solid_;
+  std::vector<int32_t> core_cluster_;
   // Object confirmation: the clusters of recent frames (box, nearest range, chain length, time).
   struct Seen
   {

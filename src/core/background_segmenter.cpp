@@ -718,7 +718,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   // called ground, voted back to foreground with its body, must not teach the ground motion).
   res.refinement = refinement_.apply(config_.refinement, pixel_of_point_, range_, touched_, data, layout.point_step, xyz,
                                      &res.labels, thick_ > 0 ? &noise_mask_ : nullptr,
-                                     config_.noise.volume_object_share);
+                                     config_.noise.volume_object_share, config_.noise.volume_core_neighbours);
   res.noise_removed += res.refinement.volume_points;
   if (res.refinement.volume_objects > 0)
   {
@@ -842,6 +842,7 @@ void forEachParam(Config& c, F f)
   f("volume_thickness", c.noise.volume_thickness);
   f("volume_min_neighbours", c.noise.volume_min_neighbours);
   f("volume_object_share", c.noise.volume_object_share);
+  f("volume_core_neighbours", c.noise.volume_core_neighbours);
   f("volume_stride", c.noise.volume_stride);
   f("persistence", c.noise.persistence);
   f("persistence_cell", c.noise.persistence_cell);

@@ -46,6 +46,8 @@ std::string NoiseFilterConfig::validate() const
     e << "volume_min_neighbours must be in [3, 1000], got " << volume_min_neighbours;
   else if (outOfRange(volume_object_share, 0.0, 1.0))
     e << "volume_object_share must be in [0, 1], got " << volume_object_share;
+  else if (volume_core_neighbours < 0 || volume_core_neighbours > 1000)
+    e << "volume_core_neighbours must be in [0, 1000] (0: off), got " << volume_core_neighbours;
   else if (volume_stride < 1 || volume_stride > 1000)
     e << "volume_stride must be in [1, 1000], got " << volume_stride;
   else if (persistence_cell < 1 || persistence_cell > 64)

@@ -29,6 +29,75 @@ bool personSized(const Eigen::AlignedBox3f& box, float width)
 // walker under the crown is (TrackMemory::beside_width). Not tuned: the one such fragment found
 // had its centre 3.4 m above the walker's.
 constexpr float kAbovePerson = 1.f;
+
+// Solid cores inside a volume (NoiseFilterConfig::volume_cores). A dust cloud seen by a lidar is
+// as dense in angle as a surface (every ray through it returns), but its returns along one line
+// of sight spread over the cloud's depth (the extinction length, 0.7 m in the simulator's burst);
+// a body inside or touching it returns from one range along its lines of sight. A point is on a
+// solid surface when, of the cloud's points within kCoreAngle of its line of sight and within
+// kCoreColumn of its range, at least volume_min_neighbours and at least kCoreShare lie within
+// kCoreDepth of its range. Measured on the courtyard's dust burst (seed 7, 150 frames, the person
+// walking through it): 59 % of the person's points pass, 0.015 % of the dust's (docs/weather.md
+// "A person in the dust"). Not tuned further: kCoreAngle is the clustering's 0.02 m per metre,
+// kCoreDepth 2.5 sigma of the Avia's 2 cm range noise, kCoreColumn the cloud's depth and more.
+constexpr float kCoreAngle = 0.02f;   // rad
+constexpr float kCoreDepth = 0.05f;   // m
+constexpr float kCoreColumn = 2.f;    // m
+constexpr float kCoreShare = 0.5f;
+// The core's points grow by the cloud's points within half of kCoreAngle across the line of sight
+// and kCoreDepth x 2 along it of a core point: the body's edges, seen obliquely, have their
+// neighbours at other ranges (courtyard seed 7: 59 % -> 81 % of the person's points, 5 -> 10 of
+// 125,563 dust points).
+constexpr float kCoreGrowAngle = 0.5f * kCoreAngle;
+constexpr float kCoreGrowDepth = 2.f * kCoreDepth;
+
+// Marks in @p solid (one per entry of @p points) the points of one volume cluster that lie on a
+// solid surface inside it, and those near them (kCoreGrow*). FLANN's k-d tree over the points'
+// directions: the neighbourhood is a cone around the line of sight, which no library query offers
+// with a depth test, so the counting along the cone is by hand.
+void solidCore(const std::vector<uint32_t>& points, const std::vector<float>& range, const uint8_t* data,
+               uint32_t step, const XyzOffsets& xyz, int min_neighbours, std::vector<uint8_t>* solid)
+{
+  solid->assign(points.size(), 0);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr dirs(new pcl::PointCloud<pcl::PointXYZ>);
+  dirs->resize(points.size());
+  for (size_t j = 0; j < points.size(); ++j)
+  {
+    const uint8_t* pt = data + static_cast<size_t>(points[j]) * step;
+    const float r = std::max(range[points[j]], 1e-3f);
+    (*dirs)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x) / r, readAt<float>(pt, xyz.y) / r, readAt<float>(pt, xyz.z) / r);
+  }
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree(false);  // unsorted: counts, not order
+  tree.setInputCloud(dirs);
+  pcl::Indices near;
+  std::vector<float> d2;
+  std::vector<uint8_t> core(points.size(), 0);
+  for (size_t j = 0; j < points.size(); ++j)
+  {
+    tree.radiusSearch((*dirs)[j], kCoreAngle, near, d2);
+    const float r = range[points[j]];
+    int slab = 0, column = 0;
+    for (const auto k : near)
+    {
+      const float d = std::fabs(range[points[k]] - r);
+      if (static_cast<size_t>(k) == j || d >= kCoreColumn)
+        continue;
+      ++column;
+      slab += d < kCoreDepth;
+    }
+    core[j] = slab >= min_neighbours && slab >= kCoreShare * column;
+  }
+  for (size_t j = 0; j < points.size(); ++j)
+  {
+    if (!core[j])
+      continue;
+    (*solid)[j] = 1;
+    tree.radiusSearch((*dirs)[j], kCoreGrowAngle, near, d2);
+    for (const auto k : near)
+      if (std::fabs(range[points[k]] - range[points[j]]) < kCoreGrowDepth)
+        (*solid)[k] = 1;
+  }
+}
 }  // namespace
 
 std::string RefinementConfig::validate() const
@@ -71,7 +140,7 @@ RefinementReport SpatialRefinement::apply(const RefinementConfig& config, const 
                                   const std::vector<float>& range, const std::vector<int32_t>& touched,
                                   const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
                                   std::vector<uint8_t>* labels, const std::vector<uint8_t>* volume,
-                                  double volume_share)
+                                  double volume_share, int volume_cores)
 {
   RefinementReport report;
   cluster_of_point_.clear();
@@ -82,7 +151,7 @@ RefinementReport SpatialRefinement::apply(const RefinementConfig& config, const 
   vote(config, pixel_of_point, range, touched, lab);
   cluster_of_point_.assign(n, -1);
   if (config.cluster)
-    report.clusters = cluster(config, pixel_of_point, range, data, step, xyz, volume, volume_share, &report);
+    report.clusters = cluster(config, pixel_of_point, range, data, step, xyz, volume, volume_share, volume_cores, &report);
   for (size_t i = 0; i < n; ++i)
   {
     if (voted_[i] == lab[i])
@@ -169,7 +238,7 @@ void SpatialRefinement::vote(const RefinementConfig& config, const std::vector<i
 size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                               const std::vector<float>& range, const uint8_t* data, uint32_t step,
                               const XyzOffsets& xyz, const std::vector<uint8_t>* volume, double volume_share,
-                              RefinementReport* report)
+                              int volume_cores, RefinementReport* report)
 {
   const size_t n = pixel_of_point.size();
   // Euclidean clusters of the voted foreground; small ones are noise.
@@ -207,7 +276,12 @@ size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vec
         renumber_[c] = next++;
     for (int32_t& c : fg_cluster_)
       if (c >= 0)
-        c = renumber_[c] >= 0 ? renumber_[c] : kVolumeObject;
+        c = renumber_[c] >= 0 ? renumber_[c] : kDroppedVolume - c;  // a dropped volume: its old id for now
+    if (volume_cores > 0 && report->volume_objects > 0)
+      next = keepSolidCores(config, range, data, step, xyz, volume_cores, kept, next, report);
+    for (int32_t& c : fg_cluster_)
+      if (c <= kDroppedVolume)
+        c = kVolumeObject;
     kept = static_cast<size_t>(next);
   }
   for (size_t j = 0; j < fg_points_.size(); ++j)
@@ -216,6 +290,56 @@ size_t SpatialRefinement::cluster(const RefinementConfig& config, const std::vec
     cluster_of_point_[fg_points_[j]] = fg_cluster_[j];  // kVolumeObject for a dropped volume
   }
   return kept;
+}
+
+int32_t SpatialRefinement::keepSolidCores(const RefinementConfig& config, const std::vector<float>& range,
+                                          const uint8_t* data, uint32_t step, const XyzOffsets& xyz,
+                                          int min_neighbours, size_t clusters, int32_t next, RefinementReport* report)
+{
+  // The points of each dropped volume, as indices into fg_points_ (fg_cluster_ holds
+  // kDroppedVolume - its id), then each volume's solid core clustered as the refinement clusters:
+  // a person walking through a dust burst was dropped with it, frame after frame.
+  core_members_.resize(std::max(core_members_.size(), clusters));
+  for (size_t c = 0; c < clusters; ++c)
+    core_members_[c].clear();
+  for (size_t j = 0; j < fg_points_.size(); ++j)
+    if (fg_cluster_[j] <= kDroppedVolume)
+      core_members_[static_cast<size_t>(kDroppedVolume - fg_cluster_[j])].push_back(static_cast<uint32_t>(j));
+  for (size_t c = 0; c < clusters; ++c)
+  {
+    const std::vector<uint32_t>& members = core_members_[c];
+    if (members.empty())
+      continue;
+    core_points_.resize(members.size());
+    for (size_t m = 0; m < members.size(); ++m)
+      core_points_[m] = fg_points_[members[m]];
+    solidCore(core_points_, range, data, step, xyz, min_neighbours, &core_solid_);
+    core_index_.clear();
+    core_cloud_.clear();
+    for (size_t m = 0; m < members.size(); ++m)
+      if (core_solid_[m])
+      {
+        core_index_.push_back(members[m]);
+        core_cloud_.push_back(core_points_[m]);
+      }
+    if (core_cloud_.size() < static_cast<size_t>(std::max(config.min_cluster_size, 2 * min_neighbours)))
+      continue;
+    // A core is kept with twice min_neighbours points or more: a surface, not one point and the
+    // few around it (the dust's densest spots give such cores of 3-8 points, frame after frame).
+    RefinementConfig core_config = config;
+    core_config.min_cluster_size = std::max(config.min_cluster_size, 2 * min_neighbours);
+    const size_t cores = clusterPoints(core_config, core_cloud_, range, data, step, xyz, &core_cluster_);
+    for (size_t m = 0; m < core_cloud_.size(); ++m)
+      if (core_cluster_[m] >= 0)
+      {
+        fg_cluster_[core_index_[m]] = next + core_cluster_[m];
+        --report->volume_points;
+        ++report->volume_core_points;
+      }
+    report->volume_cores += cores;
+    next += static_cast<int32_t>(cores);
+  }
+  return next;
 }
 
 size_t SpatialRefinement::dropClusters(const std::vector<uint8_t>& drop, int32_t mark, std::vector<uint8_t>* labels,

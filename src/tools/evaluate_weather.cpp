@@ -34,6 +34,7 @@ struct Variant
   // Frames to first detection of the true objects that appear after the first scored frame: the
   // frame an object first gives kMinVisible returns, and the first frame any of them is foreground.
   std::map<uint32_t, int> first_visible, first_detected;
+  size_t volume_objects = 0, volume_points = 0, volume_cores = 0, volume_core_points = 0;  // scored frames
 };
 constexpr size_t kMinVisible = 3;  // returns: the refinement's default minimum cluster size
 // One CSV row per false object of the frame: where it is, its size, and which scene parts its
@@ -96,7 +97,8 @@ int main(int argc, char** argv)
                   "Simulates a scene (weather from the scene file and the flags below, as simulate_bag's), runs the\n"
                   "MoG segmenter in several variants on the same 100 ms frames and prints, after the warm-up, point\n"
                   "precision / recall / F1 (weather points count as background), false objects per frame (the\n"
-                  "refinement's objects, its kept clusters, holding no point of a true object) and the share of weather points labelled foreground.\n"
+                  "refinement's objects, its kept clusters, holding no point of a true object) and the share of weather points labelled foreground;\n"
+                  "where the volume test dropped objects, how many, and the solid cores kept from inside them.\n"
                   "Variants: no weather filters; the tag filter alone (Autoware-style tag dropping); tag + DROR;\n"
                   "tag + DROR + volume test; tag + persistence; all four. The other parameters: --params or the defaults.");
   cli.option("--scene", &spec.scene, "NAME|FILE", "shipped scene or a scene .yaml (default courtyard)");
@@ -229,6 +231,10 @@ int main(int argc, char** argv)
             v.first_detected.emplace(kv.first, f);
         }
         v.seconds += r.seconds;
+        v.volume_objects += r.refinement.volume_objects;
+        v.volume_points += r.refinement.volume_points;
+        v.volume_cores += r.refinement.volume_cores;
+        v.volume_core_points += r.refinement.volume_core_points;
         ++v.frames;
         v.visibility_sum += std::isfinite(r.visibility) ? r.visibility : 0.0;
         v.visibility_min = std::min(v.visibility_min, std::isfinite(r.visibility) ? r.visibility : 0.0);
@@ -282,6 +288,10 @@ int main(int argc, char** argv)
                   v.name.c_str(), appeared, appeared > never ? static_cast<double>(total) / (appeared - never) : 0.0,
                   worst, never);
     }
+    for (const Variant& v : variants)
+      if (v.volume_objects > 0)
+        std::printf("%-34s volumes dropped %zu (%zu points), solid cores kept from them %zu (%zu points)\n",
+                    v.name.c_str(), v.volume_objects, v.volume_points, v.volume_cores, v.volume_core_points);
     const Variant& last = variants.back();
     std::printf("mean visibility (last variant): %.3f, lowest %.3f, %zu frames with the visibility WARN\n",
                 last.visibility_sum / last.frames, last.visibility_min, last.low_visibility);
