@@ -49,7 +49,7 @@ struct RefinementReport
   size_t volume_objects = 0;  ///< clusters dropped as the inside of a volume (dust, spray): see apply()
   size_t volume_points = 0;   ///< their points (those dropped: not those of the solid cores kept)
   /// Objects kept from inside the dropped volumes: their solid cores, a person or a car inside
-  /// or touching a dust cloud (NoiseFilterConfig::volume_cores)
+  /// or touching a dust cloud (NoiseFilterConfig::volume_core_neighbours)
   size_t volume_cores = 0;
   size_t volume_core_points = 0;  ///< their points
   size_t sway_objects = 0;        ///< clusters dropped as swaying foliage (BackgroundModelConfig::sway_object_share)
@@ -185,7 +185,7 @@ public:
   /// With @p volume_cores > 0 the solid surfaces inside such a cluster are kept as objects of
   /// their own: its points with at least @p volume_cores others near their line of sight at
   /// their range, half or more of those near the line of sight at all (a person in the dust;
-  /// NoiseFilterConfig::volume_cores); 0: the whole cluster is dropped.
+  /// NoiseFilterConfig::volume_core_neighbours); 0: the whole cluster is dropped.
   RefinementReport apply(const RefinementConfig& config, const std::vector<int32_t>& pixel_of_point,
                      const std::vector<float>& range, const std::vector<int32_t>& touched, const uint8_t* data,
                      uint32_t step, const XyzOffsets& xyz, std::vector<uint8_t>* labels,

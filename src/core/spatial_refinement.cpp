@@ -30,24 +30,25 @@ bool personSized(const Eigen::AlignedBox3f& box, float width)
 // had its centre 3.4 m above the walker's.
 constexpr float kAbovePerson = 1.f;
 
-// Solid cores inside a volume (NoiseFilterConfig::volume_cores). A dust cloud seen by a lidar is
-// as dense in angle as a surface (every ray through it returns), but its returns along one line
-// of sight spread over the cloud's depth (the extinction length, 0.7 m in the simulator's burst);
-// a body inside or touching it returns from one range along its lines of sight. A point is on a
-// solid surface when, of the cloud's points within kCoreAngle of its line of sight and within
-// kCoreColumn of its range, at least volume_min_neighbours and at least kCoreShare lie within
-// kCoreDepth of its range. Measured on the courtyard's dust burst (seed 7, 150 frames, the person
-// walking through it): 59 % of the person's points pass, 0.015 % of the dust's (docs/weather.md
-// "A person in the dust"). Not tuned further: kCoreAngle is the clustering's 0.02 m per metre,
-// kCoreDepth 2.5 sigma of the Avia's 2 cm range noise, kCoreColumn the cloud's depth and more.
+// Solid cores inside a volume (NoiseFilterConfig::volume_core_neighbours). A dust cloud seen by a
+// lidar is as dense in angle as a surface (every ray through it returns), but its returns along
+// one line of sight spread over the cloud's depth (the extinction length, 0.7 m in the simulator's
+// burst); a body inside or touching it returns from one range along its lines of sight. A point is
+// on a solid surface when, of the cloud's points within kCoreAngle of its line of sight and within
+// kCoreColumn of its range, at least volume_core_neighbours and at least kCoreShare lie within
+// kCoreDepth of its range. Measured on the points of the courtyard's dust burst that the volume
+// test dropped (seed 7, 150 frames, a person walking through it), offline: 59 % of the person's
+// points pass, 0.015 % of the dust's (README "A person in the dust"). Not tuned further:
+// kCoreAngle is the clustering's 0.02 m per metre, kCoreDepth 2.5 sigma of the Avia's 2 cm range
+// noise, kCoreColumn the burst's depth and more.
 constexpr float kCoreAngle = 0.02f;   // rad
 constexpr float kCoreDepth = 0.05f;   // m
 constexpr float kCoreColumn = 2.f;    // m
 constexpr float kCoreShare = 0.5f;
 // The core's points grow by the cloud's points within half of kCoreAngle across the line of sight
 // and kCoreDepth x 2 along it of a core point: the body's edges, seen obliquely, have their
-// neighbours at other ranges (courtyard seed 7: 59 % -> 81 % of the person's points, 5 -> 10 of
-// 125,563 dust points).
+// neighbours at other ranges (the same points, offline: 59 % -> 81 % of the person's points, 5 ->
+// 10 of 125,563 dust points).
 constexpr float kCoreGrowAngle = 0.5f * kCoreAngle;
 constexpr float kCoreGrowDepth = 2.f * kCoreDepth;
 
@@ -65,7 +66,8 @@ void solidCore(const std::vector<uint32_t>& points, const std::vector<float>& ra
   {
     const uint8_t* pt = data + static_cast<size_t>(points[j]) * step;
     const float r = std::max(range[points[j]], 1e-3f);
-    (*dirs)[j] = pcl::PointXYZ(readAt<float>(pt, xyz.x) / r, readAt<float>(pt, xyz.y) / r, readAt<float>(pt, xyz.z) / r);
+    (*dirs)[j] =
+        pcl::PointXYZ(readAt<float>(pt, xyz.x) / r, readAt<float>(pt, xyz.y) / r, readAt<float>(pt, xyz.z) / r);
   }
   pcl::KdTreeFLANN<pcl::PointXYZ> tree(false);  // unsorted: counts, not order
   tree.setInputCloud(dirs);
@@ -151,7 +153,8 @@ RefinementReport SpatialRefinement::apply(const RefinementConfig& config, const 
   vote(config, pixel_of_point, range, touched, lab);
   cluster_of_point_.assign(n, -1);
   if (config.cluster)
-    report.clusters = cluster(config, pixel_of_point, range, data, step, xyz, volume, volume_share, volume_cores, &report);
+    report.clusters =
+        cluster(config, pixel_of_point, range, data, step, xyz, volume, volume_share, volume_cores, &report);
   for (size_t i = 0; i < n; ++i)
   {
     if (voted_[i] == lab[i])

@@ -371,6 +371,73 @@ TEST_F(WeatherFilters, VolumeTestKeepsTheThickCornersOfACar)
   EXPECT_GT(kept[1], kept[0]);
 }
 
+TEST_F(WeatherFilters, APersonInsideADustCloudIsKeptAndTheCloudDropped)
+{
+  // A person standing inside the rim of the simulator's dust burst (a ball of radius 2 m,
+  // extinction 1.5 / m, at 10 m: its returns spread along each line of sight over the cloud's
+  // depth) in front of the learnt wall. Clustered with the cloud, the person was dropped with it
+  // (volume_core_neighbours 0); kept, the person is the cloud's solid core, returning from one
+  // range along each line of sight. The cloud alone, the same frames without the person, leaves
+  // no core. (A person in the middle of the cloud, on the sensor's axis, has more points than
+  // the cloud's judged inside: the cluster is no volume and is kept whole, cloud and all.)
+  const std::string wall_yaml = "  - {name: w, shape: plane, size: [1000, 1000], position: [20, 0, 0], "
+                                "rpy_deg: [0, 90, 0], reflectivity: 0.5}\n";
+  const std::string dust =
+      "weather:\n  dust: {centre: [10, 0, 0], radius: 2, density: 1.5, drift: [0, 0, 0], start: 0}\n";
+  const Simulator with_person(parseScene("name: dusty\nsensor: {position: [0, 0, 0]}\nobjects:\n" + wall_yaml +
+                                             "  - {name: person, shape: cylinder, radius: 0.22, height: 1.7, "
+                                             "position: [8.6, 1.2, -0.1], reflectivity: 0.3}\n" + dust,
+                                         "dusty"),
+                              ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  const Simulator cloud_only(wall(dust.substr(std::string("weather:\n").size())),
+                             ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  for (int cores : {0, 6})
+    for (bool person : {true, false})
+    {
+      SegmenterConfig cfg = oneFrame();
+      cfg.noise.volume_core_neighbours = cores;
+      BackgroundSegmenter seg(kLattice, cfg);
+      int f = learnWall(&seg);
+      size_t body = 0, body_fg = 0, cloud = 0, cloud_fg = 0, volumes = 0, kept = 0;
+      for (int k = 0; k < 5; ++k, ++f)
+      {
+        const std::vector<SimPoint> pts = frame(person ? with_person : cloud_only, f);
+        const SegmentationResult r = seg.segment(toBuffer(pts), f * 100000000LL, "livox_frame");
+        for (size_t i = 0; i < pts.size(); ++i)
+          if (pts[i].instance == kWeatherInstance)
+          {
+            ++cloud;
+            cloud_fg += r.labels[i];
+          }
+          else if (pts[i].object == 1)
+          {
+            ++body;
+            body_fg += r.labels[i];
+          }
+        volumes += r.refinement.volume_objects;
+        kept += r.refinement.volume_cores;
+      }
+      std::cout << "cores " << cores << (person ? ", person: " : ", cloud alone: ") << body_fg << "/" << body
+                << " of the person, " << cloud_fg << "/" << cloud << " of the cloud foreground; " << volumes
+                << " volumes dropped, " << kept << " cores kept" << std::endl;
+      ASSERT_GT(cloud, 2000u) << "the control: the burst must return";
+      EXPECT_GE(volumes, 5u) << "the control: the cloud is dropped as a volume in every frame";
+      EXPECT_LT(cloud_fg, cloud / 200 + 1) << "the cloud stays dropped";
+      if (!person)
+        EXPECT_EQ(kept, 0u);
+      else if (cores == 0)
+      {
+        ASSERT_GT(body, 100u);
+        EXPECT_EQ(body_fg, 0u) << "the control: without cores the person goes with the cloud";
+      }
+      else
+      {
+        EXPECT_GE(kept, 5u);
+        EXPECT_GT(body_fg, body * 6 / 10);
+      }
+    }
+}
+
 TEST_F(WeatherFilters, ADustCloudIsNeverLearnt)
 {
   // A dense dust ball hanging for 40 s in front of the wall: a stopped object would be absorbed
@@ -530,7 +597,8 @@ TEST(WeatherFilterParams, BadValuesAreRefusedWithTheirName)
       {"tag_drop_spatial", 8}, {"tag_drop_intensity", -1}, {"dror_alpha", NAN}, {"dror_beta", 0},
       {"dror_min_radius", INFINITY}, {"dror_min_neighbours", 0}, {"persistence_cell", 100},
       {"persistence_time", -1}, {"persistence_depth", NAN}, {"visibility_warn", 1.5},
-      {"volume_object_share", NAN}, {"volume_object_share", 1.5}};
+      {"volume_object_share", NAN}, {"volume_object_share", 1.5}, {"volume_core_neighbours", -1},
+      {"volume_core_neighbours", 1001}};
   for (const auto& b : bad)
   {
     SegmenterConfig cfg;
