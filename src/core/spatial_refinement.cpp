@@ -302,6 +302,10 @@ int32_t SpatialRefinement::keepSolidCores(const RefinementConfig& config, const 
   // The points of each dropped volume, as indices into fg_points_ (fg_cluster_ holds
   // kDroppedVolume - its id), then each volume's solid core clustered as the refinement clusters:
   // a person walking through a dust burst was dropped with it, frame after frame.
+  // A core is kept with twice min_neighbours points or more: a surface, not one point and the
+  // few around it (the dust's densest spots give such cores of 3-8 points, frame after frame).
+  RefinementConfig core_config = config;
+  core_config.min_cluster_size = std::max(config.min_cluster_size, 2 * min_neighbours);
   core_members_.resize(std::max(core_members_.size(), clusters));
   for (size_t c = 0; c < clusters; ++c)
     core_members_[c].clear();
@@ -325,12 +329,8 @@ int32_t SpatialRefinement::keepSolidCores(const RefinementConfig& config, const 
         core_index_.push_back(members[m]);
         core_cloud_.push_back(core_points_[m]);
       }
-    if (core_cloud_.size() < static_cast<size_t>(std::max(config.min_cluster_size, 2 * min_neighbours)))
+    if (core_cloud_.size() < static_cast<size_t>(core_config.min_cluster_size))
       continue;
-    // A core is kept with twice min_neighbours points or more: a surface, not one point and the
-    // few around it (the dust's densest spots give such cores of 3-8 points, frame after frame).
-    RefinementConfig core_config = config;
-    core_config.min_cluster_size = std::max(config.min_cluster_size, 2 * min_neighbours);
     const size_t cores = clusterPoints(core_config, core_cloud_, range, data, step, xyz, &core_cluster_);
     for (size_t m = 0; m < core_cloud_.size(); ++m)
       if (core_cluster_[m] >= 0)
