@@ -128,9 +128,13 @@ TEST(SceneScorer, CountsOnlyScoredFramesAndKnownTruth)
     const Confusion& c = scorer.byThreshold()[k];
     EXPECT_EQ(c.tp + c.fp + c.fn + c.tn, 900u);
     if (o.thresholds[k] > 0.0011 && o.thresholds[k] <= 1.0)
+    {
       EXPECT_EQ(c.tp, 100u) << o.thresholds[k];
+    }
     if (o.thresholds[k] < 0.001)
+    {
       EXPECT_EQ(c.tp, 0u) << o.thresholds[k];
+    }
   }
   // A static scene: the baselines flag nothing (the median after its 5 frames, MOG2 once learned).
   EXPECT_EQ(scorer.total(kMethodMedian).tp + scorer.total(kMethodMedian).fp, 0u);

@@ -80,7 +80,7 @@ std::vector<Patch> sitePatches()
   p.push_back({{10, -10, 0}, {0, 20, 0}, {0, 0, 4}});                   // wall x = 10
   p.push_back({{-10, -10, 0}, {20, 0, 0}, {0, 0, 4}});                  // wall y = -10
   p.push_back({{-10, 10, 0}, {20, 0, 0}, {0, 0, 4}});                   // wall y = 10
-  for (const Eigen::Vector3d c : {Eigen::Vector3d(-2, 3, 0), Eigen::Vector3d(1.5, -4, 0), Eigen::Vector3d(0, 0, 0)})
+  for (const Eigen::Vector3d& c : {Eigen::Vector3d(-2, 3, 0), Eigen::Vector3d(1.5, -4, 0), Eigen::Vector3d(0, 0, 0)})
   {
     const double s = 1.5, h = 2.0;  // a box s x s x h
     p.push_back({c + Eigen::Vector3d(-s / 2, -s / 2, 0), {s, 0, 0}, {0, 0, h}});

@@ -158,7 +158,9 @@ TEST(SimCamera, CorrespondencesMeetTheSyntheticPnpTarget)
     EXPECT_LT(trans, 0.05) << name;
     for (size_t i = 0; i < corr.size(); ++i)
       if (wrong[i])
+      {
         EXPECT_FALSE(p.inlier_mask[i]) << name << ": wrong match " << i << " taken as an inlier";
+      }
     std::printf("[ measured ] %s: %zu correspondences (%zu wrong), PnP error %.3f deg, %.2f cm, RMSE %.2f px\n", name,
                 corr.size(), n_wrong, rot, 100 * trans, p.rmse_px);
   }

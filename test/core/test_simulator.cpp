@@ -79,7 +79,9 @@ TEST(Simulator, PointTimesFollowThePointRate)
     const uint64_t i = sim.firstIndexAt(t);
     EXPECT_GE(sim.pointTimeNs(i), t);
     if (i > 0)
+    {
       EXPECT_LT(sim.pointTimeNs(i - 1), t);
+    }
   }
 }
 
