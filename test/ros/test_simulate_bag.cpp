@@ -84,7 +84,9 @@ TEST(SimulatorMessages, PacketTimingMatchesThePointRate)
     // Packets join seamlessly: the next packet's first point is one point period after this one's last.
     const int64_t first_t = static_cast<int64_t>(msg->timebase);
     if (previous_last >= 0)
+    {
       EXPECT_NEAR(static_cast<double>(first_t - previous_last), 1e9 / 240000.0, 1.0);
+    }
     previous_last = first_t + msg->points.back().offset_time;
   }
 }

@@ -90,7 +90,9 @@ TEST(PipelineLiveDriver, DriverPacketsAreIntegratedAndLabelled)
     frame_points += f.second;
     const auto lab = rx.labeled.find(f.first);
     if (lab != rx.labeled.end())
+    {
       EXPECT_EQ(lab->second, f.second) << "every point of frame " << f.first << " is labelled";
+    }
   }
   // Frames hold the returns: the packets minus no-returns (the sky, the far end of the courtyard).
   EXPECT_GT(frame_points, sent_points / 2);
