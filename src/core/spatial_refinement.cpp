@@ -53,7 +53,7 @@ constexpr float kCoreGrowAngle = 0.5f * kCoreAngle;
 constexpr float kCoreGrowDepth = 2.f * kCoreDepth;
 
 // Marks in @p solid (one per entry of @p points) the points of one volume cluster that lie on a
-// solid surface inside it, and those near them (kCoreGrow*). FLANN's k-d tree over the points'
+// solid surface inside it (2), and those near them (kCoreGrow*: 1); 0 for the rest. FLANN's k-d tree over the points'
 // directions: the neighbourhood is a cone around the line of sight, which no library query offers
 // with a depth test, so the counting along the cone is by hand.
 void solidCore(const std::vector<uint32_t>& points, const std::vector<float>& range, const uint8_t* data,
@@ -73,7 +73,6 @@ void solidCore(const std::vector<uint32_t>& points, const std::vector<float>& ra
   tree.setInputCloud(dirs);
   pcl::Indices near;
   std::vector<float> d2;
-  std::vector<uint8_t> core(points.size(), 0);
   for (size_t j = 0; j < points.size(); ++j)
   {
     tree.radiusSearch((*dirs)[j], kCoreAngle, near, d2);
@@ -87,16 +86,16 @@ void solidCore(const std::vector<uint32_t>& points, const std::vector<float>& ra
       ++column;
       slab += d < kCoreDepth;
     }
-    core[j] = slab >= min_neighbours && slab >= kCoreShare * column;
+    if (slab >= min_neighbours && slab >= kCoreShare * column)
+      (*solid)[j] = 2;
   }
   for (size_t j = 0; j < points.size(); ++j)
   {
-    if (!core[j])
+    if ((*solid)[j] != 2)
       continue;
-    (*solid)[j] = 1;
     tree.radiusSearch((*dirs)[j], kCoreGrowAngle, near, d2);
     for (const auto k : near)
-      if (std::fabs(range[points[k]] - range[points[j]]) < kCoreGrowDepth)
+      if ((*solid)[k] == 0 && std::fabs(range[points[k]] - range[points[j]]) < kCoreGrowDepth)
         (*solid)[k] = 1;
   }
 }
