@@ -18,12 +18,14 @@ namespace
 {
 const LatticeSpec kLattice = latticePreset("avia");
 
-Scene wall(const std::string& weather = "")
+/// The wall 20 m ahead, with @p weather (the lines of a weather block) and @p objects (scene
+/// object lines) after it.
+Scene wall(const std::string& weather = "", const std::string& objects = "")
 {
   return parseScene("name: wall\nsensor: {position: [0, 0, 0]}\nobjects:\n"
                     "  - {name: w, shape: plane, size: [1000, 1000], position: [20, 0, 0], rpy_deg: [0, 90, 0], "
                     "reflectivity: 0.5}\n" +
-                        (weather.empty() ? "" : "weather:\n" + weather),
+                        objects + (weather.empty() ? "" : "weather:\n" + weather),
                     "wall");
 }
 
@@ -380,17 +382,11 @@ TEST_F(WeatherFilters, APersonInsideADustCloudIsKeptAndTheCloudDropped)
   // range along each line of sight. The cloud alone, the same frames without the person, leaves
   // no core. (A person in the middle of the cloud, on the sensor's axis, has more points than
   // the cloud's judged inside: the cluster is no volume and is kept whole, cloud and all.)
-  const std::string wall_yaml = "  - {name: w, shape: plane, size: [1000, 1000], position: [20, 0, 0], "
-                                "rpy_deg: [0, 90, 0], reflectivity: 0.5}\n";
-  const std::string dust =
-      "weather:\n  dust: {centre: [10, 0, 0], radius: 2, density: 1.5, drift: [0, 0, 0], start: 0}\n";
-  const Simulator with_person(parseScene("name: dusty\nsensor: {position: [0, 0, 0]}\nobjects:\n" + wall_yaml +
-                                             "  - {name: person, shape: cylinder, radius: 0.22, height: 1.7, "
-                                             "position: [8.6, 1.2, -0.1], reflectivity: 0.3}\n" + dust,
-                                         "dusty"),
+  const std::string dust = "  dust: {centre: [10, 0, 0], radius: 2, density: 1.5, drift: [0, 0, 0], start: 0}\n";
+  const Simulator with_person(wall(dust, "  - {name: person, shape: cylinder, radius: 0.22, height: 1.7, "
+                                         "position: [8.6, 1.2, -0.1], reflectivity: 0.3}\n"),
                               ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
-  const Simulator cloud_only(wall(dust.substr(std::string("weather:\n").size())),
-                             ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  const Simulator cloud_only(wall(dust), ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
   for (int cores : {0, 6})
     for (bool person : {true, false})
     {
