@@ -165,6 +165,14 @@ struct BackgroundModelConfig
   /// pixel only) matched that pixel's own top surface and that surface lies in front of the return:
   /// the ray went through a gap of a surface that is still there. -1: off.
   int pore_radius = 1;
+  /// Pore returns against the surface beyond (BackgroundModel::poreReturn()): when no return
+  /// around it saw the front in the same frame, a return behind its pixel's top surface is
+  /// background too when it lies on the surface seen beyond the front on both sides of it: a
+  /// plane fitted to the nearest pixels (within this many along the point's row and the rows
+  /// above and below) whose background lies nearer the return than the front. A vehicle passing
+  /// behind a canopy is nearer than that surface and stays foreground. 0: off (pore_radius -1
+  /// switches both off). Measured in README "Pore returns against the surface beyond".
+  int pore_reach = 128;
   double max_time_step = 1.0;        ///< s: larger forward gaps (and any backward jump) advance the clock by one frame
   double warmup_time = 3.0;          ///< s of model time during which a never-seen pixel learns its first frame at once
 
@@ -197,6 +205,8 @@ class BackgroundModel
 {
 public:
   static constexpr int kComponents = 5;
+  static constexpr int kBeyondPerSide = 6;  ///< onSurfaceBeyond(): pixels per row and side
+  static constexpr int kBeyondMin = 6;      ///< onSurfaceBeyond(): pixels needed for the plane
   static constexpr uint32_t kFileVersion = 3;  ///< 2 added the sway record, 3 the recurrence; older files still load
   /// Matches a component needs before its recurrence() counts (BackgroundModelConfig::sway_recur_weight):
   /// a new component starts as an arrival (recurrence 1), and a few matches do not tell a surface
@@ -244,7 +254,18 @@ public:
   /// qualifies; where the front surface has gone (a car or a person that stood there and left) no
   /// return matches it any more, so what appears behind it stays foreground.
   /// @p front_seen: one flag per pixel, for this frame.
+  /// Where no flagged pixel is found, the surface beyond decides (pore_reach: onSurfaceBeyond()).
   bool poreReturn(int p, float d, const uint8_t* front_seen) const;
+  /// @brief True when @p d, a return behind the top surface of pixel @p p, lies on the surface
+  /// seen beyond that front on both sides of it: a plane (inverse range linear in the ray's
+  /// direction, exact for any plane) fitted to the nearest kBeyondPerSide pixels on each side in
+  /// the point's row and the rows above and below, within pore_reach columns, whose top background
+  /// lies nearer @p d than the front. False when fewer than kBeyondMin pixels or only one side are
+  /// found, or when any of them lies off the plane by more than twice its gate (more than one
+  /// surface behind: no prediction). The tolerance is match_sigmas x their mean sigma plus half the
+  /// plane's range span over one pixel row (at grazing incidence a pixel's returns spread in range).
+  /// False too for a pixel without background or a @p d not behind its top surface.
+  bool onSurfaceBeyond(int p, float d) const;
 
   /// Where neighbourhoodEvidence() / swayEvidence() found the background of a point.
   enum Match : uint8_t
@@ -403,12 +424,15 @@ private:
   /// components of the moving pixels count (a template: the scan is the foliage test's hot loop).
   template <bool recurring>
   bool nearMovingSurface(int p, float d, int radius) const;
+  /// Unit ray of the centre of pixel @p p (from the per-column / per-row tables).
+  void rayOf(int p, double* x, double* y, double* z) const;
   /// Bytes of the arrays a model file holds: version 1 without the sway record and the
   /// recurrence, version 2 without the recurrence (save() writes both, load() checks the header).
   uint64_t payloadBytes(bool with_sway, bool with_recur) const;
   /// The same per pixel (bytesPerPixel() is a version-3 file's).
   static size_t fileBytesPerPixel(bool with_sway, bool with_recur);
   float pitch_azimuth_ = 0.f, pitch_elevation_ = 0.f;  // rad per column / row
+  std::vector<double> cos_az_, sin_az_, cos_el_, sin_el_;  // per column / row, of its centre (onSurfaceBeyond())
 };
 
 }  // namespace livox_surveillance

@@ -15,6 +15,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
 #include "range_check.h"
 
 namespace livox_surveillance
@@ -178,6 +181,8 @@ std::string BackgroundModelConfig::validate() const
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (pore_radius < -1 || pore_radius > 5)
     e << "pore_radius must be in [-1, 5] pixels (-1: off), got " << pore_radius;
+  else if (pore_reach < 0 || pore_reach > 4096)
+    e << "pore_reach must be in [0, 4096] pixels (0: off), got " << pore_reach;
   else if (outOfRange(max_time_step, 0.001, 3600.0))
     e << "max_time_step must be in [0.001, 3600] s, got " << max_time_step;
   else if (outOfRange(warmup_time, 0.0, 86400.0))
@@ -200,6 +205,20 @@ BackgroundModel::BackgroundModel(const LatticeSpec& lattice, const BackgroundMod
   setConfig(config);
   pitch_azimuth_ = static_cast<float>((lattice.azimuth_max - lattice.azimuth_min) / lattice.width);
   pitch_elevation_ = static_cast<float>((lattice.elevation_max - lattice.elevation_min) / lattice.height);
+  // Column 0 is azimuth_max, row 0 elevation_max (SphericalProjection::pixelOfAngles()).
+  for (int c = 0; c < lattice.width; ++c)
+  {
+    const double az = lattice.azimuth_max - (c + 0.5) * (lattice.azimuth_max - lattice.azimuth_min) / lattice.width;
+    cos_az_.push_back(std::cos(az));
+    sin_az_.push_back(std::sin(az));
+  }
+  for (int r = 0; r < lattice.height; ++r)
+  {
+    const double el =
+        lattice.elevation_max - (r + 0.5) * (lattice.elevation_max - lattice.elevation_min) / lattice.height;
+    cos_el_.push_back(std::cos(el));
+    sin_el_.push_back(std::sin(el));
+  }
   reset();
 }
 
@@ -419,7 +438,90 @@ bool BackgroundModel::poreReturn(int p, float d, const uint8_t* front_seen) cons
       if (d > s.mean[0] + gate * s.sigma[0])
         return true;
     }
-  return false;
+  return config_.pore_reach > 0 && onSurfaceBeyond(p, d);
+}
+
+void BackgroundModel::rayOf(int p, double* x, double* y, double* z) const
+{
+  const int row = p / lattice_.width, col = p % lattice_.width;
+  *x = cos_el_[row] * cos_az_[col];
+  *y = cos_el_[row] * sin_az_[col];
+  *z = sin_el_[row];
+}
+
+bool BackgroundModel::onSurfaceBeyond(int p, float d) const
+{
+  // A canopy at 30 m is hit in few pixels around a pore return in the same frame, so poreReturn()'s
+  // window rarely finds it; and the ground 70 m behind it, seen in a third of the shots but spread
+  // in range at grazing incidence, takes minutes to build a component of recover_weight in the
+  // canopy's pixels. What is behind the canopy is seen beside it, though. For a plane n.x = c the
+  // inverse range along a unit ray u is n.u / c: linear in u, so three coefficients fitted to the
+  // surface beside the front predict it behind the front (Eigen's solve; the pixel search is by hand).
+  const int w = lattice_.width, h = lattice_.height;
+  const float gate = static_cast<float>(config_.match_sigmas);
+  if (p < 0 || p >= w * h || backgroundCount(p) == 0 || !std::isfinite(d) ||
+      !(d > px_[static_cast<size_t>(p)].mean[0] + gate * px_[static_cast<size_t>(p)].sigma[0]))
+    return false;  // only a return behind the pixel's own top surface can have come through it
+  const int row = p / w, col = p % w;
+  // Beyond: a top surface nearer the return than the front (the canopy's leaves lie up to its
+  // depth behind its top component; the ground seen through it tens of metres farther).
+  const float beyond = 0.5f * (px_[static_cast<size_t>(p)].mean[0] + d);
+  int used[2 * 3 * kBeyondPerSide];
+  int n = 0, sides = 0;
+  for (const int step : {-1, 1})
+  {
+    const int before = n;
+    for (int y = std::max(0, row - 1); y <= std::min(h - 1, row + 1); ++y)
+    {
+      int got = 0;
+      for (int x = col + step; x >= 0 && x < w && std::abs(x - col) <= config_.pore_reach && got < kBeyondPerSide;
+           x += step)
+      {
+        const PixelState& s = px_[static_cast<size_t>(y * w + x)];
+        if (s.background_count == 0 || !(s.mean[0] > beyond))
+          continue;  // nothing learnt, or the front (or something in front of it)
+        used[n++] = y * w + x;
+        ++got;
+      }
+    }
+    sides += n > before;
+  }
+  if (n < kBeyondMin || sides < 2)
+    return false;
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i)
+  {
+    Eigen::Vector3d u;
+    rayOf(used[i], &u.x(), &u.y(), &u.z());
+    a += u * u.transpose();
+    b += u / px_[static_cast<size_t>(used[i])].mean[0];
+  }
+  const Eigen::Vector3d coef = a.ldlt().solve(b);
+  auto rangeAt = [&](int q) {
+    Eigen::Vector3d u;
+    rayOf(q, &u.x(), &u.y(), &u.z());
+    const double inv = coef.dot(u);
+    return inv > 0.0 ? 1.0 / inv : -1.0;
+  };
+  double sigma = 0.0;
+  for (int i = 0; i < n; ++i)
+  {
+    const PixelState& s = px_[static_cast<size_t>(used[i])];
+    const double r = rangeAt(used[i]);
+    if (!(r > 0.0) || std::fabs(r - s.mean[0]) > 2.0 * gate * s.sigma[0])
+      return false;  // not one plane beside the front: no prediction
+    sigma += s.sigma[0];
+  }
+  sigma /= n;
+  const double expect = rangeAt(p);
+  if (!(expect > 0.0) || !std::isfinite(expect))
+    return false;
+  // At grazing incidence the pixel's returns spread over the plane's range change across one row.
+  const int up = std::max(0, row - 1), down = std::min(h - 1, row + 1);
+  const double r_up = rangeAt(up * w + col), r_down = rangeAt(down * w + col);
+  const double span = r_up > 0.0 && r_down > 0.0 && down > up ? std::fabs(r_up - r_down) / (down - up) : 0.0;
+  return std::fabs(d - expect) <= gate * sigma + 0.5 * span;
 }
 
 float BackgroundModel::neighbourhoodEvidence(int p, float d, Match* where) const

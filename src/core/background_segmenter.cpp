@@ -814,6 +814,7 @@ void forEachParam(Config& c, F f)
   f("sway_beside_width", c.model.sway_beside_width);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
+  f("pore_reach", c.model.pore_reach);
   f("max_time_step", c.model.max_time_step);
   f("warmup_time", c.model.warmup_time);
   f("refinement_enabled", c.refinement.enabled);

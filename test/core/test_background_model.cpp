@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "livox_surveillance/background_model.h"
+#include "livox_surveillance/spherical_projection.h"
 
 using namespace livox_surveillance;
 
@@ -345,4 +346,124 @@ TEST(BackgroundModel, PoreReturnOnlyBehindASurfaceSeenAroundItInTheSameFrame)
   c.pore_radius = 6;
   EXPECT_THROW(m.setConfig(c), std::invalid_argument);
   EXPECT_EQ(m.config().pore_radius, -1) << "the old value stays";
+}
+
+// A level sensor over flat ground 12 m below, looking 9-21 deg down (0.5 deg pixels); a canopy at
+// 20 m covers columns 50-69 of every row. Each pixel learns the range along its centre ray.
+struct CanopyOverGround
+{
+  static constexpr int kW = 120, kH = 24, kCanopyFirst = 50, kCanopyLast = 69;
+  static constexpr float kCanopy = 20.f, kHeight = 12.f;
+  LatticeSpec lattice = makeLattice("canopy", 60.0, 12.0, kW, kH, 0.0, -15.0);
+  // Elevation of a point in row r, @p within -0.5 .. 0.5 rows from its centre (row 0 is the top).
+  double elevation(int r, double within = 0.0) const
+  {
+    const double pitch = (lattice.elevation_max - lattice.elevation_min) / kH;
+    return lattice.elevation_max - (r + 0.5 + within) * pitch;
+  }
+  float ground(int r, double within = 0.0) const { return kHeight / static_cast<float>(std::sin(-elevation(r, within))); }
+  void learn(BackgroundModel* m, float (*surface)(const CanopyOverGround&, int, int) = nullptr) const
+  {
+    double t = 0.0;
+    for (int f = 0; f < 100; ++f)
+    {
+      m->advanceClock(t += 0.1);
+      for (int r = 0; r < kH; ++r)
+        for (int c = 0; c < kW; ++c)
+        {
+          const float d = c >= kCanopyFirst && c <= kCanopyLast ? kCanopy : surface ? surface(*this, r, c) : ground(r);
+          m->update(r * kW + c, &d, 1);
+        }
+    }
+  }
+};
+
+TEST(BackgroundModel, PoreReturnOnTheSurfaceSeenBesideTheFront)
+{
+  const CanopyOverGround scene;
+  BackgroundModelConfig c;
+  ASSERT_EQ(c.pore_reach, 128);
+  BackgroundModel m(scene.lattice, c);
+  scene.learn(&m);
+  {
+    // The pixel centres the test assumes are the projection's.
+    SphericalProjection proj(scene.lattice);
+    const double az = scene.lattice.azimuth_max - 60.5 * (scene.lattice.azimuth_max - scene.lattice.azimuth_min) / 120;
+    ASSERT_EQ(proj.pixelOfAngles(static_cast<float>(az), static_cast<float>(scene.elevation(12))), 12 * 120 + 60);
+  }
+  const std::vector<uint8_t> seen(m.pixelCount(), 0);  // no return saw the canopy around it this frame
+  const int row = 12, p = row * 120 + 60;
+  const float ground = scene.ground(row);
+  ASSERT_GT(ground, 40.f);
+  EXPECT_LT(m.neighbourhoodEvidence(p, ground), c.evidence_threshold) << "the MoG alone calls the gap's return foreground";
+  // The ground seen through the canopy, 10-11 px from its edges: background.
+  EXPECT_TRUE(m.onSurfaceBeyond(p, ground));
+  EXPECT_TRUE(m.poreReturn(p, ground, seen.data()));
+  // Anywhere within the pixel: at grazing incidence its returns spread over the ground's range
+  // change across one row (1.5 m here).
+  EXPECT_TRUE(m.poreReturn(p, scene.ground(row, -0.45), seen.data()));
+  EXPECT_TRUE(m.poreReturn(p, scene.ground(row, 0.45), seen.data()));
+  EXPECT_FALSE(m.poreReturn(p, scene.ground(row, 1.5), seen.data())) << "another row's ground";
+  // A vehicle behind the canopy, 2 m in front of the ground or more: foreground.
+  EXPECT_FALSE(m.poreReturn(p, ground - 2.f, seen.data()));
+  EXPECT_FALSE(m.poreReturn(p, 0.8f * ground, seen.data()));
+  // In front of the canopy or on it: never.
+  EXPECT_FALSE(m.poreReturn(p, 15.f, seen.data()));
+  EXPECT_FALSE(m.poreReturn(p, 20.05f, seen.data()));
+  EXPECT_FALSE(m.poreReturn(p, NAN, seen.data()));
+  EXPECT_FALSE(m.poreReturn(p, INFINITY, seen.data()));
+  EXPECT_FALSE(m.onSurfaceBeyond(p, 15.f)) << "in front of the canopy";
+  EXPECT_FALSE(m.onSurfaceBeyond(p, NAN));
+  EXPECT_FALSE(m.onSurfaceBeyond(-1, ground));
+  EXPECT_FALSE(m.onSurfaceBeyond(m.pixelCount(), ground));
+  // The ground beside the canopy begins 11 px to the left, 10 px to the right: one side only with
+  // pore_reach 10, both with 11; 0 switches it off.
+  c.pore_reach = 10;
+  m.setConfig(c);
+  EXPECT_FALSE(m.poreReturn(p, ground, seen.data()));
+  c.pore_reach = 11;
+  m.setConfig(c);
+  EXPECT_TRUE(m.poreReturn(p, ground, seen.data()));
+  c.pore_reach = 0;
+  m.setConfig(c);
+  EXPECT_FALSE(m.poreReturn(p, ground, seen.data()));
+  for (int bad : {-1, 4097})
+  {
+    c.pore_reach = bad;
+    EXPECT_THROW(m.setConfig(c), std::invalid_argument) << bad;
+    EXPECT_EQ(m.config().pore_reach, 0) << "the old value stays";
+  }
+}
+
+TEST(BackgroundModel, NoSurfaceBeyondWithoutBothSidesOrOnePlane)
+{
+  const CanopyOverGround scene;
+  const int row = 12, p = row * 120 + 60;
+  const std::vector<uint8_t> seen(120 * 24, 0);
+  {
+    // Only one side learnt (the other never returned anything, as sky): no prediction.
+    BackgroundModel m(scene.lattice, BackgroundModelConfig());
+    scene.learn(&m, [](const CanopyOverGround& s, int r, int col) { return col < 50 ? 0.f : s.ground(r); });
+    EXPECT_FALSE(m.poreReturn(p, scene.ground(row), seen.data()));
+  }
+  {
+    // The ground on the left, a wall at 60 m on the right: not one plane, no prediction, whichever
+    // of the two the return lies on.
+    BackgroundModel m(scene.lattice, BackgroundModelConfig());
+    scene.learn(&m, [](const CanopyOverGround& s, int r, int col) { return col < 50 ? s.ground(r) : 60.f; });
+    EXPECT_FALSE(m.poreReturn(p, scene.ground(row), seen.data()));
+    EXPECT_FALSE(m.poreReturn(p, 60.f, seen.data()));
+  }
+  {
+    // A wall at 60 m on both sides (a plane facing the sensor): the wall seen through the canopy.
+    BackgroundModel m(scene.lattice, BackgroundModelConfig());
+    scene.learn(&m, [](const CanopyOverGround& s, int r, int col) {
+      (void)s;
+      (void)r;
+      (void)col;
+      return 60.f;
+    });
+    EXPECT_TRUE(m.poreReturn(p, 60.f, seen.data()));
+    EXPECT_FALSE(m.poreReturn(p, 50.f, seen.data()));
+  }
 }

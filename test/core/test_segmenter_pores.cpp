@@ -1,6 +1,7 @@
 // Pore returns (issue 11, the dry false objects): a return from behind a porous surface that is
-// seen around it in the same frame (the ground or a wall seen through the gaps of a bush) stays
-// background, and people walking in front of the bush or behind it stay foreground. Every figure is
+// seen around it in the same frame (the ground or a wall seen through the gaps of a bush), or that
+// lies on the surface seen beside it (pore_reach), stays background, and people walking in front of
+// the bush or behind it, and a vehicle behind a crown, stay foreground. Every figure is
 // compared with the same segmenter without the rule (pore_radius -1) on the same frames, so the
 // tests can fail.
 #include <algorithm>
@@ -151,7 +152,8 @@ TEST(SegmenterPores, PoreReturnsOfPorousBushesStayBackground)
             << off.falseObjectsPerFrame() << " -> " << on.falseObjectsPerFrame() << std::endl;
   ASSERT_GT(on.static_pts, 200000u) << "the scene is in view";
   // Measured (foliage test off in both): 0.0091 % -> 0.0028 % of the static points, 0.32 -> 0.135 false
-  // objects per frame; with the defaults (foliage test on) neither run reports any.
+  // objects per frame with the 3 x 3 test alone (pore_reach 0), -> 0 % and 0 with the surface beyond
+  // too; with the defaults (foliage test on) neither run reports any.
   ASSERT_GT(off.falseObjectsPerFrame(), 0.05) << "without the rule the gaps of the bushes give false objects";
   EXPECT_LT(on.staticForeground(), 0.6 * off.staticForeground()) << "the pore rule must do the work";
   EXPECT_LT(on.falseObjectsPerFrame(), 0.6 * off.falseObjectsPerFrame());
@@ -179,6 +181,75 @@ TEST(SegmenterPores, PeopleWalkingInFrontOfAndBehindAPorousBushStayForeground)
   EXPECT_GE(on.found("walker_behind"), off.found("walker_behind") - 0.02);
   EXPECT_GE(on.recall("walker_behind"), off.recall("walker_behind") - 0.03);
   EXPECT_LT(on.staticForeground(), off.staticForeground());
+}
+
+// A raised Avia (12 m, tilted 25 deg down, as city_center's) and a porous crown 30 m ahead over flat
+// ground: the ground 60-80 m away, seen through the crown's gaps, is hit too rarely around a pore
+// return in one frame for the 3 x 3 test and takes minutes to be learnt behind the crown; the
+// surface beyond (pore_reach) finds it beside the crown. A vehicle-sized box crossing behind the
+// crown at 62 m, from 10 s on, is nearer than that ground and must stay foreground.
+std::string crownScene()
+{
+  return std::string(R"(name: crown_test
+sensor: {model: avia, position: [0, 0, 12.0], rpy_deg: [0, 25, 0]}
+objects:
+  - {name: ground, shape: plane, size: [240, 200], position: [90, 0, 0], reflectivity: 0.12}
+  - name: tree
+    position: [30, -12, 0]
+    reflectivity: 0.25
+    parts:
+      - {shape: cylinder, radius: 0.25, height: 4.0, offset: [0, 0, 2.0]}
+      - shape: ellipsoid
+        radii: [2.8, 2.8, 2.4]
+        offset: [0, 0, 5.8]
+        reflectivity: 0.3
+        sway: {amplitude: 0.15, frequency: 0.4, porosity: 0.3, depth: 0.6}
+)") +
+         walkerYaml("vehicle_behind", 0.6, 0.9, 1.5, 1.6, 8.0, 10, 62, 30, 62, -40);
+}
+
+TEST(SegmenterPores, TheGroundSeenThroughAFarCrownStaysBackgroundAVehicleBehindItForeground)
+{
+  const Simulator sim(parseScene(crownScene(), "crown_test"), ScanSource::fromModel(RosetteModel::avia()),
+                      SimulatorOptions());
+  SegmenterConfig without;
+  without.model.pore_reach = 0;
+  PoreRun off = run(sim, without), on = run(sim, SegmenterConfig());
+  std::cout << "static points labelled foreground: " << 100.0 * off.staticForeground() << " % without the surface "
+            << "beyond, " << 100.0 * on.staticForeground() << " % with it (" << on.static_pts << " points); false "
+            << "objects per frame " << off.falseObjectsPerFrame() << " -> " << on.falseObjectsPerFrame()
+            << "; the vehicle: recall " << off.recall("vehicle_behind") << " -> " << on.recall("vehicle_behind")
+            << " (" << on.walker_pts["vehicle_behind"] << " points), reported in " << off.found("vehicle_behind")
+            << " -> " << on.found("vehicle_behind") << " of its frames" << std::endl;
+  ASSERT_GT(on.static_pts, 200000u) << "the scene is in view";
+  ASSERT_GT(on.walker_pts["vehicle_behind"], 1000u) << "the vehicle crosses the view during the 20 s";
+  // Measured: 198 -> 30 static points foreground, 0.1 -> 0 false objects per frame, the vehicle's
+  // recall 0.706 -> 0.715 and reported in 0.795 of its frames in both runs.
+  ASSERT_GT(off.static_fg, 100u) << "without the surface beyond the crown's gaps give foreground";
+  ASSERT_GT(off.falseObjectsPerFrame(), 0.03) << "and false objects";
+  EXPECT_LT(on.staticForeground(), 0.5 * off.staticForeground()) << "the surface beyond must do the work";
+  EXPECT_LT(on.falseObjectsPerFrame(), 0.5 * off.falseObjectsPerFrame());
+  // What is seen of the vehicle through the gaps is nearer than the ground beyond: it stays.
+  EXPECT_GE(on.recall("vehicle_behind"), off.recall("vehicle_behind") - 0.01);
+  EXPECT_GE(on.found("vehicle_behind"), off.found("vehicle_behind") - 0.01);
+}
+
+TEST(SegmenterPores, BadPoreReachIsRefusedWithItsName)
+{
+  for (double bad : {-1.0, 4097.0, -1e9})
+  {
+    SegmenterConfig c;
+    ASSERT_TRUE(setSegmenterParam(&c, "pore_reach", bad)) << "pore_reach is not a segmenter parameter";
+    const std::string e = c.validate();
+    EXPECT_NE(e.find("pore_reach"), std::string::npos) << "pore_reach = " << bad << " accepted: '" << e << "'";
+    EXPECT_THROW(BackgroundSegmenter(latticePreset("avia"), c), std::invalid_argument) << bad;
+  }
+  for (double good : {0.0, 1.0, 4096.0})
+  {
+    SegmenterConfig c;
+    ASSERT_TRUE(setSegmenterParam(&c, "pore_reach", good));
+    EXPECT_EQ(c.validate(), "") << "pore_reach " << good << " (0: off)";
+  }
 }
 
 TEST(SegmenterPores, BadPoreRadiusIsRefusedWithItsName)
