@@ -256,22 +256,32 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
   // points near in the wider window (sway_flicker_radius 16 px): what the hedge leaves at the end
   // of its swing lies beyond sway_radius's 6 px from any pixel whose record shows motion. The
   // walkers, followed from frame to frame, are still reported.
+  // The pore returns against the surface beyond (pore_reach) excuse what the swing reveals behind
+  // the hedge and leave this scene no false object at all, with or without the recurring-foliage
+  // test; the mechanism itself is measured with them off in its three runs, the defaults after.
   const Simulator& sim = swaySimulator(true);
-  SegmenterConfig no_flicker, narrow;
+  SegmenterConfig no_beyond;
+  no_beyond.model.pore_reach = 0;
+  SegmenterConfig no_flicker = no_beyond, narrow = no_beyond;
   no_flicker.model.sway_flicker_time = 0.0;
   narrow.model.sway_flicker_radius = 0;
-  const SwayRun off = run(sim, no_flicker), near = run(sim, narrow), def = run(sim, SegmenterConfig());
-  printRuns({{"without the recurring-foliage test", &off}, {"with it in the narrow window only", &near},
-             {"with the wider one (the defaults)", &def}});
+  const SwayRun off = run(sim, no_flicker), near = run(sim, narrow), def = run(sim, no_beyond),
+                all = run(sim, SegmenterConfig());
+  printRuns({{"without the recurring-foliage test (pore_reach 0 in these three)", &off},
+             {"with it in the narrow window only", &near},
+             {"with the wider one", &def},
+             {"the defaults (with the surface beyond)", &all}});
   ASSERT_GT(def.walker_frames, 200u);
   // Measured: 0.055 -> 0.010 (narrow window only) -> 0.005 false objects per frame (11 -> 2 -> 1 in
   // 200 frames; 0.060 -> 0.020 -> 0.010 before the hold's slack of a few points, kHoldSlackPoints;
   // 0.025 in the narrow window before new beside a person, sway_beside_width; 0.075 ->
   // 0.035 -> 0.020 before some of the later foliage rules, 0.095 -> 0.070 -> 0.060 when the wider
-  // window came); walkers found and recall unchanged (0.962, 0.940) in all three.
+  // window came); walkers found and recall unchanged (0.962, 0.940) in all three. The defaults: 0
+  // false objects, walkers 0.962, recall 0.942.
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
   EXPECT_LT(def.falseObjectsPerFrame(), 0.9 * near.falseObjectsPerFrame()) << "the wider window must do some of the work";
-  for (const SwayRun* r : {&near, &def})
+  EXPECT_LE(all.falseObjectsPerFrame(), def.falseObjectsPerFrame());
+  for (const SwayRun* r : {&near, &def, &all})
     expectWalkersKept(off, *r, 0.005);
 }
 
