@@ -455,7 +455,8 @@ TEST(BackgroundModel, NoSurfaceBeyondWithoutBothSidesOrOnePlane)
     EXPECT_FALSE(m.poreReturn(p, 60.f, seen.data()));
   }
   {
-    // A wall at 60 m on both sides (a plane facing the sensor): the wall seen through the canopy.
+    // 60 m on both sides, a facade facing the sensor (constant range is a sphere, but over the few
+    // degrees beside the canopy the fitted plane stays within the gate): seen through the canopy.
     BackgroundModel m(scene.lattice, BackgroundModelConfig());
     scene.learn(&m, [](const CanopyOverGround& s, int r, int col) {
       (void)s;
