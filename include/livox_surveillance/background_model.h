@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include "livox_surveillance/spherical_projection.h"
@@ -424,8 +425,9 @@ private:
   /// components of the moving pixels count (a template: the scan is the foliage test's hot loop).
   template <bool recurring>
   bool nearMovingSurface(int p, float d, int radius) const;
-  /// Unit ray of the centre of pixel @p p (from the per-column / per-row tables).
-  void rayOf(int p, double* x, double* y, double* z) const;
+  /// Unit ray of the centre of pixel @p p: SphericalProjection::pixelDirection() from the
+  /// per-column / per-row tables.
+  Eigen::Vector3d rayOf(int p) const;
   /// Bytes of the arrays a model file holds: version 1 without the sway record and the
   /// recurrence, version 2 without the recurrence (save() writes both, load() checks the header).
   uint64_t payloadBytes(bool with_sway, bool with_recur) const;

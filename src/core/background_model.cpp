@@ -205,17 +205,20 @@ BackgroundModel::BackgroundModel(const LatticeSpec& lattice, const BackgroundMod
   setConfig(config);
   pitch_azimuth_ = static_cast<float>((lattice.azimuth_max - lattice.azimuth_min) / lattice.width);
   pitch_elevation_ = static_cast<float>((lattice.elevation_max - lattice.elevation_min) / lattice.height);
-  // Column 0 is azimuth_max, row 0 elevation_max (SphericalProjection::pixelOfAngles()).
+  // The pixel centres' rays, as SphericalProjection::pixelDirection() gives them, without its
+  // trigonometry per call: per column and per row.
+  const SphericalProjection projection(lattice);
   for (int c = 0; c < lattice.width; ++c)
   {
-    const double az = lattice.azimuth_max - (c + 0.5) * (lattice.azimuth_max - lattice.azimuth_min) / lattice.width;
+    double az, el;
+    projection.pixelToAngle(c, 0, &az, &el);
     cos_az_.push_back(std::cos(az));
     sin_az_.push_back(std::sin(az));
   }
   for (int r = 0; r < lattice.height; ++r)
   {
-    const double el =
-        lattice.elevation_max - (r + 0.5) * (lattice.elevation_max - lattice.elevation_min) / lattice.height;
+    double az, el;
+    projection.pixelToAngle(0, r, &az, &el);
     cos_el_.push_back(std::cos(el));
     sin_el_.push_back(std::sin(el));
   }
@@ -441,12 +444,10 @@ bool BackgroundModel::poreReturn(int p, float d, const uint8_t* front_seen) cons
   return config_.pore_reach > 0 && onSurfaceBeyond(p, d);
 }
 
-void BackgroundModel::rayOf(int p, double* x, double* y, double* z) const
+Eigen::Vector3d BackgroundModel::rayOf(int p) const
 {
   const int row = p / lattice_.width, col = p % lattice_.width;
-  *x = cos_el_[row] * cos_az_[col];
-  *y = cos_el_[row] * sin_az_[col];
-  *z = sin_el_[row];
+  return Eigen::Vector3d(cos_el_[row] * cos_az_[col], cos_el_[row] * sin_az_[col], sin_el_[row]);
 }
 
 bool BackgroundModel::onSurfaceBeyond(int p, float d) const
@@ -492,16 +493,13 @@ bool BackgroundModel::onSurfaceBeyond(int p, float d) const
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i)
   {
-    Eigen::Vector3d u;
-    rayOf(used[i], &u.x(), &u.y(), &u.z());
+    const Eigen::Vector3d u = rayOf(used[i]);
     a += u * u.transpose();
     b += u / px_[static_cast<size_t>(used[i])].mean[0];
   }
   const Eigen::Vector3d coef = a.ldlt().solve(b);
   auto rangeAt = [&](int q) {
-    Eigen::Vector3d u;
-    rayOf(q, &u.x(), &u.y(), &u.z());
-    const double inv = coef.dot(u);
+    const double inv = coef.dot(rayOf(q));
     return inv > 0.0 ? 1.0 / inv : -1.0;
   };
   double sigma = 0.0;
