@@ -261,8 +261,9 @@ public:
   /// seen beyond that front on both sides of it: a plane (inverse range linear in the ray's
   /// direction, exact for any plane) fitted to the nearest kBeyondPerSide pixels on each side in
   /// the point's row and the rows above and below, within pore_reach columns, whose top background
-  /// lies nearer @p d than the front. False when fewer than kBeyondMin pixels or only one side are
-  /// found, or when any of them lies off the plane by more than twice its gate (more than one
+  /// lies nearer @p d than the front. False when fewer than kBeyondMin pixels, only one side or
+  /// only one row are found (one row's rays fix the plane's tilt across rows only through their
+  /// curvature), or when any of them lies off the plane by more than twice its gate (more than one
   /// surface behind: no prediction). The tolerance is match_sigmas x their mean sigma plus half the
   /// plane's range span over one pixel row (at grazing incidence a pixel's returns spread in range).
   /// False too for a pixel without background or a @p d not behind its top surface.

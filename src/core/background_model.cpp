@@ -469,6 +469,7 @@ bool BackgroundModel::onSurfaceBeyond(int p, float d) const
   const float beyond = 0.5f * (px_[static_cast<size_t>(p)].mean[0] + d);
   int used[2 * 3 * kBeyondPerSide];
   int n = 0, sides = 0;
+  unsigned rows = 0;  // bit y - row + 1 of each row a pixel was found in
   for (const int step : {-1, 1})
   {
     const int before = n;
@@ -483,11 +484,14 @@ bool BackgroundModel::onSurfaceBeyond(int p, float d) const
           continue;  // nothing learnt, or the front (or something in front of it)
         used[n++] = y * w + x;
         ++got;
+        rows |= 1u << (y - row + 1);
       }
     }
     sides += n > before;
   }
-  if (n < kBeyondMin || sides < 2)
+  // Pixels of one row fix the plane's tilt across rows only through the curvature of that row's
+  // rays: a few centimetres of noise then move the prediction one row away by metres.
+  if (n < kBeyondMin || sides < 2 || rows == 1u || rows == 2u || rows == 4u)
     return false;
   Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();

@@ -468,3 +468,34 @@ TEST(BackgroundModel, NoSurfaceBeyondWithoutBothSidesOrOnePlane)
     EXPECT_FALSE(m.poreReturn(p, 50.f, seen.data()));
   }
 }
+
+// Gaps only in the row above the return's (row 11), or in the rows above and below it (11 and 13),
+// the canopy at 20 m everywhere else; the ground learnt with 3 cm of scatter from column to column.
+// One row's rays tilt the plane across rows only through their curvature: fitted to row 11 alone,
+// the scatter put the plane's prediction for row 12 about 2 m in front of the ground there, so a
+// vehicle 2 m in front of the ground was called background (before the guard). Two rows fix it.
+TEST(BackgroundModel, NoSurfaceBeyondFromOneRow)
+{
+  const CanopyOverGround scene;
+  const int row = 12, p = row * 120 + 60;
+  const float ground = scene.ground(row);
+  for (const bool two_rows : {false, true})
+  {
+    BackgroundModel m(scene.lattice, BackgroundModelConfig());
+    double t = 0.0;
+    for (int f = 0; f < 100; ++f)
+    {
+      m.advanceClock(t += 0.1);
+      for (int r = 0; r < CanopyOverGround::kH; ++r)
+        for (int c = 0; c < CanopyOverGround::kW; ++c)
+        {
+          const bool gap = (r == 11 || (two_rows && r == 13)) && c != 60;
+          const float d = gap ? scene.ground(r) + 0.03f * static_cast<float>((c * 7) % 5 - 2) : CanopyOverGround::kCanopy;
+          m.update(r * CanopyOverGround::kW + c, &d, 1);
+        }
+    }
+    EXPECT_EQ(m.onSurfaceBeyond(p, ground), two_rows) << "the ground, two rows " << two_rows;
+    EXPECT_FALSE(m.onSurfaceBeyond(p, ground - 2.f)) << "a vehicle 2 m in front of it, two rows " << two_rows;
+    EXPECT_FALSE(m.onSurfaceBeyond(p, ground + 5.f)) << "5 m beyond it, two rows " << two_rows;
+  }
+}
