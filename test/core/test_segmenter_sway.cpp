@@ -199,9 +199,11 @@ TEST(SegmenterSway, StronglySwayingCanopyAndHedgeStayBackground)
             << on.swaying << " points)" << std::endl;
   ASSERT_GT(on.swaying, 20000u) << "the canopy and the hedge are in view";
   EXPECT_EQ(on.people, 0u);
-  // Measured: 2.80 % -> 2.44 % with the per-point match alone (before object confirmation and the
-  // foliage test); with this round's defaults 2.20 % -> 0 %: the foliage test drops every fragment
-  // the per-point match leaves where the canopy swings along the line of sight (README "Strong sway").
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 2.17 % -> 0 % of the canopy's and the hedge's points foreground: the foliage test drops every
+  // fragment the per-point match leaves where the canopy swings along the line of sight (README
+  // "Strong sway"). The per-point match alone, before object confirmation and the foliage test,
+  // took 2.80 % to 2.44 %.
   EXPECT_LT(on.swayForeground(), 0.03);
   EXPECT_LT(on.swayForeground(), 0.95 * off.swayForeground()) << "the sway match must do some of the work";
 }
@@ -233,12 +235,10 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   const SwayRun off = run(sim, per_point_only), all = run(sim, every_object), def = run(sim, SegmenterConfig());
   printRuns({{"without the per-object test", &off}, {"judging every object", &all}, {"the defaults", &def}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 2.30 -> 0.005 false objects per frame (1 in 200 frames; 0.010 before the hold's slack
-  // of a few points, kHoldSlackPoints, 0.020 in an earlier round, 0.060 when the wider window
-  // came, 0.070 with sway_flicker_radius 0; 2.385 -> 0.145 before the recurring-foliage test;
-  // 2.245 when objects followed by the shared confirmation chain for 10 frames were exempt and
-  // moving pixels needed sway_hops 0.5). Judging every object: 0.005 (0.010 before the slack),
-  // walkers 0.905 (defaults 0.962).
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 1.92 false objects per frame without the per-object test, 0 with the defaults and 0 judging
+  // every object; walkers reported in 0.965, 0.962 and 0.897 of their frames, recall 0.942, 0.942
+  // and 0.892.
   EXPECT_LT(def.falseObjectsPerFrame(), 0.15 * off.falseObjectsPerFrame());
   EXPECT_LT(all.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
   EXPECT_GT(def.walkersFound(), 0.95);
@@ -272,12 +272,10 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
              {"with the wider one", &def},
              {"the defaults (with the surface beyond)", &all}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured: 0.055 -> 0.010 (narrow window only) -> 0.005 false objects per frame (11 -> 2 -> 1 in
-  // 200 frames; 0.060 -> 0.020 -> 0.010 before the hold's slack of a few points, kHoldSlackPoints;
-  // 0.025 in the narrow window before new beside a person, sway_beside_width; 0.075 ->
-  // 0.035 -> 0.020 before some of the later foliage rules, 0.095 -> 0.070 -> 0.060 when the wider
-  // window came); walkers found and recall unchanged (0.962, 0.940) in all three. The defaults: 0
-  // false objects, walkers 0.962, recall 0.942.
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.055 -> 0.010 (narrow window only) -> 0.005 false objects per frame (11 -> 2 -> 1 in 200
+  // frames), walkers reported in 0.962 of their frames and recall 0.940 in all three; the defaults
+  // 0 false objects, walkers 0.962, recall 0.942.
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
   EXPECT_LT(def.falseObjectsPerFrame(), 0.9 * near.falseObjectsPerFrame()) << "the wider window must do some of the work";
   EXPECT_LE(all.falseObjectsPerFrame(), def.falseObjectsPerFrame());
@@ -294,7 +292,8 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   // walkers, who cross the same places every few seconds, are still reported.
   // Both runs without the recurring surfaces (on by default), which catch much of the same, and
   // without the leaving-foliage hold (sway_hold_growth, on by default), which here catches the
-  // fragments the places catch (with it in both runs: 0.027 either way, 8 in 300 frames).
+  // fragments the places catch (with it in both runs, when the hold came: 0.027 either way, 8 in
+  // 300 frames).
   SegmenterConfig places;
   places.model.sway_recur_weight = 0.0;
   places.model.sway_hold_growth = 0.0;
@@ -303,12 +302,9 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   const SwayRun on = run(swaySimulator(true), places, 1200, 1500);
   printRuns({{"without foliage places", &off}, {"with them (10 s)", &on}});
   ASSERT_GT(on.walker_frames, 200u);
-  // Measured (both without the recurring surfaces): 0.033 -> 0.027 false objects per frame (10 ->
-  // 8 in 300 frames); walkers found 0.952 -> 0.945, recall 0.920 -> 0.914. The endings of long
-  // foliage tracks (TrackMemory::flicker_long_share) now catch much of what the places caught:
-  // 0.060 -> 0.027 before them, 0.067 -> 0.027 before the not-near bar (kNotNearTrackShare),
-  // 0.087 -> 0.027 before the handovers by size. With the recurring surfaces on in both: 0.027
-  // either way. (The bar: 0.7 until the long tracks' endings, 0.85 since.)
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.027 -> 0.017 false objects per frame (8 -> 5 in 300 frames), walkers reported in 0.956 ->
+  // 0.952 of their frames, recall 0.925 -> 0.922.
   EXPECT_LT(on.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
   expectWalkersKept(off, on, 0.01);
 }
@@ -323,7 +319,8 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   // walker's track, whose history is a walker's) more than half of whose points lie near one. The
   // walkers, who cross the same pixels every few seconds but never stay, are still reported.
   // All three without the leaving-foliage hold (sway_hold_growth, on by default), which here
-  // catches what the young tracks' test catches (with it in all three: 0.027 -> 0.027 -> 0).
+  // catches what the young tracks' test catches (with it in all three, when the hold came: 0.027
+  // -> 0.027 -> 0).
   const Simulator& sim = swaySimulator(true);
   SegmenterConfig young_only, both;
   both.model.sway_hold_growth = 0.0;
@@ -334,12 +331,9 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   printRuns({{"without recurring surfaces", &without}, {"for young tracks only", &young},
              {"for followed tracks too (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
-  // Measured: 0.033 -> 0.027 -> 0 false objects per frame (10 -> 8 -> 0 in 300 frames); walkers
-  // found 0.952 -> 0.952 -> 0.951 (one frame of 568) and recall 0.920 -> 0.920 -> 0.919. The
-  // endings of long foliage tracks (TrackMemory::flicker_long_share) now catch much of what the
-  // young tracks' test caught: 0.060 -> 0.033 before them, 0.067 -> 0.033 before the not-near bar
-  // (kNotNearTrackShare), 0.087 -> 0.040 before the handovers by size. (The bar: 0.7 until the
-  // long tracks' endings, 0.85 since.)
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.027 -> 0.017 -> 0 false objects per frame (8 -> 5 -> 0 in 300 frames), walkers reported in
+  // 0.956 -> 0.952 -> 0.952 of their frames, recall 0.925 -> 0.922 -> 0.922.
   EXPECT_LT(young.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * young.falseObjectsPerFrame())
@@ -361,10 +355,9 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   const SwayRun with = run(swaySimulator(true), hold, 1200, 1500);
   printRuns({{"without the hold", &without}, {"with it (the default)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
-  // Measured: 0.033 -> 0.027 false objects per frame (10 -> 8 in 300 frames); walkers found
-  // 0.952 -> 0.951 and recall 0.920 -> 0.919: since the hold where foliage keeps ending
-  // (sway_hold_flicker_count) it holds one walker frame of 568 here (0.95246 -> 0.95070, recall
-  // 0.91956 -> 0.91852), where before it both runs had 0.952 and 0.920.
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.027 -> 0.020 false objects per frame (8 -> 6 in 300 frames), walkers reported in 0.956 ->
+  // 0.952 of their frames, recall 0.925 -> 0.923.
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the hold must do some of the work";
   expectWalkersKept(without, with, 0.01);
 }
@@ -408,12 +401,9 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // car's points, where short foliage tracks keep ending; a sixth to a half of their points lie
   // near the bush's recurring surface, few near its swaying surface, so the recurring-foliage test
   // (partly near) did not judge them. Scored from 100 s to 220 s, against the rule switched off.
-  // Measured: 0.0017 -> 0 false objects per frame (2 -> 0 in 1,200 frames; 3 -> 1 before new above
-  // a person and beside a new object took a crown fragment in each run, and 6 -> 2 before the
-  // hold where foliage keeps ending, sway_hold_flicker_count, took a bush fragment in each run);
-  // walkers found 0.983 and recall 0.947 in both runs (0.98292 and 0.94661; 0.94667 before the
-  // hold's slack of a few points, kHoldSlackPoints; 0.98326 and 0.94678 before new beside a person,
-  // sway_beside_width, on in both runs, which holds back one walker frame here).
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.0017 -> 0 false objects per frame (2 -> 0 in 1,200 frames), walkers reported in 0.983 of
+  // their frames and recall 0.947 in both runs (0.98292 and 0.94651).
   SegmenterConfig off;
   off.model.sway_recur_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(7, off, "the rule");
@@ -426,13 +416,9 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // the recurring-surface tests drop frame after frame and that are reported, shrinking, in the
   // one frame they pass every test, often their track's last. Scored from 100 s to 220 s, against
   // the hold switched off.
-  // Measured: 0.0058 -> 0 false objects per frame (7 -> 0 in 1,200 frames; 7 -> 1 before the
-  // hold's slack of a few points, kHoldSlackPoints, and 7 -> 2 before the hold where foliage keeps
-  // ending, sway_hold_flicker_count, which sway_hold_growth 0 switches off too); walkers found 0.982
-  // and recall 0.946 in both runs (0.98209 -> 0.98192, 0.946301 -> 0.946162; 0.946324 -> 0.946185
-  // before new above a person and beside a new object, 0.94620 before the slack, 0.94622 before new
-  // beside a person, sway_beside_width, and 0.94623 before the splits from foliage where foliage
-  // keeps ending).
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.0058 -> 0 false objects per frame (7 -> 0 in 1,200 frames), walkers reported in 0.982 of
+  // their frames and recall 0.946 in both runs (0.98243 -> 0.98226, 0.94640 -> 0.94626).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
   expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
@@ -445,11 +431,9 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   // and, at the far end of its swing, a fragment splits off it beside where its short tracks keep
   // ending, not near a swaying surface in its first frame, and is reported in that frame. Scored
   // from 100 s to 220 s, against the rule switched off.
-  // Measured: 0.0008 -> 0 false objects per frame (1 -> 0 in 1,200 frames; 2 -> 1 before the
-  // hold's slack of a few points, kHoldSlackPoints, and 3 -> 1 before new beside a person,
-  // sway_beside_width, took one of its fragments in the run without this rule); walkers found 0.983
-  // and recall 0.945 in both runs (0.98344 -> 0.98344, 0.94559 -> 0.94552; 0.94562 -> 0.94556
-  // before the slack, 0.98361 and 0.94572 -> 0.94564 before new beside a person).
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.0008 -> 0 false objects per frame (1 -> 0 in 1,200 frames), walkers reported in 0.984 of
+  // their frames and recall 0.946 in both runs (0.98361 either way, 0.94563 -> 0.94556).
   SegmenterConfig off;
   off.model.sway_split_flicker_share = 1.0;
   expectRuleHelpsOnWindyCourtyard(1, off, "the rule");
@@ -462,10 +446,9 @@ TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirme
   // foliage tracks keep ending, that are new in their first frame (nothing earlier in their gate:
   // unconfirmed) and not near a swaying surface, and that shrink in their second and are reported
   // there. Scored from 100 s to 220 s, against the rule switched off.
-  // Measured: 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames); walkers found
-  // 0.981 and recall 0.946 in both runs (0.98053 and 0.94658 either way, 0.94662 before the hold's
-  // slack of a few points, kHoldSlackPoints, 0.94672 before new beside a person, sway_beside_width;
-  // seeds 7 and 23 the same: 2 -> 1, walkers and recall unchanged).
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames), walkers reported in 0.981
+  // of their frames and recall 0.947 in both runs (0.98070 and 0.94664 either way).
   SegmenterConfig off;
   off.model.sway_hold_flicker_count = 0;
   expectRuleHelpsOnWindyCourtyard(42, off, "the rule");
@@ -480,8 +463,9 @@ TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
   // chain; now it waits for its own second frame, which a fragment seldom has.
   // Scored from 30 s to 60 s (where seed 7's five-minute run has the one such fragment the rule
   // takes, at 47.1 s), against the rule switched off.
-  // Measured: 0.0033 -> 0 false objects per frame (1 -> 0 in 300 frames); walkers found 0.960 in
-  // both runs (0.95962), recall 0.93527 -> 0.93518.
+  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // 0.0033 -> 0 false objects per frame (1 -> 0 in 300 frames), walkers reported in 0.963 of their
+  // frames in both runs (0.96299), recall 0.93745 -> 0.93735.
   SegmenterConfig off;
   off.model.sway_beside_width = 0.0;
   expectRuleHelpsOnWindyCourtyard(7, off, "the rule", 300, 600);
