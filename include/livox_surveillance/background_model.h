@@ -160,6 +160,15 @@ struct BackgroundModelConfig
   /// confirmed itself. Measured in docs/strong_sway.md "New beside a person" and "New above a
   /// person, new beside a new object".
   double sway_beside_width = 1.5;
+  /// Swing tips learnt from drops (BackgroundSegmenter): a point of an object dropped as foliage
+  /// that lies near a swaying surface (nearSwayingSurface()) and matches a component of its own
+  /// pixel outside the background whose recurrence() is above this share (it comes and goes) counts
+  /// for its pixel's sway record as a background point found only in another pixel (a wander).
+  /// The pixels a bush near the sensor covers only at the far end of a 0.5 m swing see its leaves
+  /// as foreground, never as background, so their record never showed motion and the wide match
+  /// never covered them. 1: off. Needs sway_recur_weight > 0 (else no recurrence is learnt).
+  /// Measured in docs/strong_sway.md "Swing tips learnt from drops".
+  double sway_drop_recur_share = 0.5;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
   /// surface is background when, in the same frame, a return within this many pixels (0: the own

@@ -238,6 +238,9 @@ private:
   /// True when a pixel within the neighbourhood of @p p holds a foliage place recorded between
   /// kPlaceDelay and sway_place_time s ago whose range lies within sway_reach of @p d.
   bool atFoliagePlace(int p, float d) const;
+  /// Point @p i of this frame, of a dropped foliage object: the far end of a swing its pixel sees
+  /// only as foreground (sway_drop_recur_share), to be counted as a wander in its sway record.
+  bool swingTip(size_t i) const;
   /// Advances the model clock to @p stamp_ns and updates the hit pixels with the frame's ranges.
   void learn(int64_t stamp_ns, SegmentationResult* res);
 

@@ -177,6 +177,8 @@ std::string BackgroundModelConfig::validate() const
     e << "sway_split_flicker_share must be in [0, 1] (1: off), got " << sway_split_flicker_share;
   else if (outOfRange(sway_beside_width, 0.0, 100.0))
     e << "sway_beside_width must be in [0, 100] m (0: off), got " << sway_beside_width;
+  else if (outOfRange(sway_drop_recur_share, 0.0, 1.0))
+    e << "sway_drop_recur_share must be in [0, 1] (1: off), got " << sway_drop_recur_share;
   else if (outOfRange(recover_weight, 0.0, 1.0))
     e << "recover_weight must be in [0, 1], got " << recover_weight;
   else if (pore_radius < -1 || pore_radius > 5)

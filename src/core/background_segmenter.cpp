@@ -381,6 +381,25 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
       sway_flag_[c] = kPartlyNearSway;
 }
 
+bool BackgroundSegmenter::swingTip(size_t i) const
+{
+  // A point of a dropped foliage object, near a swaying surface, on a component of its own pixel
+  // that comes and goes (recurrence above sway_drop_recur_share): the far end of a swing, which
+  // its pixel sees as foreground only. Counted as a wander in the pixel's sway record, so that the
+  // wide match covers it from then on. A waiting vehicle's component is matched hit after hit and
+  // does not recur (docs/strong_sway.md "Swing tips learnt from drops").
+  const double bar = config_.model.sway_drop_recur_share;
+  if (bar >= 1.0 || config_.model.sway_recur_weight <= 0.0 || i >= sway_point_near_.size() || !sway_point_near_[i])
+    return false;
+  const int p = pixel_of_point_[i];
+  const float d = range_[i];
+  const float gate = static_cast<float>(config_.model.match_sigmas);
+  for (int k = model_.backgroundCount(p); k < BackgroundModel::kComponents && model_.weight(p, k) > 0.f; ++k)
+    if (model_.recurrence(p, k) > bar && std::fabs(model_.mean(p, k) - d) <= gate * model_.sigma(p, k))
+      return true;
+  return false;
+}
+
 bool BackgroundSegmenter::atFoliagePlace(int p, float d) const
 {
   const double time = config_.model.sway_place_time;
@@ -754,7 +773,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
     const std::vector<int32_t>& objects = refinement_.clusterOfPoint();
     for (size_t i = 0; i < n; ++i)
       if (objects[i] == kUnconfirmedObject || objects[i] == kSwayObject)
-        matched_[i] = BackgroundModel::kNoMatch;
+        matched_[i] = objects[i] == kSwayObject && swingTip(i) ? BackgroundModel::kElsewhere : BackgroundModel::kNoMatch;
   }
   if (config_.learn)
     learn(stamp_ns, &res);
@@ -812,6 +831,7 @@ void forEachParam(Config& c, F f)
   f("sway_hold_flicker_count", c.model.sway_hold_flicker_count);
   f("sway_split_flicker_share", c.model.sway_split_flicker_share);
   f("sway_beside_width", c.model.sway_beside_width);
+  f("sway_drop_recur_share", c.model.sway_drop_recur_share);
   f("recover_weight", c.model.recover_weight);
   f("pore_radius", c.model.pore_radius);
   f("pore_reach", c.model.pore_reach);

@@ -272,8 +272,8 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
              {"with the wider one", &def},
              {"the defaults (with the surface beyond)", &all}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
-  // 0.055 -> 0.010 (narrow window only) -> 0.005 false objects per frame (11 -> 2 -> 1 in 200
+  // Measured (15 December 2026, with the swing tips; earlier rounds: docs/strong_sway.md, git history):
+  // 0.060 -> 0.010 (narrow window only) -> 0.005 false objects per frame (12 -> 2 -> 1 in 200
   // frames), walkers reported in 0.962 of their frames and recall 0.940 in all three; the defaults
   // 0 false objects, walkers 0.962, recall 0.942.
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
@@ -331,9 +331,10 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   printRuns({{"without recurring surfaces", &without}, {"for young tracks only", &young},
              {"for followed tracks too (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
-  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // Measured (15 December 2026, with the swing tips; earlier rounds: docs/strong_sway.md, git history):
   // 0.027 -> 0.017 -> 0 false objects per frame (8 -> 5 -> 0 in 300 frames), walkers reported in
-  // 0.956 -> 0.952 -> 0.952 of their frames, recall 0.925 -> 0.922 -> 0.922.
+  // 0.956 -> 0.951 -> 0.949 of their frames, recall 0.925 -> 0.920 -> 0.919 (0.952 and 0.922 in
+  // both before the swing tips).
   EXPECT_LT(young.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * young.falseObjectsPerFrame())
@@ -362,10 +363,11 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   expectWalkersKept(without, with, 0.01);
 }
 
-// The shipped courtyard in a strong wind (0.5 m at 1 Hz), cast from the official Avia pattern.
-Simulator windyCourtyard(uint64_t seed)
+// A shipped scene (the courtyard unless said) in a strong wind (0.5 m at 1 Hz), cast from the
+// official Avia pattern.
+Simulator windyScene(uint64_t seed, const std::string& name = "courtyard")
 {
-  Scene scene = loadScene(std::string(LIVOX_PACKAGE_DIR) + "/scenes/courtyard.yaml");
+  Scene scene = loadScene(std::string(LIVOX_PACKAGE_DIR) + "/scenes/" + name + ".yaml");
   scene.weather.wind.amplitude = 0.5;
   scene.weather.wind.frequency = 1.0;
   using livox_surveillance_test::dataFile;
@@ -378,16 +380,17 @@ Simulator windyCourtyard(uint64_t seed)
   return Simulator(std::move(scene), std::move(scan), options);
 }
 
-// One rule on the settled windy courtyard of @p seed, scored from frame @p first (100 s) to @p end
-// (220 s): the defaults against @p off (the rule switched off), named @p rule. The walkers' bars
-// are expectWalkersKept()'s.
+// One rule on the settled windy courtyard (or @p scene) of @p seed, scored from frame @p first
+// (100 s) to @p end (220 s): the defaults against @p off (the rule switched off), named @p rule.
+// The walkers' bars are expectWalkersKept()'s ("walkers": every true object).
 void expectRuleHelpsOnWindyCourtyard(uint64_t seed, const SegmenterConfig& off, const std::string& rule,
-                                     int first = 1000, int end = 2200)
+                                     int first = 1000, int end = 2200, const std::string& scene = "courtyard",
+                                     const SegmenterConfig& on = SegmenterConfig())
 {
-  const Simulator sim = windyCourtyard(seed);
-  const SwayRun without = run(sim, off, first, end), with = run(sim, SegmenterConfig(), first, end);
+  const Simulator sim = windyScene(seed, scene);
+  const SwayRun without = run(sim, off, first, end), with = run(sim, on, first, end);
   const std::string name = "without " + rule;
-  printRuns({{name.c_str(), &without}, {"with it (the defaults)", &with}});
+  printRuns({{name.c_str(), &without}, {"with it", &with}});
   ASSERT_GT(with.walker_frames, static_cast<size_t>(end - first) * 5 / 6);
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << rule << " must do some of the work";
   expectWalkersKept(without, with, 0.005);
@@ -404,9 +407,14 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
   // 0.0017 -> 0 false objects per frame (2 -> 0 in 1,200 frames), walkers reported in 0.983 of
   // their frames and recall 0.947 in both runs (0.98292 and 0.94651).
-  SegmenterConfig off;
+  // Both runs without the swing tips learnt from drops (sway_drop_recur_share, on by default),
+  // which in this window take the bush's fragments themselves (0 false objects with the rule and
+  // without it, 15 December).
+  SegmenterConfig on, off;
+  on.model.sway_drop_recur_share = 1.0;
+  off.model = on.model;
   off.model.sway_recur_flicker_share = 1.0;
-  expectRuleHelpsOnWindyCourtyard(7, off, "the rule");
+  expectRuleHelpsOnWindyCourtyard(7, off, "the rule", 1000, 2200, "courtyard", on);
 }
 
 TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
@@ -416,9 +424,10 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // the recurring-surface tests drop frame after frame and that are reported, shrinking, in the
   // one frame they pass every test, often their track's last. Scored from 100 s to 220 s, against
   // the hold switched off.
-  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
-  // 0.0058 -> 0 false objects per frame (7 -> 0 in 1,200 frames), walkers reported in 0.982 of
-  // their frames and recall 0.946 in both runs (0.98243 -> 0.98226, 0.94640 -> 0.94626).
+  // Measured (15 December 2026, with the swing tips; earlier rounds: docs/strong_sway.md, git history):
+  // 0.0025 -> 0 false objects per frame (3 -> 0 in 1,200 frames; 7 -> 0 before the swing tips),
+  // walkers reported in 0.982 of their frames and recall 0.946 in both runs (0.98209 -> 0.98192,
+  // 0.94629 -> 0.94617).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
   expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
@@ -434,9 +443,13 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
   // 0.0008 -> 0 false objects per frame (1 -> 0 in 1,200 frames), walkers reported in 0.984 of
   // their frames and recall 0.946 in both runs (0.98361 either way, 0.94563 -> 0.94556).
-  SegmenterConfig off;
+  // Both runs without the swing tips learnt from drops (sway_drop_recur_share, on by default),
+  // which in this window take these fragments themselves (15 December).
+  SegmenterConfig on, off;
+  on.model.sway_drop_recur_share = 1.0;
+  off.model = on.model;
   off.model.sway_split_flicker_share = 1.0;
-  expectRuleHelpsOnWindyCourtyard(1, off, "the rule");
+  expectRuleHelpsOnWindyCourtyard(1, off, "the rule", 1000, 2200, "courtyard", on);
 }
 
 TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirmedFragments)
@@ -449,9 +462,13 @@ TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirme
   // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
   // 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames), walkers reported in 0.981
   // of their frames and recall 0.947 in both runs (0.98070 and 0.94664 either way).
-  SegmenterConfig off;
+  // Both runs without the swing tips learnt from drops (sway_drop_recur_share, on by default),
+  // which in this window take these fragments themselves (15 December).
+  SegmenterConfig on, off;
+  on.model.sway_drop_recur_share = 1.0;
+  off.model = on.model;
   off.model.sway_hold_flicker_count = 0;
-  expectRuleHelpsOnWindyCourtyard(42, off, "the rule");
+  expectRuleHelpsOnWindyCourtyard(42, off, "the rule", 1000, 2200, "courtyard", on);
 }
 
 TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
@@ -463,12 +480,28 @@ TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
   // chain; now it waits for its own second frame, which a fragment seldom has.
   // Scored from 30 s to 60 s (where seed 7's five-minute run has the one such fragment the rule
   // takes, at 47.1 s), against the rule switched off.
-  // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
+  // Measured (15 December 2026, with the swing tips; earlier rounds: docs/strong_sway.md, git history):
   // 0.0033 -> 0 false objects per frame (1 -> 0 in 300 frames), walkers reported in 0.963 of their
-  // frames in both runs (0.96299), recall 0.93745 -> 0.93735.
+  // frames in both runs (0.96299), recall 0.93741 -> 0.93732.
   SegmenterConfig off;
   off.model.sway_beside_width = 0.0;
   expectRuleHelpsOnWindyCourtyard(7, off, "the rule", 300, 600);
+}
+
+TEST(SegmenterSway, SwingTipsLearntFromDropsCatchTheStreetsNearFoliage)
+{
+  // Swing tips learnt from drops (sway_drop_recur_share 0.5): the shipped street in a strong wind,
+  // seed 23. Its planter 5-6 m from the sensor swings 0.5 m, up to 7 degrees, and the pixels it
+  // covers only at the far end of the swing see its leaves as foreground, never as background:
+  // their sway record never showed motion, and the wide match never covered them. The dropped
+  // foliage objects' points there, on a component that comes and goes with the swing, now count
+  // as wanders of their pixel's surface. Scored from 30 s to 120 s, against the rule switched off.
+  // Measured (15 December 2026): 0.0022 -> 0 false objects per frame (2 -> 0 in 900 frames), true
+  // objects of at least 20 points reported in 0.934 -> 0.931 of their frames, recall 0.7555 ->
+  // 0.7553 (the street's parked and waiting vehicles, absorbed by design, hold it down).
+  SegmenterConfig off;
+  off.model.sway_drop_recur_share = 1.0;
+  expectRuleHelpsOnWindyCourtyard(23, off, "the swing tips", 300, 1200, "street");
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -619,7 +652,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
              {"sway_recur_flicker_share", NAN}, {"sway_split_flicker_share", -0.1},
              {"sway_split_flicker_share", 1.5}, {"sway_split_flicker_share", NAN}, {"sway_hold_flicker_count", -1},
              {"sway_hold_flicker_count", 10001}, {"sway_hold_flicker_count", NAN}, {"sway_beside_width", -0.5},
-             {"sway_beside_width", 101}, {"sway_beside_width", NAN}, {"sway_beside_width", INFINITY}};
+             {"sway_beside_width", 101}, {"sway_beside_width", NAN}, {"sway_beside_width", INFINITY},
+             {"sway_drop_recur_share", -0.1}, {"sway_drop_recur_share", 1.5}, {"sway_drop_recur_share", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -649,6 +683,8 @@ TEST(SegmenterSway, BadSwayParametersAreRefusedWithTheirName)
               {"sway_hold_flicker_count", 1, "sway_hold_flicker_count 1: where any short foliage track ended"},
               {"sway_beside_width", 0, "sway_beside_width 0: new beside a person off"},
               {"sway_beside_width", 100, "sway_beside_width 100: beside any object"},
+              {"sway_drop_recur_share", 1, "sway_drop_recur_share 1 switches the swing tips off"},
+              {"sway_drop_recur_share", 0, "sway_drop_recur_share 0: any recurrence"},
               {"sway_hold_growth", 2.5, "sway_hold_growth 2.5 holds objects up to 2.5 times their previous size"}};
   for (const auto& g : good)
   {
