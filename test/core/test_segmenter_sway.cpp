@@ -444,7 +444,8 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   // 0.0008 -> 0 false objects per frame (1 -> 0 in 1,200 frames), walkers reported in 0.984 of
   // their frames and recall 0.946 in both runs (0.98361 either way, 0.94563 -> 0.94556).
   // Both runs without the swing tips learnt from drops (sway_drop_recur_share, on by default),
-  // which in this window take these fragments themselves (15 December).
+  // which in this window take the fragment themselves (0 false objects with the rule and without
+  // it, 15 December).
   SegmenterConfig on, off;
   on.model.sway_drop_recur_share = 1.0;
   off.model = on.model;
@@ -463,7 +464,8 @@ TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirme
   // 0.0017 -> 0.0008 false objects per frame (2 -> 1 in 1,200 frames), walkers reported in 0.981
   // of their frames and recall 0.947 in both runs (0.98070 and 0.94664 either way).
   // Both runs without the swing tips learnt from drops (sway_drop_recur_share, on by default),
-  // which in this window take these fragments themselves (15 December).
+  // which in this window take one of the two fragments themselves and leave the rule nothing (1
+  // false object with the rule and without it, 15 December).
   SegmenterConfig on, off;
   on.model.sway_drop_recur_share = 1.0;
   off.model = on.model;
