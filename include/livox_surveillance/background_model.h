@@ -317,6 +317,13 @@ public:
   /// above sway_recur_share, whose mean lies within sway_reach of @p d. False when the test is off.
   bool nearRecurringSurface(int p, float d) const;
 
+  /// @brief Swing tips learnt from drops (BackgroundModelConfig::sway_drop_recur_share): true when
+  /// a component of pixel @p p outside its background set, with a recurrence() above
+  /// sway_drop_recur_share, matches @p d (within match_sigmas x its sigma): @p d is a surface that
+  /// comes and goes in its own pixel. False when the rule is off (1) or no recurrence is learnt
+  /// (sway_recur_weight 0).
+  bool onRecurringComponent(int p, float d) const;
+
   /// @brief Recurrence of component @p k of pixel @p p: the share of its matches (exponential over
   /// about ten) that came right after the pixel's previous return matched another component (or
   /// none). A surface that comes and goes with the swing of a canopy arrives anew at most of its

@@ -597,6 +597,19 @@ bool BackgroundModel::nearRecurringSurface(int p, float d) const
   return config_.sway_recur_weight > 0.0 && nearMovingSurface<true>(p, d, -1);
 }
 
+bool BackgroundModel::onRecurringComponent(int p, float d) const
+{
+  const double bar = config_.sway_drop_recur_share;
+  if (bar >= 1.0 || config_.sway_recur_weight <= 0.0 || !(d > 0.f) || !std::isfinite(d))
+    return false;
+  const PixelState& s = px_[static_cast<size_t>(p)];
+  const float gate = static_cast<float>(config_.match_sigmas);
+  for (int k = s.background_count; k < kComponents && s.weight[k] > 0.f; ++k)
+    if (s.recur[k] > bar && std::fabs(s.mean[k] - d) <= gate * s.sigma[k])
+      return true;
+  return false;
+}
+
 template <bool recurring>
 bool BackgroundModel::nearMovingSurface(int p, float d, int radius) const
 {

@@ -384,20 +384,11 @@ void BackgroundSegmenter::nearSwayingObjects(size_t n, const SegmentationResult&
 bool BackgroundSegmenter::swingTip(size_t i) const
 {
   // A point of a dropped foliage object, near a swaying surface, on a component of its own pixel
-  // that comes and goes (recurrence above sway_drop_recur_share): the far end of a swing, which
+  // that comes and goes (BackgroundModel::onRecurringComponent()): the far end of a swing, which
   // its pixel sees as foreground only. Counted as a wander in the pixel's sway record, so that the
   // wide match covers it from then on. A waiting vehicle's component is matched hit after hit and
   // does not recur (docs/strong_sway.md "Swing tips learnt from drops").
-  const double bar = config_.model.sway_drop_recur_share;
-  if (bar >= 1.0 || config_.model.sway_recur_weight <= 0.0 || i >= sway_point_near_.size() || !sway_point_near_[i])
-    return false;
-  const int p = pixel_of_point_[i];
-  const float d = range_[i];
-  const float gate = static_cast<float>(config_.model.match_sigmas);
-  for (int k = model_.backgroundCount(p); k < BackgroundModel::kComponents && model_.weight(p, k) > 0.f; ++k)
-    if (model_.recurrence(p, k) > bar && std::fabs(model_.mean(p, k) - d) <= gate * model_.sigma(p, k))
-      return true;
-  return false;
+  return i < sway_point_near_.size() && sway_point_near_[i] && model_.onRecurringComponent(pixel_of_point_[i], range_[i]);
 }
 
 bool BackgroundSegmenter::atFoliagePlace(int p, float d) const

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <string>
 #include <utility>
@@ -383,9 +384,9 @@ Simulator windyScene(uint64_t seed, const std::string& name = "courtyard")
 // One rule on the settled windy courtyard (or @p scene) of @p seed, scored from frame @p first
 // (100 s) to @p end (220 s): the defaults against @p off (the rule switched off), named @p rule.
 // The walkers' bars are expectWalkersKept()'s ("walkers": every true object).
-void expectRuleHelpsOnWindyCourtyard(uint64_t seed, const SegmenterConfig& off, const std::string& rule,
-                                     int first = 1000, int end = 2200, const std::string& scene = "courtyard",
-                                     const SegmenterConfig& on = SegmenterConfig())
+void expectRuleHelpsInWind(uint64_t seed, const SegmenterConfig& off, const std::string& rule, int first = 1000,
+                           int end = 2200, const std::string& scene = "courtyard",
+                           const SegmenterConfig& on = SegmenterConfig())
 {
   const Simulator sim = windyScene(seed, scene);
   const SwayRun without = run(sim, off, first, end), with = run(sim, on, first, end);
@@ -414,7 +415,7 @@ TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTh
   on.model.sway_drop_recur_share = 1.0;
   off.model = on.model;
   off.model.sway_recur_flicker_share = 1.0;
-  expectRuleHelpsOnWindyCourtyard(7, off, "the rule", 1000, 2200, "courtyard", on);
+  expectRuleHelpsInWind(7, off, "the rule", 1000, 2200, "courtyard", on);
 }
 
 TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
@@ -430,7 +431,7 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // 0.94629 -> 0.94617).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
-  expectRuleHelpsOnWindyCourtyard(23, off, "the hold");
+  expectRuleHelpsInWind(23, off, "the hold");
 }
 
 TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwing)
@@ -450,7 +451,7 @@ TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwi
   on.model.sway_drop_recur_share = 1.0;
   off.model = on.model;
   off.model.sway_split_flicker_share = 1.0;
-  expectRuleHelpsOnWindyCourtyard(1, off, "the rule", 1000, 2200, "courtyard", on);
+  expectRuleHelpsInWind(1, off, "the rule", 1000, 2200, "courtyard", on);
 }
 
 TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirmedFragments)
@@ -470,7 +471,7 @@ TEST(SegmenterSway, LeavingFoliageWhereFoliageKeepsEndingHoldsTheBushsUnconfirme
   on.model.sway_drop_recur_share = 1.0;
   off.model = on.model;
   off.model.sway_hold_flicker_count = 0;
-  expectRuleHelpsOnWindyCourtyard(42, off, "the rule", 1000, 2200, "courtyard", on);
+  expectRuleHelpsInWind(42, off, "the rule", 1000, 2200, "courtyard", on);
 }
 
 TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
@@ -487,7 +488,7 @@ TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
   // frames in both runs (0.96299), recall 0.93741 -> 0.93732.
   SegmenterConfig off;
   off.model.sway_beside_width = 0.0;
-  expectRuleHelpsOnWindyCourtyard(7, off, "the rule", 300, 600);
+  expectRuleHelpsInWind(7, off, "the rule", 300, 600);
 }
 
 TEST(SegmenterSway, SwingTipsLearntFromDropsCatchTheStreetsNearFoliage)
@@ -503,7 +504,7 @@ TEST(SegmenterSway, SwingTipsLearntFromDropsCatchTheStreetsNearFoliage)
   // 0.7553 (the street's parked and waiting vehicles, absorbed by design, hold it down).
   SegmenterConfig off;
   off.model.sway_drop_recur_share = 1.0;
-  expectRuleHelpsOnWindyCourtyard(23, off, "the swing tips", 300, 1200, "street");
+  expectRuleHelpsInWind(23, off, "the swing tips", 300, 1200, "street");
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
@@ -851,11 +852,27 @@ TEST(SegmenterSway, RecurrenceTellsASurfaceThatComesAndGoesFromOneThatWaits)
   EXPECT_TRUE(hedge.nearRecurringSurface(6, 8.2f)) << "the window around a point";
   EXPECT_FALSE(hedge.nearRecurringSurface(5, 9.f)) << "beyond sway_reach of the hedge";
   EXPECT_FALSE(hedge.nearSwayingSurface(5, 8.2f)) << "the hedge is not part of the background";
-  BackgroundModelConfig off = hedge.config();
-  off.sway_recur_weight = 0.0;
-  BackgroundModel hedge_off = hedge;
-  hedge_off.setConfig(off);
+  // Swing tips learnt from drops (sway_drop_recur_share): the hedge's component matches a return
+  // of its own pixel within its sigmas; the wall, the background, does not count.
+  EXPECT_TRUE(hedge.onRecurringComponent(5, 8.f));
+  EXPECT_FALSE(hedge.onRecurringComponent(6, 8.f)) << "its own pixel only (pixel 6 is unseen)";
+  EXPECT_FALSE(hedge.onRecurringComponent(5, 9.f)) << "beyond match_sigmas of the hedge";
+  EXPECT_FALSE(hedge.onRecurringComponent(5, 10.f)) << "the wall is the background";
+  EXPECT_FALSE(hedge.onRecurringComponent(5, std::numeric_limits<float>::quiet_NaN()));
+  const auto reconfigured = [&hedge](auto change) {  // the hedge's model with its tunables changed
+    BackgroundModelConfig config = hedge.config();
+    change(&config);
+    BackgroundModel m = hedge;
+    m.setConfig(config);
+    return m;
+  };
+  const BackgroundModel hedge_tips_off =
+      reconfigured([](BackgroundModelConfig* c) { c->sway_drop_recur_share = 1.0; });
+  EXPECT_FALSE(hedge_tips_off.onRecurringComponent(5, 8.f)) << "sway_drop_recur_share 1: off";
+  EXPECT_TRUE(hedge_tips_off.nearRecurringSurface(5, 8.2f)) << "the recurring surfaces stay on";
+  BackgroundModel hedge_off = reconfigured([](BackgroundModelConfig* c) { c->sway_recur_weight = 0.0; });
   EXPECT_FALSE(hedge_off.nearRecurringSurface(5, 8.2f)) << "sway_recur_weight 0: off";
+  EXPECT_FALSE(hedge_off.onRecurringComponent(5, 8.f)) << "and so are the swing tips";
   // Off, the recurrence is not learnt (it costs update() two more arrays); switched on again it
   // starts afresh, not from the stale record.
   const float kept = hedge_off.recurrence(5, 1), hedge_range = 8.f;
@@ -889,5 +906,6 @@ TEST(SegmenterSway, RecurrenceTellsASurfaceThatComesAndGoesFromOneThatWaits)
   EXPECT_GT(van.weight(5, 1), 0.25f);
   EXPECT_LT(van.recurrence(5, 1), 0.3f) << "a waiting van is matched hit after hit";
   EXPECT_FALSE(van.nearRecurringSurface(5, 7.f));
+  EXPECT_FALSE(van.onRecurringComponent(5, 7.f)) << "nor a swing tip";
   EXPECT_TRUE(van.moving(5));
 }
