@@ -162,12 +162,14 @@ struct BackgroundModelConfig
   double sway_beside_width = 1.5;
   /// Swing tips learnt from drops (BackgroundSegmenter): a point of an object dropped as foliage
   /// that lies near a swaying surface (nearSwayingSurface()) and matches a component of its own
-  /// pixel outside the background whose recurrence() is above this share (it comes and goes) counts
-  /// for its pixel's sway record as a background point found only in another pixel (a wander).
+  /// pixel outside the background, matched at least BackgroundModel::kTipMatches times, whose
+  /// recurrence() is above this share (it comes and goes) counts for its pixel's sway record as a
+  /// background point found only in another pixel (a wander).
   /// The pixels a bush near the sensor covers only at the far end of a 0.5 m swing see its leaves
   /// as foreground, never as background, so their record never showed motion and the wide match
   /// never covered them. 1: off. Needs sway_recur_weight > 0 (else no recurrence is learnt).
-  /// Measured in docs/strong_sway.md "Swing tips learnt from drops".
+  /// Measured in docs/strong_sway.md "Swing tips learnt from drops" and "Swing tips from a
+  /// component's third match".
   double sway_drop_recur_share = 0.5;
   double recover_weight = 0.04;      ///< a weaker component behind the background with this weight still counts
   /// Pore returns (BackgroundModel::poreReturn()): a return farther than its pixel's top background
@@ -223,6 +225,12 @@ public:
   /// that comes and goes from one that arrived and stays (5 cost city_center's calm recall 0.005
   /// over five minutes, 10 cost 0.001; docs/strong_sway.md "Recurring surfaces").
   static constexpr int kRecurMatches = 10;
+  /// Matches a component needs before onRecurringComponent() counts it: a vehicle's new component
+  /// starts as an arrival (recurrence 1) and would pass after one hit. Fewer than kRecurMatches,
+  /// since what the swing tips teach the sway record is wanted early (at 10 two fragments of the
+  /// street's foliage came back in five minutes; docs/strong_sway.md "Swing tips from a
+  /// component's third match").
+  static constexpr int kTipMatches = 3;
 
   /// @throws std::invalid_argument for an invalid lattice or configuration.
   BackgroundModel(const LatticeSpec& lattice, const BackgroundModelConfig& config);
@@ -318,10 +326,10 @@ public:
   bool nearRecurringSurface(int p, float d) const;
 
   /// @brief Swing tips learnt from drops (BackgroundModelConfig::sway_drop_recur_share): true when
-  /// a component of pixel @p p outside its background set, with a recurrence() above
-  /// sway_drop_recur_share, matches @p d (within match_sigmas x its sigma): @p d is a surface that
-  /// comes and goes in its own pixel. False when the rule is off (1) or no recurrence is learnt
-  /// (sway_recur_weight 0).
+  /// a component of pixel @p p outside its background set, with at least kTipMatches matches and a
+  /// recurrence() above sway_drop_recur_share, matches @p d (within match_sigmas x its sigma): @p d
+  /// is a surface that comes and goes in its own pixel. False when the rule is off (1) or no
+  /// recurrence is learnt (sway_recur_weight 0).
   bool onRecurringComponent(int p, float d) const;
 
   /// @brief Recurrence of component @p k of pixel @p p: the share of its matches (exponential over

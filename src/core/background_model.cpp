@@ -605,7 +605,7 @@ bool BackgroundModel::onRecurringComponent(int p, float d) const
   const PixelState& s = px_[static_cast<size_t>(p)];
   const float gate = static_cast<float>(config_.match_sigmas);
   for (int k = s.background_count; k < kComponents && s.weight[k] > 0.f; ++k)
-    if (s.recur[k] > bar && std::fabs(s.mean[k] - d) <= gate * s.sigma[k])
+    if (s.recur[k] > bar && s.matches[k] >= kTipMatches && std::fabs(s.mean[k] - d) <= gate * s.sigma[k])
       return true;
   return false;
 }

@@ -273,10 +273,11 @@ TEST(SegmenterSway, RecurringFoliageFragmentsAreNotReportedAndWalkersStillAre)
              {"with the wider one", &def},
              {"the defaults (with the surface beyond)", &all}});
   ASSERT_GT(def.walker_frames, 200u);
-  // Measured (15 December 2026, with the swing tips; earlier rounds: docs/strong_sway.md, git history):
-  // 0.060 -> 0.010 (narrow window only) -> 0.005 false objects per frame (12 -> 2 -> 1 in 200
-  // frames), walkers reported in 0.962 of their frames and recall 0.940 in all three; the defaults
-  // 0 false objects, walkers 0.962, recall 0.942.
+  // Measured (15 December 2026, with the swing tips from a component's third match; earlier
+  // rounds: docs/strong_sway.md, git history): 0.055 -> 0.010 (narrow window only) -> 0.005 false
+  // objects per frame (11 -> 2 -> 1 in 200 frames; 12 in the first run while the swing tips took a
+  // component from its first match), walkers reported in 0.962 of their frames and recall 0.940 in
+  // all three; the defaults 0 false objects, walkers 0.962, recall 0.942.
   EXPECT_LT(near.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame());
   EXPECT_LT(def.falseObjectsPerFrame(), 0.9 * near.falseObjectsPerFrame()) << "the wider window must do some of the work";
   EXPECT_LE(all.falseObjectsPerFrame(), def.falseObjectsPerFrame());
@@ -332,10 +333,11 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   printRuns({{"without recurring surfaces", &without}, {"for young tracks only", &young},
              {"for followed tracks too (the defaults)", &with}});
   ASSERT_GT(with.walker_frames, 200u);
-  // Measured (15 December 2026, with the swing tips; earlier rounds: docs/strong_sway.md, git history):
-  // 0.027 -> 0.017 -> 0 false objects per frame (8 -> 5 -> 0 in 300 frames), walkers reported in
-  // 0.956 -> 0.951 -> 0.949 of their frames, recall 0.925 -> 0.920 -> 0.919 (0.952 and 0.922 in
-  // both before the swing tips).
+  // Measured (15 December 2026, with the swing tips from a component's third match; earlier
+  // rounds: docs/strong_sway.md, git history): 0.027 -> 0.017 -> 0 false objects per frame (8 -> 5
+  // -> 0 in 300 frames), walkers reported in 0.956 -> 0.952 -> 0.951 of their frames, recall 0.925
+  // -> 0.922 -> 0.922 (0.951 and 0.949, recall 0.920 and 0.919, while the swing tips took a
+  // component from its first match; 0.952 and 0.922 in both before the swing tips).
   EXPECT_LT(young.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * young.falseObjectsPerFrame())
@@ -483,9 +485,10 @@ TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
   // chain; now it waits for its own second frame, which a fragment seldom has.
   // Scored from 30 s to 60 s (where seed 7's five-minute run has the one such fragment the rule
   // takes, at 47.1 s), against the rule switched off.
-  // Measured (15 December 2026, with the swing tips; earlier rounds: docs/strong_sway.md, git history):
-  // 0.0033 -> 0 false objects per frame (1 -> 0 in 300 frames), walkers reported in 0.963 of their
-  // frames in both runs (0.96299), recall 0.93741 -> 0.93732.
+  // Measured (15 December 2026, with the swing tips from a component's third match; earlier
+  // rounds: docs/strong_sway.md, git history): 0.0033 -> 0 false objects per frame (1 -> 0 in 300
+  // frames), walkers reported in 0.963 of their frames in both runs (0.96299), recall 0.93745 ->
+  // 0.93735 (0.93741 -> 0.93732 while the swing tips took a component from its first match).
   SegmenterConfig off;
   off.model.sway_beside_width = 0.0;
   expectRuleHelpsInWind(7, off, "the rule", 300, 600);
@@ -499,9 +502,10 @@ TEST(SegmenterSway, SwingTipsLearntFromDropsCatchTheStreetsNearFoliage)
   // their sway record never showed motion, and the wide match never covered them. The dropped
   // foliage objects' points there, on a component that comes and goes with the swing, now count
   // as wanders of their pixel's surface. Scored from 30 s to 120 s, against the rule switched off.
-  // Measured (15 December 2026): 0.0022 -> 0 false objects per frame (2 -> 0 in 900 frames), true
-  // objects of at least 20 points reported in 0.934 -> 0.931 of their frames, recall 0.7555 ->
-  // 0.7553 (the street's parked and waiting vehicles, absorbed by design, hold it down).
+  // Measured (15 December 2026, a component counted from its third match): 0.0022 -> 0 false
+  // objects per frame (2 -> 0 in 900 frames), true objects of at least 20 points reported in 0.934
+  // -> 0.932 of their frames, recall 0.7555 -> 0.7554 (the street's parked and waiting vehicles,
+  // absorbed by design, hold it down; from the first match: 0.931, 0.7553).
   SegmenterConfig off;
   off.model.sway_drop_recur_share = 1.0;
   expectRuleHelpsInWind(23, off, "the swing tips", 300, 1200, "street");
@@ -873,6 +877,26 @@ TEST(SegmenterSway, RecurrenceTellsASurfaceThatComesAndGoesFromOneThatWaits)
   BackgroundModel hedge_off = reconfigured([](BackgroundModelConfig* c) { c->sway_recur_weight = 0.0; });
   EXPECT_FALSE(hedge_off.nearRecurringSurface(5, 8.2f)) << "sway_recur_weight 0: off";
   EXPECT_FALSE(hedge_off.onRecurringComponent(5, 8.f)) << "and so are the swing tips";
+  // A surface seen once is an arrival (recurrence 1), a vehicle's as much as a swing's: it counts
+  // as a swing tip only from its kTipMatches-th match, each after a wall hit (it comes and goes).
+  BackgroundModel arrival = hedge;
+  const float wall_range = 10.f, bin_range = 5.f;
+  int clock_step = 200;
+  const auto hit = [&arrival, &clock_step](const float* range) {
+    arrival.advanceClock(0.1 * clock_step++);
+    arrival.update(5, range, 1);
+  };
+  hit(&wall_range);
+  hit(&bin_range);
+  EXPECT_FALSE(arrival.onRecurringComponent(5, bin_range)) << "one arrival is not a swing tip";
+  for (int j = 1; j < BackgroundModel::kTipMatches; ++j)
+  {
+    hit(&wall_range);
+    hit(&bin_range);
+    EXPECT_EQ(arrival.onRecurringComponent(5, bin_range), j + 1 == BackgroundModel::kTipMatches) << "match " << j + 1;
+  }
+  ASSERT_EQ(arrival.backgroundCount(5), 1);
+  EXPECT_TRUE(arrival.onRecurringComponent(5, 8.f)) << "the hedge still counts";
   // Off, the recurrence is not learnt (it costs update() two more arrays); switched on again it
   // starts afresh, not from the stale record.
   const float kept = hedge_off.recurrence(5, 1), hedge_range = 8.f;
