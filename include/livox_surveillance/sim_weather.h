@@ -72,15 +72,19 @@ struct DustBurst
   bool activeAt(double t) const { return active() && t >= start && t <= start + duration; }
 };
 
-/// Wind: every swaying part's amplitude and frequency set around these, with gusts.
+/// Wind, with gusts, set one of two ways at a time: every swaying part about one amplitude and
+/// frequency (amplitude, frequency), or every part's own sway scaled (scale, frequency_scale).
+/// Neither (amplitude and scale 0): the scene's own sway is kept.
 struct Wind
 {
-  double amplitude = 0.0;    ///< m; 0: the scene's own sway is kept. Each part: x U(0.8, 1.2)
-  double frequency = 1.0;    ///< Hz; each part: x U(0.9, 1.3)
-  double gust = 0.0;         ///< relative amplitude increase at the peak of a gust (0: steady)
-  double gust_period = 8.0;  ///< s between gusts
+  double amplitude = 0.0;        ///< m; 0: not this way. Each part: x U(0.8, 1.2)
+  double frequency = 1.0;        ///< Hz, with amplitude; each part: x U(0.9, 1.3)
+  double scale = 0.0;            ///< 0: not this way; else each part's own amplitude x this
+  double frequency_scale = 1.0;  ///< with scale: each part's own frequency x this
+  double gust = 0.0;             ///< relative amplitude increase at the peak of a gust (0: steady)
+  double gust_period = 8.0;      ///< s between gusts
 
-  bool active() const { return amplitude > 0.0; }
+  bool active() const { return amplitude > 0.0 || scale > 0.0; }
 };
 
 struct Weather
@@ -123,7 +127,7 @@ struct WeatherFlags
 {
   double rain_share = -1, rain_mm_h = -1, snow_mm_h = -1, flagged = -1, fog_visibility = -1, fog_start = -1;
   double dust_range = -1;  ///< a burst of radius 2 m this far along the sensor's axis, 12-27 s, drifting 0.3 m/s sideways
-  double wind_amplitude = -1, wind_frequency = -1, wind_gust = -1;
+  double wind_amplitude = -1, wind_frequency = -1, wind_gust = -1, wind_scale = -1, wind_frequency_scale = -1;
   bool dual_return = false;
 
   /// @brief Applies the given flags to @p weather; @p sensor_origin and @p sensor_axis (world) place

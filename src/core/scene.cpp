@@ -527,8 +527,12 @@ static Weather readWeather(const Reader& r)
   if (r.has("wind"))
   {
     const Reader d = r.child("wind");
-    d.allowOnly({"amplitude", "frequency", "gust", "gust_period"});
-    w.wind.amplitude = d.number("amplitude", 0.0, 10.0);
+    d.allowOnly({"amplitude", "frequency", "scale", "frequency_scale", "gust", "gust_period"});
+    if (!d.has("amplitude") && !d.has("scale"))
+      d.fail("amplitude", "missing (or scale: every part's own sway scaled)");
+    w.wind.amplitude = d.number("amplitude", 0.0, 10.0, 0.0);
+    w.wind.scale = d.number("scale", 0.0, 100.0, 0.0);
+    w.wind.frequency_scale = d.number("frequency_scale", 0.01, 100.0, w.wind.frequency_scale);
     w.wind.frequency = d.number("frequency", 0.0, 20.0, w.wind.frequency);
     w.wind.gust = d.number("gust", 0.0, 10.0, 0.0);
     w.wind.gust_period = d.number("gust_period", 0.1, 3600.0, w.wind.gust_period);

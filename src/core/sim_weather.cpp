@@ -98,6 +98,13 @@ std::string Weather::validate() const
   else if (outOfRange(wind.amplitude, 0.0, 10.0) || outOfRange(wind.frequency, 0.0, 20.0) || outOfRange(wind.gust, 0.0, 10.0) ||
            outOfRange(wind.gust_period, 0.1, 3600.0))
     e << "wind needs amplitude in [0, 10] m, frequency in [0, 20] Hz, gust in [0, 10], gust_period in [0.1, 3600] s";
+  else if (outOfRange(wind.scale, 0.0, 100.0) || outOfRange(wind.frequency_scale, 0.01, 100.0))
+    e << "wind needs scale in [0, 100] and frequency_scale in [0.01, 100], got " << wind.scale << " and "
+      << wind.frequency_scale;
+  else if (wind.amplitude > 0.0 && wind.scale > 0.0)
+    e << "wind: give amplitude (every part about one sway) or scale (every part's own sway scaled), not both";
+  else if (wind.frequency_scale != 1.0 && !(wind.scale > 0.0))
+    e << "wind: frequency_scale scales the parts' own frequencies and needs scale";
   else if (outOfRange(flagged, 0.0, 1.0))
     e << "flagged must be a share in [0, 1], got " << flagged;
   else if (outOfRange(false_flags, 0.0, 1.0))
@@ -225,6 +232,19 @@ void WeatherFlags::apply(Weather* w, const Eigen::Vector3d& origin, const Eigen:
     w->wind.frequency = wind_frequency;
   if (wind_gust >= 0.0)
     w->wind.gust = wind_gust;
+  // One way of setting the wind on the command line replaces the other way of the scene's file
+  // (both on the command line: validate() refuses them).
+  if (wind_amplitude >= 0.0 && wind_scale < 0.0)
+  {
+    w->wind.scale = 0.0;
+    w->wind.frequency_scale = 1.0;
+  }
+  if (wind_scale >= 0.0 && wind_amplitude < 0.0)
+    w->wind.amplitude = 0.0;
+  if (wind_scale >= 0.0)
+    w->wind.scale = wind_scale;
+  if (wind_frequency_scale >= 0.0)
+    w->wind.frequency_scale = wind_frequency_scale;
   if (dual_return)
     w->dual_return = true;
 }

@@ -221,14 +221,20 @@ Simulator::Simulator(Scene scene, ScanSource scan, const SimulatorOptions& optio
     {
       Stream s(mix(options_.seed ^ mix(0x5EED0000ull + i * 1000 + j)));
       sway_phase_.emplace_back(2 * M_PI * s.uniform(), 2 * M_PI * s.uniform());
-      // Wind: every swaying canopy around the wind's amplitude and frequency; the stored amplitude
-      // is the gusts' peak (gustFactor() <= 1 scales it down between gusts).
+      // Wind: every swaying canopy around the wind's amplitude and frequency, or its own sway
+      // scaled; the stored amplitude is the gusts' peak (gustFactor() <= 1 scales it down between
+      // gusts).
       Sway& sw = scene_.objects[i].parts[j].sway;
       const Wind& wind = scene_.weather.wind;
-      if (wind.active() && sw.amplitude > 0.0)
+      if (wind.amplitude > 0.0 && sw.amplitude > 0.0)
       {
         sw.amplitude = wind.amplitude * (0.8 + 0.4 * s.uniform()) * (1.0 + wind.gust);
         sw.frequency = wind.frequency * (0.9 + 0.4 * s.uniform());
+      }
+      else if (wind.scale > 0.0 && sw.amplitude > 0.0)
+      {
+        sw.amplitude *= wind.scale * (1.0 + wind.gust);
+        sw.frequency *= wind.frequency_scale;
       }
     }
 }

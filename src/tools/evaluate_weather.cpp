@@ -124,6 +124,10 @@ int main(int argc, char** argv)
   cli.option("--wind", &spec.weather.wind_amplitude, "M", "canopies sway about this amplitude", 0.0, 10.0);
   cli.option("--wind-frequency", &spec.weather.wind_frequency, "HZ", "sway frequency (default 1)", 0.0, 20.0);
   cli.option("--wind-gust", &spec.weather.wind_gust, "G", "relative amplitude increase in gusts", 0.0, 10.0);
+  cli.option("--wind-scale", &spec.weather.wind_scale, "S",
+             "every swaying part's own amplitude times S (instead of --wind)", 0.0, 100.0);
+  cli.option("--wind-frequency-scale", &spec.weather.wind_frequency_scale, "F",
+             "with --wind-scale: every part's own frequency times F (default 1)", 0.01, 100.0);
   cli.flag("--dual-return", &spec.weather.dual_return, "Avia dual-return mode");
   cli.parse(argc, argv);
   spec.options.seed = static_cast<uint64_t>(seed);

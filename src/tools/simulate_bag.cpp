@@ -79,6 +79,10 @@ int main(int argc, char** argv)
   cli.option("--wind-frequency", &spec.weather.wind_frequency, "HZ", "wind: sway frequency (default 1)", 0.0, 20.0);
   cli.option("--wind-gust", &spec.weather.wind_gust, "G", "wind: relative amplitude increase in gusts (default 0)",
              0.0, 10.0);
+  cli.option("--wind-scale", &spec.weather.wind_scale, "S",
+             "wind: every swaying part's own amplitude times S (instead of --wind)", 0.0, 100.0);
+  cli.option("--wind-frequency-scale", &spec.weather.wind_frequency_scale, "F",
+             "wind: with --wind-scale: every part's own frequency times F (default 1)", 0.01, 100.0);
   cli.flag("--dual-return", &spec.weather.dual_return,
            "Avia dual-return mode: two returns per shot (tag bits 4-5), the shot rate halved");
   cli.flag("--package-type", &package_type,

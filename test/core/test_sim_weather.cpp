@@ -1,6 +1,9 @@
 // Weather in the simulator (issue 11): drop rates, tags, ground-truth markers, dual return, fog,
 // dust, wind, determinism and the scene file's weather block.
+#include <array>
 #include <cmath>
+#include <iostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,6 +31,26 @@ std::vector<SimPoint> run(const Scene& scene, uint64_t first = 0, size_t n = 240
   std::vector<SimPoint> pts;
   sim.simulate(first, n, &pts);
   return pts;
+}
+
+// The lateral swing (m) of object 0's centroid over 2 s, in 50 ms windows.
+double centroidSwing(const Scene& scene)
+{
+  const Simulator sim(scene, ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+  double lo = 1e9, hi = -1e9;
+  std::vector<SimPoint> pts;
+  for (int k = 0; k < 40; ++k)
+  {
+    sim.simulate(sim.firstIndexAt(k * 50000000LL), 12000, &pts);
+    double y = 0;
+    size_t n = 0;
+    for (const SimPoint& p : pts)
+      if (p.object == 0)
+        y += p.y, ++n;
+    if (n > 0)
+      lo = std::min(lo, y / n), hi = std::max(hi, y / n);
+  }
+  return hi - lo;
 }
 
 bool isReturn(const SimPoint& p) { return !(p.x == 0.f && p.y == 0.f && p.z == 0.f); }
@@ -178,27 +201,45 @@ TEST(SimWeather, WindMakesCanopiesSwayFarther)
       "name: tree\nsensor: {position: [0, 0, 0]}\nobjects:\n"
       "  - {name: crown, shape: sphere, radius: 1.0, position: [10, 0, 0], reflectivity: 0.3,\n"
       "     sway: {amplitude: 0.1, frequency: 0.5, porosity: 0.0, depth: 0.0}}\n";
-  auto spread = [&](const std::string& extra) {
-    const Simulator sim(parseScene(base + extra, "tree"), ScanSource::fromModel(RosetteModel::avia()),
-                        SimulatorOptions());
-    double lo = 1e9, hi = -1e9;
-    std::vector<SimPoint> pts;
-    for (int k = 0; k < 40; ++k)  // 50 ms windows over 2 s: the centroid's lateral swing
-    {
-      sim.simulate(sim.firstIndexAt(k * 50000000LL), 12000, &pts);
-      double y = 0;
-      size_t n = 0;
-      for (const SimPoint& p : pts)
-        if (p.object == 0)
-          y += p.y, ++n;
-      if (n > 0)
-        lo = std::min(lo, y / n), hi = std::max(hi, y / n);
-    }
-    return hi - lo;
-  };
+  auto spread = [&](const std::string& extra) { return centroidSwing(parseScene(base + extra, "tree")); };
   const double calm = spread(""), windy = spread("weather:\n  wind: {amplitude: 0.5, frequency: 1.0, gust: 0.5}\n");
   std::cout << "canopy centroid swing: calm " << calm << " m, windy " << windy << " m" << std::endl;
   EXPECT_GT(windy, 2.5 * calm);
+}
+
+TEST(SimWeather, WindScaleScalesEachPartsOwnSway)
+{
+  // wind: {scale}: every swaying part keeps its own sway, scaled (a hedge stays stiffer than a
+  // crown), where wind: {amplitude} gives every part about the same amplitude.
+  const std::string base =
+      "name: two\nsensor: {position: [0, 0, 0]}\nobjects:\n"
+      "  - {name: crown, shape: sphere, radius: 1.0, position: [10, 0, 0], reflectivity: 0.3,\n"
+      "     sway: {amplitude: 0.1, frequency: 0.5, porosity: 0.0, depth: 0.0}}\n"
+      "  - {name: hedge, shape: sphere, radius: 1.0, position: [10, -4, 0], reflectivity: 0.3,\n"
+      "     sway: {amplitude: 0.04, frequency: 0.8, porosity: 0.0, depth: 0.0}}\n"
+      "  - {name: wall, shape: sphere, radius: 1.0, position: [10, 4, 0], reflectivity: 0.3}\n";
+  auto sway = [&](const std::string& extra, size_t o) {
+    const Simulator sim(parseScene(base + extra, "two"), ScanSource::fromModel(RosetteModel::avia()),
+                        SimulatorOptions());
+    return sim.scene().objects[o].parts[0].sway;
+  };
+  const std::string scaled = "weather:\n  wind: {scale: 3, frequency_scale: 2, gust: 0.5}\n";
+  EXPECT_NEAR(sway(scaled, 0).amplitude, 0.1 * 3 * 1.5, 1e-12) << "the gusts' peak, as with amplitude";
+  EXPECT_NEAR(sway(scaled, 1).amplitude, 0.04 * 3 * 1.5, 1e-12);
+  EXPECT_NEAR(sway(scaled, 0).frequency, 0.5 * 2, 1e-12);
+  EXPECT_NEAR(sway(scaled, 1).frequency, 0.8 * 2, 1e-12);
+  EXPECT_EQ(sway(scaled, 2).amplitude, 0.0) << "what does not sway is left still";
+  const std::string same = "weather:\n  wind: {amplitude: 0.5}\n";
+  for (size_t o = 0; o < 2; ++o)
+  {
+    EXPECT_GE(sway(same, o).amplitude, 0.4) << o;
+    EXPECT_LE(sway(same, o).amplitude, 0.6) << o;
+  }
+  // And the crown's points swing with it.
+  auto spread = [&](const std::string& extra) { return centroidSwing(parseScene(base + extra, "two")); };
+  const double calm = spread(""), windy = spread("weather:\n  wind: {scale: 5}\n");
+  std::cout << "crown centroid swing: calm " << calm << " m, scale 5 " << windy << " m" << std::endl;
+  EXPECT_GT(windy, 2.0 * calm);
 }
 
 TEST(SimWeather, BadWeatherBlocksAreRefusedWithTheKey)
@@ -221,4 +262,40 @@ TEST(SimWeather, BadWeatherBlocksAreRefusedWithTheKey)
   EXPECT_NE(message("  hail: {share: 0.1}\n").find("unknown key"), std::string::npos);
   EXPECT_NE(message("  flagged: -0.1\n").find("flagged"), std::string::npos);
   EXPECT_NE(message("  dust: {radius: 2}\n").find("centre"), std::string::npos);
+  EXPECT_NE(message("  wind: {frequency: 1}\n").find("weather.wind.amplitude"), std::string::npos);
+  EXPECT_NE(message("  wind: {scale: -1}\n").find("weather.wind.scale"), std::string::npos);
+  EXPECT_NE(message("  wind: {scale: .nan}\n").find("weather.wind.scale"), std::string::npos);
+  EXPECT_NE(message("  wind: {scale: 2, frequency_scale: 0}\n").find("weather.wind.frequency_scale"),
+            std::string::npos);
+}
+
+TEST(SimWeather, WindGivenBothWaysIsRefused)
+{
+  // The block parses, and the simulator refuses it with the reason: one way at a time.
+  auto refusal = [](const std::string& weather) {
+    const Scene scene = wall(10.0, weather);
+    try
+    {
+      Simulator sim(scene, ScanSource::fromModel(RosetteModel::avia()), SimulatorOptions());
+    }
+    catch (const std::invalid_argument& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refusal("  wind: {amplitude: 0.5, scale: 2}\n").find("not both"), std::string::npos);
+  EXPECT_NE(refusal("  wind: {amplitude: 0.5, frequency_scale: 2}\n").find("needs scale"), std::string::npos);
+  EXPECT_EQ(refusal("  wind: {scale: 2, frequency_scale: 2}\n"), "");
+  // On the command line one way replaces the scene's other way; both at once are refused.
+  Weather w = wall(10.0, "  wind: {amplitude: 0.5}\n").weather;
+  WeatherFlags f;
+  f.wind_scale = 2.0;
+  f.apply(&w, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX());
+  EXPECT_EQ(w.wind.amplitude, 0.0);
+  EXPECT_EQ(w.wind.scale, 2.0);
+  EXPECT_EQ(w.validate(), "");
+  f.wind_amplitude = 0.4;
+  f.apply(&w, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX());
+  EXPECT_NE(w.validate().find("not both"), std::string::npos);
 }

@@ -144,12 +144,24 @@ TEST(WeatherTools, FalseObjectsAreListedOnePerRow)
   EXPECT_NE(bad.find("cannot write"), std::string::npos) << bad;
 }
 
+TEST(WeatherTools, WindGivenBothWaysIsRefusedWithTheReason)
+{
+  // --wind (every part about one amplitude) and --wind-scale (every part's own sway scaled) are
+  // two ways of setting one wind: both at once is an error with the reason, not a silent pick.
+  int status = 0;
+  const std::string out =
+      run(toolPath("evaluate_weather") + " --duration 1 --warmup 0 --wind 0.5 --wind-scale 2", &status);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+  EXPECT_NE(out.find("not both"), std::string::npos) << out;
+}
+
 TEST(WeatherTools, BadWeatherOptionsAreRefusedByName)
 {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"simulate_bag", "--rain-share 1.5 x.bag"}, {"simulate_bag", "--fog 0 x.bag"},
       {"simulate_bag", "--flagged nan x.bag"},    {"simulate_bag", "--wind -1 x.bag"},
-      {"evaluate_weather", "--dust abc"},         {"evaluate_weather", "--snow -3"}};
+      {"evaluate_weather", "--dust abc"},         {"evaluate_weather", "--snow -3"},
+      {"simulate_bag", "--wind-scale -1 x.bag"},  {"evaluate_weather", "--wind-frequency-scale 0"}};
   for (const auto& c : cases)
   {
     int status = 0;
