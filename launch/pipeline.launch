@@ -27,6 +27,19 @@
   <arg name="monitor_voxel" default="0.1" doc="Registration: finest voxel (m) of a mount check's pyramid"/>
   <arg name="knock_time" default="-1.0" doc="Simulator: scene time (s) of a knock on the mount (negative: none)"/>
   <arg name="knock_yaw_deg" default="1.0" doc="Simulator: yaw of the knock, degrees"/>
+  <arg name="rain_share" default="-1" doc="Simulator weather: share of rays returning from rain drops at 0.5-15 m (0-0.9); negative: the scene's own"/>
+  <arg name="rain_mm_h" default="-1" doc="Simulator weather: rain intensity, mm/h (10: 2 % of the rays); negative: the scene's own"/>
+  <arg name="snow_mm_h" default="-1" doc="Simulator weather: snow intensity, mm/h water equivalent; negative: the scene's own"/>
+  <arg name="flagged" default="-1" doc="Simulator weather: share of weather returns the firmware flags in the tag (0.7 when the scene does not say); negative: the scene's own"/>
+  <arg name="fog_visibility" default="-1" doc="Simulator weather: fog of this visibility, m; negative: the scene's own"/>
+  <arg name="fog_start" default="-1" doc="Simulator weather: scene time (s) the fog sets in; negative: the scene's own"/>
+  <arg name="dust_range" default="-1" doc="Simulator weather: a dust burst (radius 2 m) this far along the sensor axis, 12-27 s, m; negative: the scene's own"/>
+  <arg name="wind_amplitude" default="-1" doc="Simulator weather: wind: every swaying part sways about this amplitude, m; negative: the scene's own"/>
+  <arg name="wind_frequency" default="-1" doc="Simulator weather: wind: ... at about this frequency, Hz (1 when the scene does not say); negative: the scene's own"/>
+  <arg name="wind_gust" default="-1" doc="Simulator weather: wind: relative amplitude increase in gusts; negative: the scene's own"/>
+  <arg name="wind_scale" default="-1" doc="Simulator weather: wind: every swaying part's own amplitude times this (instead of wind_amplitude); negative: the scene's own"/>
+  <arg name="wind_frequency_scale" default="-1" doc="Simulator weather: wind: with wind_scale, every part's own frequency times this; negative: the scene's own"/>
+  <arg name="dual_return" default="false" doc="Simulator weather: Avia dual-return mode"/>
   <arg name="correspondences_file" default="" doc="Registration: solve_pnp's correspondences YAML (empty: no camera stage)"/>
   <arg name="reference_file" default="" doc="Registration: PCD of the reference cloud in frame 'site' (empty: no reference stage)"/>
 
@@ -54,6 +67,19 @@
       <arg name="format" value="$(arg format)"/>
       <arg name="knock_time" value="$(arg knock_time)"/>
       <arg name="knock_yaw_deg" value="$(arg knock_yaw_deg)"/>
+      <arg name="rain_share" value="$(arg rain_share)"/>
+      <arg name="rain_mm_h" value="$(arg rain_mm_h)"/>
+      <arg name="snow_mm_h" value="$(arg snow_mm_h)"/>
+      <arg name="flagged" value="$(arg flagged)"/>
+      <arg name="fog_visibility" value="$(arg fog_visibility)"/>
+      <arg name="fog_start" value="$(arg fog_start)"/>
+      <arg name="dust_range" value="$(arg dust_range)"/>
+      <arg name="wind_amplitude" value="$(arg wind_amplitude)"/>
+      <arg name="wind_frequency" value="$(arg wind_frequency)"/>
+      <arg name="wind_gust" value="$(arg wind_gust)"/>
+      <arg name="wind_scale" value="$(arg wind_scale)"/>
+      <arg name="wind_frequency_scale" value="$(arg wind_frequency_scale)"/>
+      <arg name="dual_return" value="$(arg dual_return)"/>
     </include>
     <node pkg="rosbag" type="play" name="bag_player" args="--clock --quiet --rate $(arg bag_rate) $(arg bag)"
           if="$(arg play)" required="true">

@@ -20,6 +20,21 @@
   <arg name="wrong_matches" default="0.2" doc="Camera: share of target correspondences given a wrong pixel"/>
   <arg name="reference_noise" default="0.01" doc="Survey reference cloud: noise, m (1 sigma per axis)"/>
 
+  <!-- Weather over the scene's weather: block (README "Weather"); negative: the scene's own. -->
+  <arg name="rain_share" default="-1" doc="Weather: share of rays returning from rain drops at 0.5-15 m (0-0.9); negative: the scene's own"/>
+  <arg name="rain_mm_h" default="-1" doc="Weather: rain intensity, mm/h (10: 2 % of the rays); negative: the scene's own"/>
+  <arg name="snow_mm_h" default="-1" doc="Weather: snow intensity, mm/h water equivalent; negative: the scene's own"/>
+  <arg name="flagged" default="-1" doc="Weather: share of weather returns the firmware flags in the tag (0.7 when the scene does not say); negative: the scene's own"/>
+  <arg name="fog_visibility" default="-1" doc="Weather: fog of this visibility, m; negative: the scene's own"/>
+  <arg name="fog_start" default="-1" doc="Weather: scene time (s) the fog sets in; negative: the scene's own"/>
+  <arg name="dust_range" default="-1" doc="Weather: a dust burst (radius 2 m) this far along the sensor axis, 12-27 s, m; negative: the scene's own"/>
+  <arg name="wind_amplitude" default="-1" doc="Weather: wind: every swaying part sways about this amplitude, m; negative: the scene's own"/>
+  <arg name="wind_frequency" default="-1" doc="Weather: wind: ... at about this frequency, Hz (1 when the scene does not say); negative: the scene's own"/>
+  <arg name="wind_gust" default="-1" doc="Weather: wind: relative amplitude increase in gusts; negative: the scene's own"/>
+  <arg name="wind_scale" default="-1" doc="Weather: wind: every swaying part's own amplitude times this (instead of wind_amplitude); negative: the scene's own"/>
+  <arg name="wind_frequency_scale" default="-1" doc="Weather: wind: with wind_scale, every part's own frequency times this; negative: the scene's own"/>
+  <arg name="dual_return" default="false" doc="Weather: Avia dual-return mode (two returns per shot, tag bits 4-5)"/>
+
   <node pkg="nodelet" type="nodelet" name="livox_simulator" args="load livox_surveillance/LivoxSimulator $(arg manager)" respawn="$(arg respawn)"
         output="screen">
     <param name="scene" value="$(arg scene)"/>
@@ -37,5 +52,18 @@
     <param name="pixel_noise" value="$(arg pixel_noise)"/>
     <param name="wrong_matches" value="$(arg wrong_matches)"/>
     <param name="reference_noise" value="$(arg reference_noise)"/>
+    <param name="rain_share" value="$(arg rain_share)"/>
+    <param name="rain_mm_h" value="$(arg rain_mm_h)"/>
+    <param name="snow_mm_h" value="$(arg snow_mm_h)"/>
+    <param name="flagged" value="$(arg flagged)"/>
+    <param name="fog_visibility" value="$(arg fog_visibility)"/>
+    <param name="fog_start" value="$(arg fog_start)"/>
+    <param name="dust_range" value="$(arg dust_range)"/>
+    <param name="wind_amplitude" value="$(arg wind_amplitude)"/>
+    <param name="wind_frequency" value="$(arg wind_frequency)"/>
+    <param name="wind_gust" value="$(arg wind_gust)"/>
+    <param name="wind_scale" value="$(arg wind_scale)"/>
+    <param name="wind_frequency_scale" value="$(arg wind_frequency_scale)"/>
+    <param name="dual_return" value="$(arg dual_return)"/>
   </node>
 </launch>

@@ -101,6 +101,9 @@ struct Weather
   bool noisy() const { return precipitation.active() || fog.active() || dust.active(); }
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;
+  /// @brief One line for logs: "none", or what is on (e.g. "rain 2 % of rays, 70 % flagged; wind
+  /// 0.5 m at 1 Hz").
+  std::string describe() const;
 };
 
 /// The weather's effect on one ray, drawn by Simulator::simulate() from the ray's own stream.
@@ -129,6 +132,10 @@ struct WeatherFlags
   double dust_range = -1;  ///< a burst of radius 2 m this far along the sensor's axis, 12-27 s, drifting 0.3 m/s sideways
   double wind_amplitude = -1, wind_frequency = -1, wind_gust = -1, wind_scale = -1, wind_frequency_scale = -1;
   bool dual_return = false;
+
+  /// @brief Empty when every given flag (not negative) is in its range, else a message naming the
+  /// first that is not; NaN is refused. The ranges are the command line's.
+  std::string validate() const;
 
   /// @brief Applies the given flags to @p weather; @p sensor_origin and @p sensor_axis (world) place
   /// the dust burst.

@@ -112,6 +112,30 @@ std::string Weather::validate() const
   return e.str();
 }
 
+std::string Weather::describe() const
+{
+  std::ostringstream d;
+  auto next = [&d] { return d.tellp() > 0 ? "; " : ""; };
+  if (precipitation.active())
+    d << (precipitation.snow ? "snow " : "rain ") << precipitation.rayShare() * 100.0 << " % of rays ("
+      << precipitation.rateMmH() << " mm/h)";
+  if (fog.active())
+    d << next() << "fog, visibility " << fog.visibility << " m from " << fog.start << " s";
+  if (dust.active())
+    d << next() << "dust burst of " << dust.radius << " m from " << dust.start << " s for " << dust.duration << " s";
+  if (noisy())
+    d << ", " << flagged * 100.0 << " % flagged";
+  if (wind.amplitude > 0.0)
+    d << next() << "wind " << wind.amplitude << " m at " << wind.frequency << " Hz";
+  else if (wind.scale > 0.0)
+    d << next() << "wind, each part's own sway x " << wind.scale << " (frequency x " << wind.frequency_scale << ")";
+  if (wind.active() && wind.gust > 0.0)
+    d << ", gusts +" << wind.gust * 100.0 << " % every " << wind.gust_period << " s";
+  if (dual_return)
+    d << next() << "dual return";
+  return d.tellp() > 0 ? d.str() : "none";
+}
+
 double gustFactor(const Wind& wind, double t, double phase)
 {
   if (wind.gust <= 0.0)
@@ -188,6 +212,35 @@ WeatherSample sampleWeather(const Weather& weather, const Eigen::Vector3d& origi
   if (weather.noisy() && u() < weather.false_flags)
     w.surface_tag = static_cast<uint8_t>((u() < 0.75 ? 3 : 2) << kTagSpatialShift);
   return w;
+}
+
+std::string WeatherFlags::validate() const
+{
+  struct Flag
+  {
+    const char* name;
+    double value, lo, hi;
+  };
+  const Flag flags[] = {{"rain_share", rain_share, 0.0, 0.9},
+                        {"rain_mm_h", rain_mm_h, 0.0, 500.0},
+                        {"snow_mm_h", snow_mm_h, 0.0, 500.0},
+                        {"flagged", flagged, 0.0, 1.0},
+                        {"fog_visibility", fog_visibility, 1.0, 1e6},
+                        {"fog_start", fog_start, 0.0, 1e9},
+                        {"dust_range", dust_range, 0.5, 1000.0},
+                        {"wind_amplitude", wind_amplitude, 0.0, 10.0},
+                        {"wind_frequency", wind_frequency, 0.0, 20.0},
+                        {"wind_gust", wind_gust, 0.0, 10.0},
+                        {"wind_scale", wind_scale, 0.0, 100.0},
+                        {"wind_frequency_scale", wind_frequency_scale, 0.01, 100.0}};
+  std::ostringstream e;
+  for (const Flag& f : flags)
+    if (std::isnan(f.value) || (f.value >= 0.0 && outOfRange(f.value, f.lo, f.hi)))
+    {
+      e << f.name << " must be in [" << f.lo << ", " << f.hi << "] (negative: the scene's own), got " << f.value;
+      break;
+    }
+  return e.str();
 }
 
 void WeatherFlags::apply(Weather* w, const Eigen::Vector3d& origin, const Eigen::Vector3d& axis) const

@@ -44,6 +44,8 @@ std::string SimulationSpec::validate() const
     err << "start time must not be negative";
   else
     err << options.validate();
+  if (err.tellp() == 0)
+    err << weather.validate();
   return err.str();
 }
 

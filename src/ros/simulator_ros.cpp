@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Image.h>
@@ -38,6 +39,19 @@ SimulationSpec SimulatorRos::loadSpec(const ros::NodeHandle& pnh)
   pnh.param("dropout", s.options.dropout, s.options.dropout);
   pnh.param("knock_time", s.options.knock_time, s.options.knock_time);
   pnh.param("knock_yaw_deg", s.options.knock_yaw_deg, s.options.knock_yaw_deg);
+  // Weather over the scene file's `weather:` block: simulate_bag's flags by their field names
+  // (README "Weather"); negative: the scene's own. Checked in s.validate().
+  WeatherFlags& w = s.weather;
+  const std::pair<const char*, double*> weather[] = {
+      {"rain_share", &w.rain_share},         {"rain_mm_h", &w.rain_mm_h},
+      {"snow_mm_h", &w.snow_mm_h},           {"flagged", &w.flagged},
+      {"fog_visibility", &w.fog_visibility}, {"fog_start", &w.fog_start},
+      {"dust_range", &w.dust_range},         {"wind_amplitude", &w.wind_amplitude},
+      {"wind_frequency", &w.wind_frequency}, {"wind_gust", &w.wind_gust},
+      {"wind_scale", &w.wind_scale},         {"wind_frequency_scale", &w.wind_frequency_scale}};
+  for (const auto& f : weather)
+    pnh.param(f.first, *f.second, *f.second);
+  pnh.param("dual_return", w.dual_return, w.dual_return);
   // One file as a string (several .npy parts separated by spaces, as a roslaunch arg can only
   // carry one string), or the parts of a table as a list.
   XmlRpc::XmlRpcValue pattern;
@@ -127,12 +141,13 @@ SimulatorRos::SimulatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   // What the registration needs, with its truth: camera, target correspondences, survey reference.
   camera_.reset(new SimCameraRos(nh_, pnh_, *sim_, spec_.start_ns, spec_.frame_id, spec_.world_frame, &tf_broadcaster_));
 
-  ROS_INFO_NAMED(name_, "%s: simulating scene '%s' (%s, %zu objects, %d dynamic), %s on %s at %.1f Hz, %.2fx real time%s%s",
+  ROS_INFO_NAMED(name_, "%s: simulating scene '%s' (%s, %zu objects, %d dynamic), %s on %s at %.1f Hz, %.2fx real time%s%s; weather: %s",
                  name_.c_str(), sim_->scene().name.c_str(), sim_->scene().source.c_str(), sim_->scene().objects.size(),
                  sim_->scene().dynamicCount(), spec_.format.c_str(), lidar_pub_.getTopic().c_str(), spec_.publish_freq,
                  speed_, publish_clock_ ? ", publishing /clock" : "",
                  replay_packets_ ? (", replaying the first " + std::to_string(replay_packets_) + " packets in a loop").c_str()
-                                 : "");
+                                 : "",
+                 sim_->scene().weather.describe().c_str());
   // An exception leaving a std::thread ends the process: the thread runs inside the guard, and
   // each packet inside it too, so one failing packet is skipped and the next one goes out.
   thread_ = std::thread([this] { guard_.run("publishing thread", [this] { run(); }); });

@@ -269,6 +269,20 @@ TEST(SimWeather, BadWeatherBlocksAreRefusedWithTheKey)
             std::string::npos);
 }
 
+TEST(SimWeather, DescribeSaysWhatIsOn)
+{
+  EXPECT_EQ(wall(10.0, "").weather.describe(), "none");
+  const std::string rain = wall(10.0, "  rain: {share: 0.02}\n  wind: {amplitude: 0.5, frequency: 1}\n").weather.describe();
+  EXPECT_NE(rain.find("rain 2 % of rays"), std::string::npos) << rain;
+  EXPECT_NE(rain.find("70 % flagged"), std::string::npos) << rain;
+  EXPECT_NE(rain.find("wind 0.5 m at 1 Hz"), std::string::npos) << rain;
+  const std::string scaled = wall(10.0, "  wind: {scale: 3, gust: 0.5}\n  dual_return: true\n").weather.describe();
+  EXPECT_NE(scaled.find("own sway x 3"), std::string::npos) << scaled;
+  EXPECT_NE(scaled.find("gusts +50 %"), std::string::npos) << scaled;
+  EXPECT_NE(scaled.find("dual return"), std::string::npos) << scaled;
+  EXPECT_EQ(scaled.find("flagged"), std::string::npos) << "no noise, no flags: " << scaled;
+}
+
 TEST(SimWeather, WindGivenBothWaysIsRefused)
 {
   // The block parses, and the simulator refuses it with the reason: one way at a time.
@@ -287,6 +301,16 @@ TEST(SimWeather, WindGivenBothWaysIsRefused)
   EXPECT_NE(refusal("  wind: {amplitude: 0.5, scale: 2}\n").find("not both"), std::string::npos);
   EXPECT_NE(refusal("  wind: {amplitude: 0.5, frequency_scale: 2}\n").find("needs scale"), std::string::npos);
   EXPECT_EQ(refusal("  wind: {scale: 2, frequency_scale: 2}\n"), "");
+  // The flags' own ranges (the command line's, and the simulator nodelet's parameters): negative
+  // is "the scene's own", NaN and out of range are refused by name.
+  WeatherFlags bad;
+  EXPECT_EQ(bad.validate(), "");
+  bad.rain_share = 5.0;
+  EXPECT_NE(bad.validate().find("rain_share must be in [0, 0.9]"), std::string::npos) << bad.validate();
+  bad.rain_share = -0.5;
+  EXPECT_EQ(bad.validate(), "") << "negative: the scene's own";
+  bad.wind_scale = NAN;
+  EXPECT_NE(bad.validate().find("wind_scale"), std::string::npos) << bad.validate();
   // On the command line one way replaces the scene's other way; both at once are refused.
   Weather w = wall(10.0, "  wind: {amplitude: 0.5}\n").weather;
   WeatherFlags f;

@@ -1,11 +1,13 @@
 // rostest of the LivoxSimulator nodelet: live topics, ground-truth alignment, latched image, TF, /clock, bad scenes.
 #include <deque>
+#include <iostream>
 #include <mutex>
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
@@ -187,10 +189,10 @@ TEST(LivoxSimulator, ReplayLoopRepeatsThePacketsWithStampsMovingOn)
   EXPECT_EQ(same, m.size() - 5);
 }
 
-// Bad camera, target, knock or replay parameters: the simulator refuses to start (nothing advertised).
+// Bad camera, target, knock, replay or weather parameters (a share of 5; the wind given both ways): the simulator refuses to start (nothing advertised).
 TEST(LivoxSimulator, BadParametersStartNothing)
 {
-  for (const char* ns : {"bad_matches", "bad_knock", "bad_replay", "bad_replay_knock"})
+  for (const char* ns : {"bad_matches", "bad_knock", "bad_replay", "bad_replay_knock", "bad_weather", "bad_wind"})
   {
     ros::NodeHandle nh(ns);
     Collector<livox_surveillance::CustomMsg> lidar;
@@ -201,6 +203,31 @@ TEST(LivoxSimulator, BadParametersStartNothing)
     EXPECT_EQ(s.getNumPublishers(), 0u) << ns << ": a simulator with bad parameters must not advertise";
     EXPECT_EQ(r.getNumPublishers(), 0u) << ns;
   }
+}
+
+// Weather from the nodelet's parameters (rain_share 0.05, wind_scale 3 in ns rainy): the ground
+// truth marks the drops (gt_instance kWeatherInstance, 65535) in about 5 % of the points; the
+// simulator without weather parameters has none.
+TEST(LivoxSimulator, WeatherFromParameters)
+{
+  auto weatherShare = [](const std::string& ns) {
+    ros::NodeHandle nh(ns);
+    Collector<sensor_msgs::PointCloud2> truth;
+    ros::Subscriber s = nh.subscribe("livox/ground_truth", 100, &Collector<sensor_msgs::PointCloud2>::cb, &truth);
+    EXPECT_TRUE(waitFor([&] { return truth.size() >= 10; }, 60.0)) << ns << ": " << truth.size() << " messages";
+    std::lock_guard<std::mutex> lock(truth.mutex);
+    size_t weather = 0, all = 0;
+    for (const auto& m : truth.messages)
+      for (sensor_msgs::PointCloud2ConstIterator<uint16_t> it(*m, "gt_instance"); it != it.end(); ++it, ++all)
+        weather += *it == 65535;
+    return all > 0 ? static_cast<double>(weather) / static_cast<double>(all) : -1.0;
+  };
+  const double rainy = weatherShare("rainy"), dry = weatherShare("sim");
+  std::cout << "weather points in the ground truth: " << rainy << " with rain_share 0.05, " << dry << " without"
+            << std::endl;
+  EXPECT_GT(rainy, 0.02) << "rain_share 0.05";
+  EXPECT_LT(rainy, 0.08);
+  EXPECT_EQ(dry, 0.0);
 }
 
 int main(int argc, char** argv)
