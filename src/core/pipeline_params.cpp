@@ -107,6 +107,9 @@ const std::vector<std::string>& pipelineParamNames()
         // simulator
         "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
         "scan_pattern", "speed", "duration", "publish_clock", "start_time", "knock_time", "knock_yaw_deg", "replay_period",
+        // simulator: weather over the scene's (WeatherFlags, SimulatorRos::loadSpec())
+        "rain_share", "rain_mm_h", "snow_mm_h", "flagged", "fog_visibility", "fog_start", "dust_range", "wind_amplitude",
+        "wind_frequency", "wind_gust", "wind_scale", "wind_frequency_scale", "dual_return",
         // simulator: camera, targets and survey reference for the registration (sim_camera_ros.h)
         "camera", "camera_rate", "pixel_noise", "wrong_matches", "target_time", "reference", "site_frame",
         "reference_noise", "camera_pose_frame",
