@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -133,8 +134,20 @@ struct WeatherFlags
   double wind_amplitude = -1, wind_frequency = -1, wind_gust = -1, wind_scale = -1, wind_frequency_scale = -1;
   bool dual_return = false;
 
+  /// A numeric flag by its field name (also the simulator nodelet's parameter and a key of the
+  /// offline pipeline YAML), with the command line's range.
+  struct Number
+  {
+    const char* name;
+    double WeatherFlags::*field;
+    double lo, hi;
+  };
+  /// @brief Every numeric flag: one table for validate(), the nodelet's parameters and the offline
+  /// loader's known keys (dual_return, the one switch, is not in it).
+  static const std::vector<Number>& numbers();
+
   /// @brief Empty when every given flag (not negative) is in its range, else a message naming the
-  /// first that is not; NaN is refused. The ranges are the command line's.
+  /// first that is not; NaN is refused.
   std::string validate() const;
 
   /// @brief Applies the given flags to @p weather; @p sensor_origin and @p sensor_axis (world) place

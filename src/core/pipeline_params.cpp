@@ -2,6 +2,7 @@
 #include "livox_surveillance/pipeline_params.h"
 
 #include "livox_surveillance/param_file.h"
+#include "livox_surveillance/sim_weather.h"
 
 #include <algorithm>
 #include <cmath>
@@ -107,9 +108,8 @@ const std::vector<std::string>& pipelineParamNames()
         // simulator
         "scene", "seed", "format", "publish_freq", "world_frame", "range_noise", "angular_jitter", "dropout",
         "scan_pattern", "speed", "duration", "publish_clock", "start_time", "knock_time", "knock_yaw_deg", "replay_period",
-        // simulator: weather over the scene's (WeatherFlags, SimulatorRos::loadSpec())
-        "rain_share", "rain_mm_h", "snow_mm_h", "flagged", "fog_visibility", "fog_start", "dust_range", "wind_amplitude",
-        "wind_frequency", "wind_gust", "wind_scale", "wind_frequency_scale", "dual_return",
+        // simulator: weather over the scene's, the switch (the numbers: WeatherFlags::numbers(), below)
+        "dual_return",
         // simulator: camera, targets and survey reference for the registration (sim_camera_ros.h)
         "camera", "camera_rate", "pixel_noise", "wrong_matches", "target_time", "reference", "site_frame",
         "reference_noise", "camera_pose_frame",
@@ -122,6 +122,8 @@ const std::vector<std::string>& pipelineParamNames()
         "reference_from_camera", "reference_as_child", "monitor_window", "monitor_voxel",
         "mad_k", "max_correspondence", "max_iterations", "min_fitness", "ransac_threshold_px"};
     n.insert(n.end(), segmenterParamNames().begin(), segmenterParamNames().end());
+    for (const WeatherFlags::Number& f : WeatherFlags::numbers())
+      n.push_back(f.name);
     std::sort(n.begin(), n.end());
     n.erase(std::unique(n.begin(), n.end()), n.end());
     return n;

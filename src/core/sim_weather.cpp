@@ -214,32 +214,35 @@ WeatherSample sampleWeather(const Weather& weather, const Eigen::Vector3d& origi
   return w;
 }
 
+const std::vector<WeatherFlags::Number>& WeatherFlags::numbers()
+{
+  static const std::vector<Number> table = {{"rain_share", &WeatherFlags::rain_share, 0.0, 0.9},
+                                            {"rain_mm_h", &WeatherFlags::rain_mm_h, 0.0, 500.0},
+                                            {"snow_mm_h", &WeatherFlags::snow_mm_h, 0.0, 500.0},
+                                            {"flagged", &WeatherFlags::flagged, 0.0, 1.0},
+                                            {"fog_visibility", &WeatherFlags::fog_visibility, 1.0, 1e6},
+                                            {"fog_start", &WeatherFlags::fog_start, 0.0, 1e9},
+                                            {"dust_range", &WeatherFlags::dust_range, 0.5, 1000.0},
+                                            {"wind_amplitude", &WeatherFlags::wind_amplitude, 0.0, 10.0},
+                                            {"wind_frequency", &WeatherFlags::wind_frequency, 0.0, 20.0},
+                                            {"wind_gust", &WeatherFlags::wind_gust, 0.0, 10.0},
+                                            {"wind_scale", &WeatherFlags::wind_scale, 0.0, 100.0},
+                                            {"wind_frequency_scale", &WeatherFlags::wind_frequency_scale, 0.01, 100.0}};
+  return table;
+}
+
 std::string WeatherFlags::validate() const
 {
-  struct Flag
-  {
-    const char* name;
-    double value, lo, hi;
-  };
-  const Flag flags[] = {{"rain_share", rain_share, 0.0, 0.9},
-                        {"rain_mm_h", rain_mm_h, 0.0, 500.0},
-                        {"snow_mm_h", snow_mm_h, 0.0, 500.0},
-                        {"flagged", flagged, 0.0, 1.0},
-                        {"fog_visibility", fog_visibility, 1.0, 1e6},
-                        {"fog_start", fog_start, 0.0, 1e9},
-                        {"dust_range", dust_range, 0.5, 1000.0},
-                        {"wind_amplitude", wind_amplitude, 0.0, 10.0},
-                        {"wind_frequency", wind_frequency, 0.0, 20.0},
-                        {"wind_gust", wind_gust, 0.0, 10.0},
-                        {"wind_scale", wind_scale, 0.0, 100.0},
-                        {"wind_frequency_scale", wind_frequency_scale, 0.01, 100.0}};
   std::ostringstream e;
-  for (const Flag& f : flags)
-    if (std::isnan(f.value) || (f.value >= 0.0 && outOfRange(f.value, f.lo, f.hi)))
+  for (const Number& f : numbers())
+  {
+    const double v = this->*f.field;
+    if (std::isnan(v) || (v >= 0.0 && outOfRange(v, f.lo, f.hi)))
     {
-      e << f.name << " must be in [" << f.lo << ", " << f.hi << "] (negative: the scene's own), got " << f.value;
+      e << f.name << " must be in [" << f.lo << ", " << f.hi << "] (negative: the scene's own), got " << v;
       break;
     }
+  }
   return e.str();
 }
 

@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <sstream>
-#include <utility>
 
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Image.h>
@@ -42,15 +41,8 @@ SimulationSpec SimulatorRos::loadSpec(const ros::NodeHandle& pnh)
   // Weather over the scene file's `weather:` block: simulate_bag's flags by their field names
   // (README "Weather"); negative: the scene's own. Checked in s.validate().
   WeatherFlags& w = s.weather;
-  const std::pair<const char*, double*> weather[] = {
-      {"rain_share", &w.rain_share},         {"rain_mm_h", &w.rain_mm_h},
-      {"snow_mm_h", &w.snow_mm_h},           {"flagged", &w.flagged},
-      {"fog_visibility", &w.fog_visibility}, {"fog_start", &w.fog_start},
-      {"dust_range", &w.dust_range},         {"wind_amplitude", &w.wind_amplitude},
-      {"wind_frequency", &w.wind_frequency}, {"wind_gust", &w.wind_gust},
-      {"wind_scale", &w.wind_scale},         {"wind_frequency_scale", &w.wind_frequency_scale}};
-  for (const auto& f : weather)
-    pnh.param(f.first, *f.second, *f.second);
+  for (const WeatherFlags::Number& f : WeatherFlags::numbers())
+    pnh.param(f.name, w.*f.field, w.*f.field);
   pnh.param("dual_return", w.dual_return, w.dual_return);
   // One file as a string (several .npy parts separated by spaces, as a roslaunch arg can only
   // carry one string), or the parts of a table as a list.

@@ -14,6 +14,7 @@
 #include "livox_surveillance/background_interpolation.h"
 #include "livox_surveillance/param_file.h"
 #include "livox_surveillance/pipeline_params.h"
+#include "livox_surveillance/sim_weather.h"
 #include "temp_dir.h"
 
 using namespace livox_surveillance;
@@ -167,6 +168,24 @@ TEST(Defaults, LaunchFilesAndCoreAgree)
     }
   }
   EXPECT_GE(checked, 8u);  // absorb_time, evidence_threshold, integration_time, sensor in several files
+}
+
+// The simulator's launch file passes every weather flag the nodelet reads (WeatherFlags::numbers()
+// and dual_return), each by default the scene's own (negative, or false).
+TEST(Defaults, SimulatorLaunchPassesEveryWeatherFlag)
+{
+  std::map<std::string, std::string> params;
+  for (const std::string& path : launchFiles())
+    if (std::filesystem::path(path).filename() == "simulator.launch")
+      for (const auto& kv : parseLaunch(path).params)
+        params[kv.first] = kv.second;
+  ASSERT_FALSE(params.empty()) << "simulator.launch not found";
+  for (const WeatherFlags::Number& f : WeatherFlags::numbers())
+  {
+    ASSERT_EQ(params.count(f.name), 1u) << f.name;
+    EXPECT_LT(number(params[f.name]), 0.0) << f.name;
+  }
+  EXPECT_EQ(params["dual_return"], "false");
 }
 
 // A rosparam file made of every <param> the launch files set, in one section per nodelet (as
