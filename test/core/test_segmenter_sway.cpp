@@ -169,6 +169,19 @@ void expectWalkersKept(const SwayRun& base, const SwayRun& r, double slack)
   EXPECT_GE(r.recall(), base.recall() - slack);
 }
 
+// The walkers the defaults report, against the figure measured when the rules landed. Each rule
+// test compares with its own rule switched off, so a change that costs every run alike (a bar
+// lowered for all the rules: sway_recur_weight 0.15 cost 0.4-0.8 % of the walkers' frames in
+// every window, which no rule test's slack caught, docs/strong_sway.md) is caught only against
+// an absolute figure. The runs are deterministic (seeded simulator, one thread); the floor is the
+// measured figure less 0.003, a few walker frames.
+void expectWalkersAtLeast(const SwayRun& defaults, double measured)
+{
+  EXPECT_GE(defaults.walkersFound(), measured - 0.003)
+      << "the defaults report walkers in fewer of their frames than when the rules were measured (the right-hand "
+         "figure plus 0.003)";
+}
+
 // The sway scene after two minutes (frames 1200-1500) without the recurring surfaces and the
 // leaving-foliage hold: the baseline of the three tests of what a settled canopy leaves (foliage
 // places, recurring surfaces, the hold), run once for all three.
@@ -242,7 +255,7 @@ TEST(SegmenterSway, FoliageObjectsAreNotReportedAndWalkersBesideThemAre)
   // and 0.892.
   EXPECT_LT(def.falseObjectsPerFrame(), 0.15 * off.falseObjectsPerFrame());
   EXPECT_LT(all.falseObjectsPerFrame(), 0.7 * off.falseObjectsPerFrame());
-  EXPECT_GT(def.walkersFound(), 0.95);
+  expectWalkersAtLeast(def, 0.96196);
   EXPECT_GE(def.walkersFound(), off.walkersFound() - 0.005) << "followed walkers are judged by their own track";
   EXPECT_GE(def.recall(), off.recall() - 0.005);
   EXPECT_GT(def.walkersFound(), all.walkersFound()) << "judging every object by one frame costs walkers";
@@ -385,18 +398,20 @@ Simulator windyScene(uint64_t seed, const std::string& name = "courtyard")
 
 // One rule on the settled windy courtyard (or @p scene) of @p seed, scored from frame @p first
 // (100 s) to @p end (220 s): the defaults against @p off (the rule switched off), named @p rule.
-// The walkers' bars are expectWalkersKept()'s ("walkers": every true object).
-void expectRuleHelpsInWind(uint64_t seed, const SegmenterConfig& off, const std::string& rule, int first = 1000,
-                           int end = 2200, const std::string& scene = "courtyard",
-                           const SegmenterConfig& on = SegmenterConfig())
+// The walkers' bars are expectWalkersKept()'s ("walkers": every true object). Returns the run
+// with the rule (@p on).
+SwayRun expectRuleHelpsInWind(uint64_t seed, const SegmenterConfig& off, const std::string& rule, int first = 1000,
+                              int end = 2200, const std::string& scene = "courtyard",
+                              const SegmenterConfig& on = SegmenterConfig())
 {
   const Simulator sim = windyScene(seed, scene);
   const SwayRun without = run(sim, off, first, end), with = run(sim, on, first, end);
   const std::string name = "without " + rule;
   printRuns({{name.c_str(), &without}, {"with it", &with}});
-  ASSERT_GT(with.walker_frames, static_cast<size_t>(end - first) * 5 / 6);
+  EXPECT_GT(with.walker_frames, static_cast<size_t>(end - first) * 5 / 6);
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << rule << " must do some of the work";
   expectWalkersKept(without, with, 0.005);
+  return with;
 }
 
 TEST(SegmenterSway, RecurringSurfacesWhereFoliageKeepsEndingCatchTheBushBeforeTheCar)
@@ -433,7 +448,7 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // 0.94629 -> 0.94617).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
-  expectRuleHelpsInWind(23, off, "the hold");
+  expectWalkersAtLeast(expectRuleHelpsInWind(23, off, "the hold"), 0.98192);
 }
 
 TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwing)
@@ -491,7 +506,7 @@ TEST(SegmenterSway, NewBesideAPersonTheCrownsFragmentsWaitForTheirSecondFrame)
   // 0.93735 (0.93741 -> 0.93732 while the swing tips took a component from its first match).
   SegmenterConfig off;
   off.model.sway_beside_width = 0.0;
-  expectRuleHelpsInWind(7, off, "the rule", 300, 600);
+  expectWalkersAtLeast(expectRuleHelpsInWind(7, off, "the rule", 300, 600), 0.96299);
 }
 
 TEST(SegmenterSway, SwingTipsLearntFromDropsCatchTheStreetsNearFoliage)
@@ -508,7 +523,7 @@ TEST(SegmenterSway, SwingTipsLearntFromDropsCatchTheStreetsNearFoliage)
   // absorbed by design, hold it down; from the first match: 0.931, 0.7553).
   SegmenterConfig off;
   off.model.sway_drop_recur_share = 1.0;
-  expectRuleHelpsInWind(23, off, "the swing tips", 300, 1200, "street");
+  expectWalkersAtLeast(expectRuleHelpsInWind(23, off, "the swing tips", 300, 1200, "street"), 0.93208);
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
