@@ -135,15 +135,19 @@ struct WeatherFlags
   bool dual_return = false;
 
   /// A numeric flag by its field name (also the simulator nodelet's parameter and a key of the
-  /// offline pipeline YAML), with the command line's range.
+  /// offline pipeline YAML), with its range and its option on the tools' command lines.
   struct Number
   {
     const char* name;
     double WeatherFlags::*field;
     double lo, hi;
+    const char* option;  ///< e.g. "--rain-share"
+    const char* meta;    ///< the value in --help, e.g. "S"
+    const char* help;
   };
-  /// @brief Every numeric flag: one table for validate(), the nodelet's parameters and the offline
-  /// loader's known keys (dual_return, the one switch, is not in it).
+  /// @brief Every numeric flag: one table for validate(), the nodelet's parameters, the offline
+  /// loader's known keys and the options of simulate_bag and evaluate_weather (dual_return, the
+  /// one switch, is not in it).
   static const std::vector<Number>& numbers();
 
   /// @brief Empty when every given flag (not negative) is in its range, else a message naming the

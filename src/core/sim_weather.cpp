@@ -216,18 +216,27 @@ WeatherSample sampleWeather(const Weather& weather, const Eigen::Vector3d& origi
 
 const std::vector<WeatherFlags::Number>& WeatherFlags::numbers()
 {
-  static const std::vector<Number> table = {{"rain_share", &WeatherFlags::rain_share, 0.0, 0.9},
-                                            {"rain_mm_h", &WeatherFlags::rain_mm_h, 0.0, 500.0},
-                                            {"snow_mm_h", &WeatherFlags::snow_mm_h, 0.0, 500.0},
-                                            {"flagged", &WeatherFlags::flagged, 0.0, 1.0},
-                                            {"fog_visibility", &WeatherFlags::fog_visibility, 1.0, 1e6},
-                                            {"fog_start", &WeatherFlags::fog_start, 0.0, 1e9},
-                                            {"dust_range", &WeatherFlags::dust_range, 0.5, 1000.0},
-                                            {"wind_amplitude", &WeatherFlags::wind_amplitude, 0.0, 10.0},
-                                            {"wind_frequency", &WeatherFlags::wind_frequency, 0.0, 20.0},
-                                            {"wind_gust", &WeatherFlags::wind_gust, 0.0, 10.0},
-                                            {"wind_scale", &WeatherFlags::wind_scale, 0.0, 100.0},
-                                            {"wind_frequency_scale", &WeatherFlags::wind_frequency_scale, 0.01, 100.0}};
+  static const std::vector<Number> table = {
+      {"rain_share", &WeatherFlags::rain_share, 0.0, 0.9, "--rain-share", "S",
+       "share of rays returning from rain drops at 0.5-15 m"},
+      {"rain_mm_h", &WeatherFlags::rain_mm_h, 0.0, 500.0, "--rain", "MM_H", "rain intensity (10 mm/h: 2 % of the rays)"},
+      {"snow_mm_h", &WeatherFlags::snow_mm_h, 0.0, 500.0, "--snow", "MM_H", "snow intensity, water equivalent"},
+      {"flagged", &WeatherFlags::flagged, 0.0, 1.0, "--flagged", "S",
+       "share of weather returns the firmware flags (default 0.7)"},
+      {"fog_visibility", &WeatherFlags::fog_visibility, 1.0, 1e6, "--fog", "M", "fog of this visibility (m)"},
+      {"fog_start", &WeatherFlags::fog_start, 0.0, 1e9, "--fog-start", "S", "scene time the fog sets in (default 0)"},
+      {"dust_range", &WeatherFlags::dust_range, 0.5, 1000.0, "--dust", "M",
+       "a dust burst (radius 2 m) this far along the sensor axis from 12 to 27 s, drifting 0.3 m/s"},
+      {"wind_amplitude", &WeatherFlags::wind_amplitude, 0.0, 10.0, "--wind", "M",
+       "wind: canopies sway about this amplitude"},
+      {"wind_frequency", &WeatherFlags::wind_frequency, 0.0, 20.0, "--wind-frequency", "HZ",
+       "wind: sway frequency (default 1)"},
+      {"wind_gust", &WeatherFlags::wind_gust, 0.0, 10.0, "--wind-gust", "G",
+       "wind: relative amplitude increase in gusts (default 0)"},
+      {"wind_scale", &WeatherFlags::wind_scale, 0.0, 100.0, "--wind-scale", "S",
+       "wind: every swaying part's own amplitude times S (instead of --wind)"},
+      {"wind_frequency_scale", &WeatherFlags::wind_frequency_scale, 0.01, 100.0, "--wind-frequency-scale", "F",
+       "wind: with --wind-scale: every part's own frequency times F (default 1)"}};
   return table;
 }
 

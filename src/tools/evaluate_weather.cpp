@@ -113,21 +113,8 @@ int main(int argc, char** argv)
   cli.option("--false-objects", &dump_path, "FILE.csv",
              "write every false object of every scored frame (variant, time, points, centroid, range, extent,\n"
              "                      the scene parts its points hit) to FILE.csv");
-  cli.option("--rain-share", &spec.weather.rain_share, "S", "share of rays returning from drops at 0.5-15 m", 0.0, 0.9);
-  cli.option("--rain", &spec.weather.rain_mm_h, "MM_H", "rain intensity", 0.0, 500.0);
-  cli.option("--snow", &spec.weather.snow_mm_h, "MM_H", "snow intensity, water equivalent", 0.0, 500.0);
-  cli.option("--flagged", &spec.weather.flagged, "S", "share of weather returns flagged (default 0.7)", 0.0, 1.0);
-  cli.option("--fog", &spec.weather.fog_visibility, "M", "fog of this visibility (m)", 1.0, 1e6);
-  cli.option("--fog-start", &spec.weather.fog_start, "S", "scene time the fog sets in (default 0)", 0.0, 1e9);
-  cli.option("--dust", &spec.weather.dust_range, "M", "dust burst this far along the sensor axis, 12-27 s", 0.5,
-             1000.0);
-  cli.option("--wind", &spec.weather.wind_amplitude, "M", "canopies sway about this amplitude", 0.0, 10.0);
-  cli.option("--wind-frequency", &spec.weather.wind_frequency, "HZ", "sway frequency (default 1)", 0.0, 20.0);
-  cli.option("--wind-gust", &spec.weather.wind_gust, "G", "relative amplitude increase in gusts", 0.0, 10.0);
-  cli.option("--wind-scale", &spec.weather.wind_scale, "S",
-             "every swaying part's own amplitude times S (instead of --wind)", 0.0, 100.0);
-  cli.option("--wind-frequency-scale", &spec.weather.wind_frequency_scale, "F",
-             "with --wind-scale: every part's own frequency times F (default 1)", 0.01, 100.0);
+  for (const WeatherFlags::Number& f : WeatherFlags::numbers())
+    cli.option(f.option, &(spec.weather.*f.field), f.meta, f.help, f.lo, f.hi);
   cli.flag("--dual-return", &spec.weather.dual_return, "Avia dual-return mode");
   cli.parse(argc, argv);
   spec.options.seed = static_cast<uint64_t>(seed);

@@ -65,24 +65,8 @@ int main(int argc, char** argv)
   cli.option("--frame-id", &spec.frame_id, "ID", "sensor frame (default livox_frame)");
   cli.option("--range-noise", &spec.options.range_noise, "M", "1-sigma range noise (default 0.02)", 0.0, 10.0);
   // Weather (README "Weather"): given flags replace the scene file's `weather:` values.
-  cli.option("--rain-share", &spec.weather.rain_share, "S", "share of rays returning from rain drops at 0.5-15 m", 0.0,
-             0.9);
-  cli.option("--rain", &spec.weather.rain_mm_h, "MM_H", "rain intensity (10 mm/h: 2 % of the rays)", 0.0, 500.0);
-  cli.option("--snow", &spec.weather.snow_mm_h, "MM_H", "snow intensity, water equivalent", 0.0, 500.0);
-  cli.option("--flagged", &spec.weather.flagged, "S", "share of weather returns the firmware flags (default 0.7)",
-             0.0, 1.0);
-  cli.option("--fog", &spec.weather.fog_visibility, "M", "fog of this visibility (m)", 1.0, 1e6);
-  cli.option("--fog-start", &spec.weather.fog_start, "S", "scene time the fog sets in (default 0)", 0.0, 1e9);
-  cli.option("--dust", &spec.weather.dust_range, "M",
-             "a dust burst (radius 2 m) this far along the sensor axis from 12 to 27 s, drifting 0.3 m/s", 0.5, 1000.0);
-  cli.option("--wind", &spec.weather.wind_amplitude, "M", "wind: canopies sway about this amplitude", 0.0, 10.0);
-  cli.option("--wind-frequency", &spec.weather.wind_frequency, "HZ", "wind: sway frequency (default 1)", 0.0, 20.0);
-  cli.option("--wind-gust", &spec.weather.wind_gust, "G", "wind: relative amplitude increase in gusts (default 0)",
-             0.0, 10.0);
-  cli.option("--wind-scale", &spec.weather.wind_scale, "S",
-             "wind: every swaying part's own amplitude times S (instead of --wind)", 0.0, 100.0);
-  cli.option("--wind-frequency-scale", &spec.weather.wind_frequency_scale, "F",
-             "wind: with --wind-scale: every part's own frequency times F (default 1)", 0.01, 100.0);
+  for (const WeatherFlags::Number& f : WeatherFlags::numbers())
+    cli.option(f.option, &(spec.weather.*f.field), f.meta, f.help, f.lo, f.hi);
   cli.flag("--dual-return", &spec.weather.dual_return,
            "Avia dual-return mode: two returns per shot (tag bits 4-5), the shot rate halved");
   cli.flag("--package-type", &package_type,

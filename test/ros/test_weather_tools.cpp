@@ -178,3 +178,25 @@ TEST(WeatherTools, BadWeatherOptionsAreRefusedByName)
   EXPECT_EQ(WEXITSTATUS(status), 1) << none;
   EXPECT_NE(none.find("matches no variant"), std::string::npos) << none;
 }
+
+TEST(WeatherTools, EveryWeatherFlagIsAnOptionOfBothToolsWithItsRange)
+{
+  // simulate_bag and evaluate_weather take their weather options from WeatherFlags::numbers(),
+  // the table the simulator nodelet's parameters and validate() read: each is listed in --help,
+  // and a value beyond its upper bound is refused naming it (exit 2), in both tools.
+  for (const std::string tool : {"simulate_bag", "evaluate_weather"})
+  {
+    int status = 0;
+    const std::string help = run(toolPath(tool) + " --help", &status);
+    ASSERT_EQ(WEXITSTATUS(status), 0) << help;
+    for (const WeatherFlags::Number& f : WeatherFlags::numbers())
+    {
+      EXPECT_NE(help.find(std::string(f.option) + " "), std::string::npos) << tool << " lacks " << f.option;
+      std::ostringstream over;
+      over << " " << f.option << " " << f.hi * 2 + 1 << (tool == "simulate_bag" ? " x.bag" : "");
+      const std::string out = run(toolPath(tool) + over.str(), &status);
+      EXPECT_EQ(WEXITSTATUS(status), 2) << tool << over.str() << ": " << out;
+      EXPECT_NE(out.find(tool + ": " + f.option + ":"), std::string::npos) << out;
+    }
+  }
+}
