@@ -169,16 +169,17 @@ void expectWalkersKept(const SwayRun& base, const SwayRun& r, double slack)
   EXPECT_GE(r.recall(), base.recall() - slack);
 }
 
-// The walkers the defaults report, against the figure measured when the rules landed. Each rule
-// test compares with its own rule switched off, so a change that costs every run alike (a bar
-// lowered for all the rules: sway_recur_weight 0.15 cost 0.4-0.8 % of the walkers' frames in
-// every window, which no rule test's slack caught, docs/strong_sway.md) is caught only against
-// an absolute figure. The runs are deterministic (seeded simulator, one thread); the floor is the
-// measured figure less 0.003, a few walker frames.
-void expectWalkersAtLeast(const SwayRun& defaults, double measured)
+// The walkers a run of the defaults reports (or of the defaults less the rules a test switches
+// off in all its runs), against the figure measured when the rules landed. Each rule test compares
+// with its own rule switched off, so a change that costs every run alike (a bar lowered for all
+// the rules: sway_recur_weight 0.15 cost 0.4-0.8 % of the walkers' frames in every window, which
+// no rule test's slack caught, docs/strong_sway.md) is caught only against an absolute figure.
+// The runs are deterministic (seeded simulator, one thread); the floor is the measured figure
+// less 0.003, a few walker frames.
+void expectWalkersAtLeast(const SwayRun& r, double measured)
 {
-  EXPECT_GE(defaults.walkersFound(), measured - 0.003)
-      << "the defaults report walkers in fewer of their frames than when the rules were measured (the right-hand "
+  EXPECT_GE(r.walkersFound(), measured - 0.003)
+      << "the walkers are reported in fewer of their frames than when the rules were measured (the right-hand "
          "figure plus 0.003)";
 }
 
@@ -357,6 +358,7 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
       << "judging followed tracks by their recurring points must do some of the work";
   for (const SwayRun* r : {&young, &with})
     expectWalkersKept(without, *r, 0.01);
+  expectWalkersAtLeast(with, 0.95070);
 }
 
 TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAreFound)
