@@ -351,7 +351,8 @@ TEST(ModelPersistence, SaveToAReadOnlyFolderFailsClearlyAndKeepsThePreviousFile)
     return "chmod:" + e + "|" + (readAll(path) == before ? "intact" : "changed");
   });
   if (err == "skip")
-    GTEST_SKIP() << "root without CAP_SYS_ADMIN: a read-only folder cannot be made here";
+    GTEST_SKIP() << "root, but no private tmpfs could be mounted (no CAP_SYS_ADMIN, or a chroot whose / is no "
+                    "mount point): a read-only folder cannot be made here (chmod does not stop root)";
   const bool mounted = err.rfind("mount:", 0) == 0;
   ASSERT_TRUE(mounted || err.rfind("chmod:", 0) == 0) << err;
   EXPECT_NE(err.find("cannot create " + path + ".tmp."), std::string::npos) << err;
