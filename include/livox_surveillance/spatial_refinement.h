@@ -36,6 +36,10 @@ struct RefinementConfig
   int confirm_hits = 2;
   double confirm_time = 0.25;   ///< s: earlier objects count this long (2 frames of 100 ms, and a bit)
   double confirm_speed = 15.0;  ///< m/s: fastest object expected (traffic in a town)
+  /// Share in (0, 1]: the one-to-one tracks the foliage tests read (SpatialRefinement::ObjectChain)
+  /// are associated from each track's smoothed centre, which moves this far towards each new
+  /// object's box centre (TrackMemory::centre_smoothing; 1: from the last object's box centre).
+  double track_smoothing = 0.5;
 
   /// @brief Empty when usable, else a message naming the bad value.
   std::string validate() const;
@@ -143,6 +147,15 @@ struct TrackMemory
   /// (The segmenter passes sway_beside_width; docs/strong_sway.md "New beside a person", "New
   /// above a person, new beside a new object".)
   float beside_width = 0.f;
+  /// Share in (0, 1]: how far a track's centre, which the one-to-one association measures from,
+  /// moves towards each new object's box centre (an exponential smoothing of the track's centres;
+  /// 1: the last object's box centre, the association before). A box centre jumps when an object
+  /// merges with a neighbour for a frame and splits from it again: a walker who merged with
+  /// street's planter pulled the merged box's centre towards the planter, and the planter's part,
+  /// nearer to that centre than the walker, took the walker's track. At 0.5 the centre lags a
+  /// walker at 1.5 m/s by 0.15 m (the segmenter passes RefinementConfig::track_smoothing;
+  /// docs/strong_sway.md "Track centres").
+  float centre_smoothing = 1.f;
 };
 
 /// @brief The refinement's clustering step on its own: Euclidean clusters of the points listed in
@@ -351,6 +364,7 @@ private:
     bool foliage = false;         // kFoliageObject
     bool hidden_before = false;   // ObjectChain::hidden_before
     bool foliage_before = false;  // ObjectChain::foliage_before
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero();  // the track's smoothed centre (TrackMemory::centre_smoothing)
   };
   std::vector<Seen> memory_, current_;
   std::vector<uint32_t> reported_;  // per reported object of the last confirm(): its index into memory_
@@ -361,6 +375,7 @@ private:
   struct Pair
   {
     float d2;                  // squared distance of the box centres
+    float d2_track;            // squared distance of this frame's box centre from the track's centre
     uint32_t current, earlier; // this frame's object, index into memory_
   };
   std::vector<Pair> pairs_;    // candidate track continuations of this frame

@@ -756,6 +756,7 @@ SegmentationResult BackgroundSegmenter::segment(const PointLayout& layout, const
   memory.handover_shrink = static_cast<float>(config_.model.sway_handover_shrink);
   memory.handover_width = static_cast<float>(config_.model.sway_handover_width);
   memory.beside_width = static_cast<float>(config_.model.sway_beside_width);
+  memory.centre_smoothing = static_cast<float>(config_.refinement.track_smoothing);
   refinement_.confirm(config_.refinement, stamp_ns * 1e-9, range_, data, layout.point_step, xyz, &res.labels,
                       &res.refinement, &sway_flag_, memory);
   dropSwayingObjects(data, layout.point_step, xyz, &res);
@@ -841,6 +842,7 @@ void forEachParam(Config& c, F f)
   f("confirm_hits", c.refinement.confirm_hits);
   f("confirm_time", c.refinement.confirm_time);
   f("confirm_speed", c.refinement.confirm_speed);
+  f("track_smoothing", c.refinement.track_smoothing);
   f("tag_filter", c.noise.tag_filter);
   f("tag_drop_spatial", c.noise.tag_drop_spatial);
   f("tag_drop_intensity", c.noise.tag_drop_intensity);

@@ -127,6 +127,8 @@ std::string RefinementConfig::validate() const
     e << "confirm_time must be in [0.001, 10] s, got " << confirm_time;
   else if (!std::isfinite(confirm_speed) || confirm_speed < 0.0 || confirm_speed > 1000.0)
     e << "confirm_speed must be in [0, 1000] m/s, got " << confirm_speed;
+  else if (!std::isfinite(track_smoothing) || track_smoothing <= 0.0 || track_smoothing > 1.0)
+    e << "track_smoothing must be in (0, 1] (1: tracks associated from the last box centre), got " << track_smoothing;
   return e.str();
 }
 
@@ -466,7 +468,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
       if (cur.box.squaredExteriorDistance(it->box) > gate * gate)
         continue;
       best = std::max(best, it->hits);
-      pairs_.push_back({(cur.box.center() - it->box.center()).squaredNorm(), static_cast<uint32_t>(c),
+      pairs_.push_back({(cur.box.center() - it->box.center()).squaredNorm(),
+                        (cur.box.center() - it->centre).squaredNorm(), static_cast<uint32_t>(c),
                         static_cast<uint32_t>(it - memory_.begin())});
     }
     cur.hits = std::min(best + 1, kMaxHits);  // the chain's length: how long the object has been followed
@@ -475,9 +478,12 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // The tracks (what the foliage test reads): unlike the chains above, which an object may share
   // with any neighbour in its gate (a leaf beside a walker continues the walker's chain, and a
   // canopy's fragments pass the longest chain among them on), each earlier object is continued by
-  // one object at most, the nearest centres first (greedy one-to-one association, by hand), so a
-  // track's history is one object's. An object near a swaying surface whose box lies apart from a
-  // track's last object that was not (TrackMemory::handover_gap) is not that object: a canopy's
+  // one object at most, the nearest to the track's centre first (greedy one-to-one association, by
+  // hand), so a track's history is one object's. The track's centre is smoothed over its objects
+  // (TrackMemory::centre_smoothing): a box merged with a neighbour for a frame does not drag the
+  // track onto the neighbour (docs/strong_sway.md "Track centres"). An object near a swaying
+  // surface whose box lies apart from a track's last object that was not
+  // (TrackMemory::handover_gap) is not that object: a canopy's
   // fragment in the gate of a person just hidden behind the canopy (docs/strong_sway.md "Track handovers"); so
   // is one only partly near whose box lies apart from a person-sized last object: the fragment of
   // street's planter or of a crown above the pavement, judged at the edge of its sway record, that
@@ -490,7 +496,10 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   for (const Pair& q : pairs_)
     if (nearest_[q.current] < 0)
       nearest_[q.current] = static_cast<int32_t>(q.earlier);
+  if (track_memory.centre_smoothing < 1.f)
+    std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2_track < y.d2_track; });
   taken_.assign(kept, 0);
+  const float smoothing = std::min(1.f, std::max(0.f, track_memory.centre_smoothing));  // (validated by the caller)
   const bool handover = (track_memory.handover_gap > 0.f || track_memory.handover_shrink > 0.f) && near_sway &&
                         near_sway->size() == kept;
   for (const Pair& q : pairs_)
@@ -516,6 +525,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     from.continued = true;
     Seen& cur = current_[q.current];
     cur.track = std::min(from.track + 1, kMaxHits);
+    cur.centre = smoothing < 1.f ? Eigen::Vector3f(from.centre + smoothing * (cur.box.center() - from.centre))
+                                 : Eigen::Vector3f(cur.box.center());
     cur.near_before = from.sway_now;
     cur.points_before = from.points;
     cur.hidden_before = from.hidden && (from.track == 1 || from.hidden_before);
@@ -544,6 +555,7 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     {
       Seen& cur = current_[c];
       cur.track = 1;
+      cur.centre = cur.box.center();
       judge(near_sway, c, &cur);
       cur.ever_near = cur.partly_near;
       cur.sway_frames = cur.sway_now ? 1 : 0;

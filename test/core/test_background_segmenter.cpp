@@ -258,5 +258,5 @@ TEST(BackgroundSegmenter, EveryTunableCanBeSetAndReadByName)
   }
   EXPECT_FALSE(setSegmenterParam(&c, "no_such_thing", 1.0));
   EXPECT_THROW(segmenterParam(c, "no_such_thing"), std::invalid_argument);
-  EXPECT_EQ(segmenterParamNames().size(), 72u);  // 23 + the 20 weather filter tunables + 24 of strong sway + 3 of object confirmation + pore_radius and pore_reach (issue 11)
+  EXPECT_EQ(segmenterParamNames().size(), 73u);  // 23 + the 20 weather filter tunables + 24 of strong sway + 3 of object confirmation + pore_radius and pore_reach (issue 11) + track_smoothing
 }

@@ -253,7 +253,8 @@ TEST(ObjectConfirmation, BadConfirmationParametersAreRefusedWithTheirName)
   } bad[] = {{"confirm_hits", 0},      {"confirm_hits", 101},     {"confirm_hits", NAN},
              {"confirm_time", 0},      {"confirm_time", 11},      {"confirm_time", NAN},
              {"confirm_time", INFINITY}, {"confirm_speed", -1},   {"confirm_speed", NAN},
-             {"confirm_speed", 1e4}};
+             {"confirm_speed", 1e4},    {"track_smoothing", 0},    {"track_smoothing", 1.5},
+             {"track_smoothing", NAN}};
   for (const auto& b : bad)
   {
     SegmenterConfig c;
@@ -763,6 +764,64 @@ TEST(ObjectConfirmation, ASmallerNearPartWhereAWalkerWasDoesNotTakeOverItsTrack)
       EXPECT_TRUE(isSwayingObject(w[0], BackgroundModelConfig()));
       EXPECT_FALSE(isSwayingObject(o[0], BackgroundModelConfig()))
           << "frame " << k << ": the walker's history exempts it";
+    }
+  }
+}
+
+TEST(ObjectConfirmation, AWalkerWhoMergedWithFoliageForAFrameKeepsTheTrackWhenTheySplit)
+{
+  // A walker (three columns 0.2 m apart, one object of 36 points, stepping 0.12 m per frame, not
+  // near a swaying surface) merges in frame 10 with a planter's swing of eleven columns reaching
+  // 2 m beyond them: one object 2.7 m long, judged partly near, whose box centre lies 1.3 m ahead
+  // of the walker's. In frame 11 they split: the walker, and one column of the planter judged
+  // near, 0.05 m from the merged box's centre and 1 m from the walker. The merged object is wider
+  // than handover_width, so the size test (handover_shrink) does not judge it, and the column's
+  // box lies inside the merged one (handover_gap passes it). Measured from the merged box's
+  // centre (centre_smoothing 1) the column takes the walker's track, with its history of frames
+  // not near; from the track's smoothed centre (0.5, the default) the walker keeps it and the
+  // column starts its own, near in its only frame.
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory smoothed, last_box;
+  smoothed.handover_gap = last_box.handover_gap = 1.f;
+  smoothed.handover_shrink = last_box.handover_shrink = 0.4f;
+  smoothed.centre_smoothing = static_cast<float>(RefinementConfig().track_smoothing);  // 0.5, the default
+  ASSERT_FLOAT_EQ(last_box.centre_smoothing, 1.f) << "TrackMemory's own default: the last box centre";
+  SpatialRefinement with(400, 100), without(400, 100);
+  for (int k = 0; k < 15; ++k)
+  {
+    const float walker = -3.f + 0.12f * k;
+    std::vector<float> ys{walker, walker + 0.2f, walker + 0.4f};
+    std::vector<uint8_t> judged(3, kNotNearSway);
+    if (k == 10)
+      for (int j = 0; j < 11; ++j)
+      {
+        ys.push_back(walker + 0.7f + 0.2f * j);  // 0.3 m beyond the walker: one cluster with it
+        judged.push_back(kPartlyNearSway);     // (the merged object's judgement: its last column's)
+      }
+    if (k == 11)
+    {
+      ys.push_back(-0.5f);  // the merged box (-1.8 .. 0.9 m) had its centre at -0.45 m
+      judged.push_back(kNearSway);
+    }
+    const std::vector<SpatialRefinement::ObjectChain> w = columnsFrame(&with, cfg, 0.1 * k, ys, judged, smoothed),
+                                                      o = columnsFrame(&without, cfg, 0.1 * k, ys, judged, last_box);
+    if (k == 0)
+      continue;  // (confirmed from the second frame)
+    EXPECT_EQ(w[0].hits, o[0].hits) << "frame " << k << ": the chains are the same either way";
+    EXPECT_EQ(w[0].track, k + 1) << "frame " << k << ": the walker keeps its track";
+    if (k < 11)
+    {
+      EXPECT_EQ(o[0].track, k + 1) << "frame " << k;
+    }
+    if (k == 11)
+    {
+      EXPECT_EQ(o[0].track, 1) << "measured from the merged box, the walker starts a new track";
+      EXPECT_EQ(o[3].track, 12) << "and the planter's column takes theirs";
+      EXPECT_FALSE(isSwayingObject(o[3], BackgroundModelConfig())) << "the walker's history exempts it";
+      EXPECT_EQ(w[3].track, 1) << "from the smoothed centre, the column starts its own track";
+      EXPECT_TRUE(w[3].sway_now);
+      EXPECT_TRUE(isSwayingObject(w[3], BackgroundModelConfig())) << "near in its only frame: foliage";
+      EXPECT_FALSE(isSwayingObject(w[0], BackgroundModelConfig()));
     }
   }
 }

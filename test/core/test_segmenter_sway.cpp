@@ -320,7 +320,8 @@ TEST(SegmenterSway, FoliagePlacesCatchWhatASettledCanopyLeavesAndWalkersStillAre
   ASSERT_GT(on.walker_frames, 200u);
   // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
   // 0.027 -> 0.017 false objects per frame (8 -> 5 in 300 frames), walkers reported in 0.956 ->
-  // 0.952 of their frames, recall 0.925 -> 0.922.
+  // 0.952 of their frames, recall 0.925 -> 0.922. With the track centres (15 December,
+  // docs/strong_sway.md "Track centres"): 0.003 -> 0 (1 -> 0), 0.995 in both, recall 0.954.
   EXPECT_LT(on.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame()) << "the foliage places must do some of the work";
   expectWalkersKept(off, on, 0.01);
 }
@@ -334,31 +335,46 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   // followed 10 frames or more (sway_recur_track_share 0.5: such as a fragment that took over a
   // walker's track, whose history is a walker's) more than half of whose points lie near one. The
   // walkers, who cross the same pixels every few seconds but never stay, are still reported.
-  // All three without the leaving-foliage hold (sway_hold_growth, on by default), which here
-  // catches what the young tracks' test catches (with it in all three, when the hold came: 0.027
-  // -> 0.027 -> 0).
+  // All without the leaving-foliage hold (sway_hold_growth, on by default), which here catches
+  // what the young tracks' test catches (with it, when the hold came: 0.027 -> 0.027 -> 0).
+  // The three runs that measure the rule associate tracks from the last box centre
+  // (track_smoothing 1, the association the rule was made with): from the smoothed track centres
+  // (the default) no fragment takes over a walker's track in this window, the young tracks' test
+  // leaves nothing to catch, and the fourth run checks that the walkers are kept there.
   const Simulator& sim = swaySimulator(true);
-  SegmenterConfig young_only, both;
+  SegmenterConfig without, young_only, both;
   both.model.sway_hold_growth = 0.0;
-  young_only.model = both.model;
+  both.refinement.track_smoothing = 1.0;
+  young_only = both;
   young_only.model.sway_recur_track_share = 1.0;
-  const SwayRun& without = settledWithoutRecurringOrHold();
-  const SwayRun young = run(sim, young_only, 1200, 1500), with = run(sim, both, 1200, 1500);
-  printRuns({{"without recurring surfaces", &without}, {"for young tracks only", &young},
-             {"for followed tracks too (the defaults)", &with}});
+  without = both;
+  without.model.sway_recur_weight = 0.0;
+  SegmenterConfig centres = both;
+  centres.refinement.track_smoothing = SegmenterConfig().refinement.track_smoothing;
+  const SwayRun off = run(sim, without, 1200, 1500), young = run(sim, young_only, 1200, 1500),
+                with = run(sim, both, 1200, 1500), smoothed = run(sim, centres, 1200, 1500);
+  printRuns({{"without recurring surfaces (track_smoothing 1 in these three)", &off},
+             {"for young tracks only", &young},
+             {"for followed tracks too", &with},
+             {"the defaults' smoothed track centres (the hold off)", &smoothed}});
   ASSERT_GT(with.walker_frames, 200u);
   // Measured (15 December 2026, with the swing tips from a component's third match; earlier
   // rounds: docs/strong_sway.md, git history): 0.027 -> 0.017 -> 0 false objects per frame (8 -> 5
   // -> 0 in 300 frames), walkers reported in 0.956 -> 0.952 -> 0.951 of their frames, recall 0.925
   // -> 0.922 -> 0.922 (0.951 and 0.949, recall 0.920 and 0.919, while the swing tips took a
-  // component from its first match; 0.952 and 0.922 in both before the swing tips).
-  EXPECT_LT(young.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame())
+  // component from its first match; 0.952 and 0.922 in both before the swing tips). With the track
+  // centres (15 December, docs/strong_sway.md "Track centres"): 0 false objects per frame, walkers
+  // reported in 0.991 of their frames, recall 0.953 (0.003, 0.995 and 0.954 without the recurring
+  // surfaces).
+  EXPECT_LT(young.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * young.falseObjectsPerFrame())
       << "judging followed tracks by their recurring points must do some of the work";
   for (const SwayRun* r : {&young, &with})
-    expectWalkersKept(without, *r, 0.01);
+    expectWalkersKept(off, *r, 0.01);
   expectWalkersAtLeast(with, 0.95070);
+  EXPECT_LE(smoothed.falseObjectsPerFrame(), with.falseObjectsPerFrame());
+  expectWalkersAtLeast(smoothed, 0.99120);
 }
 
 TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAreFound)
@@ -376,7 +392,8 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatASettledCanopyLeavesAndWalkersStillAr
   ASSERT_GT(with.walker_frames, 200u);
   // Measured (15 December 2026, ad9e62c; earlier rounds: docs/strong_sway.md, git history):
   // 0.027 -> 0.020 false objects per frame (8 -> 6 in 300 frames), walkers reported in 0.956 ->
-  // 0.952 of their frames, recall 0.925 -> 0.923.
+  // 0.952 of their frames, recall 0.925 -> 0.923. With the track centres (15 December,
+  // docs/strong_sway.md "Track centres"): 0.003 -> 0 (1 -> 0), 0.995 -> 0.993, 0.954 -> 0.953.
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * without.falseObjectsPerFrame()) << "the hold must do some of the work";
   expectWalkersKept(without, with, 0.01);
 }
@@ -450,7 +467,9 @@ TEST(SegmenterSway, LeavingFoliageHoldsWhatTheRecurringSurfacesDroppedOfTheBush)
   // 0.94629 -> 0.94617).
   SegmenterConfig off;
   off.model.sway_hold_growth = 0.0;
-  expectWalkersAtLeast(expectRuleHelpsInWind(23, off, "the hold"), 0.98192);
+  // With the track centres (docs/strong_sway.md "Track centres"): 0.0017 -> 0 (2 -> 0), 0.98277 ->
+  // 0.98260, recall 0.94651 -> 0.94638.
+  expectWalkersAtLeast(expectRuleHelpsInWind(23, off, "the hold"), 0.98260);
 }
 
 TEST(SegmenterSway, SplitsFromFoliageWhereFoliageKeepsEndingCatchTheCrownsFarSwing)
@@ -522,10 +541,12 @@ TEST(SegmenterSway, SwingTipsLearntFromDropsCatchTheStreetsNearFoliage)
   // Measured (15 December 2026, a component counted from its third match): 0.0022 -> 0 false
   // objects per frame (2 -> 0 in 900 frames), true objects of at least 20 points reported in 0.934
   // -> 0.932 of their frames, recall 0.7555 -> 0.7554 (the street's parked and waiting vehicles,
-  // absorbed by design, hold it down; from the first match: 0.931, 0.7553).
+  // absorbed by design, hold it down; from the first match: 0.931, 0.7553). With the track centres
+  // (15 December, docs/strong_sway.md "Track centres"): 0.0011 -> 0 (1 -> 0), 0.94689 -> 0.94473,
+  // recall 0.7564 -> 0.7563.
   SegmenterConfig off;
   off.model.sway_drop_recur_share = 1.0;
-  expectWalkersAtLeast(expectRuleHelpsInWind(23, off, "the swing tips", 300, 1200, "street"), 0.93208);
+  expectWalkersAtLeast(expectRuleHelpsInWind(23, off, "the swing tips", 300, 1200, "street"), 0.94473);
 }
 
 TEST(SegmenterSway, FoliagePlacesSurviveABackwardTimeJump)
