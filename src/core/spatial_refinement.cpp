@@ -496,10 +496,10 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   for (const Pair& q : pairs_)
     if (nearest_[q.current] < 0)
       nearest_[q.current] = static_cast<int32_t>(q.earlier);
-  if (track_memory.centre_smoothing < 1.f)
+  const float smoothing = std::min(1.f, std::max(0.f, track_memory.centre_smoothing));  // (validated by the caller)
+  if (smoothing < 1.f)  // (at 1 the track's centre is its last box's: the order above already)
     std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2_track < y.d2_track; });
   taken_.assign(kept, 0);
-  const float smoothing = std::min(1.f, std::max(0.f, track_memory.centre_smoothing));  // (validated by the caller)
   const bool handover = (track_memory.handover_gap > 0.f || track_memory.handover_shrink > 0.f) && near_sway &&
                         near_sway->size() == kept;
   for (const Pair& q : pairs_)
