@@ -102,8 +102,11 @@ struct BackgroundModelConfig
   /// a person walks behind a canopy and is hidden, the canopy's fragment within the gate would
   /// take over the person's track, and with it the person's history of frames not near a swaying
   /// surface. An object more than sway_flicker_share of whose points lie near one (partly near)
-  /// is held to the same gap when that last object was at most sway_handover_width long. Measured
-  /// in docs/strong_sway.md "Track handovers" and "Partly near handovers".
+  /// is held to the same gap when that last object was at most sway_handover_width long. An object
+  /// near or partly near continuing a track whose last object, at most sway_handover_width long,
+  /// was near and still reported (a person walking through foliage's reach, then hidden under a
+  /// crown) is held to twice the gap. Measured in docs/strong_sway.md "Track handovers", "Partly
+  /// near handovers" and "Handovers from a person near foliage".
   double sway_handover_gap = 1.0;
   /// Track handovers by size (TrackMemory::handover_shrink), a share: an object more than
   /// sway_object_share of whose points lie near a swaying surface does not continue a track whose

@@ -116,7 +116,13 @@ struct TrackMemory
   /// kPartlyNearSway is held to the same gap when the track's last object was at most
   /// handover_width long (a person): the fragment at the edge of a canopy's record is judged partly
   /// near; the segments of a tram passing behind trees jump by more than a tolerance as they come
-  /// and go behind the trunks and keep their track.
+  /// and go behind the trunks and keep their track. An object near or partly near is also held to
+  /// twice the gap when the track's last object was near but confirmed and not dropped as foliage
+  /// (reported, or held), and at most handover_width long: a person walking through foliage's reach
+  /// who is then hidden under a crown, whose fragment shows 3 m above and beside the person's last
+  /// box; twice, because the foliage hides a different part of such a person from frame to frame
+  /// (docs/strong_sway.md "Handovers from a person near foliage"). A track whose last object was
+  /// dropped as foliage is the foliage's, and is not held to it.
   float handover_gap = 0.f;
   /// Share: an object judged kNearSway does not continue a track whose last object was not
   /// kNearSway either when it has fewer than this share of that object's points (0: off). Where a

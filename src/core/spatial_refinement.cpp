@@ -30,6 +30,15 @@ bool personSized(const Eigen::AlignedBox3f& box, float width)
 // had its centre 3.4 m above the walker's.
 constexpr float kAbovePerson = 1.f;
 
+// TrackMemory::handover_gap's multiple for a track whose last object was reported while near a
+// swaying surface (a person walking through foliage's reach). The foliage in front hides a
+// different part of such a person from frame to frame, so their box jumps by more than one
+// tolerance: 0.97 m down at 18 m range (one tolerance 0.86 m), 1.0 m at 6 m (0.62 m) in the traces of
+// docs/strong_sway.md "Handovers from a person near foliage"; the crown's fragment that took the
+// track of a walker hidden under the crown lay 3.2 m from the walker's box (one tolerance 1.0 m).
+// Only 1 and 2 were run.
+constexpr float kNearHandoverGap = 2.f;
+
 // Solid cores inside a volume (NoiseFilterConfig::volume_core_neighbours). A dust cloud seen by a
 // lidar is as dense in angle as a surface (every ray through it returns), but its returns along
 // one line of sight spread over the cloud's depth (the extinction length, 0.7 m in the simulator's
@@ -484,7 +493,10 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // track onto the neighbour (docs/strong_sway.md "Track centres"). An object near a swaying
   // surface whose box lies apart from a track's last object that was not
   // (TrackMemory::handover_gap) is not that object: a canopy's
-  // fragment in the gate of a person just hidden behind the canopy (docs/strong_sway.md "Track handovers"); so
+  // fragment in the gate of a person just hidden behind the canopy (docs/strong_sway.md "Track handovers"); nor
+  // is one near or partly near whose box lies beyond twice that gap from a person-sized last object
+  // confirmed and not dropped as foliage while near: a crown's fragment 3 m above and beside a
+  // walker hidden under the crown (docs/strong_sway.md "Handovers from a person near foliage"); so
   // is one only partly near whose box lies apart from a person-sized last object: the fragment of
   // street's planter or of a crown above the pavement, judged at the edge of its sway record, that
   // took over the track of a person hidden behind it (docs/strong_sway.md "Partly near handovers"). Nor is one
@@ -508,16 +520,21 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     if (taken_[q.current] || from.continued)
       continue;
     const uint8_t judged = handover ? (*near_sway)[q.current] : static_cast<uint8_t>(kNotNearSway);
-    if (judged != kNotNearSway && !from.sway_now)
+    // A last object confirmed and not dropped as foliage (reported, or held) while near a swaying
+    // surface: a person walking through foliage's reach. A track whose last object was dropped as
+    // foliage, or never confirmed, is the foliage's own, and its fragments jump about the swing.
+    const bool reported_near = from.sway_now && !from.hidden;
+    if (judged != kNotNearSway && (!from.sway_now || reported_near))
     {
       const Seen& cur = current_[q.current];
       const bool near = judged == kNearSway;
       const bool person_sized = personSized(from.box, track_memory.handover_width);
-      const float gap = track_memory.handover_gap * (t + k * cur.near);
-      if (track_memory.handover_gap > 0.f && (near || person_sized) &&
+      const float gap =
+          track_memory.handover_gap * (t + k * cur.near) * (reported_near ? kNearHandoverGap : 1.f);
+      if (track_memory.handover_gap > 0.f && (reported_near ? person_sized : near || person_sized) &&
           cur.box.squaredExteriorDistance(from.box) > gap * gap)
         continue;  // not the same object: a track handover (TrackMemory::handover_gap)
-      if (near && person_sized &&
+      if (!from.sway_now && near && person_sized &&
           static_cast<float>(cur.points) < track_memory.handover_shrink * static_cast<float>(from.points))
         continue;  // what is left of foliage where the person was (TrackMemory::handover_shrink)
     }

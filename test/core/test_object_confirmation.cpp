@@ -707,6 +707,59 @@ TEST(ObjectConfirmation, APartlyNearFragmentApartFromAHiddenWalkerDoesNotTakeOve
   }
 }
 
+TEST(ObjectConfirmation, AFragmentApartFromAWalkerHiddenInFoliageDoesNotTakeOverItsTrack)
+{
+  // A walker (y from -3 m at 1.2 m/s) walks into a swaying surface's neighbourhood (judged near
+  // from frame 10 on, reported all the while) and is hidden under the crown from frame 12 on; in
+  // those frames a crown fragment, judged near, shows 1.8 m beside the walker's last place: within
+  // the confirmation gate (15 m/s over 0.1 s plus the 0.5 m tolerance), beyond the two tolerances
+  // such a track is held to. With handover_gap 1 the fragment starts its own track (young, near:
+  // foliage), though the walker's last object was near too; with 0 it takes over the walker's
+  // track. Walking on in the neighbourhood (frames 10 and 11, 0.12 m a step) keeps the track, and
+  // so does a jump of 0.92 m (frame 11 of a second walker, near from frame 8 on: beyond one
+  // tolerance, within two, as the box of a person partly hidden by foliage jumps). A canopy's
+  // fragment judged near in every frame and dropped as foliage (recordVerdicts()) that shows 1.8 m
+  // further on from frame 12 keeps its track either way: its last object was the foliage's, not a
+  // person's.
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory on, off;
+  on.handover_gap = 1.f;
+  SpatialRefinement gated(400, 100), open(400, 100);
+  const float hidden_at = -3.f + 0.12f * 11;
+  const std::vector<uint8_t> verdicts{kReportedObject, kFoliageObject, kReportedObject};
+  for (int k = 0; k < 16; ++k)
+  {
+    const double t = 0.1 * k;
+    const bool hidden = k >= 12;
+    const std::vector<float> ys{hidden ? hidden_at + 1.8f : -3.f + 0.12f * k, hidden ? 7.8f : 6.f,
+                                -12.f + 0.12f * k + (k >= 11 ? 0.8f : 0.f)};
+    const std::vector<uint8_t> judged{k >= 10 ? kNearSway : kNotNearSway, kNearSway,
+                                      k >= 8 ? kNearSway : kNotNearSway};
+    const std::vector<SpatialRefinement::ObjectChain> g = columnsFrame(&gated, cfg, t, ys, judged, on, &verdicts),
+                                                      o = columnsFrame(&open, cfg, t, ys, judged, off, &verdicts);
+    if (k == 0)
+      continue;
+    EXPECT_EQ(o[0].track, k + 1) << "frame " << k << ": without the gap the fragment takes over the walker's track";
+    EXPECT_EQ(g[0].track, hidden ? k - 11 : k + 1) << "frame " << k;
+    for (const auto* frame : {&g, &o})
+    {
+      EXPECT_EQ((*frame)[0].hits, k + 1) << "frame " << k << ": the chain (confirmation) is the same either way";
+      EXPECT_EQ((*frame)[1].track, k + 1) << "frame " << k << ": the foliage's own track is not held to the gap";
+      EXPECT_EQ((*frame)[2].track, k + 1) << "frame " << k << ": a step within two tolerances keeps the track";
+    }
+    if (hidden)
+    {
+      EXPECT_TRUE(g[0].sway_now);
+      EXPECT_TRUE(o[0].near_before) << "the walker's last object was near too";
+      EXPECT_FLOAT_EQ(g[0].sway_share, 1.f) << "the fragment's own history";
+      EXPECT_LT(o[0].sway_share, 0.5f) << "the walker's history, which would exempt the fragment";
+      EXPECT_TRUE(isYoungTrack(g[0], BackgroundModelConfig()));
+      EXPECT_TRUE(isSwayingObject(g[0], BackgroundModelConfig()));
+      EXPECT_FALSE(isSwayingObject(o[0], BackgroundModelConfig()));
+    }
+  }
+}
+
 TEST(ObjectConfirmation, ASmallerNearPartWhereAWalkerWasDoesNotTakeOverItsTrack)
 {
   // Two walkers, each three columns 0.2 m apart (one object of 36 points), step 0.12 m per frame,

@@ -365,7 +365,9 @@ TEST(SegmenterSway, RecurringSurfacesCatchWhatASettledCanopyLeavesAndWalkersStil
   // component from its first match; 0.952 and 0.922 in both before the swing tips). With the track
   // centres (15 December, docs/strong_sway.md "Track centres"): 0 false objects per frame, walkers
   // reported in 0.991 of their frames, recall 0.953 (0.003, 0.995 and 0.954 without the recurring
-  // surfaces).
+  // surfaces). With the handovers from a person near foliage (15 December, docs/strong_sway.md
+  // "Handovers from a person near foliage"), at track_smoothing 1: 0.023 -> 0.013 -> 0 (7 -> 4 ->
+  // 0), the walkers and the defaults' figures the same.
   EXPECT_LT(young.falseObjectsPerFrame(), 0.85 * off.falseObjectsPerFrame())
       << "the recurring surfaces must do some of the work";
   EXPECT_LT(with.falseObjectsPerFrame(), 0.85 * young.falseObjectsPerFrame())
