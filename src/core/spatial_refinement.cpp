@@ -520,18 +520,19 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     if (taken_[q.current] || from.continued)
       continue;
     const uint8_t judged = handover ? (*near_sway)[q.current] : static_cast<uint8_t>(kNotNearSway);
-    // A last object confirmed and not dropped as foliage (reported, or held) while near a swaying
-    // surface: a person walking through foliage's reach. A track whose last object was dropped as
-    // foliage, or never confirmed, is the foliage's own, and its fragments jump about the swing.
-    const bool reported_near = from.sway_now && !from.hidden;
-    if (judged != kNotNearSway && (!from.sway_now || reported_near))
+    // A track whose last object was near a swaying surface and not reported (dropped as foliage, or
+    // never confirmed) is the foliage's own, and its fragments jump about the swing. One whose last
+    // object was near but reported (or held) is a person walking through foliage's reach: held to
+    // the gap as well, twice over, and only when person-sized.
+    const bool foliage_track = from.sway_now && from.hidden;
+    if (judged != kNotNearSway && !foliage_track)
     {
       const Seen& cur = current_[q.current];
       const bool near = judged == kNearSway;
       const bool person_sized = personSized(from.box, track_memory.handover_width);
       const float gap =
-          track_memory.handover_gap * (t + k * cur.near) * (reported_near ? kNearHandoverGap : 1.f);
-      if (track_memory.handover_gap > 0.f && (reported_near ? person_sized : near || person_sized) &&
+          track_memory.handover_gap * (t + k * cur.near) * (from.sway_now ? kNearHandoverGap : 1.f);
+      if (track_memory.handover_gap > 0.f && (person_sized || (near && !from.sway_now)) &&
           cur.box.squaredExteriorDistance(from.box) > gap * gap)
         continue;  // not the same object: a track handover (TrackMemory::handover_gap)
       if (!from.sway_now && near && person_sized &&
