@@ -105,8 +105,12 @@ struct BackgroundModelConfig
   /// is held to the same gap when that last object was at most sway_handover_width long. An object
   /// near or partly near continuing a track whose last object, at most sway_handover_width long,
   /// was near and still reported (a person walking through foliage's reach, then hidden under a
-  /// crown) is held to twice the gap. Measured in docs/strong_sway.md "Track handovers", "Partly
-  /// near handovers" and "Handovers from a person near foliage".
+  /// crown) is held to twice the gap. And foliage that took over a person's track (near or partly
+  /// near, no smaller than the person's last object, its nearest return beyond theirs by more than
+  /// this many tolerances) and was dropped as foliage is not continued by an object no larger: the
+  /// planter that showed behind a walker who went into its reach. Measured in docs/strong_sway.md
+  /// "Track handovers", "Partly near handovers", "Handovers from a person near foliage" and
+  /// "Takeovers seen through a person's place".
   double sway_handover_gap = 1.0;
   /// Track handovers by size (TrackMemory::handover_shrink), a share: an object more than
   /// sway_object_share of whose points lie near a swaying surface does not continue a track whose

@@ -122,7 +122,13 @@ struct TrackMemory
   /// who is then hidden under a crown, whose fragment shows 3 m above and beside the person's last
   /// box; twice, because the foliage hides a different part of such a person from frame to frame
   /// (docs/strong_sway.md "Handovers from a person near foliage"). A track whose last object was
-  /// dropped as foliage is the foliage's, and is not held to it.
+  /// dropped as foliage is the foliage's, and is not held to it. And a takeover seen through a
+  /// person's place (an object near or partly near that continues a track whose last object was
+  /// not, at most handover_width long, with no more points than it, and whose nearest return lies
+  /// beyond that object's by more than this many tolerances at that object's range), once dropped
+  /// as foliage (recordVerdicts()), is not continued by an object no larger than itself: the
+  /// street's planter that showed behind a walker who went into its reach, then reported by the
+  /// walker's history a frame later (docs/strong_sway.md "Takeovers seen through a person's place").
   float handover_gap = 0.f;
   /// Share: an object judged kNearSway does not continue a track whose last object was not
   /// kNearSway either when it has fewer than this share of that object's points (0: off). Where a
@@ -150,8 +156,10 @@ struct TrackMemory
   /// such an object's (no part of a person: a crown's fragment over a walker of a few points at
   /// 32 m), and one whose longest chain in its gate was not confirmed itself, which another object
   /// continues (new beside a new object: a crown's fragment a frame after another showed 3 m away).
-  /// (The segmenter passes sway_beside_width; docs/strong_sway.md "New beside a person", "New
-  /// above a person, new beside a new object".)
+  /// Nor does the chain of a person-sized object that such a new track lies a metre above confirm
+  /// it, whether or not any object continues it: a crown's fragment over a walker hidden under the
+  /// crown in this frame. (The segmenter passes sway_beside_width; docs/strong_sway.md "New beside
+  /// a person", "New above a person, new beside a new object", "Above a hidden person".)
   float beside_width = 0.f;
   /// Share in (0, 1]: how far a track's centre, which the one-to-one association measures from,
   /// moves towards each new object's box centre (an exponential smoothing of the track's centres;
@@ -371,6 +379,8 @@ private:
     bool hidden_before = false;   // ObjectChain::hidden_before
     bool foliage_before = false;  // ObjectChain::foliage_before
     Eigen::Vector3f centre = Eigen::Vector3f::Zero();  // the track's smoothed centre (TrackMemory::centre_smoothing)
+    bool seen_through = false;          // a takeover seen through a person's place (recordVerdicts())
+    bool seen_through_dropped = false;  // and dropped as foliage: what is no larger does not continue it
   };
   std::vector<Seen> memory_, current_;
   std::vector<uint32_t> reported_;  // per reported object of the last confirm(): its index into memory_

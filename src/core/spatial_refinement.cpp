@@ -26,8 +26,9 @@ bool personSized(const Eigen::AlignedBox3f& box, float width)
 
 // m along the sensor's z: an object whose box lies this far above a person's box of a frame or two
 // before is no part of the person (nobody rises a metre in 0.2 s); a crown's fragment over a
-// walker under the crown is (TrackMemory::beside_width). Not tuned: the one such fragment found
-// had its centre 3.4 m above the walker's.
+// walker under the crown is (TrackMemory::beside_width), and its chain does not confirm one (a
+// walker hidden under the crown). Not tuned: the fragments found had their centres 3.4 m and
+// 2.3 m above the walkers'.
 constexpr float kAbovePerson = 1.f;
 
 // TrackMemory::handover_gap's multiple for a track whose last object was reported while near a
@@ -502,7 +503,9 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   // took over the track of a person hidden behind it (docs/strong_sway.md "Partly near handovers"). Nor is one
   // near with far fewer points than a person-sized last object (TrackMemory::handover_shrink):
   // the fragment left in a hidden person's place, or the planter's part when a walker who merged
-  // with the planter splits from it (docs/strong_sway.md "Smaller near parts").
+  // with the planter splits from it (docs/strong_sway.md "Smaller near parts"). Nor is an object no
+  // larger than a takeover seen through a person's place that was dropped as foliage: more of the
+  // foliage behind a hidden person (docs/strong_sway.md "Takeovers seen through a person's place").
   std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.d2 < y.d2; });
   nearest_.assign(kept, -1);
   for (const Pair& q : pairs_)
@@ -519,6 +522,8 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     Seen& from = memory_[q.earlier];
     if (taken_[q.current] || from.continued)
       continue;
+    if (from.seen_through_dropped && current_[q.current].points <= from.points)
+      continue;  // more of the foliage seen through a hidden person's place: a track of its own
     const uint8_t judged = handover ? (*near_sway)[q.current] : static_cast<uint8_t>(kNotNearSway);
     // A track whose last object was near a swaying surface and not reported (dropped as foliage, or
     // never confirmed) is the foliage's own, and its fragments jump about the swing. One whose last
@@ -542,6 +547,18 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
     taken_[q.current] = 1;
     from.continued = true;
     Seen& cur = current_[q.current];
+    // A takeover seen through a person's place: an object near or partly near a swaying surface
+    // that continues a person-sized track whose last object was not near, no smaller than that
+    // object, its nearest return beyond that object's by more than the handovers' gap (a walker
+    // moves 0.14 m a frame): what showed where the person was hidden, the planter behind a walker
+    // who went into its reach. If it is dropped as foliage (recordVerdicts()), an object no larger
+    // does not continue it: more of the foliage, on a track of its own, judged as a young one (a
+    // person who merges with it again grows). docs/strong_sway.md "Takeovers seen through a
+    // person's place".
+    cur.seen_through = judged != kNotNearSway && !from.sway_now && track_memory.handover_gap > 0.f &&
+                       cur.points >= from.points &&
+                       cur.near > from.near + track_memory.handover_gap * (t + k * from.near) &&
+                       personSized(from.box, track_memory.handover_width);
     cur.track = std::min(from.track + 1, kMaxHits);
     cur.centre = smoothing < 1.f ? Eigen::Vector3f(from.centre + smoothing * (cur.box.center() - from.centre))
                                  : Eigen::Vector3f(cur.box.center());
@@ -564,8 +581,15 @@ void SpatialRefinement::confirm(const RefinementConfig& config, double stamp, co
   {
     free_hits_.assign(kept, 0);
     for (const Pair& q : pairs_)
-      if (!memory_[q.earlier].continued)
-        free_hits_[q.current] = std::max(free_hits_[q.current], memory_[q.earlier].hits);
+    {
+      const Seen& e = memory_[q.earlier];
+      // (Nor does the chain of a person-sized object the new one lies a metre above: a crown's
+      // fragment over a walker hidden under the crown this frame, docs/strong_sway.md "Above a
+      // hidden person".)
+      if (!e.continued && !(current_[q.current].box.min().z() > e.box.max().z() + kAbovePerson &&
+                            personSized(e.box, track_memory.beside_width)))
+        free_hits_[q.current] = std::max(free_hits_[q.current], e.hits);
+    }
   }
   pairs_.clear();
   for (size_t c = 0; c < kept; ++c)
@@ -648,6 +672,9 @@ void SpatialRefinement::recordVerdicts(const std::vector<uint8_t>& verdicts)
     Seen& s = memory_[reported_[j]];
     s.foliage = verdicts[j] == kFoliageObject;
     s.hidden = s.foliage;
+    // A takeover seen through a person's place, dropped as foliage: what is no larger does not
+    // continue it (confirm()).
+    s.seen_through_dropped = s.foliage && s.seen_through;
   }
 }
 

@@ -354,10 +354,11 @@ std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refi
                                                          double stamp, const std::vector<float>& ys,
                                                          const std::vector<uint8_t>& judged, const TrackMemory& memory,
                                                          const std::vector<uint8_t>* verdicts = nullptr,
-                                                         const std::vector<float>* bases = nullptr)
+                                                         const std::vector<float>* bases = nullptr,
+                                                         const std::vector<float>* depths = nullptr)
 {
   // (verdicts: per column, the ObjectVerdict recorded for its object when it is reported; bases:
-  // per column, the height of its lowest point, 0 without.)
+  // per column, the height of its lowest point, 0 without; depths: per column, its x, 10 m without.)
   PointBuffer f;
   f.layout.append("x", kFloat32);
   f.layout.append("y", kFloat32);
@@ -371,10 +372,11 @@ std::vector<SpatialRefinement::ObjectChain> columnsFrame(SpatialRefinement* refi
   {
     const size_t column = static_cast<size_t>(i / per);
     const float y = ys[column], z = (bases && column < bases->size() ? (*bases)[column] : 0.f) + 0.15f * (i % per);
-    writeAt<float>(f.point(i), 0, 10.f);
+    const float x = depths && column < depths->size() ? (*depths)[column] : 10.f;
+    writeAt<float>(f.point(i), 0, x);
     writeAt<float>(f.point(i), 4, y);
     writeAt<float>(f.point(i), 8, z);
-    range[i] = std::sqrt(100.f + y * y + z * z);
+    range[i] = std::sqrt(x * x + y * y + z * z);
     pixel[i] = i;
     touched.push_back(i);
   }
@@ -821,6 +823,84 @@ TEST(ObjectConfirmation, ASmallerNearPartWhereAWalkerWasDoesNotTakeOverItsTrack)
   }
 }
 
+TEST(ObjectConfirmation, ATakeoverSeenThroughAWalkersPlaceIsTheFoliagesOnceDropped)
+{
+  // A walker, two columns at x = 10 and 10.45 m (the near and far side of a person, one object of
+  // 24 points), steps 0.12 m a frame along y, not near a swaying surface, reported. At frame 12
+  // they are hidden, and foliage shows where they were: two columns at x = 10.8 and 11 m, 0.2 m
+  // along y from the walker's last place (within the handovers' gap of the walker's box), judged
+  // near, their nearest return 0.76 m beyond the walker's (more than the 0.5 m tolerance). It
+  // takes over the walker's track, and the segmenter drops it as foliage. With handover_gap 1, in
+  // frame 13 the same foliage does not continue it: a track of its own, young and near a swaying
+  // surface (isSwayingObject()). With 0 it keeps the walker's track and history (not swaying). Each
+  // condition, varied alone, keeps the track: the foliage grown in frame 13 (the walker merged
+  // with it again, a third column at x = 10.4 m), reported in frame 12, no further than 0.41 m
+  // beyond the walker, with fewer points than the walker (one column), or a last object longer
+  // than a person (handover_width 1.5 m: eleven columns 0.2 m apart).
+  const RefinementConfig cfg = clusteringOnly();
+  struct Case
+  {
+    const char* what;
+    float gap, foliage_x;
+    int foliage_depths, width;
+    uint8_t verdict;
+    bool grown, foliages_own;
+  };
+  const Case cases[] = {
+      {"seen through, dropped", 1.f, 10.8f, 2, 1, kFoliageObject, false, true},
+      {"handover_gap 0", 0.f, 10.8f, 2, 1, kFoliageObject, false, false},
+      {"grown in frame 13", 1.f, 10.8f, 2, 1, kFoliageObject, true, false},
+      {"reported in frame 12", 1.f, 10.8f, 2, 1, kReportedObject, false, false},
+      {"0.41 m beyond the walker", 1.f, 10.45f, 2, 1, kFoliageObject, false, false},
+      {"smaller than the walker", 1.f, 10.8f, 1, 1, kFoliageObject, false, false},
+      {"longer than a person", 1.f, 10.8f, 2, 11, kFoliageObject, false, false},
+  };
+  const float last = -3.f + 0.12f * 11;  // the walker's last place
+  for (const Case& c : cases)
+  {
+    TrackMemory memory;
+    memory.handover_gap = c.gap;
+    memory.handover_width = 1.5f;
+    SpatialRefinement refinement(400, 100);
+    for (int k = 0; k < 14; ++k)
+    {
+      std::vector<float> ys, xs;
+      std::vector<uint8_t> judged, verdicts;
+      auto object = [&](float y, const std::vector<float>& depths, int width, uint8_t near, uint8_t verdict) {
+        for (float x : depths)
+          for (int j = 0; j < width; ++j)
+          {
+            ys.push_back(y + 0.2f * j);
+            xs.push_back(x);
+            judged.push_back(near);
+            verdicts.push_back(verdict);
+          }
+      };
+      std::vector<float> foliage_depths{c.foliage_x};
+      if (c.foliage_depths == 2)
+        foliage_depths.push_back(c.foliage_x + 0.2f);
+      if (k == 13 && c.grown)
+        foliage_depths.push_back(10.4f);
+      if (k < 12)
+        object(-3.f + 0.12f * k, {10.f, 10.45f}, c.width, kNotNearSway, kReportedObject);
+      else
+        object(last + 0.2f, foliage_depths, c.width, kNearSway,
+               k == 12 ? c.verdict : static_cast<uint8_t>(kFoliageObject));
+      const std::vector<SpatialRefinement::ObjectChain> o =
+          columnsFrame(&refinement, cfg, 0.1 * k, ys, judged, memory, &verdicts, nullptr, &xs);
+      if (k == 12)
+      {
+        EXPECT_EQ(o[0].track, 13) << c.what << ": in its first frame it takes over the walker's track";
+      }
+      if (k < 13)
+        continue;
+      EXPECT_TRUE(o[0].sway_now) << c.what;
+      EXPECT_EQ(o[0].track, c.foliages_own ? 1 : 14) << c.what;
+      EXPECT_EQ(isSwayingObject(o[0], BackgroundModelConfig()), c.foliages_own) << c.what;
+    }
+  }
+}
+
 TEST(ObjectConfirmation, AWalkerWhoMergedWithFoliageForAFrameKeepsTheTrackWhenTheySplit)
 {
   // A walker (three columns 0.2 m apart, one object of 36 points, stepping 0.12 m per frame, not
@@ -1090,6 +1170,82 @@ TEST(ObjectConfirmation, AFragmentNewAboveAWalkerOrBesideANewFragmentWaitsForIts
       EXPECT_EQ(w[above].track, 2);
       EXPECT_GE(w[second].hits, 2) << "confirmed from its own second frame";
       EXPECT_EQ(w[second].track, 2);
+    }
+  }
+}
+
+TEST(ObjectConfirmation, AFragmentAboveAWalkerHiddenUnderTheCrownWaitsForItsOwnSecondFrame)
+{
+  // A walker of three columns (36 points, 0-1.65 m high, 0.4 m wide) steps 0.12 m per frame along
+  // y from y = -3 m, not near a swaying surface, and is hidden from frame 10 on: no object
+  // continues their track. Short tracks partly near a swaying surface show in frames 2 and 3 at the
+  // place below and end there (ObjectChain::flicker 1 for what shows there later). In frames 10
+  // and 11 a column partly near shows there, apart from the walker's last box by more than the
+  // handovers' gap (so it starts a track of its own):
+  // - 1.2 m above the walker's top (a crown's fragment over a walker hidden under the crown): with
+  //   beside_width 1.5 m the hidden walker's chain does not confirm it, and nothing else in its gate
+  //   does: it waits for its own second frame; with beside_width 0 the walker's chain confirms it
+  //   at once;
+  // - at the walker's height, 1.2 m beside them (a third of their points, so the share test judges
+  //   it): the hidden walker's chain still confirms it at once (it may be a part of them).
+  const RefinementConfig cfg = clusteringOnly();
+  TrackMemory on, off;
+  on.flicker_time = off.flicker_time = 5.0;
+  on.flicker_young = off.flicker_young = 10;
+  on.handover_gap = off.handover_gap = 1.f;
+  on.handover_width = off.handover_width = 1.5f;
+  on.handover_shrink = off.handover_shrink = 0.4f;
+  on.beside_width = 1.5f;
+  const float last = -3.f + 0.12f * 9;  // the walker's last place
+  struct Case
+  {
+    const char* what;
+    const TrackMemory* memory;
+    float y, base;
+    int first_hits;
+  };
+  const Case cases[] = {
+      {"above the hidden walker", &on, last + 0.2f, 2.85f, 0},
+      {"above the hidden walker, beside_width 0", &off, last + 0.2f, 2.85f, 11},
+      {"beside the hidden walker at their height", &on, last + 1.6f, 0.f, 11},
+  };
+  for (const Case& c : cases)
+  {
+    SpatialRefinement refinement(400, 100);
+    for (int k = 0; k < 13; ++k)
+    {
+      std::vector<float> ys, bases;
+      std::vector<uint8_t> judged;
+      if (k < 10)
+        for (int j = 0; j < 3; ++j)
+        {
+          ys.push_back(-3.f + 0.12f * k + 0.2f * j);
+          bases.push_back(0.f);
+          judged.push_back(kNotNearSway);
+        }
+      if (k == 2 || k == 3 || k == 10 || k == 11)  // the short foliage tracks, then the fragment
+      {
+        ys.push_back(c.y);
+        bases.push_back(c.base);
+        judged.push_back(kPartlyNearSway);
+      }
+      const size_t fragment = ys.size() - 1;
+      const std::vector<SpatialRefinement::ObjectChain> o =
+          columnsFrame(&refinement, cfg, 0.1 * k, ys, judged, *c.memory, nullptr, &bases);
+      if (k == 10)
+      {
+        EXPECT_EQ(o[fragment].hits, c.first_hits) << c.what << " (0: not confirmed)";
+        if (c.first_hits > 0)  // (an object not confirmed has no chain to read)
+        {
+          EXPECT_EQ(o[fragment].track, 1) << c.what << ": a track of its own";
+          EXPECT_EQ(o[fragment].flicker, 1) << c.what << ": a short foliage track ended at its place";
+        }
+      }
+      if (k == 11)
+      {
+        EXPECT_GE(o[fragment].hits, 2) << c.what << ": confirmed from its own second frame";
+        EXPECT_EQ(o[fragment].track, 2) << c.what;
+      }
     }
   }
 }
